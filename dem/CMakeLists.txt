@@ -1,5 +1,4 @@
-# The bonded DEM engine and the dem.ucs model arrive with their own issues; until then this
-# folder's target carries no code (see dem/README.md) but keeps the dependency graph in place.
-add_library(rdea_dem INTERFACE)
-add_library(rdea::dem ALIAS rdea_dem)
-target_link_libraries(rdea_dem INTERFACE rdea::uq)
+# The bonded DEM engine (docs/theory.md "DEM engine"); the dem.ucs model joins it to uq.
+rdea_add_library(dem
+  SOURCES particles.cpp bonds.cpp simulation.cpp packing.cpp
+  DEPS rdea::uq Eigen3::Eigen OpenMP::OpenMP_CXX)

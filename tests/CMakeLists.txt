@@ -42,7 +42,10 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/sweep_test.cpp
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp
-  verification/convergence_test.cpp)
+  verification/convergence_test.cpp
+  verification/bond_test.cpp
+  verification/dem_dynamics_test.cpp
+  verification/contact_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

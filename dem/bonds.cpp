@@ -1,0 +1,159 @@
+#include "dem/bonds.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace rdea::dem {
+
+namespace {
+
+std::string pair_name(std::uint32_t a, std::uint32_t b) {
+  return "bond (" + std::to_string(a) + ", " + std::to_string(b) + ")";
+}
+
+}  // namespace
+
+RestLength parse_rest_length(const std::string& name) {
+  if (name == "initial") return RestLength::initial;
+  if (name == "sum_radii") return RestLength::sum_radii;
+  throw std::invalid_argument("unknown rest length rule '" + name + "'; accepted: initial, sum_radii");
+}
+
+BondRadius parse_bond_radius(const std::string& name) {
+  if (name == "half_distance") return BondRadius::half_distance;
+  if (name == "mean_radius") return BondRadius::mean_radius;
+  if (name == "min_radius") return BondRadius::min_radius;
+  throw std::invalid_argument("unknown bond radius rule '" + name +
+                              "'; accepted: half_distance, mean_radius, min_radius");
+}
+
+PairRule parse_pair_rule(const std::string& name) {
+  if (name == "mean") return PairRule::mean;
+  if (name == "harmonic") return PairRule::harmonic;
+  if (name == "geometric") return PairRule::geometric;
+  if (name == "min") return PairRule::min;
+  throw std::invalid_argument("unknown pair rule '" + name + "'; accepted: mean, harmonic, geometric, min");
+}
+
+double combine(PairRule rule, double a, double b) {
+  switch (rule) {
+    case PairRule::mean: return 0.5 * (a + b);
+    case PairRule::harmonic: return 2.0 * a * b / (a + b);
+    case PairRule::geometric: return std::sqrt(a * b);
+    case PairRule::min: return std::min(a, b);
+  }
+  return 0.5 * (a + b);
+}
+
+bool BondSet::bonded(std::uint32_t a, std::uint32_t b) const {
+  for (std::uint32_t e = end_start[a]; e < end_start[a + 1]; ++e) {
+    const std::uint32_t bond = end_bond[e] >> 1U;
+    if (broken[bond] != 0U) continue;
+    const BondConstants& c = constants[bond];
+    if (c.i == b || c.j == b) return true;
+  }
+  return false;
+}
+
+BondSet make_bonds(const Particles& particles, const std::vector<std::array<std::uint32_t, 2>>& pairs,
+                   const BondOptions& options) {
+  if (!(options.poisson > -1.0 && options.poisson < 0.5)) {
+    throw std::invalid_argument("bond Poisson ratio must be in (-1, 0.5); got " + std::to_string(options.poisson));
+  }
+  if (!(options.tan_phi > 0.0) || !std::isfinite(options.tan_phi)) {
+    throw std::invalid_argument("bond tan(phi) must be finite and > 0; got " + std::to_string(options.tan_phi));
+  }
+  if (!(options.radius_multiplier > 0.0)) {
+    throw std::invalid_argument("bond radius multiplier must be > 0");
+  }
+  if (!(options.bending_factor > 0.0)) {
+    throw std::invalid_argument("bond bending factor must be > 0");
+  }
+  const std::size_t n = particles.size();
+  std::vector<std::array<std::uint32_t, 2>> sorted;
+  sorted.reserve(pairs.size());
+  for (auto [a, b] : pairs) {
+    if (a >= n || b >= n) {
+      throw std::invalid_argument(pair_name(a, b) + " refers to a particle outside 0.." + std::to_string(n - 1));
+    }
+    if (a == b) throw std::invalid_argument(pair_name(a, b) + " joins a particle to itself");
+    sorted.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(sorted.begin(), sorted.end());
+  if (auto dup = std::adjacent_find(sorted.begin(), sorted.end()); dup != sorted.end()) {
+    throw std::invalid_argument(pair_name((*dup)[0], (*dup)[1]) + " is listed twice");
+  }
+
+  BondSet set;
+  set.constants.reserve(sorted.size());
+  const double pi = std::numbers::pi;
+  for (auto [i, j] : sorted) {
+    const Vec3 d = particles.x[j] - particles.x[i];
+    const double L = d.norm();
+    if (!(L > 0.0) || !std::isfinite(L)) {
+      throw std::invalid_argument(pair_name(i, j) + ": the particles' centres coincide or are not finite");
+    }
+    const double ri = particles.radius[i];
+    const double rj = particles.radius[j];
+    double R = 0.5 * L;
+    if (options.radius == BondRadius::mean_radius) R = 0.5 * (ri + rj);
+    if (options.radius == BondRadius::min_radius) R = std::min(ri, rj);
+    R *= options.radius_multiplier;
+    const double E = combine(options.stiffness_rule, particles.young[i], particles.young[j]);
+    const double c = combine(options.strength_rule, particles.bond_strength[i], particles.bond_strength[j]);
+    if (!(E > 0.0) || !std::isfinite(E)) {
+      throw std::invalid_argument(pair_name(i, j) + ": Young's modulus " + std::to_string(E) + " must be finite and > 0");
+    }
+    if (!(c > 0.0) || !std::isfinite(c)) {
+      throw std::invalid_argument(pair_name(i, j) + ": bond strength " + std::to_string(c) +
+                                  " Pa must be finite and > 0 (leave the pair unbonded instead)");
+    }
+    const double G = E / (2.0 * (1.0 + options.poisson));
+    const double A = pi * R * R;
+    const double I = 0.25 * pi * R * R * R * R;
+    const double J = 2.0 * I;
+    BondConstants b{};
+    b.i = i;
+    b.j = j;
+    b.rest = options.rest_length == RestLength::initial ? L : ri + rj;
+    b.kn = E * A / L;
+    b.ks = G * A / L;
+    b.kb = options.bending_factor * E * I / L;
+    b.kt = G * J / L;
+    b.inv_fn_max = options.tan_phi / (A * c);
+    b.inv_fs_max = 1.0 / (A * c);
+    b.inv_mb_max = R * options.tan_phi / (I * c);
+    b.inv_mt_max = R / (J * c);
+    // Reference direction in the mid frame of the pair as it is now (identity for a fresh packing).
+    Quat qm;
+    qm.coeffs() = particles.q[i].coeffs().dot(particles.q[j].coeffs()) >= 0.0
+                      ? Eigen::Vector4d(particles.q[i].coeffs() + particles.q[j].coeffs())
+                      : Eigen::Vector4d(particles.q[i].coeffs() - particles.q[j].coeffs());
+    qm.normalize();
+    b.ref = qm.conjugate() * (d / L);
+    set.constants.push_back(b);
+  }
+  const std::size_t m = set.constants.size();
+  set.broken.assign(m, 0);
+  set.force.assign(m, Vec3::Zero());
+  set.torque_i.assign(m, Vec3::Zero());
+  set.torque_j.assign(m, Vec3::Zero());
+  // Particle → bond ends, in ascending bond order (counting sort).
+  set.end_start.assign(n + 1, 0);
+  for (const BondConstants& b : set.constants) {
+    ++set.end_start[b.i + 1];
+    ++set.end_start[b.j + 1];
+  }
+  for (std::size_t p = 0; p < n; ++p) set.end_start[p + 1] += set.end_start[p];
+  set.end_bond.resize(2 * m);
+  std::vector<std::uint32_t> fill(set.end_start.begin(), set.end_start.end() - 1);
+  for (std::uint32_t k = 0; k < m; ++k) {
+    set.end_bond[fill[set.constants[k].i]++] = 2 * k;
+    set.end_bond[fill[set.constants[k].j]++] = 2 * k + 1;
+  }
+  return set;
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,100 @@
+#pragma once
+/// Parallel bonds in the ESyS-Particle rotational-bond formulation (Wang et al. 2006; ESyS
+/// `BrittleBeamPrms`), with the conventions ESyS leaves questionable made explicit options.
+/// docs/theory.md ("Parallel bond") gives every formula and the reason for each default.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/particles.hpp"
+#include "dem/types.hpp"
+
+namespace rdea::dem {
+
+/// Which length the normal spring is stress-free at.
+enum class RestLength {
+  initial,    ///< the centre distance when the bond is made (the paper's text: Δu_n from the initial distance)
+  sum_radii,  ///< r₁ + r₂, as ESyS's code does (a bond made across a gap starts pre-stressed)
+};
+/// The bond radius R̄ of the cross-section A = πR̄², I = πR̄⁴/4, J = πR̄⁴/2.
+enum class BondRadius {
+  half_distance,  ///< L/2 with L the initial centre distance (ESyS `meanR_scaling`, default)
+  mean_radius,    ///< (r₁ + r₂)/2
+  min_radius,     ///< min(r₁, r₂) (PFC; ESyS with meanR_scaling off)
+};
+/// How a bond takes a property from its two particles' values a and b.
+enum class PairRule {
+  mean,       ///< (a + b)/2 — keeps the mean bond property equal to the mean particle property
+  harmonic,   ///< 2ab/(a + b) — two half-bonds in series (stiffness)
+  geometric,  ///< √(ab)
+  min,        ///< min(a, b) — weakest link (strength)
+};
+
+RestLength parse_rest_length(const std::string& name);
+BondRadius parse_bond_radius(const std::string& name);
+PairRule parse_pair_rule(const std::string& name);
+double combine(PairRule rule, double a, double b);
+
+struct BondOptions {
+  double poisson = 0.25;        ///< Poisson ratio ν of the particles: G = E/(2(1+ν)) [-]
+  double tan_phi = 1.0;         ///< tan φ: tensile strength c/tanφ and the moment strengths [-]
+  RestLength rest_length = RestLength::initial;
+  BondRadius radius = BondRadius::half_distance;
+  double radius_multiplier = 1.0;  ///< λ̄: R̄ = λ̄ × the radius rule [-]
+  double bending_factor = 0.5;     ///< ESyS applies M_b = ½ k_b θ_b; 1 gives the Euler–Bernoulli beam
+  PairRule stiffness_rule = PairRule::mean;  ///< E of the bond from E₁, E₂
+  PairRule strength_rule = PairRule::mean;   ///< c of the bond from c₁, c₂
+};
+
+/// Per-bond constants, derived once from the particles (one cache line and a half per bond;
+/// the force loop reads them in order).
+struct BondConstants {
+  std::uint32_t i, j;  ///< particle indices, i < j
+  double rest;         ///< rest length of the normal spring [m]
+  double kn;           ///< normal stiffness E A / L [N/m]
+  double ks;           ///< shear stiffness G A / L [N/m]
+  double kb;           ///< bending stiffness × bending factor: factor·E I / L [N·m/rad]
+  double kt;           ///< twisting stiffness G J / L [N·m/rad]
+  double inv_fn_max;   ///< 1/F_n,max, F_n,max = A c / tanφ [1/N]
+  double inv_fs_max;   ///< 1/F_s,max, F_s,max = A c [1/N]
+  double inv_mb_max;   ///< 1/M_b,max, M_b,max = I c / (R̄ tanφ) [1/(N·m)]
+  double inv_mt_max;   ///< 1/M_t,max, M_t,max = J c / R̄ [1/(N·m)]
+  Vec3 ref;            ///< bond direction in the pair's mid frame at creation (unit)
+};
+
+/// One broken bond, logged when it breaks.
+struct BreakEvent {
+  double time;                ///< [s]
+  std::uint32_t bond;         ///< index into BondSet::constants
+  Vec3 position;              ///< bond midpoint [m]
+  std::array<double, 4> terms;  ///< F_n/F_n,max (signed), |F_s|/F_s,max, |M_b|/M_b,max, |M_t|/M_t,max
+  double energy;              ///< strain energy the bond held [J]
+};
+
+/// The bonds of a scene: constants, broken flags, the last force pass's per-bond results and
+/// the particle → bond-end lists used to gather them in a fixed order.
+struct BondSet {
+  std::vector<BondConstants> constants;
+  std::vector<std::uint8_t> broken;
+  std::size_t n_broken = 0;
+  // Per-bond results of the last force pass: force on i (j gets −force), torques on i and j.
+  std::vector<Vec3> force, torque_i, torque_j;
+  // Bond ends of particle p: end_bond[end_start[p] .. end_start[p+1]), entry = 2·bond + side
+  // (side 0: the bond's i, side 1: its j); ascending, so the gather order is fixed.
+  std::vector<std::uint32_t> end_start, end_bond;
+
+  [[nodiscard]] std::size_t size() const { return constants.size(); }
+  [[nodiscard]] std::size_t intact() const { return constants.size() - n_broken; }
+  /// True when particles a and b share an intact bond (a bond excludes their contact).
+  [[nodiscard]] bool bonded(std::uint32_t a, std::uint32_t b) const;
+};
+
+/// Builds the bonds of the given pairs from the particles' current state (positions,
+/// orientations, E, c), checking every pair (distinct, in range, no duplicates, finite positive
+/// properties). Throws std::invalid_argument naming the pair.
+BondSet make_bonds(const Particles& particles, const std::vector<std::array<std::uint32_t, 2>>& pairs,
+                   const BondOptions& options);
+
+}  // namespace rdea::dem

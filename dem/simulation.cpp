@@ -1,0 +1,584 @@
+#include "dem/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "dem/bond_kernels.hpp"
+#include "dem/cell_list.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rdea::dem {
+
+DampingType parse_damping(const std::string& name) {
+  if (name == "none") return DampingType::none;
+  if (name == "viscous") return DampingType::viscous;
+  if (name == "local") return DampingType::local;
+  throw std::invalid_argument("unknown damping type '" + name + "'; accepted: none, viscous, local");
+}
+
+namespace {
+
+// [begin, end) of the share of n items that thread t of T takes: contiguous blocks in thread
+// order, so per-thread lists concatenated in thread order are in item order.
+inline std::pair<std::size_t, std::size_t> block(std::size_t n, int t, int T) {
+  const std::size_t per = n / static_cast<std::size_t>(T);
+  const std::size_t extra = n % static_cast<std::size_t>(T);
+  const auto tt = static_cast<std::size_t>(t);
+  const std::size_t begin = tt * per + std::min(tt, extra);
+  return {begin, begin + per + (tt < extra ? 1 : 0)};
+}
+
+std::string at(std::size_t i, const Vec3& x) {
+  std::ostringstream s;
+  s << "particle " << i << " at (" << x.x() << ", " << x.y() << ", " << x.z() << ")";
+  return s.str();
+}
+
+}  // namespace
+
+Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& options)
+    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)) {
+  const std::size_t n = p_.size();
+  if (n == 0) throw std::invalid_argument("a DEM scene needs at least one particle");
+  if (bonds_.end_start.size() != n + 1) {
+    throw std::invalid_argument("the bond set was built for another particle count");
+  }
+  if (opt_.damping.type == DampingType::viscous && !(opt_.damping.coefficient >= 0.0)) {
+    throw std::invalid_argument("viscous damping coefficient must be >= 0 [1/s]");
+  }
+  if (opt_.damping.type == DampingType::local &&
+      !(opt_.damping.coefficient >= 0.0 && opt_.damping.coefficient < 1.0)) {
+    throw std::invalid_argument("local damping coefficient must be in [0, 1)");
+  }
+  if (opt_.check_interval < 1) opt_.check_interval = 1;
+  break_candidates_.resize(static_cast<std::size_t>(threads_));
+  for (auto& c : break_candidates_) c.reserve(64);
+  damping_work_.assign(n, 0.0);
+  x0_ = p_.x;
+  max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
+  const double min_radius = *std::min_element(p_.radius.begin(), p_.radius.end());
+  skin_ = opt_.contacts.skin * min_radius;
+
+  if (opt_.platens.enabled) {
+    if (!(opt_.platens.strain_rate > 0.0)) throw std::invalid_argument("platen strain rate must be > 0");
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+    Vec3 hi = -lo;
+    for (std::size_t i = 0; i < n; ++i) {
+      lo = lo.cwiseMin(p_.x[i] - Vec3::Constant(p_.radius[i]));
+      hi = hi.cwiseMax(p_.x[i] + Vec3::Constant(p_.radius[i]));
+    }
+    // Platens start touching the lowest and the highest particle.
+    platen_.z_bottom = lo.z();
+    platen_.z_top = hi.z();
+    platen_.height0 = hi.z() - lo.z();
+    platen_.area = (hi.x() - lo.x()) * (hi.y() - lo.y());
+    wall_k_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      // A rigid wall is the mirror image of the particle: the whole spring is the particle's half.
+      const double R = opt_.contacts.radius_multiplier * p_.radius[i];
+      wall_k_[i] = p_.young[i] * std::numbers::pi * R * R / p_.radius[i];
+    }
+  }
+  if (opt_.contacts.enabled || opt_.platens.enabled) rebuild_neighbours();
+  critical_dt_ = compute_critical_dt();
+  // A scene without any stiffness (free particles) has no limit; its step must be set.
+  dt_ = std::isfinite(critical_dt_) ? 0.5 * critical_dt_ : 0.0;
+}
+
+double Simulation::compute_critical_dt() const {
+  // Block Gershgorin bound on M^{-1/2} K M^{-1/2} for the linearised bonds (docs/theory.md):
+  // per bond, ‖K_tt‖ = max(k_n, k_s), ‖K_tr‖ = k_s d/2, ‖K_rr‖ = k_s d²/4 + max(k_b, k_t).
+  const std::size_t n = p_.size();
+  std::vector<double> row_t(n, 0.0), row_r(n, 0.0);
+  const bool rot = opt_.rotation;
+  for (std::size_t k = 0; k < bonds_.size(); ++k) {
+    if (bonds_.broken[k] != 0U) continue;
+    const BondConstants& b = bonds_.constants[k];
+    const double d = (p_.x[b.j] - p_.x[b.i]).norm();
+    const double ktt = std::max(b.kn, b.ks);
+    const double ktr = 0.5 * b.ks * d;
+    const double krr = 0.25 * b.ks * d * d + std::max(b.kb, b.kt);
+    const std::uint32_t ends[2] = {b.i, b.j};
+    for (int side = 0; side < 2; ++side) {
+      const std::uint32_t a = ends[side];
+      const std::uint32_t o = ends[1 - side];
+      const double ma = p_.mass[a], mo = p_.mass[o], Ia = p_.inertia[a], Io = p_.inertia[o];
+      row_t[a] += ktt * (1.0 / ma + 1.0 / std::sqrt(ma * mo));
+      if (rot) {
+        row_t[a] += ktr * (1.0 / std::sqrt(ma * Ia) + 1.0 / std::sqrt(ma * Io));
+        row_r[a] += ktr * (1.0 / std::sqrt(Ia * ma) + 1.0 / std::sqrt(Ia * mo)) +
+                    krr * (1.0 / Ia + 1.0 / std::sqrt(Ia * Io));
+      }
+    }
+  }
+  // Contacts in the Verlet list (pairs within the skin), as bonds of length r₁ + r₂.
+  for (const Contact& c : contacts_) {
+    const double li = p_.radius[c.i];  // contact-point arms at first touch
+    const double lj = p_.radius[c.j];
+    const double ktt = std::max(c.kn, c.ks);
+    const std::uint32_t ends[2] = {c.i, c.j};
+    const double arm[2] = {li, lj};
+    for (int side = 0; side < 2; ++side) {
+      const std::uint32_t a = ends[side];
+      const std::uint32_t o = ends[1 - side];
+      const double ma = p_.mass[a], mo = p_.mass[o], Ia = p_.inertia[a], Io = p_.inertia[o];
+      row_t[a] += ktt * (1.0 / ma + 1.0 / std::sqrt(ma * mo));
+      if (rot && opt_.contacts.friction) {
+        const double ktr = c.ks * std::max(li, lj);
+        const double krr = c.ks * arm[side] * std::max(li, lj);
+        row_t[a] += ktr * (1.0 / std::sqrt(ma * Ia) + 1.0 / std::sqrt(ma * Io));
+        row_r[a] += ktr * (1.0 / std::sqrt(Ia * ma) + 1.0 / std::sqrt(Ia * mo)) +
+                    krr * (1.0 / Ia + 1.0 / std::sqrt(Ia * Io));
+      }
+    }
+  }
+  double lambda = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double t = row_t[i];
+    if (opt_.platens.enabled) t += wall_k_[i] / p_.mass[i];
+    lambda = std::max({lambda, t, row_r[i]});
+  }
+  if (!(lambda > 0.0)) return std::numeric_limits<double>::infinity();
+  return 2.0 / std::sqrt(lambda);
+}
+
+void Simulation::set_time_step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) {
+    throw std::invalid_argument("time step must be finite and > 0; got " + std::to_string(dt));
+  }
+  if (dt > critical_dt_) {
+    std::ostringstream s;
+    s.precision(4);
+    s << "time step " << dt << " s exceeds the stability limit " << critical_dt_
+      << " s of this scene (from its stiffest bond and lightest particle); use at most that";
+    throw std::invalid_argument(s.str());
+  }
+  dt_ = dt;
+}
+
+std::size_t Simulation::active_contacts() const {
+  std::size_t count = 0;
+  for (const Contact& c : contacts_) {
+    const double reach = p_.radius[c.i] + p_.radius[c.j];
+    if ((p_.x[c.j] - p_.x[c.i]).squaredNorm() < reach * reach) ++count;
+  }
+  return count;
+}
+
+bool Simulation::needs_rebuild() const {
+  if (bonds_changed_) return true;
+  const double limit = 0.5 * skin_ - wall_travel_;
+  if (limit <= 0.0) return true;
+  const double limit2 = limit * limit;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((p_.x[i] - x_at_build_[i]).squaredNorm() > limit2) return true;
+  }
+  return false;
+}
+
+void Simulation::rebuild_neighbours() {
+  ++rebuilds_;
+  const std::size_t n = p_.size();
+  x_at_build_ = p_.x;
+  wall_travel_ = 0.0;
+  bonds_changed_ = false;
+  if (opt_.platens.enabled) {
+    near_bottom_.clear();
+    near_top_.clear();
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (p_.x[i].z() - p_.radius[i] - skin_ < platen_.z_bottom) near_bottom_.push_back(i);
+      if (p_.x[i].z() + p_.radius[i] + skin_ > platen_.z_top) near_top_.push_back(i);
+    }
+  }
+  if (!opt_.contacts.enabled) return;
+
+  Box box{Vec3::Constant(std::numeric_limits<double>::infinity()),
+          Vec3::Constant(-std::numeric_limits<double>::infinity())};
+  for (const Vec3& x : p_.x) {
+    box.lo = box.lo.cwiseMin(x);
+    box.hi = box.hi.cwiseMax(x);
+  }
+  const double cutoff = 2.0 * max_radius_ + skin_;
+  // Fragments flying apart must not make the grid huge: at most ~64 cells per axis.
+  const double cell = std::max(cutoff, (box.hi - box.lo).maxCoeff() / 64.0);
+  CellList cells;
+  cells.build(p_.x, box, cell);
+  contacts_next_.clear();
+  const double G_factor = 1.0 / (2.0 * (1.0 + opt_.contacts.poisson));
+  cells.for_each_candidate_pair([&](std::uint32_t a, std::uint32_t b) {
+    const std::uint32_t i = std::min(a, b);
+    const std::uint32_t j = std::max(a, b);
+    const double reach = p_.radius[i] + p_.radius[j] + skin_;
+    if ((p_.x[j] - p_.x[i]).squaredNorm() >= reach * reach) return;
+    if (bonds_.bonded(i, j)) return;
+    Contact c{};
+    c.i = i;
+    c.j = j;
+    const double L = p_.radius[i] + p_.radius[j];
+    double R = 0.5 * L;
+    if (opt_.contacts.radius == BondRadius::min_radius) R = std::min(p_.radius[i], p_.radius[j]);
+    R *= opt_.contacts.radius_multiplier;
+    const double E = combine(opt_.contacts.stiffness_rule, p_.young[i], p_.young[j]);
+    c.kn = E * std::numbers::pi * R * R / L;
+    c.ks = c.kn * G_factor;
+    c.mu = 0.5 * (p_.friction[i] + p_.friction[j]);
+    c.ft.setZero();
+    c.dissipated = 0.0;
+    contacts_next_.push_back(c);
+  });
+  std::sort(contacts_next_.begin(), contacts_next_.end(),
+            [](const Contact& x, const Contact& y) { return x.key() < y.key(); });
+  // Carry the shear history and the dissipation of pairs that stay in the list.
+  std::size_t o = 0;
+  for (Contact& c : contacts_next_) {
+    while (o < contacts_.size() && contacts_[o].key() < c.key()) retired_friction_ += contacts_[o++].dissipated;
+    if (o < contacts_.size() && contacts_[o].key() == c.key()) {
+      c.ft = contacts_[o].ft;
+      c.dissipated = contacts_[o].dissipated;
+      ++o;
+    }
+  }
+  for (; o < contacts_.size(); ++o) retired_friction_ += contacts_[o].dissipated;
+  contacts_.swap(contacts_next_);
+  const std::size_t m = contacts_.size();
+  contact_force_.resize(m);
+  contact_torque_i_.resize(m);
+  contact_torque_j_.resize(m);
+  contact_end_start_.assign(n + 1, 0);
+  for (const Contact& c : contacts_) {
+    ++contact_end_start_[c.i + 1];
+    ++contact_end_start_[c.j + 1];
+  }
+  for (std::size_t q = 0; q < n; ++q) contact_end_start_[q + 1] += contact_end_start_[q];
+  contact_end_.resize(2 * m);
+  std::vector<std::uint32_t> fill(contact_end_start_.begin(), contact_end_start_.end() - 1);
+  for (std::uint32_t k = 0; k < m; ++k) {
+    contact_end_[fill[contacts_[k].i]++] = 2 * k;
+    contact_end_[fill[contacts_[k].j]++] = 2 * k + 1;
+  }
+}
+
+template <bool Rotation>
+void Simulation::bond_pass() {
+  const std::size_t m = bonds_.size();
+  const BondConstants* const bc = bonds_.constants.data();
+  const std::uint8_t* const broken = bonds_.broken.data();
+  const Vec3* const x = p_.x.data();
+  const Quat* const q = p_.q.data();
+  Vec3* const bf = bonds_.force.data();
+  Vec3* const bti = bonds_.torque_i.data();
+  Vec3* const btj = bonds_.torque_j.data();
+  const int T = threads_;
+  // Hot loop: one pass over the bond constants in order, writing per-bond results (no
+  // scatter, so no atomics); the gather below sums them per particle in a fixed order.
+#pragma omp parallel num_threads(T) if (T > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    auto [k0, k1] = block(m, t, T);
+    std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
+    cand.clear();
+    for (std::size_t k = k0; k < k1; ++k) {
+      if (broken[k] != 0U) continue;
+      const BondConstants& c = bc[k];
+      const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], bf[k], bti[k], btj[k]);
+      if (crit >= 1.0 || !std::isfinite(crit)) cand.push_back(static_cast<std::uint32_t>(k));
+    }
+  }
+  // Breakage, serially in bond order: log, release the energy, drop the force.
+  for (const auto& cand : break_candidates_) {
+    for (std::uint32_t k : cand) {
+      const BondConstants& c = bc[k];
+      std::array<double, 4> terms{};
+      Vec3 f, ti, tj;
+      const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], f, ti, tj, &terms);
+      if (!std::isfinite(crit)) {
+        throw NumericalFailure("bond " + std::to_string(k) + " between particles " + std::to_string(c.i) + " and " +
+                               std::to_string(c.j) + " has a non-finite force at t = " + std::to_string(time_) + " s");
+      }
+      const double e = bond_energy<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j]);
+      broken_energy_ += e;
+      if (opt_.log_breaks) breaks_.push_back({time_, k, 0.5 * (x[c.i] + x[c.j]), terms, e});
+      bonds_.broken[k] = 1;
+      ++bonds_.n_broken;
+      bf[k].setZero();
+      bti[k].setZero();
+      btj[k].setZero();
+      bonds_changed_ = true;
+    }
+  }
+  // Gather per particle, bond ends in ascending order.
+  const std::size_t n = p_.size();
+  const std::uint32_t* const es = bonds_.end_start.data();
+  const std::uint32_t* const eb = bonds_.end_bond.data();
+  Vec3* const f = p_.f.data();
+  Vec3* const tq = p_.t.data();
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 fs = Vec3::Zero();
+    Vec3 ts = Vec3::Zero();
+    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
+      const std::uint32_t k = eb[e] >> 1U;
+      if ((eb[e] & 1U) == 0U) {
+        fs += bf[k];
+        if constexpr (Rotation) ts += bti[k];
+      } else {
+        fs -= bf[k];
+        if constexpr (Rotation) ts += btj[k];
+      }
+    }
+    f[i] = fs;
+    tq[i] = ts;
+  }
+}
+
+template <bool Rotation, bool Friction>
+void Simulation::contact_pass() {
+  const std::size_t m = contacts_.size();
+  Contact* const cs = contacts_.data();
+  const Vec3* const x = p_.x.data();
+  const Vec3* const v = p_.v.data();
+  const Vec3* const w = p_.w.data();
+  const double* const r = p_.radius.data();
+  Vec3* const cf = contact_force_.data();
+  Vec3* const cti = contact_torque_i_.data();
+  Vec3* const ctj = contact_torque_j_.data();
+  const double dt = dt_;
+  const bool rotate = opt_.contacts.rotate_history;
+  const int T = threads_;
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t k = 0; k < m; ++k) {
+    Contact& c = cs[k];
+    const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+    contact_force<Rotation, Friction>(c, kin, dt, rotate, cf[k], cti[k], ctj[k]);
+  }
+  const std::size_t n = p_.size();
+  const std::uint32_t* const es = contact_end_start_.data();
+  const std::uint32_t* const ce = contact_end_.data();
+  Vec3* const f = p_.f.data();
+  Vec3* const tq = p_.t.data();
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
+      const std::uint32_t k = ce[e] >> 1U;
+      if ((ce[e] & 1U) == 0U) {
+        f[i] += cf[k];
+        if constexpr (Rotation) tq[i] += cti[k];
+      } else {
+        f[i] -= cf[k];
+        if constexpr (Rotation) tq[i] += ctj[k];
+      }
+    }
+  }
+}
+
+void Simulation::platen_pass() {
+  // Frictionless rigid platens normal to z; serial over the (surface) particles near them.
+  double fb = 0.0, ft = 0.0, e = 0.0;
+  for (std::uint32_t i : near_bottom_) {
+    const double overlap = platen_.z_bottom - (p_.x[i].z() - p_.radius[i]);
+    if (overlap > 0.0) {
+      const double force = wall_k_[i] * overlap;
+      p_.f[i].z() += force;
+      fb += force;
+      e += 0.5 * force * overlap;
+    }
+  }
+  for (std::uint32_t i : near_top_) {
+    const double overlap = p_.x[i].z() + p_.radius[i] - platen_.z_top;
+    if (overlap > 0.0) {
+      const double force = wall_k_[i] * overlap;
+      p_.f[i].z() -= force;
+      ft += force;
+      e += 0.5 * force * overlap;
+    }
+  }
+  platen_.force_bottom = fb;
+  platen_.force_top = ft;
+  wall_energy_ = e;
+}
+
+void Simulation::set_external_force(std::uint32_t i, const Vec3& force) {
+  if (i >= p_.size()) throw std::invalid_argument("external force on particle " + std::to_string(i) + ": no such particle");
+  for (auto& [k, f] : external_) {
+    if (k == i) {
+      f = force;
+      return;
+    }
+  }
+  external_.emplace_back(i, force);
+}
+
+void Simulation::body_forces() {
+  for (const auto& [i, force] : external_) p_.f[i] += force;
+  const std::size_t n = p_.size();
+  const bool gravity = opt_.gravity.squaredNorm() > 0.0;
+  const DampingType damping = opt_.damping.type;
+  const double nu = opt_.damping.coefficient;
+  if (!gravity && (damping == DampingType::none || nu == 0.0)) return;
+  const Vec3 g = opt_.gravity;
+  const double dt = dt_;
+  const bool rot = opt_.rotation;
+  const int T = threads_;
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (gravity) p_.f[i] += p_.mass[i] * g;
+    // v is the half-step velocity here; its work over the step is F_d·v dt.
+    if (damping == DampingType::viscous) {
+      const Vec3 fd = (-nu * p_.mass[i]) * p_.v[i];
+      p_.f[i] += fd;
+      double work = -fd.dot(p_.v[i]);
+      if (rot) {
+        const Vec3 td = (-nu * p_.inertia[i]) * p_.w[i];
+        p_.t[i] += td;
+        work -= td.dot(p_.w[i]);
+      }
+      damping_work_[i] += work * dt;
+    } else if (damping == DampingType::local) {
+      double work = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double fd = -nu * std::abs(p_.f[i][a]) * (p_.v[i][a] > 0.0 ? 1.0 : (p_.v[i][a] < 0.0 ? -1.0 : 0.0));
+        p_.f[i][a] += fd;
+        work -= fd * p_.v[i][a];
+        if (rot) {
+          const double td = -nu * std::abs(p_.t[i][a]) * (p_.w[i][a] > 0.0 ? 1.0 : (p_.w[i][a] < 0.0 ? -1.0 : 0.0));
+          p_.t[i][a] += td;
+          work -= td * p_.w[i][a];
+        }
+      }
+      damping_work_[i] += work * dt;
+    }
+  }
+}
+
+void Simulation::compute_forces() {
+  if (opt_.rotation) {
+    bond_pass<true>();
+  } else {
+    bond_pass<false>();
+  }
+  if ((opt_.contacts.enabled || opt_.platens.enabled) && needs_rebuild()) rebuild_neighbours();
+  if (opt_.contacts.enabled) {
+    if (opt_.rotation) {
+      if (opt_.contacts.friction) contact_pass<true, true>(); else contact_pass<true, false>();
+    } else {
+      if (opt_.contacts.friction) contact_pass<false, true>(); else contact_pass<false, false>();
+    }
+  }
+  if (opt_.platens.enabled) platen_pass();
+  body_forces();
+}
+
+void Simulation::step() {
+  if (!(dt_ > 0.0)) throw std::logic_error("Simulation::step: no stiffness limits this scene's step; call set_time_step");
+  if (!started_) {
+    compute_forces();
+    std::fill(damping_work_.begin(), damping_work_.end(), 0.0);  // no step taken yet
+    initial_energy_ = stored_and_kinetic();
+    started_ = true;
+  }
+  const std::size_t n = p_.size();
+  const double h = 0.5 * dt_;
+  const double dt = dt_;
+  const bool rot = opt_.rotation;
+  const int T = threads_;
+  // Kick (half step) and drift.
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
+    p_.x[i] += dt * p_.v[i];
+    if (rot) {
+      p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
+      // Exact rotation by ω dt for the half-step ω (spheres: no gyroscopic term), renormalised.
+      p_.q[i] = quaternion_from_rotation_vector(dt * p_.w[i]) * p_.q[i];
+      p_.q[i].normalize();
+    }
+  }
+  double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
+  if (opt_.platens.enabled) {
+    fb_old = platen_.force_bottom;
+    ft_old = platen_.force_top;
+    zb_old = platen_.z_bottom;
+    zt_old = platen_.z_top;
+    const double ramp = opt_.platens.ramp_time > 0.0 ? std::min(1.0, (time_ + h) / opt_.platens.ramp_time) : 1.0;
+    platen_speed_ = 0.5 * opt_.platens.strain_rate * platen_.height0 * ramp;
+    platen_.z_bottom += platen_speed_ * dt;
+    platen_.z_top -= platen_speed_ * dt;
+    wall_travel_ += platen_speed_ * dt;
+  }
+  time_ += dt;
+  ++steps_;
+  compute_forces();
+  if (opt_.platens.enabled) {
+    // Trapezoidal work of the platen forces over the platen displacement.
+    platen_work_ += 0.5 * (fb_old + platen_.force_bottom) * (platen_.z_bottom - zb_old) +
+                    0.5 * (ft_old + platen_.force_top) * (zt_old - platen_.z_top);
+  }
+  // Second kick.
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
+    if (rot) p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
+  }
+  if (steps_ % static_cast<std::uint64_t>(opt_.check_interval) == 0) check_finite();
+}
+
+void Simulation::check_finite() const {
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!p_.x[i].allFinite() || !p_.v[i].allFinite() || !p_.w[i].allFinite()) {
+      throw NumericalFailure(at(i, p_.x[i]) + " has a non-finite position or velocity at t = " +
+                             std::to_string(time_) + " s (step " + std::to_string(steps_) +
+                             "); the time step is probably too large for this scene");
+    }
+  }
+}
+
+double Simulation::stored_and_kinetic() const {
+  const EnergyReport e = energy();
+  return e.kinetic + e.bonds + e.contacts + e.gravity;
+}
+
+EnergyReport Simulation::energy() const {
+  EnergyReport e;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    e.kinetic += 0.5 * p_.mass[i] * p_.v[i].squaredNorm();
+    if (opt_.rotation) e.kinetic += 0.5 * p_.inertia[i] * p_.w[i].squaredNorm();
+    e.damping += damping_work_[i];
+    e.gravity -= p_.mass[i] * opt_.gravity.dot(p_.x[i] - x0_[i]);
+  }
+  for (const auto& [i, force] : external_) e.gravity -= force.dot(p_.x[i] - x0_[i]);
+  for (std::size_t k = 0; k < bonds_.size(); ++k) {
+    if (bonds_.broken[k] != 0U) continue;
+    const BondConstants& c = bonds_.constants[k];
+    e.bonds += opt_.rotation ? bond_energy<true>(c, p_.x[c.i], p_.x[c.j], p_.q[c.i], p_.q[c.j])
+                             : bond_energy<false>(c, p_.x[c.i], p_.x[c.j], p_.q[c.i], p_.q[c.j]);
+  }
+  e.friction = retired_friction_;
+  for (const Contact& c : contacts_) {
+    e.contacts += contact_energy(c, p_.x[c.i], p_.x[c.j], p_.radius[c.i], p_.radius[c.j]);
+    e.friction += c.dissipated;
+  }
+  e.contacts += wall_energy_;
+  e.broken = broken_energy_;
+  e.platen_work = platen_work_;
+  const double now = e.kinetic + e.bonds + e.contacts + e.gravity;
+  e.residual = now + e.damping + e.friction + e.broken - initial_energy_ - e.platen_work;
+  const double scale = std::max({std::abs(e.platen_work), std::abs(initial_energy_), std::abs(now),
+                                 std::numeric_limits<double>::min()});
+  e.relative_residual = std::abs(e.residual) / scale;
+  return e;
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,178 @@
+#pragma once
+/// A DEM scene and its time integration: bonded particles, optional frictional contacts,
+/// optional rigid platens, damping and gravity. Only what the options enable is computed.
+/// docs/theory.md ("DEM engine") has the equations, the step order and the units.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dem/bonds.hpp"
+#include "dem/contact_kernels.hpp"
+#include "dem/particles.hpp"
+#include "dem/types.hpp"
+
+namespace rdea::dem {
+
+enum class DampingType {
+  none,
+  viscous,  ///< F = −ν m v, M = −ν I ω (ESyS LinDamping/RotDamping, absolute velocity) — ν in 1/s
+  local,    ///< F_k = −λ |F_k| sign(v_k) per component (Cundall's non-viscous local damping) — λ in [0, 1)
+};
+DampingType parse_damping(const std::string& name);
+
+struct DampingOptions {
+  DampingType type = DampingType::none;
+  double coefficient = 0.0;  ///< ν [1/s] for viscous, λ [-] for local
+};
+
+struct ContactOptions {
+  bool enabled = true;         ///< contacts between unbonded (never bonded or broken) pairs
+  bool friction = true;        ///< shear spring with Coulomb limit; off: normal spring only
+  bool rotate_history = true;  ///< turn the stored shear force into the current tangent plane
+  double skin = 0.3;           ///< Verlet skin as a fraction of the smallest radius [-]
+  double poisson = 0.25;       ///< ν of the particles for the contact shear stiffness [-]
+  BondRadius radius = BondRadius::half_distance;  ///< contact radius rule, as for bonds (L = r₁ + r₂)
+  double radius_multiplier = 1.0;
+  PairRule stiffness_rule = PairRule::mean;  ///< E of the contact from E₁, E₂
+};
+
+struct PlatenOptions {
+  bool enabled = false;
+  double strain_rate = 1.0;  ///< axial strain rate ε̇ [1/s]; each platen moves at ½ ε̇ H₀
+  double ramp_time = 0.0;    ///< platen speed ramps linearly from 0 over this time [s]
+};
+
+struct SceneOptions {
+  bool rotation = true;  ///< integrate orientations and apply torques
+  ContactOptions contacts;
+  DampingOptions damping;
+  Vec3 gravity = Vec3::Zero();  ///< [m/s²]
+  PlatenOptions platens;
+  int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
+  bool log_breaks = true;       ///< keep a BreakEvent per broken bond
+  int check_interval = 100;     ///< steps between checks for non-finite state
+};
+
+/// Thrown when a scene goes numerically wrong (non-finite state); the message says where.
+class NumericalFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Terms of the energy balance; work of the platens = change of (kinetic + stored) + dissipated.
+struct EnergyReport {
+  double kinetic = 0.0;       ///< ½mv² + ½Iω² [J]
+  double bonds = 0.0;         ///< elastic energy of intact bonds [J]
+  double contacts = 0.0;      ///< elastic energy of contacts and platen contacts [J]
+  double gravity = 0.0;       ///< potential of gravity and external loads −Σ (m g + F)·(x − x₀) [J]
+  double damping = 0.0;       ///< dissipated by damping so far [J]
+  double friction = 0.0;      ///< dissipated by contact slip (and shear released at separation) [J]
+  double broken = 0.0;        ///< elastic energy released by bond breakage [J]
+  double platen_work = 0.0;   ///< work done by the platens on the particles [J]
+  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen work [J]
+  double relative_residual = 0.0;  ///< |residual| / max(platen work, initial energy, stored + kinetic)
+};
+
+struct PlatenState {
+  double z_bottom = 0.0, z_top = 0.0;  ///< platen positions [m]
+  double height0 = 0.0;                ///< initial separation H₀ [m]
+  double area = 0.0;                   ///< loaded cross-section of the sample [m²]
+  double force_bottom = 0.0;           ///< force of the bottom platen on the particles, +z [N]
+  double force_top = 0.0;              ///< force of the top platen on the particles, −z positive [N]
+  [[nodiscard]] double stress() const { return 0.5 * (force_bottom + force_top) / area; }  ///< axial, compression + [Pa]
+  [[nodiscard]] double strain() const { return 1.0 - (z_top - z_bottom) / height0; }       ///< axial, shortening + [-]
+};
+
+class Simulation {
+ public:
+  Simulation(Particles particles, BondSet bonds, const SceneOptions& options);
+
+  /// A rigorous lower bound of the leapfrog stability limit 2/ω_max of the linearised scene
+  /// (bonds, and platen contact for every particle), from Gershgorin's theorem on the
+  /// mass-scaled stiffness [s].
+  [[nodiscard]] double critical_time_step() const { return critical_dt_; }
+  /// Sets the step; refuses one above the stability limit (the message names the limit).
+  void set_time_step(double dt);
+  [[nodiscard]] double time_step() const { return dt_; }
+
+  /// One velocity-Verlet step.
+  void step();
+  void run(std::size_t steps) {
+    for (std::size_t k = 0; k < steps; ++k) step();
+  }
+  /// Recomputes all forces at the current state (the step does this itself).
+  void compute_forces();
+
+  [[nodiscard]] double time() const { return time_; }
+  [[nodiscard]] std::uint64_t steps() const { return steps_; }
+  [[nodiscard]] const Particles& particles() const { return p_; }
+  /// Direct access for setting up a scene (velocities, displacements); call compute_forces after.
+  Particles& particles() { return p_; }
+  [[nodiscard]] const BondSet& bonds() const { return bonds_; }
+  [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
+  [[nodiscard]] std::size_t active_contacts() const;
+  [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
+  [[nodiscard]] const PlatenState& platens() const { return platen_; }
+  [[nodiscard]] EnergyReport energy() const;
+  [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
+  /// A constant external force on particle i (a load; its work enters the energy balance).
+  void set_external_force(std::uint32_t i, const Vec3& force);
+
+ private:
+  template <bool Rotation>
+  void bond_pass();
+  template <bool Rotation, bool Friction>
+  void contact_pass();
+  void platen_pass();
+  void body_forces();
+  void rebuild_neighbours();
+  [[nodiscard]] bool needs_rebuild() const;
+  void check_finite() const;
+  [[nodiscard]] double stored_and_kinetic() const;
+  double compute_critical_dt() const;
+
+  Particles p_;
+  BondSet bonds_;
+  SceneOptions opt_;
+  int threads_ = 1;
+  double dt_ = 0.0;
+  double critical_dt_ = 0.0;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+
+  // Breakage
+  std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending bonds
+  std::vector<BreakEvent> breaks_;
+  double broken_energy_ = 0.0;
+  bool bonds_changed_ = false;
+
+  // Contacts: Verlet list of unbonded pairs within r₁ + r₂ + skin, sorted by key.
+  std::vector<Contact> contacts_, contacts_next_;
+  std::vector<Vec3> contact_force_, contact_torque_i_, contact_torque_j_;
+  std::vector<std::uint32_t> contact_end_start_, contact_end_;
+  std::vector<Vec3> x_at_build_;
+  double skin_ = 0.0;
+  double retired_friction_ = 0.0;
+  std::uint64_t rebuilds_ = 0;
+  double max_radius_ = 0.0;
+
+  // Platens
+  PlatenState platen_;
+  double platen_speed_ = 0.0;   // current speed of each platen [m/s]
+  double wall_travel_ = 0.0;    // platen travel since the last neighbour build [m]
+  double platen_work_ = 0.0;
+  double wall_energy_ = 0.0;    // elastic energy of particle–platen contacts at the last pass
+  std::vector<std::uint32_t> near_bottom_, near_top_;
+  std::vector<double> wall_k_;  // particle–platen normal stiffness π E r [N/m]
+
+  // Energy bookkeeping
+  std::vector<double> damping_work_;  // per particle [J]
+  std::vector<Vec3> x0_;              // positions at construction (gravity potential)
+  std::vector<std::pair<std::uint32_t, Vec3>> external_;  // constant loads
+  double initial_energy_ = 0.0;
+  bool started_ = false;  // initial energy taken and forces of the initial state computed
+};
+
+}  // namespace rdea::dem

@@ -1,0 +1,66 @@
+#pragma once
+// Small scenes for the DEM verification tests, with the paper's material (E = 3.1 GPa,
+// c = 13 MPa, ρ = 2650 kg/m³) unless a test says otherwise.
+
+#include <array>
+#include <cstdint>
+#include <numbers>
+#include <vector>
+
+#include "dem/bonds.hpp"
+#include "dem/particles.hpp"
+#include "dem/simulation.hpp"
+
+namespace rdea::test {
+
+inline constexpr double kYoung = 3.1e9;
+inline constexpr double kStrength = 13e6;
+inline constexpr double kDensity = 2650.0;
+inline constexpr double kFriction = 0.577;
+
+/// Particles of the given centres and radii with the paper's material.
+inline dem::Particles spheres(const std::vector<dem::Vec3>& x, const std::vector<double>& r) {
+  return dem::Particles::spheres(x, r, kDensity, kYoung, kStrength, kFriction);
+}
+
+/// Scene options for bonded tests: no contacts, no platens, no damping.
+inline dem::SceneOptions bonded_only(bool rotation = true) {
+  dem::SceneOptions o;
+  o.rotation = rotation;
+  o.contacts.enabled = false;
+  return o;
+}
+
+/// A bonded pair along unit axis `axis`, radius r each, touching.
+struct Pair {
+  dem::Particles particles;
+  dem::BondSet bonds;
+};
+inline Pair bonded_pair(const dem::Vec3& axis, double r = 0.75e-3, const dem::BondOptions& options = {}) {
+  Pair p{spheres({dem::Vec3::Zero(), 2.0 * r * axis.normalized()}, {r, r}), {}};
+  p.bonds = dem::make_bonds(p.particles, {{0, 1}}, options);
+  return p;
+}
+
+/// Theory of one bond (docs/theory.md): the stiffnesses and strengths of the ESyS formulas.
+struct BondTheory {
+  double L, R, A, I, J, E, G, kn, ks, kb, kt, fn_max, fs_max, mb_max, mt_max;
+  BondTheory(double length, double radius, const dem::BondOptions& o = {}, double E_ = kYoung, double c = kStrength)
+      : L(length), R(radius), E(E_) {
+    const double pi = std::numbers::pi;
+    A = pi * R * R;
+    I = pi * R * R * R * R / 4.0;
+    J = 2.0 * I;
+    G = E / (2.0 * (1.0 + o.poisson));
+    kn = E * A / L;
+    ks = G * A / L;
+    kb = o.bending_factor * E * I / L;
+    kt = G * J / L;
+    fn_max = A * c / o.tan_phi;
+    fs_max = A * c;
+    mb_max = I * c / (R * o.tan_phi);
+    mt_max = J * c / R;
+  }
+};
+
+}  // namespace rdea::test

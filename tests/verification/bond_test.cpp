@@ -1,0 +1,293 @@
+// Parallel bond (paper eqs 1–4, ESyS rotational bond): force and moment versus displacement and
+// rotation for each mode, breakage exactly at criterion 1, objectivity, particle-order symmetry.
+// Expected values come from the stiffness and strength formulas (tests/dem_support.hpp).
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dem/bond_kernels.hpp"
+#include "tests/dem_support.hpp"
+
+using rdea::dem::Quat;
+using rdea::dem::Vec3;
+using namespace rdea::test;
+
+namespace {
+
+struct Result {
+  Vec3 f_i, t_i, t_j;
+  double criterion;
+  std::array<double, 4> terms;
+};
+
+Result evaluate(const rdea::dem::BondSet& bonds, const rdea::dem::Particles& p, std::size_t k = 0) {
+  Result r{};
+  const auto& c = bonds.constants[k];
+  r.criterion = rdea::dem::bond_force<true>(c, p.x[c.i], p.x[c.j], p.q[c.i], p.q[c.j], r.f_i, r.t_i, r.t_j, &r.terms);
+  return r;
+}
+
+Quat rotation(const Vec3& phi) { return rdea::dem::quaternion_from_rotation_vector(phi); }
+
+double rel(double got, double want) { return std::abs(got - want) / std::abs(want); }
+
+}  // namespace
+
+TEST_CASE("bond: stiffness and strength constants follow the ESyS formulas") {
+  const double r = 0.75e-3;
+  auto pair = bonded_pair(Vec3::UnitX(), r);
+  const BondTheory th(2 * r, r);  // R̄ = L/2 = r
+  const auto& c = pair.bonds.constants[0];
+  CHECK(rel(c.kn, th.kn) < 1e-14);
+  CHECK(rel(c.ks, th.ks) < 1e-14);
+  CHECK(rel(c.kb, th.kb) < 1e-14);
+  CHECK(rel(c.kt, th.kt) < 1e-14);
+  CHECK(rel(1 / c.inv_fn_max, th.fn_max) < 1e-14);
+  CHECK(rel(1 / c.inv_fs_max, th.fs_max) < 1e-14);
+  CHECK(rel(1 / c.inv_mb_max, th.mb_max) < 1e-14);
+  CHECK(rel(1 / c.inv_mt_max, th.mt_max) < 1e-14);
+
+  SUBCASE("min_radius and mean_radius rules with unequal radii") {
+    rdea::dem::Particles p = spheres({Vec3::Zero(), Vec3(1.9e-3, 0, 0)}, {0.8e-3, 1.2e-3});
+    rdea::dem::BondOptions o;
+    o.radius = rdea::dem::BondRadius::min_radius;
+    auto b = rdea::dem::make_bonds(p, {{0, 1}}, o);
+    const BondTheory t1(1.9e-3, 0.8e-3, o);
+    CHECK(rel(b.constants[0].kn, t1.kn) < 1e-14);
+    CHECK(rel(b.constants[0].rest, 1.9e-3) < 1e-15);  // initial distance, not r1 + r2
+    o.radius = rdea::dem::BondRadius::mean_radius;
+    o.rest_length = rdea::dem::RestLength::sum_radii;
+    b = rdea::dem::make_bonds(p, {{0, 1}}, o);
+    const BondTheory t2(1.9e-3, 1.0e-3, o);
+    CHECK(rel(b.constants[0].kb, t2.kb) < 1e-14);
+    CHECK(rel(b.constants[0].rest, 2.0e-3) < 1e-15);
+  }
+  SUBCASE("pair rules combine two particles' E and c") {
+    rdea::dem::Particles p = spheres({Vec3::Zero(), Vec3(1.5e-3, 0, 0)}, {0.75e-3, 0.75e-3});
+    p.young = {2e9, 6e9};
+    p.bond_strength = {10e6, 30e6};
+    rdea::dem::BondOptions o;
+    o.stiffness_rule = rdea::dem::PairRule::harmonic;
+    o.strength_rule = rdea::dem::PairRule::min;
+    auto b = rdea::dem::make_bonds(p, {{1, 0}}, o);
+    const BondTheory t(1.5e-3, 0.75e-3, o, 3e9, 10e6);  // 2·2·6/(2+6) = 3 GPa; min c = 10 MPa
+    CHECK(rel(b.constants[0].kn, t.kn) < 1e-14);
+    CHECK(rel(1 / b.constants[0].inv_fn_max, t.fn_max) < 1e-14);
+  }
+}
+
+TEST_CASE("bond: force and moment equal the stiffness times each pure deformation") {
+  const double r = 0.75e-3;
+  const double L = 2 * r;
+  const Vec3 axis = Vec3(1, 2, -0.5).normalized();
+  const Vec3 perp = axis.cross(Vec3::UnitZ()).normalized();
+  const BondTheory th(L, r);
+  // Small load: rounding of the ~1e-3 m coordinates stays ~1e-10 of it, second-order terms 1e-12.
+  const double eps = 1e-6 * L;
+
+  SUBCASE("tension and compression") {
+    for (double s : {1.0, -1.0}) {
+      auto pair = bonded_pair(axis, r);
+      pair.particles.x[1] += s * eps * axis;
+      const Result res = evaluate(pair.bonds, pair.particles);
+      // Tension pulls i towards j: F_i = k_n δ n.
+      CHECK((res.f_i - th.kn * s * eps * axis).norm() <= 1e-9 * th.kn * eps);
+      CHECK(res.t_i.norm() <= 1e-9 * th.kn * eps * L);
+      CHECK(rel(res.terms[0], s * th.kn * eps / th.fn_max) < 1e-9);
+    }
+  }
+  SUBCASE("shear by translation") {
+    auto pair = bonded_pair(axis, r);
+    pair.particles.x[1] += eps * perp;
+    const Result res = evaluate(pair.bonds, pair.particles);
+    // F_j = −k_s u, F_i = +k_s u; the couple's moment −(d/2) n × F_j on each particle. Along
+    // the axis only second-order terms (normal extension u²/2L, tilt of n by u/L).
+    CHECK(rel(res.f_i.dot(perp), th.ks * eps) < 1e-9);
+    CHECK(std::abs(res.f_i.dot(axis)) <= (th.kn + 2 * th.ks) * eps * eps / L);
+    const Vec3 moment = -(0.5 * L) * axis.cross(-th.ks * eps * perp);
+    CHECK((res.t_i - moment).norm() <= 1e-6 * moment.norm());  // arm and direction tilt by u/L
+    CHECK((res.t_j - moment).norm() <= 1e-6 * moment.norm());
+    CHECK(rel(res.terms[1], th.ks * eps / th.fs_max) < 1e-9);
+  }
+  SUBCASE("bending: opposite rotations of the two particles") {
+    auto pair = bonded_pair(axis, r);
+    const double phi = 1e-6;
+    pair.particles.q[0] = rotation(-0.5 * phi * perp);
+    pair.particles.q[1] = rotation(0.5 * phi * perp);
+    const Result res = evaluate(pair.bonds, pair.particles);
+    // Mid frame unturned: no shear beyond rounding (1e-12 of the force of a 1-rad shear).
+    CHECK(res.f_i.norm() <= 1e-12 * th.ks * L);
+    CHECK((res.t_j + th.kb * phi * perp).norm() <= 1e-9 * th.kb * phi);
+    CHECK((res.t_i - th.kb * phi * perp).norm() <= 1e-9 * th.kb * phi);
+    CHECK(rel(res.terms[2], th.kb * phi / th.mb_max) < 1e-9);
+  }
+  SUBCASE("twisting: opposite rotations about the bond axis") {
+    auto pair = bonded_pair(axis, r);
+    const double psi = 1e-6;
+    pair.particles.q[0] = rotation(-0.5 * psi * axis);
+    pair.particles.q[1] = rotation(0.5 * psi * axis);
+    const Result res = evaluate(pair.bonds, pair.particles);
+    CHECK(res.f_i.norm() <= 1e-12 * th.ks * L);
+    CHECK((res.t_j + th.kt * psi * axis).norm() <= 1e-9 * th.kt * psi);
+    CHECK(rel(res.terms[3], th.kt * psi / th.mt_max) < 1e-9);
+  }
+  SUBCASE("rotation of one particle: bending plus the rotation-induced shear") {
+    auto pair = bonded_pair(axis, r);
+    const double phi = 1e-6;  // second-order terms are 1e-12 of the first-order ones
+    pair.particles.q[1] = rotation(phi * perp);
+    const Result res = evaluate(pair.bonds, pair.particles);
+    // The mid frame turns by φ/2: F_j = k_s L (φ/2) perp × n; moment on j −(k_b + k_s L²/4) φ.
+    const Vec3 fj = th.ks * L * 0.5 * phi * perp.cross(axis);
+    CHECK((res.f_i + fj).norm() <= 1e-9 * fj.norm());
+    const Vec3 tj = -(th.kb + th.ks * L * L / 4) * phi * perp;
+    CHECK((res.t_j - tj).norm() <= 1e-9 * tj.norm());
+  }
+}
+
+TEST_CASE("bond: breaks exactly when the criterion reaches 1, in each mode and combined") {
+  const double r = 0.75e-3;
+  const double L = 2 * r;
+  const Vec3 axis = Vec3::UnitY();
+  const Vec3 perp = Vec3::UnitZ();
+  const BondTheory th(L, r);
+
+  // Each case deforms the pair by `s` times the deformation that theory says breaks it.
+  struct Case {
+    const char* name;
+    void (*deform)(rdea::dem::Particles&, double, const BondTheory&);
+  };
+  const Case cases[] = {
+      {"tension", [](rdea::dem::Particles& p, double s, const BondTheory& t) {
+         p.x[1] += s * (t.fn_max / t.kn) * Vec3::UnitY();
+       }},
+      {"bending", [](rdea::dem::Particles& p, double s, const BondTheory& t) {
+         const double phi = s * t.mb_max / t.kb;
+         p.q[0] = rotation(-0.5 * phi * Vec3::UnitZ());
+         p.q[1] = rotation(0.5 * phi * Vec3::UnitZ());
+       }},
+      {"twisting", [](rdea::dem::Particles& p, double s, const BondTheory& t) {
+         const double psi = s * t.mt_max / t.kt;
+         p.q[0] = rotation(-0.5 * psi * Vec3::UnitY());
+         p.q[1] = rotation(0.5 * psi * Vec3::UnitY());
+       }},
+      {"tension 40% + twisting 60%", [](rdea::dem::Particles& p, double s, const BondTheory& t) {
+         p.x[1] += s * 0.4 * (t.fn_max / t.kn) * Vec3::UnitY();
+         const double psi = s * 0.6 * t.mt_max / t.kt;
+         p.q[0] = rotation(-0.5 * psi * Vec3::UnitY());
+         p.q[1] = rotation(0.5 * psi * Vec3::UnitY());
+       }},
+      {"compression 50% raises bending capacity to 150%", [](rdea::dem::Particles& p, double s, const BondTheory& t) {
+         // Signed F_n: −0.5 + 1.5 = 1 at s = 1.
+         p.x[1] -= 0.5 * (t.fn_max / t.kn) * Vec3::UnitY();
+         const double phi = s * 1.5 * t.mb_max / t.kb;
+         p.q[0] = rotation(-0.5 * phi * Vec3::UnitZ());
+         p.q[1] = rotation(0.5 * phi * Vec3::UnitZ());
+       }},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    for (double s : {1 - 1e-6, 1 + 1e-6}) {
+      auto pair = bonded_pair(axis, r);
+      c.deform(pair.particles, s, th);
+      rdea::dem::Simulation sim(pair.particles, pair.bonds, bonded_only());
+      sim.compute_forces();
+      CHECK(sim.bonds().n_broken == (s > 1 ? 1U : 0U));
+      if (s > 1) {
+        REQUIRE(sim.breaks().size() == 1);
+        const auto& e = sim.breaks()[0];
+        const double sum = e.terms[0] + e.terms[1] + e.terms[2] + e.terms[3];
+        CHECK(sum == doctest::Approx(1.0).epsilon(2e-6));
+        CHECK(e.energy > 0);
+        CHECK(sim.particles().f[0].norm() == 0.0);  // a broken bond applies no force
+      }
+    }
+  }
+  SUBCASE("pure shear: criterion includes the second-order normal extension") {
+    // u breaks the bond when k_n(√(L²+u²) − L)/F_n,max + k_s u/F_s,max = 1 (bisection on theory).
+    const auto crit = [&](double u) { return th.kn * (std::hypot(L, u) - L) / th.fn_max + th.ks * u / th.fs_max; };
+    double lo = 0, hi = 2 * th.fs_max / th.ks;
+    for (int it = 0; it < 200; ++it) (crit(0.5 * (lo + hi)) < 1 ? lo : hi) = 0.5 * (lo + hi);
+    for (double s : {1 - 1e-6, 1 + 1e-6}) {
+      auto pair = bonded_pair(axis, r);
+      pair.particles.x[1] += s * lo * perp;
+      rdea::dem::Simulation sim(pair.particles, pair.bonds, bonded_only());
+      sim.compute_forces();
+      CHECK(sim.bonds().n_broken == (s > 1 ? 1U : 0U));
+    }
+  }
+}
+
+TEST_CASE("bond: rigid motions give no force, at any angle about any axis") {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> N01;
+  const double r = 0.75e-3;
+  // A bonded tetrahedron of four particles (six bonds).
+  const double a = 2 * r;
+  std::vector<Vec3> x = {Vec3(0, 0, 0), Vec3(a, 0, 0), Vec3(a / 2, a * std::sqrt(3.0) / 2, 0),
+                         Vec3(a / 2, a * std::sqrt(3.0) / 6, a * std::sqrt(2.0 / 3.0))};
+  auto p = spheres(x, {r, r, r, r});
+  auto bonds = rdea::dem::make_bonds(p, {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}}, {});
+  const BondTheory th(a, r);
+  for (double angle : {0.3, 1.7, 3.0, 3.14159}) {
+    const Vec3 axis = Vec3(N01(rng), N01(rng), N01(rng)).normalized();
+    const Quat R = rotation(angle * axis);
+    const Vec3 shift(N01(rng), N01(rng), N01(rng));
+    rdea::dem::Particles moved = p;
+    for (std::size_t i = 0; i < 4; ++i) {
+      moved.x[i] = R * p.x[i] + shift * 1e-2;
+      moved.q[i] = R * p.q[i];
+    }
+    for (std::size_t k = 0; k < bonds.size(); ++k) {
+      const Result res = evaluate(bonds, moved, k);
+      CAPTURE(angle);
+      CHECK(res.f_i.norm() <= 1e-12 * th.kn * a);
+      CHECK(res.t_i.norm() <= 1e-12 * th.kn * a * a);
+      CHECK(res.t_j.norm() <= 1e-12 * th.kn * a * a);
+      CHECK(std::abs(res.criterion) < 1e-9);
+    }
+  }
+}
+
+TEST_CASE("bond: a deformed pair rotated rigidly gives the rotated forces; swapping the particles changes nothing") {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N01;
+  const double r = 0.9e-3;
+  auto pair = bonded_pair(Vec3(0.3, -0.2, 0.9), r);
+  // A general small deformation: displacement and rotations of both particles.
+  pair.particles.x[1] += 1e-6 * Vec3(N01(rng), N01(rng), N01(rng));
+  pair.particles.q[0] = rotation(1e-3 * Vec3(N01(rng), N01(rng), N01(rng)));
+  pair.particles.q[1] = rotation(1e-3 * Vec3(N01(rng), N01(rng), N01(rng)));
+  const Result base = evaluate(pair.bonds, pair.particles);
+  const double fscale = base.f_i.norm();
+  const double tscale = std::max(base.t_i.norm(), base.t_j.norm());
+  REQUIRE(fscale > 0);
+
+  const Quat R = rotation(2.4 * Vec3(1, 1, -1).normalized());
+  rdea::dem::Particles moved = pair.particles;
+  for (std::size_t i = 0; i < 2; ++i) {
+    moved.x[i] = R * pair.particles.x[i];
+    moved.q[i] = R * pair.particles.q[i];
+  }
+  // The bond was made in the original frame: build it there, then evaluate the rotated state.
+  const Result rot = evaluate(pair.bonds, moved);
+  CHECK((rot.f_i - R * base.f_i).norm() <= 1e-9 * fscale);
+  CHECK((rot.t_i - R * base.t_i).norm() <= 1e-9 * tscale);
+  CHECK((rot.t_j - R * base.t_j).norm() <= 1e-9 * tscale);
+  CHECK(rot.criterion == doctest::Approx(base.criterion).epsilon(1e-9));
+
+  // Same physical pair with the particle indices swapped (bond built before deforming).
+  auto swapped = rdea::test::Pair{spheres({pair.particles.x[1], Vec3::Zero()}, {r, r}), {}};
+  swapped.particles.x[0] = 2 * r * Vec3(0.3, -0.2, 0.9).normalized();
+  swapped.bonds = rdea::dem::make_bonds(swapped.particles, {{0, 1}}, {});
+  swapped.particles.x[0] = pair.particles.x[1];
+  swapped.particles.q[0] = pair.particles.q[1];
+  swapped.particles.q[1] = pair.particles.q[0];
+  const Result sw = evaluate(swapped.bonds, swapped.particles);
+  // Bond (0,1) now has i = old particle 1: its force on i is the old force on j.
+  CHECK((sw.f_i + base.f_i).norm() <= 1e-12 * fscale);
+  CHECK((sw.t_i - base.t_j).norm() <= 1e-12 * tscale);
+  CHECK((sw.t_j - base.t_i).norm() <= 1e-12 * tscale);
+  CHECK(sw.criterion == doctest::Approx(base.criterion).epsilon(1e-12));
+}
