@@ -132,11 +132,7 @@ class CellList {
               const std::uint32_t i = cp[a];
               for (std::uint32_t b = mbegin; b < mend; ++b) {
                 const std::uint32_t j = cp[b];
-                if (i < j) {
-                  f(i, j);
-                } else {
-                  f(j, i);
-                }
+                f(std::min(i, j), std::max(i, j));  // branch-free: the order of i, j is random
               }
             }
           }

@@ -1,33 +1,37 @@
 /// Packing generator — radius expansion with Jacobi overlap relaxation.
 ///
-/// 1. Radii r_i ~ U[r_min, r_max] are drawn from std::mt19937_64(seed) (53-bit uniforms taken
-///    directly from the engine's output, so the stream does not depend on the standard library's
-///    distribution classes). The box is x = y = w, z = aspect · w with volume
-///    V = Σ(4/3 π r_i³)/(1 − porosity), the *drawn* solid volume, so the porosity is the target to
-///    rounding. (E[4/3 π r³] = π (r_max⁴ − r_min⁴)/(3 (r_max − r_min)) gives the same box up to the
-///    sampling error ≈ 0.54/√N of Σ r³ for r_max = 2 r_min; using the drawn sum removes it.)
-/// 2. Centres are drawn uniformly in the box shrunk by each radius. Radii start scaled by
-///    s₀ = (φ₀/φ)^(1/3), where φ = 1 − porosity and φ₀ = kStartFraction, a solid fraction at which
-///    random centres relax in a few sweeps.
-/// 3. Jacobi sweeps: every overlapping pair (overlap δ = s(r_i + r_j) − d > 0) is pushed apart
-///    along its centre line by δ(1 + kOverPush), shared in inverse proportion to the sphere volumes
-///    (the larger sphere moves less); all pushes of a sweep are summed per sphere first and applied
-///    after, scaled by kRelaxation, so the result does not depend on the pair order. Spheres are then
+/// 1. Radii r_i ~ U[r_min, r_max] are drawn from std::mt19937_64(seed), then the centres; the
+///    uniforms are the engine's top 53 bits × 2⁻⁵³, so the stream does not depend on the standard
+///    library's distribution classes. The box is x = y = w, z = aspect · w with volume
+///    V = Σ(4/3 π r_i³)/(1 − porosity) — the *drawn* solid volume, so the porosity is the target to
+///    rounding. (N · E[4/3 π r³], E[r³] = (r_max⁴ − r_min⁴)/(4 (r_max − r_min)), gives the same box
+///    up to the sampling error of Σ r³, ≈ 0.54/√N relative for r_max = 2 r_min, i.e. ±0.007 in
+///    porosity at N = 2000; using the drawn sum removes it.)
+/// 2. Centres are uniform in the box shrunk by each radius, then renumbered in cell order (a
+///    spatial sort, for cache locality). Radii start scaled by s₀ = (φ₀/φ)^(1/3), φ = 1 − porosity,
+///    φ₀ = kStartFraction.
+/// 3. Sweeps: every overlapping pair (δ = s(r_i + r_j) − d > 0) is pushed apart along its centre
+///    line by δ, shared in inverse proportion to the sphere volumes (the larger sphere moves less).
+///    Jacobi: the pushes are summed per sphere and applied after the pass, averaged over the sphere's
+///    n_i overlapping contacts and over-relaxed by ω = kRelaxation (position-based-dynamics style,
+///    stable for any n_i), plus heavy-ball momentum β = kMomentum on the previous step, dropped for a
+///    sweep whenever the pushes oppose the motion (the FIRE restart). Plain Jacobi relaxes like
+///    diffusion, O(L²) sweeps for a box L spheres wide; the momentum cuts that by ~10×. Spheres are
 ///    clamped inside the box by their scaled radius (flat frictionless walls).
-/// 4. Growth: whenever the largest overlap is below kGrowTolerance · r_min, s grows by the factor
-///    (1 + kGrowthStep) (capped at 1); at s = 1 the sweeps continue until the largest overlap is
-///    ≤ kFinalTolerance · r_min = 1e-3 r_min. More than kMaxSweeps sweeps is a PackingError (never a
-///    hang): the target porosity is then below what the method reaches for that many spheres.
-/// 5. Candidate pairs come from a Verlet list built with a CellList (cutoff s(r_i + r_j) + skin);
-///    it is rebuilt when 2 · (largest displacement since the build) + 2 r_max (s − s_build) exceeds
-///    the skin, which guarantees no overlapping pair is ever missing from it.
+/// 4. Growth: whenever the largest overlap is ≤ kGrowTolerance · r_min, s grows by the factor
+///    (1 + kGrowthStep), capped at 1; at s = 1 the sweeps go on until the largest overlap is
+///    ≤ kFinalTolerance · r_min = 1e-3 r_min. PackingError after kMaxSweeps sweeps, or earlier when
+///    Σ δ² stops falling at full size (jammed): never a hang.
+/// 5. Candidate pairs come from a Verlet list built with a CellList (cutoff s(r_i + r_j) + skin). It
+///    is rebuilt when 2 · (largest displacement since the build) + 2 r_max (s − s_build) exceeds the
+///    skin, which guarantees no overlapping pair is ever missing from it.
 /// 6. Bonds = find_neighbour_pairs(bond_gap).
 ///
-/// The result is a frictionless random packing between walls at the requested density with
-/// overlaps ≤ 1e-3 r_min; the pushes leave most touching pairs at (almost) zero gap, which is what
-/// the bond_gap rule counts. What it cannot do: reach densities near random close packing
-/// (porosity ≲ 0.36 in a box, lower with fewer spheres, since wall layers are looser), periodic
-/// boxes, or other radius distributions.
+/// The result: a frictionless random packing between walls at the requested density, overlaps
+/// ≤ 1e-3 r_min, touching pairs left at (almost) zero gap, which the bond_gap rule counts. Measured
+/// reach (r ∈ [0.75, 1.5] mm, aspect 2): porosity 0.38 with 31,400 spheres, ≈ 0.40 with 2,000–4,000
+/// (wall layers are looser, and matter more in small boxes); below that it jams and throws.
+/// It cannot do periodic boxes or other radius distributions.
 
 #include "dem/packing.hpp"
 
@@ -59,13 +63,15 @@ namespace {
 constexpr std::uint64_t kGeneratorVersion = 1;
 
 constexpr double kStartFraction = 0.30;   ///< solid fraction at the initial radius scale s₀ [-]
-constexpr double kGrowthStep = 0.004;     ///< radius growth per step (× (1 + this)) [-]
-constexpr double kGrowTolerance = 5e-3;   ///< grow when max overlap ≤ this · r_min [-]
-constexpr double kFinalTolerance = 1e-3;  ///< finish when max overlap ≤ this · r_min at s = 1 [-]
-constexpr double kOverPush = 0.05;        ///< push pairs 5 % past contact so overlaps die out, not creep [-]
-constexpr double kRelaxation = 0.9;       ///< Jacobi under-relaxation of the summed pushes [-]
-constexpr double kSkin = 0.3;             ///< Verlet skin, in units of r_min [-]
-constexpr std::size_t kMaxSweeps = 40000;  ///< sweep budget before PackingError
+constexpr double kGrowthStep = 0.01;      ///< radius growth per step (× (1 + this)) [-]
+constexpr double kGrowTolerance = 0.2;    ///< grow when the largest overlap ≤ this · r_min [-]
+constexpr double kFinalTolerance = 1e-3;  ///< finish when the largest overlap ≤ this · r_min at s = 1 [-]
+constexpr double kRelaxation = 1.5;       ///< over-relaxation ω of the averaged Jacobi step [-]
+constexpr double kMomentum = 0.95;        ///< heavy-ball factor β on the previous step [-]
+constexpr double kSkin = 0.5;             ///< Verlet skin, in units of r_min [-]
+constexpr std::size_t kMaxSweeps = 30000;  ///< sweep budget before PackingError (≈ 1 min for 31,400)
+constexpr std::size_t kStallWindow = 2000;  ///< sweeps between jamming checks at full size
+constexpr double kStallDrop = 1e-3;         ///< jammed if Σ δ² fell by less than this fraction in a window [-]
 
 double uniform01(std::mt19937_64& rng) {
   // The top 53 bits of one engine output, scaled by 2⁻⁵³: uniform on [0, 1) in steps of 2⁻⁵³.
@@ -212,22 +218,38 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
     for (int d = 0; d < 3; ++d) x[i][d] = out.box.lo[d] + r[i] + (extent[d] - 2.0 * r[i]) * uniform01(rng);
   }
 
+  // Spatial order (by cell of a grid with edge 2 r_max, x fastest): neighbours sit close in
+  // memory, which halves the cost of the pair loops below. Deterministic: a pure function of the
+  // drawn centres; radii stay independent draws whatever the order.
+  {
+    CellList order;
+    order.build(x, out.box, 2.0 * r_big);
+    const std::vector<std::uint32_t>& perm = order.cell_particles();
+    std::vector<Eigen::Vector3d> x_sorted(n);
+    std::vector<double> r_sorted(n);
+    std::vector<double> vol_sorted(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      x_sorted[k] = x[perm[k]];
+      r_sorted[k] = r[perm[k]];
+      vol_sorted[k] = vol[perm[k]];
+    }
+    x.swap(x_sorted);
+    r.swap(r_sorted);
+    vol.swap(vol_sorted);
+  }
+
   const double phi = 1.0 - spec.porosity;
   double s = std::min(1.0, std::cbrt(kStartFraction / phi));
   stats.initial_scale = s;
-  const double skin = (std::getenv("PK_SKIN") ? std::atof(std::getenv("PK_SKIN")) : kSkin) * spec.r_min;
-  const double grow_tol = (std::getenv("PK_GTOL") ? std::atof(std::getenv("PK_GTOL")) : kGrowTolerance) * spec.r_min;
-  const double kGrowthStepV = std::getenv("PK_GSTEP") ? std::atof(std::getenv("PK_GSTEP")) : kGrowthStep;
+  const double skin = kSkin * spec.r_min;
+  const double grow_tol = kGrowTolerance * spec.r_min;
   const double final_tol = kFinalTolerance * spec.r_min;
 
   std::vector<CandidatePair> pairs;
   std::vector<Eigen::Vector3d> x_build(n);
   std::vector<Eigen::Vector3d> push(n);
-  std::vector<Eigen::Vector3d> vel(n, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> step(n, Eigen::Vector3d::Zero());  // last displacement, for momentum [m]
   std::vector<std::uint32_t> touching(n, 0);
-  const double kOmega = std::getenv("PK_OMEGA") ? std::atof(std::getenv("PK_OMEGA")) : kRelaxation;
-  const bool kAvg = std::getenv("PK_AVG") && std::atoi(std::getenv("PK_AVG"));
-  const double kMomentum = std::getenv("PK_BETA") ? std::atof(std::getenv("PK_BETA")) : 0.0;
   CellList cells;
   double s_build = s;
   const auto rebuild = [&] {
@@ -244,15 +266,17 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
   };
   rebuild();
 
-  double max_overlap = std::numeric_limits<double>::infinity();
+  double max_overlap = 0.0;
+  double energy_window_start = std::numeric_limits<double>::infinity();
+  std::size_t full_size_sweeps = 0;
   for (;;) {
-    // 3. One Jacobi sweep. Cost: one pass over the Verlet list (≈ 7 pairs per sphere) and one over
-    // the spheres; the pushes are summed into `push` in list order, so the result is independent
-    // of how a future parallel version splits the list.
+    // 3. One Jacobi sweep. Cost: one pass over the Verlet list (≈ 10 pairs per sphere, in spatial
+    // order, so x[i] and x[j] are mostly in cache) and one over the spheres. Pushes are summed per
+    // sphere in list order and applied afterwards: no Gauss-Seidel order dependence.
     std::fill(push.begin(), push.end(), Eigen::Vector3d::Zero());
     std::fill(touching.begin(), touching.end(), 0u);
     max_overlap = 0.0;
-    double energy = 0.0;
+    double energy = 0.0;  // Σ δ² [m²], the quantity the sweeps minimise
     for (const CandidatePair& p : pairs) {
       const Eigen::Vector3d dx = x[p.j] - x[p.i];
       const double contact = s * p.r_sum;
@@ -268,47 +292,59 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
       } else {  // coincident centres: a fixed direction that depends only on the pair
         normal = Eigen::Vector3d(1.0, 0.5 + 0.25 * (p.i % 3), 0.25 + 0.25 * (p.j % 3)).normalized();
       }
-      const double amount = (1.0 + kOverPush) * overlap;
-      push[p.i] -= (p.weight_i * amount) * normal;
-      push[p.j] += ((1.0 - p.weight_i) * amount) * normal;
+      push[p.i] -= (p.weight_i * overlap) * normal;
+      push[p.j] += ((1.0 - p.weight_i) * overlap) * normal;
       ++touching[p.i];
       ++touching[p.j];
     }
     if (s == 1.0 && max_overlap <= final_tol) break;
-    if (std::getenv("PK_TRACE") && stats.sweeps % 500 == 0) std::fprintf(stderr, "sweep %zu s=%.4f ov=%.3e E=%.3e\n", stats.sweeps, s, max_overlap / spec.r_min, energy/spec.r_min/spec.r_min);
-    if (stats.sweeps >= kMaxSweeps) {
-      throw PackingError("generate_packing: no overlap-free packing of " + std::to_string(n) + " particles at porosity " +
-                         fmt(spec.porosity) + " after " + std::to_string(stats.sweeps) +
-                         " relaxation sweeps (radius scale " + fmt(s) + ", largest overlap " +
-                         fmt(max_overlap / spec.r_min) + " r_min); the target is too dense for this method, "
-                         "use a higher porosity or more particles");
+
+    const auto give_up = [&](const std::string& why) {
+      throw PackingError("generate_packing: no overlap-free packing of " + std::to_string(n) +
+                         " particles at porosity " + fmt(spec.porosity) + ": " + why + " after " +
+                         std::to_string(stats.sweeps) + " relaxation sweeps (radius scale " + fmt(s) +
+                         ", largest overlap " + fmt(max_overlap / spec.r_min) + " r_min, allowed " +
+                         fmt(kFinalTolerance) + " r_min); the target is too dense for this method and " +
+                         "particle count (walls loosen small packings), use a higher porosity or more particles");
+    };
+    if (stats.sweeps >= kMaxSweeps) give_up("sweep budget exhausted");
+    // Jammed: at full size, Σ δ² fell by less than kStallDrop over a whole window.
+    if (s == 1.0 && full_size_sweeps++ % kStallWindow == 0) {
+      if (energy > (1.0 - kStallDrop) * energy_window_start) give_up("the overlaps stopped shrinking (jammed)");
+      energy_window_start = energy;
     }
     ++stats.sweeps;
 
-    double max_moved2 = 0.0;
+    // Averaged Jacobi step ω/n_i Σ pushes (stable for any contact count n_i) plus heavy-ball
+    // momentum β·(last step), dropped for one sweep whenever the pushes oppose the motion (FIRE's
+    // restart), which turns the diffusive relaxation of plain Jacobi into a much faster one.
     double power = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      push[i] *= kAvg ? kOmega / std::max(1u, touching[i]) : kOmega;
-      power += push[i].dot(vel[i]);
+      push[i] *= kRelaxation / std::max(1u, touching[i]);
+      power += push[i].dot(step[i]);
     }
-    const double beta = power < 0 ? 0.0 : kMomentum;
+    const double beta = power < 0.0 ? 0.0 : kMomentum;
+    double max_moved2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       Eigen::Vector3d& xi = x[i];
-      vel[i] = beta * vel[i] + push[i];
-      xi += vel[i];
+      Eigen::Vector3d& vi = step[i];
+      vi = beta * vi + push[i];
+      xi += vi;
       const double ri = s * r[i];
-      for (int d = 0; d < 3; ++d) {
-        const double c = std::clamp(xi[d], out.box.lo[d] + ri, out.box.hi[d] - ri);
-        if (c != xi[d]) { xi[d] = c; vel[i][d] = 0.0; }
+      for (int d = 0; d < 3; ++d) {  // frictionless walls: clamp and stop the motion into the wall
+        const double inside = std::clamp(xi[d], out.box.lo[d] + ri, out.box.hi[d] - ri);
+        if (inside != xi[d]) {
+          xi[d] = inside;
+          vi[d] = 0.0;
+        }
       }
       max_moved2 = std::max(max_moved2, (xi - x_build[i]).squaredNorm());
     }
 
-    // 4. Growth once the overlaps have relaxed at this size.
+    // 4. Growth once the overlaps have relaxed enough at this size.
     if (s < 1.0 && max_overlap <= grow_tol) {
-      s = std::min(1.0, s * (1.0 + kGrowthStepV));
+      s = std::min(1.0, s * (1.0 + kGrowthStep));
       ++stats.growth_steps;
-      if (std::getenv("PK_TRACE")) std::fprintf(stderr, "sweep %zu grow -> s=%.4f ov=%.3e\n", stats.sweeps, s, max_overlap / spec.r_min);
     }
     // 5. Verlet-list validity: a pair outside the list was ≥ s_build(r_i + r_j) + skin apart.
     if (2.0 * std::sqrt(max_moved2) + 2.0 * r_big * (s - s_build) > skin) rebuild();

@@ -221,12 +221,7 @@ void Simulation::rebuild_neighbours() {
     Contact c{};
     c.i = i;
     c.j = j;
-    const double L = p_.radius[i] + p_.radius[j];
-    double R = 0.5 * L;
-    if (opt_.contacts.radius == BondRadius::min_radius) R = std::min(p_.radius[i], p_.radius[j]);
-    R *= opt_.contacts.radius_multiplier;
-    const double E = combine(opt_.contacts.stiffness_rule, p_.young[i], p_.young[j]);
-    c.kn = E * std::numbers::pi * R * R / L;
+    c.kn = contact_stiffness(i, j);
     c.ks = c.kn * G_factor;
     c.mu = 0.5 * (p_.friction[i] + p_.friction[j]);
     c.ft.setZero();
@@ -263,6 +258,20 @@ void Simulation::rebuild_neighbours() {
     contact_end_[fill[contacts_[k].i]++] = 2 * k;
     contact_end_[fill[contacts_[k].j]++] = 2 * k + 1;
   }
+}
+
+double Simulation::contact_stiffness(std::uint32_t i, std::uint32_t j) const {
+  const double L = p_.radius[i] + p_.radius[j];
+  double R = 0.5 * L;
+  if (opt_.contacts.radius == BondRadius::min_radius) R = std::min(p_.radius[i], p_.radius[j]);
+  R *= opt_.contacts.radius_multiplier;
+  const double E = combine(opt_.contacts.stiffness_rule, p_.young[i], p_.young[j]);
+  return E * std::numbers::pi * R * R / L;
+}
+
+double Simulation::overlap_energy(std::uint32_t i, std::uint32_t j) const {
+  const double overlap = p_.radius[i] + p_.radius[j] - (p_.x[j] - p_.x[i]).norm();
+  return overlap > 0.0 ? 0.5 * contact_stiffness(i, j) * overlap * overlap : 0.0;
 }
 
 template <bool Rotation>
@@ -307,7 +316,9 @@ void Simulation::bond_pass() {
                                std::to_string(c.j) + " has a non-finite force at t = " + std::to_string(time_) + " s");
       }
       const double e = bond_energy<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j]);
-      broken_energy_ += e;
+      // A pair that breaks while overlapping goes on pushing as a contact: that part of the
+      // bond's energy stays stored (in the contact), the rest is released.
+      broken_energy_ += e - (opt_.contacts.enabled ? overlap_energy(c.i, c.j) : 0.0);
       if (opt_.log_breaks) breaks_.push_back({time_, k, 0.5 * (x[c.i] + x[c.j]), terms, e});
       bonds_.broken[k] = 1;
       ++bonds_.n_broken;

@@ -130,6 +130,10 @@ class Simulation {
   void rebuild_neighbours();
   [[nodiscard]] bool needs_rebuild() const;
   void check_finite() const;
+  /// Normal stiffness of a contact between i and j: E π R²/(r_i + r_j) by the contact rules [N/m].
+  [[nodiscard]] double contact_stiffness(std::uint32_t i, std::uint32_t j) const;
+  /// Elastic energy a contact between i and j would hold at their current overlap [J].
+  [[nodiscard]] double overlap_energy(std::uint32_t i, std::uint32_t j) const;
   [[nodiscard]] double stored_and_kinetic() const;
   double compute_critical_dt() const;
 

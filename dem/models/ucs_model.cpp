@@ -1,0 +1,446 @@
+#include "dem/models/ucs_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "dem/locality.hpp"
+#include "uq/statistics/families.hpp"
+
+namespace rdea::dem {
+
+using nlohmann::json;
+
+namespace {
+
+std::optional<std::string> optional_string(const json& p, const char* key) {
+  if (p.at(key).is_null()) return std::nullopt;
+  return p.at(key).get<std::string>();
+}
+
+// Union–find over intact bonds: the bond-connected fragments.
+struct Fragments {
+  std::size_t count = 0;
+  std::size_t largest = 0;
+};
+Fragments fragments(std::size_t n, const BondSet& bonds) {
+  std::vector<std::uint32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0U);
+  const auto find = [&](std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    if (bonds.broken[k] != 0U) continue;
+    const std::uint32_t a = find(bonds.constants[k].i), b = find(bonds.constants[k].j);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  std::vector<std::size_t> size(n, 0);
+  Fragments f;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t r = find(i);
+    if (size[r]++ == 0) ++f.count;
+    f.largest = std::max(f.largest, size[r]);
+  }
+  return f;
+}
+
+}  // namespace
+
+uq::ComponentInfo UcsModel::info() {
+  uq::ComponentInfo info;
+  info.kind = uq::Kind::model;
+  info.name = "dem.ucs";
+  info.summary =
+      "Uniaxial compression of a bonded sphere packing (parallel bonds, frictional contacts, rigid platens) "
+      "with random-field micro-properties: the paper's random discrete element analysis.";
+  auto& d = info.params;
+  // Packing
+  d.add("particles", uq::ParamType::integer).with_unit("1").at_least(2).at_most(2e6).with_default(4000)
+      .with_doc("Number of spheres of the generated packing (ignored with packing_file).");
+  d.add("radius_min", uq::ParamType::number).with_unit("m").above(0).with_default(0.75e-3).with_doc("Smallest particle radius.");
+  d.add("radius_max", uq::ParamType::number).with_unit("m").above(0).with_default(1.5e-3).with_doc("Largest particle radius (radii uniform in between).");
+  d.add("aspect", uq::ParamType::number).with_unit("1").above(0).with_default(2.0).with_doc("Sample height / width (square cross-section).");
+  d.add("porosity", uq::ParamType::number).with_unit("1").at_least(kMinPorosity).below(kMaxPorosity).with_default(0.40)
+      .with_doc("Target porosity of the generated packing's box.");
+  d.add("packing_seed", uq::ParamType::integer).with_unit("1").at_least(0).with_default(1)
+      .with_doc("Seed of the packing (the same for every realization: only the fields vary).");
+  d.add("bond_gap", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.05)
+      .with_doc("Neighbours closer than bond_gap × min(r1, r2) of touching are bonded.");
+  d.add("packing_file", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Read this ESyS-Particle/GenGeo .geo packing (its connections are the bonds) instead of generating one.");
+  d.add("cache_dir", uq::ParamType::string).with_unit("").with_default("cache/packings")
+      .with_doc("Where generated packings are kept, keyed by their parameters, and reused.");
+  // Material
+  d.add("density", uq::ParamType::number).with_unit("kg/m^3").above(0).with_default(2650.0).with_doc("Particle density.");
+  d.add("young_modulus", uq::ParamType::number).with_unit("Pa").above(0).with_default(3.1e9).with_doc("Mean particle Young's modulus E.");
+  d.add("bond_strength", uq::ParamType::number).with_unit("Pa").above(0).with_default(13e6).with_doc("Mean bond strength (cohesion) c.");
+  d.add("friction", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.577).with_doc("Mean friction coefficient μ.");
+  d.add("alpha_field", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Field of the material coefficient α scaling E, c and μ (the paper). Absent: α = 1, the uniform sample.");
+  d.add("young_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling E (overrides alpha_field for E).");
+  d.add("strength_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling c.");
+  d.add("friction_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling μ.");
+  d.add("poisson", uq::ParamType::number).with_unit("1").above(-1).below(0.5).with_default(0.25).with_doc("Particle Poisson ratio ν: G = E/(2(1+ν)).");
+  d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(1.0)
+      .with_doc("tan φ of the bond: tensile strength c/tanφ, bending strength I c/(R tanφ).");
+  // Bond conventions (docs/theory.md explains each default)
+  d.add("rest_length", uq::ParamType::string).with_unit("").one_of({"initial", "sum_radii"}).with_default("initial")
+      .with_doc("Stress-free length of a bond: the initial distance (the paper) or r1 + r2 (ESyS code).");
+  d.add("bond_radius", uq::ParamType::string).with_unit("").one_of({"half_distance", "mean_radius", "min_radius"})
+      .with_default("half_distance").with_doc("Bond radius R: L/2 (ESyS default), (r1+r2)/2 or min(r1, r2).");
+  d.add("radius_multiplier", uq::ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc("Factor on the bond radius.");
+  d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
+      .with_doc("M_b = factor × k_b θ_b: 0.5 as ESyS, 1 for the Euler-Bernoulli beam.");
+  d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+      .with_default("mean").with_doc("How a bond or contact takes E from its two particles.");
+  d.add("strength_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+      .with_default("mean").with_doc("How a bond takes c from its two particles.");
+  // Contacts and damping
+  d.add("contact_friction", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Coulomb friction at contacts (off: normal springs only).");
+  d.add("rotate_shear_history", uq::ParamType::boolean).with_unit("").with_default(true)
+      .with_doc("Turn stored contact shear forces into the current tangent plane (off: ESyS's default).");
+  d.add("rotation", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Particle rotations (off: translations only).");
+  d.add("damping", uq::ParamType::string).with_unit("").one_of({"none", "viscous", "local"}).with_default("viscous")
+      .with_doc("viscous: F = -ν m v (ESyS LinDamping); local: Cundall's non-viscous damping.");
+  d.add("damping_coefficient", uq::ParamType::number).with_unit("1/s or 1").at_least(0).with_default(0.01)
+      .with_doc("ν [1/s] for viscous (the paper: 0.01), λ in [0, 1) for local.");
+  // Loading and run control
+  d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0).with_doc("Axial strain rate of the platens.");
+  d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.0)
+      .with_doc("Axial strain over which the platen speed ramps up from zero.");
+  d.add("time_step", uq::ParamType::number).with_unit("s").above(0).optional()
+      .with_doc("Fixed time step (the paper: 2e-7); refused if above the realization's stability limit. Absent: safety × limit.");
+  d.add("time_step_safety", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
+      .with_doc("Automatic step as a fraction of the stability limit (contacts that form later add stiffness).");
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(0.6)
+      .with_doc("Stop once past the peak the stress falls below this fraction of the UCS.");
+  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.02).with_doc("Stop at this axial strain at the latest.");
+  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5).with_doc("Spacing of the output strain grid of the curves.");
+  d.add("modulus_strain", uq::ParamType::number).with_unit("1").above(0).with_default(0.003)
+      .with_doc("E is the least-squares slope of stress against strain up to this strain.");
+  d.add("onset_damage", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(0.002)
+      .with_doc("Damage onset: the strain where the broken-bond ratio first reaches this value.");
+  d.add("damage_zone_bounds", uq::ParamType::number_list).with_unit("1").optional()
+      .with_doc("[lower, upper] of α for a 2-parameter Beta fit of the damage zone's α (absent: no fit outputs).");
+  d.add("store_alpha", uq::ParamType::boolean).with_unit("").with_default(true)
+      .with_doc("Store α of every particle and of the damage zone per realization (series).");
+  d.add("threads", uq::ParamType::integer).with_unit("1").at_least(1).at_most(256).with_default(1)
+      .with_doc("OpenMP threads inside one realization (results identical for any count).");
+  d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+    if (p.at("radius_min").get<double>() > p.at("radius_max").get<double>()) {
+      diag.error(uq::pointer_append(path, "radius_max"), "must be >= radius_min");
+    }
+    for (const char* key : {"alpha_field", "young_field", "strength_field", "friction_field"}) {
+      if (p.at(key).is_null()) continue;
+      const auto name = p.at(key).get<std::string>();
+      if (std::find(study.field_names.begin(), study.field_names.end(), name) == study.field_names.end()) {
+        diag.error(uq::pointer_append(path, key), "names field '" + name + "', which /fields does not define" +
+                                                      uq::did_you_mean(name, study.field_names) +
+                                                      (study.field_names.empty() ? "" : "; defined: " + uq::join(study.field_names)));
+      }
+    }
+    for (const auto& f : study.field_names) {
+      bool used = false;
+      for (const char* key : {"alpha_field", "young_field", "strength_field", "friction_field"}) {
+        used = used || (!p.at(key).is_null() && p.at(key).get<std::string>() == f);
+      }
+      if (!used) diag.error("/fields/" + f, "is not used by the model: name it in /model/alpha_field (or young_field, ...)");
+    }
+    if (p.at("modulus_strain").get<double>() >= p.at("max_strain").get<double>()) {
+      diag.error(uq::pointer_append(path, "modulus_strain"), "must be below max_strain");
+    }
+    if (p.at("strain_step").get<double>() * 5 > p.at("modulus_strain").get<double>()) {
+      diag.error(uq::pointer_append(path, "strain_step"), "must be at most modulus_strain / 5 (E needs points to fit)");
+    }
+    if (p.at("damping").get<std::string>() == "local" && p.at("damping_coefficient").get<double>() >= 1) {
+      diag.error(uq::pointer_append(path, "damping_coefficient"), "must be below 1 for local damping");
+    }
+    if (!p.at("damage_zone_bounds").is_null()) {
+      const auto b = p.at("damage_zone_bounds").get<std::vector<double>>();
+      if (b.size() != 2 || !(b[0] < b[1])) {
+        diag.error(uq::pointer_append(path, "damage_zone_bounds"), "must be [lower, upper] with lower < upper");
+      }
+    }
+  });
+  info.outputs = {
+      {"ucs", uq::OutputKind::scalar, "Pa", "uniaxial compressive strength: the peak axial stress"},
+      {"strain_at_ucs", uq::OutputKind::scalar, "1", "axial strain at the peak"},
+      {"young_modulus", uq::OutputKind::scalar, "Pa", "least-squares slope of stress vs strain up to modulus_strain"},
+      {"onset_strain", uq::OutputKind::scalar, "1", "strain where the damage ratio first reaches onset_damage"},
+      {"initiation_ratio", uq::OutputKind::scalar, "1", "stress at damage onset / UCS (fracture initiation)"},
+      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
+      {"weak_share_all", uq::OutputKind::scalar, "1", "share of weak particles (alpha <= 1) among all particles"},
+      {"weak_share_onset", uq::OutputKind::scalar, "1", "share of weak particles among dispersed particles at damage onset"},
+      {"weak_share_final", uq::OutputKind::scalar, "1", "share of weak particles among dispersed particles at the end"},
+      {"damage_zone_alpha_mean", uq::OutputKind::scalar, "1", "mean alpha of the dispersed particles at the end"},
+      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
+      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
+      {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / platen work at the end"},
+      {"stop_strain", uq::OutputKind::scalar, "1", "axial strain when the run stopped"},
+      {"damage_zone_beta_a", uq::OutputKind::scalar, "1", "Beta fit of the damage zone's alpha: shape a (with damage_zone_bounds)"},
+      {"damage_zone_beta_b", uq::OutputKind::scalar, "1", "Beta fit of the damage zone's alpha: shape b (with damage_zone_bounds)"},
+      {"stress", uq::OutputKind::series, "Pa", "axial stress at strains 0, strain_step, 2 strain_step, ... up to the stop"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same strain grid"},
+      {"dispersed_weak_pct", uq::OutputKind::series, "%", "dispersed weak particles, percent of all particles, on the grid"},
+      {"dispersed_strong_pct", uq::OutputKind::series, "%", "dispersed strong particles, percent of all particles, on the grid"},
+      {"alpha", uq::OutputKind::series, "1", "alpha of every particle (store_alpha)"},
+      {"damage_zone_alpha", uq::OutputKind::series, "1", "alpha of the dispersed particles at the end (store_alpha)"},
+      {"section_x", uq::OutputKind::series, "m", "x of the particles in the mid-plane slab |y - y_mid| < r_max"},
+      {"section_z", uq::OutputKind::series, "m", "z of the slab particles"},
+      {"section_alpha", uq::OutputKind::series, "1", "alpha of the slab particles"},
+      {"section_dispersed", uq::OutputKind::series, "1", "1 where a slab particle lost a bond by the end"},
+  };
+  return info;
+}
+
+namespace {
+
+std::vector<uq::OutputSpec> outputs_of(const json& p) {
+  auto specs = UcsModel::info().outputs;
+  std::vector<uq::OutputSpec> kept;
+  for (auto& s : specs) {
+    if (p.at("damage_zone_bounds").is_null() && s.name.rfind("damage_zone_beta", 0) == 0) continue;
+    if (!p.at("store_alpha").get<bool>() && (s.name == "alpha" || s.name == "damage_zone_alpha")) continue;
+    kept.push_back(s);
+  }
+  return kept;
+}
+
+Packing make_packing(const json& p) {
+  Packing packing;
+  if (!p.at("packing_file").is_null()) {
+    packing = read_geo(p.at("packing_file").get<std::string>());
+    if (packing.bonds.empty()) {
+      packing.bonds = find_neighbour_pairs(packing, p.at("bond_gap").get<double>());
+    }
+  } else {
+    PackingSpec spec;
+    spec.particles = p.at("particles").get<std::size_t>();
+    spec.r_min = p.at("radius_min").get<double>();
+    spec.r_max = p.at("radius_max").get<double>();
+    spec.aspect = p.at("aspect").get<double>();
+    spec.porosity = p.at("porosity").get<double>();
+    spec.seed = p.at("packing_seed").get<std::uint64_t>();
+    spec.bond_gap = p.at("bond_gap").get<double>();
+    packing = load_or_generate(spec, p.at("cache_dir").get<std::string>());
+  }
+  reorder_for_locality(packing);
+  return packing;
+}
+
+}  // namespace
+
+UcsModel::UcsModel(const uq::BuildContext& context)
+    : uq::Model(outputs_of(context.params)), packing_(make_packing(context.params)) {
+  const json& p = context.params;
+  for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
+    points_.push_back({packing_.centre[i].x(), packing_.centre[i].y(), packing_.centre[i].z()});
+  }
+  density_ = p.at("density").get<double>();
+  young_ = p.at("young_modulus").get<double>();
+  strength_ = p.at("bond_strength").get<double>();
+  friction_ = p.at("friction").get<double>();
+  const auto alpha = optional_string(p, "alpha_field");
+  young_field_ = p.at("young_field").is_null() ? alpha : optional_string(p, "young_field");
+  strength_field_ = p.at("strength_field").is_null() ? alpha : optional_string(p, "strength_field");
+  friction_field_ = p.at("friction_field").is_null() ? alpha : optional_string(p, "friction_field");
+  bond_.poisson = p.at("poisson").get<double>();
+  bond_.tan_phi = p.at("tan_phi").get<double>();
+  bond_.rest_length = parse_rest_length(p.at("rest_length").get<std::string>());
+  bond_.radius = parse_bond_radius(p.at("bond_radius").get<std::string>());
+  bond_.radius_multiplier = p.at("radius_multiplier").get<double>();
+  bond_.bending_factor = p.at("bending_factor").get<double>();
+  bond_.stiffness_rule = parse_pair_rule(p.at("stiffness_rule").get<std::string>());
+  bond_.strength_rule = parse_pair_rule(p.at("strength_rule").get<std::string>());
+  scene_.rotation = p.at("rotation").get<bool>();
+  scene_.contacts.enabled = true;
+  scene_.contacts.friction = p.at("contact_friction").get<bool>();
+  scene_.contacts.rotate_history = p.at("rotate_shear_history").get<bool>();
+  scene_.contacts.poisson = bond_.poisson;
+  scene_.contacts.radius = bond_.radius == BondRadius::min_radius ? BondRadius::min_radius : BondRadius::half_distance;
+  scene_.contacts.radius_multiplier = bond_.radius_multiplier;
+  scene_.contacts.stiffness_rule = bond_.stiffness_rule;
+  scene_.damping.type = parse_damping(p.at("damping").get<std::string>());
+  scene_.damping.coefficient = p.at("damping_coefficient").get<double>();
+  scene_.platens.enabled = true;
+  scene_.platens.strain_rate = p.at("strain_rate").get<double>();
+  ramp_strain_ = p.at("ramp_strain").get<double>();
+  scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / scene_.platens.strain_rate : 0.0;
+  scene_.threads = p.at("threads").get<int>();
+  if (!p.at("time_step").is_null()) time_step_ = p.at("time_step").get<double>();
+  safety_ = p.at("time_step_safety").get<double>();
+  stop_fraction_ = p.at("stop_fraction").get<double>();
+  max_strain_ = p.at("max_strain").get<double>();
+  strain_step_ = p.at("strain_step").get<double>();
+  modulus_strain_ = p.at("modulus_strain").get<double>();
+  onset_damage_ = p.at("onset_damage").get<double>();
+  if (!p.at("damage_zone_bounds").is_null()) {
+    const auto b = p.at("damage_zone_bounds").get<std::vector<double>>();
+    beta_bounds_ = std::pair{b[0], b[1]};
+  }
+  store_alpha_ = p.at("store_alpha").get<bool>();
+  double ylo = 1e300, yhi = -1e300, rmax = 0;
+  for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
+    ylo = std::min(ylo, packing_.centre[i].y());
+    yhi = std::max(yhi, packing_.centre[i].y());
+    rmax = std::max(rmax, packing_.radius[i]);
+  }
+  section_y_ = 0.5 * (ylo + yhi);
+  section_half_ = rmax;
+}
+
+void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
+  const std::size_t n = packing_.centre.size();
+  Particles particles = Particles::spheres(packing_.centre, packing_.radius, density_, young_, strength_, friction_);
+  const auto field = [&](const std::optional<std::string>& name) {
+    if (!name) return std::vector<double>{};
+    const auto v = input.fields->at(*name);
+    return std::vector<double>(v.begin(), v.end());
+  };
+  const std::vector<double> ae = field(young_field_);
+  particles.set_material(ae, field(strength_field_), field(friction_field_), young_, strength_, friction_);
+  const BondSet bonds = make_bonds(particles, packing_.bonds, bond_);
+  const std::size_t n_bonds = bonds.size();
+  if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
+  Simulation sim(std::move(particles), bonds, scene_);
+  if (time_step_) {
+    sim.set_time_step(*time_step_);
+  } else {
+    sim.set_time_step(safety_ * sim.critical_time_step());
+  }
+  const Particles& P = sim.particles();
+  std::vector<std::uint8_t> dispersed(n, 0);
+  std::size_t n_weak = 0;
+  for (double a : P.alpha) n_weak += a <= 1.0 ? 1 : 0;
+  std::size_t dispersed_weak = 0, dispersed_strong = 0, events_seen = 0;
+  const auto absorb_breaks = [&] {
+    const auto& ev = sim.breaks();
+    for (; events_seen < ev.size(); ++events_seen) {
+      const BondConstants& c = sim.bonds().constants[ev[events_seen].bond];
+      for (std::uint32_t q : {c.i, c.j}) {
+        if (dispersed[q] != 0U) continue;
+        dispersed[q] = 1;
+        (P.alpha[q] <= 1.0 ? dispersed_weak : dispersed_strong) += 1;
+      }
+    }
+  };
+
+  std::vector<double> stress{0.0}, damage{0.0}, weak_pct{0.0}, strong_pct{0.0};
+  double peak = 0.0, peak_strain = 0.0;
+  double onset_strain = -1.0, onset_stress = 0.0, weak_share_onset = 0.0;
+  double prev_strain = 0.0, prev_stress = 0.0;
+  const double pct = 100.0 / static_cast<double>(n);
+  const auto max_steps = static_cast<std::uint64_t>(
+      10.0 * (max_strain_ / scene_.platens.strain_rate + 2.0 * ramp_strain_ / scene_.platens.strain_rate) /
+      sim.time_step());
+  while (true) {
+    sim.step();
+    const double strain = sim.platens().strain();
+    const double s = sim.platens().stress();
+    if (!std::isfinite(s)) throw NumericalFailure("the platen stress became non-finite at strain " + std::to_string(strain));
+    if (s > peak) {
+      peak = s;
+      peak_strain = strain;
+    }
+    absorb_breaks();
+    const double dratio = static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds);
+    if (onset_strain < 0 && dratio >= onset_damage_) {
+      onset_strain = strain;
+      onset_stress = s;
+      weak_share_onset = static_cast<double>(dispersed_weak) / static_cast<double>(dispersed_weak + dispersed_strong);
+    }
+    // Record every grid strain crossed in this step (stress interpolated linearly).
+    while (static_cast<double>(stress.size()) * strain_step_ <= strain) {
+      const double e = static_cast<double>(stress.size()) * strain_step_;
+      const double w = strain > prev_strain ? (e - prev_strain) / (strain - prev_strain) : 1.0;
+      stress.push_back(prev_stress + w * (s - prev_stress));
+      damage.push_back(dratio);
+      weak_pct.push_back(pct * static_cast<double>(dispersed_weak));
+      strong_pct.push_back(pct * static_cast<double>(dispersed_strong));
+    }
+    prev_strain = strain;
+    prev_stress = s;
+    const bool past_peak = peak > 0 && strain > peak_strain && s < stop_fraction_ * peak;
+    if (past_peak || strain >= max_strain_) break;
+    if (sim.steps() > max_steps) {
+      throw NumericalFailure("the platens did not reach max_strain within " + std::to_string(max_steps) + " steps");
+    }
+  }
+  const EnergyReport energy = sim.energy();
+
+  // E: least-squares slope with intercept over the grid points with strain ≤ modulus_strain.
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+  for (std::size_t k = 0; k < stress.size() && static_cast<double>(k) * strain_step_ <= modulus_strain_ + 1e-15; ++k) {
+    const double x = static_cast<double>(k) * strain_step_;
+    sx += x;
+    sy += stress[k];
+    sxx += x * x;
+    sxy += x * stress[k];
+    m += 1;
+  }
+  if (m < 3) throw std::runtime_error("the sample failed before modulus_strain: too few points to fit E");
+  const double young = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+
+  std::vector<double> zone;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (dispersed[i] != 0U) zone.push_back(P.alpha[i]);
+  }
+  const double zone_mean = zone.empty() ? 0.0 : std::accumulate(zone.begin(), zone.end(), 0.0) / static_cast<double>(zone.size());
+  const Fragments frag = fragments(n, sim.bonds());
+  const double dispersed_all = static_cast<double>(dispersed_weak + dispersed_strong);
+
+  out.set("ucs", peak);
+  out.set("strain_at_ucs", peak_strain);
+  out.set("young_modulus", young);
+  out.set("onset_strain", onset_strain >= 0 ? onset_strain : sim.platens().strain());
+  out.set("initiation_ratio", onset_strain >= 0 ? onset_stress / peak : 1.0);
+  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds));
+  out.set("weak_share_all", static_cast<double>(n_weak) / static_cast<double>(n));
+  out.set("weak_share_onset", weak_share_onset);
+  out.set("weak_share_final", dispersed_all > 0 ? static_cast<double>(dispersed_weak) / dispersed_all : 0.0);
+  out.set("damage_zone_alpha_mean", zone_mean);
+  out.set("fragments", static_cast<double>(frag.count));
+  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
+  out.set("energy_residual", std::abs(energy.residual) / std::max(energy.platen_work, 1e-300));
+  out.set("stop_strain", sim.platens().strain());
+  if (beta_bounds_) {
+    std::string why;
+    const auto fit = zone.size() >= 3 ? uq::fit_family("beta", zone, beta_bounds_, why) : nullptr;
+    if (!fit) {
+      throw std::runtime_error("Beta fit of the damage zone's alpha failed" +
+                               (zone.size() < 3 ? std::string(": fewer than 3 dispersed particles") : ": " + why));
+    }
+    const json params = fit->parameters();
+    out.set("damage_zone_beta_a", params.at("a").get<double>());
+    out.set("damage_zone_beta_b", params.at("b").get<double>());
+  }
+  out.set_series("stress", std::move(stress));
+  out.set_series("damage", std::move(damage));
+  out.set_series("dispersed_weak_pct", std::move(weak_pct));
+  out.set_series("dispersed_strong_pct", std::move(strong_pct));
+  if (store_alpha_) {
+    out.set_series("alpha", P.alpha);
+    out.set_series("damage_zone_alpha", std::move(zone));
+  }
+  std::vector<double> sx_, sz_, sa_, sd_;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::abs(packing_.centre[i].y() - section_y_) >= section_half_) continue;
+    sx_.push_back(packing_.centre[i].x());
+    sz_.push_back(packing_.centre[i].z());
+    sa_.push_back(P.alpha[i]);
+    sd_.push_back(dispersed[i] != 0U ? 1.0 : 0.0);
+  }
+  out.set_series("section_x", std::move(sx_));
+  out.set_series("section_z", std::move(sz_));
+  out.set_series("section_alpha", std::move(sa_));
+  out.set_series("section_dispersed", std::move(sd_));
+  out.diagnostic("time_step", sim.time_step());
+  out.diagnostic("critical_time_step", sim.critical_time_step());
+  out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("bonds", static_cast<double>(n_bonds));
+  out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
+  out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
+}
+
+}  // namespace rdea::dem

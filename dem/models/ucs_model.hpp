@@ -1,0 +1,47 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/bonds.hpp"
+#include "dem/packing.hpp"
+#include "dem/simulation.hpp"
+#include "uq/model.hpp"
+#include "uq/registry.hpp"
+
+namespace rdea::dem {
+
+/// `dem.ucs`: uniaxial compression of a bonded sphere packing between rigid platens, with the
+/// particles' Young's modulus, bond strength and friction scaled by random fields (the paper's
+/// random discrete element analysis). One packing per study (built or read once, cached); each
+/// realization evaluates the fields at the particle centres, builds bonds and runs the test
+/// past the peak. docs/theory.md ("UCS test") defines every output.
+class UcsModel final : public uq::Model {
+ public:
+  explicit UcsModel(const uq::BuildContext& context);
+  static uq::ComponentInfo info();
+
+  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
+  [[nodiscard]] const Packing& packing() const { return packing_; }
+
+ protected:
+  void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
+
+ private:
+  Packing packing_;
+  std::vector<uq::Point3> points_;
+  double density_, young_, strength_, friction_;
+  std::optional<std::string> young_field_, strength_field_, friction_field_;
+  BondOptions bond_;
+  SceneOptions scene_;
+  std::optional<double> time_step_;
+  double safety_;
+  double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_, ramp_strain_;
+  std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
+  bool store_alpha_;
+  double section_y_;      // mid-plane of the section figures [m]
+  double section_half_;   // half-thickness of the section slab [m]
+};
+
+}  // namespace rdea::dem

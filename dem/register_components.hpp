@@ -1,0 +1,10 @@
+#pragma once
+
+#include "uq/registry.hpp"
+
+namespace rdea::dem {
+
+/// Registers the DEM models (dem.ucs).
+void register_components(uq::Registry& registry);
+
+}  // namespace rdea::dem
