@@ -4,3 +4,6 @@ target_compile_definitions(rdea_bench PRIVATE RDEA_BENCH_TMP="${CMAKE_CURRENT_BI
 
 add_executable(rdea_fields_accuracy_cost fields_accuracy_cost.cpp)
 target_link_libraries(rdea_fields_accuracy_cost PRIVATE rdea::app)
+
+add_executable(rdea_dem_bench dem_bench.cpp)
+target_link_libraries(rdea_dem_bench PRIVATE rdea::dem)

@@ -156,7 +156,8 @@ class CellList {
       // !(t > 0) also catches NaN; the comparison before the cast keeps it defined.
       idx[d] = !(t > 0) ? 0 : (t >= dims_[d] ? dims_[d] - 1 : static_cast<int>(t));
     }
-    return static_cast<std::uint32_t>((static_cast<std::size_t>(idx[2]) * dims_[1] + idx[1]) * dims_[0] + idx[0]);
+    return static_cast<std::uint32_t>((static_cast<std::size_t>(idx[2]) * dims_[1] + idx[1]) * dims_[0] +
+                                      idx[0]);
   }
 
   std::array<int, 3> dims_{1, 1, 1};

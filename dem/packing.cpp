@@ -60,18 +60,18 @@ namespace rdea::dem {
 namespace {
 
 /// Bumped whenever the generator's output changes for the same spec; part of packing_key().
-constexpr std::uint64_t kGeneratorVersion = 1;
+constexpr std::uint64_t kGeneratorVersion = 2;  // 1: pre-release snapshots (other constants)
 
-constexpr double kStartFraction = 0.30;   ///< solid fraction at the initial radius scale s₀ [-]
-constexpr double kGrowthStep = 0.01;      ///< radius growth per step (× (1 + this)) [-]
-constexpr double kGrowTolerance = 0.2;    ///< grow when the largest overlap ≤ this · r_min [-]
-constexpr double kFinalTolerance = 1e-3;  ///< finish when the largest overlap ≤ this · r_min at s = 1 [-]
-constexpr double kRelaxation = 1.5;       ///< over-relaxation ω of the averaged Jacobi step [-]
-constexpr double kMomentum = 0.95;        ///< heavy-ball factor β on the previous step [-]
-constexpr double kSkin = 0.5;             ///< Verlet skin, in units of r_min [-]
+constexpr double kStartFraction = 0.30;    ///< solid fraction at the initial radius scale s₀ [-]
+constexpr double kGrowthStep = 0.01;       ///< radius growth per step (× (1 + this)) [-]
+constexpr double kGrowTolerance = 0.2;     ///< grow when the largest overlap ≤ this · r_min [-]
+constexpr double kFinalTolerance = 1e-3;   ///< finish when the largest overlap ≤ this · r_min at s = 1 [-]
+constexpr double kRelaxation = 1.5;        ///< over-relaxation ω of the averaged Jacobi step [-]
+constexpr double kMomentum = 0.95;         ///< heavy-ball factor β on the previous step [-]
+constexpr double kSkin = 0.5;              ///< Verlet skin, in units of r_min [-]
 constexpr std::size_t kMaxSweeps = 30000;  ///< sweep budget before PackingError (≈ 1 min for 31,400)
 constexpr std::size_t kStallWindow = 2000;  ///< sweeps between jamming checks at full size
-constexpr double kStallDrop = 1e-3;         ///< jammed if Σ δ² fell by less than this fraction in a window [-]
+constexpr double kStallDrop = 1e-3;  ///< jammed if Σ δ² fell by less than this fraction in a window [-]
 
 double uniform01(std::mt19937_64& rng) {
   // The top 53 bits of one engine output, scaled by 2⁻⁵³: uniform on [0, 1) in steps of 2⁻⁵³.
@@ -99,12 +99,14 @@ struct CandidatePair {
 
 void validate(const PackingSpec& spec) {
   const auto fail = [](const std::string& field, const std::string& value, const std::string& allowed) {
-    throw std::invalid_argument("PackingSpec." + field + " = " + value + " is out of range: allowed " + allowed);
+    throw std::invalid_argument("PackingSpec." + field + " = " + value + " is out of range: allowed " +
+                                allowed);
   };
   if (spec.particles < 2 || spec.particles >= std::size_t{0xffffffffu}) {
     fail("particles", std::to_string(spec.particles), "2 <= particles < 4294967295");
   }
-  if (!(spec.r_min > 0) || !std::isfinite(spec.r_min)) fail("r_min", fmt(spec.r_min), "0 < r_min <= r_max [m]");
+  if (!(spec.r_min > 0) || !std::isfinite(spec.r_min))
+    fail("r_min", fmt(spec.r_min), "0 < r_min <= r_max [m]");
   if (!(spec.r_max >= spec.r_min) || !std::isfinite(spec.r_max)) {
     fail("r_max", fmt(spec.r_max), "r_min (" + fmt(spec.r_min) + ") <= r_max < inf [m]");
   }
@@ -112,13 +114,15 @@ void validate(const PackingSpec& spec) {
   if (!(spec.porosity >= kMinPorosity && spec.porosity < kMaxPorosity)) {
     fail("porosity", fmt(spec.porosity), fmt(kMinPorosity) + " <= porosity < " + fmt(kMaxPorosity));
   }
-  if (!(spec.bond_gap >= 0) || !std::isfinite(spec.bond_gap)) fail("bond_gap", fmt(spec.bond_gap), "0 <= bond_gap < inf");
+  if (!(spec.bond_gap >= 0) || !std::isfinite(spec.bond_gap))
+    fail("bond_gap", fmt(spec.bond_gap), "0 <= bond_gap < inf");
 }
 
 double Packing::porosity() const {
   double solid = 0.0;
   for (const double r : radius) solid += sphere_volume(r);
-  return 1.0 - solid / box.volume();
+  const double volume = box.volume();
+  return volume > 0 ? 1.0 - solid / volume : std::numeric_limits<double>::quiet_NaN();
 }
 
 double Packing::mean_coordination() const {
@@ -173,7 +177,9 @@ std::vector<std::array<std::uint32_t, 2>> find_neighbour_pairs(const Packing& pa
   }
   check_arrays(packing, "find_neighbour_pairs");
   std::vector<std::array<std::uint32_t, 2>> pairs;
-  for_each_close_pair(packing, bond_gap, [&](std::uint32_t i, std::uint32_t j, double) { pairs.push_back({i, j}); });
+  for_each_close_pair(packing, bond_gap, [&](std::uint32_t i, std::uint32_t j, double) {
+    pairs.push_back({i, j});
+  });
   std::sort(pairs.begin(), pairs.end());
   return pairs;
 }
@@ -206,8 +212,8 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
   const Eigen::Vector3d extent = out.box.size();
   if (extent.minCoeff() < 2.0 * r_big) {
     throw std::invalid_argument("PackingSpec: the box for " + std::to_string(n) + " particles at porosity " +
-                                fmt(spec.porosity) + " and aspect " + fmt(spec.aspect) + " is " + fmt(extent.x()) +
-                                " x " + fmt(extent.y()) + " x " + fmt(extent.z()) +
+                                fmt(spec.porosity) + " and aspect " + fmt(spec.aspect) + " is " +
+                                fmt(extent.x()) + " x " + fmt(extent.y()) + " x " + fmt(extent.z()) +
                                 " m, narrower than the largest sphere (diameter " + fmt(2.0 * r_big) +
                                 " m); use more particles or an aspect closer to 1");
   }
@@ -259,7 +265,8 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
     cells.for_each_candidate_pair([&](std::uint32_t i, std::uint32_t j) {
       const double r_sum = r[i] + r[j];
       const double reach = s * r_sum + skin;
-      if ((x[j] - x[i]).squaredNorm() < reach * reach) pairs.push_back({i, j, r_sum, vol[j] / (vol[i] + vol[j])});
+      if ((x[j] - x[i]).squaredNorm() < reach * reach)
+        pairs.push_back({i, j, r_sum, vol[j] / (vol[i] + vol[j])});
     });
     x_build = x;
     s_build = s;
@@ -300,17 +307,19 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats) {
     if (s == 1.0 && max_overlap <= final_tol) break;
 
     const auto give_up = [&](const std::string& why) {
-      throw PackingError("generate_packing: no overlap-free packing of " + std::to_string(n) +
-                         " particles at porosity " + fmt(spec.porosity) + ": " + why + " after " +
-                         std::to_string(stats.sweeps) + " relaxation sweeps (radius scale " + fmt(s) +
-                         ", largest overlap " + fmt(max_overlap / spec.r_min) + " r_min, allowed " +
-                         fmt(kFinalTolerance) + " r_min); the target is too dense for this method and " +
-                         "particle count (walls loosen small packings), use a higher porosity or more particles");
+      throw PackingError(
+          "generate_packing: no overlap-free packing of " + std::to_string(n) + " particles at porosity " +
+          fmt(spec.porosity) + ": " + why + " after " + std::to_string(stats.sweeps) +
+          " relaxation sweeps (radius scale " + fmt(s) + ", largest overlap " +
+          fmt(max_overlap / spec.r_min) + " r_min, allowed " + fmt(kFinalTolerance) +
+          " r_min); the target is too dense for this method and " +
+          "particle count (walls loosen small packings), use a higher porosity or more particles");
     };
     if (stats.sweeps >= kMaxSweeps) give_up("sweep budget exhausted");
     // Jammed: at full size, Σ δ² fell by less than kStallDrop over a whole window.
     if (s == 1.0 && full_size_sweeps++ % kStallWindow == 0) {
-      if (energy > (1.0 - kStallDrop) * energy_window_start) give_up("the overlaps stopped shrinking (jammed)");
+      if (energy > (1.0 - kStallDrop) * energy_window_start)
+        give_up("the overlaps stopped shrinking (jammed)");
       energy_window_start = energy;
     }
     ++stats.sweeps;
@@ -408,7 +417,8 @@ class GeoReader {
     return t;
   }
 
-  void expect_count(const std::vector<std::string_view>& t, std::size_t count, const std::string& what) const {
+  void expect_count(const std::vector<std::string_view>& t, std::size_t count,
+                    const std::string& what) const {
     if (t.size() != count) {
       fail(what + ": expected " + std::to_string(count) + " fields, found " + std::to_string(t.size()));
     }
@@ -418,7 +428,8 @@ class GeoReader {
     double v = 0.0;
     const char* end = token.data() + token.size();
     const auto [ptr, ec] = std::from_chars(token.data(), end, v);
-    if (ec == std::errc::result_out_of_range) fail(what + " " + quoted(token) + " is out of the range of a double");
+    if (ec == std::errc::result_out_of_range)
+      fail(what + " " + quoted(token) + " is out of the range of a double");
     if (ec != std::errc() || ptr != end) fail(what + " " + quoted(token) + " is not a number");
     if (!std::isfinite(v)) fail(what + " " + quoted(token) + " is not a finite number");
     return v;
@@ -437,7 +448,8 @@ class GeoReader {
 
   std::size_t count(std::string_view token, const std::string& what) const {
     const std::int64_t v = integer(token, what);
-    if (v < 0 || v >= std::int64_t{0xffffffff}) fail(what + " " + quoted(token) + " must be in [0, 4294967295)");
+    if (v < 0 || v >= std::int64_t{0xffffffff})
+      fail(what + " " + quoted(token) + " must be in [0, 4294967295)");
     return static_cast<std::size_t>(v);
   }
 
@@ -457,7 +469,8 @@ Packing read_geo(const std::string& path) {
   Packing out;
 
   std::vector<std::string_view> t = geo.expect_line("the header 'LSMGeometry 1.2'");
-  if (t.size() != 2 || t[0] != "LSMGeometry") geo.fail("not an LSMGeometry file: expected the header 'LSMGeometry 1.2'");
+  if (t.size() != 2 || t[0] != "LSMGeometry")
+    geo.fail("not an LSMGeometry file: expected the header 'LSMGeometry 1.2'");
   if (t[1] != "1.2") geo.fail("unsupported LSMGeometry version " + quoted(t[1]) + ", expected 1.2");
 
   bool have_box = false;
@@ -475,7 +488,8 @@ Packing read_geo(const std::string& path) {
       for (int d = 0; d < 3; ++d) {
         out.box.lo[d] = geo.real(t[1 + d], "BoundingBox coordinate");
         out.box.hi[d] = geo.real(t[4 + d], "BoundingBox coordinate");
-        if (!(out.box.hi[d] > out.box.lo[d])) geo.fail("BoundingBox has max <= min along axis " + std::to_string(d));
+        if (!(out.box.hi[d] > out.box.lo[d]))
+          geo.fail("BoundingBox has max <= min along axis " + std::to_string(d));
       }
       have_box = true;
     } else if (t[0] == "PeriodicBoundaries") {
@@ -483,7 +497,8 @@ Packing read_geo(const std::string& path) {
       geo.expect_count(t, 4, "PeriodicBoundaries");
       for (int d = 1; d <= 3; ++d) {
         const std::int64_t flag = geo.integer(t[d], "PeriodicBoundaries flag");
-        if (flag != 0) geo.fail("periodic boundaries are not supported (expected 'PeriodicBoundaries 0 0 0')");
+        if (flag != 0)
+          geo.fail("periodic boundaries are not supported (expected 'PeriodicBoundaries 0 0 0')");
       }
       have_periodic = true;
     } else if (t[0] == "Dimension" || t[0] == "Dimensions") {
@@ -502,7 +517,8 @@ Packing read_geo(const std::string& path) {
   if (!have_dimension) geo.fail("BeginParticles before Dimension");
 
   t = geo.expect_line("the particle type 'Simple'");
-  if (t.size() != 1 || t[0] != "Simple") geo.fail("unsupported particle type " + quoted(t[0]) + ", expected 'Simple'");
+  if (t.size() != 1 || t[0] != "Simple")
+    geo.fail("unsupported particle type " + quoted(t[0]) + ", expected 'Simple'");
   t = geo.expect_line("the particle count");
   geo.expect_count(t, 1, "particle count");
   const std::size_t n = geo.count(t[0], "particle count");
@@ -533,7 +549,8 @@ Packing read_geo(const std::string& path) {
   geo.expect_count(t, 1, "EndParticles");
 
   if (!geo.next(t)) return out;  // no BeginConnect block: no bonds
-  if (t[0] != "BeginConnect") geo.fail("unexpected " + quoted(t[0]) + " after EndParticles, expected BeginConnect");
+  if (t[0] != "BeginConnect")
+    geo.fail("unexpected " + quoted(t[0]) + " after EndParticles, expected BeginConnect");
   geo.expect_count(t, 1, "BeginConnect");
   t = geo.expect_line("the connection count");
   geo.expect_count(t, 1, "connection count");
@@ -557,7 +574,8 @@ Packing read_geo(const std::string& path) {
     const std::uint32_t i = std::min(a->second, b->second);
     const std::uint32_t j = std::max(a->second, b->second);
     if (!seen.insert((std::uint64_t{i} << 32) | j).second) {
-      geo.fail("duplicate connection between particle ids " + std::to_string(id1) + " and " + std::to_string(id2));
+      geo.fail("duplicate connection between particle ids " + std::to_string(id1) + " and " +
+               std::to_string(id2));
     }
     out.bonds.push_back({i, j});
   }
@@ -576,7 +594,8 @@ void write_geo(const std::string& path, const Packing& packing) {
   for (const auto& b : packing.bonds) {
     if (b[0] >= packing.centre.size() || b[1] >= packing.centre.size() || b[0] == b[1]) {
       throw std::invalid_argument("write_geo: bond (" + std::to_string(b[0]) + ", " + std::to_string(b[1]) +
-                                  ") does not join two distinct particles of " + std::to_string(packing.centre.size()));
+                                  ") does not join two distinct particles of " +
+                                  std::to_string(packing.centre.size()));
     }
   }
   // A name unique to this process and call, so concurrent writers (MPI ranks filling one cache)
@@ -586,9 +605,10 @@ void write_geo(const std::string& path, const Packing& packing) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) throw std::runtime_error(tmp + ": cannot open for writing: " + std::strerror(errno));
   const Box& b = packing.box;
-  std::fprintf(f, "LSMGeometry 1.2\nBoundingBox %.17g %.17g %.17g %.17g %.17g %.17g\n", b.lo.x(), b.lo.y(), b.lo.z(),
-               b.hi.x(), b.hi.y(), b.hi.z());
-  std::fprintf(f, "PeriodicBoundaries 0 0 0\nDimension 3D\nBeginParticles\nSimple\n%zu\n", packing.centre.size());
+  std::fprintf(f, "LSMGeometry 1.2\nBoundingBox %.17g %.17g %.17g %.17g %.17g %.17g\n", b.lo.x(), b.lo.y(),
+               b.lo.z(), b.hi.x(), b.hi.y(), b.hi.z());
+  std::fprintf(f, "PeriodicBoundaries 0 0 0\nDimension 3D\nBeginParticles\nSimple\n%zu\n",
+               packing.centre.size());
   for (std::size_t i = 0; i < packing.centre.size(); ++i) {
     const Eigen::Vector3d& c = packing.centre[i];
     std::fprintf(f, "%.17g %.17g %.17g %.17g %zu 0\n", c.x(), c.y(), c.z(), packing.radius[i], i);
@@ -639,7 +659,8 @@ std::string packing_key(const PackingSpec& spec) {
 Packing load_or_generate(const PackingSpec& spec, const std::string& cache_dir) {
   validate(spec);
   std::filesystem::create_directories(cache_dir);
-  const std::string path = (std::filesystem::path(cache_dir) / ("packing-" + packing_key(spec) + ".geo")).string();
+  const std::string path =
+      (std::filesystem::path(cache_dir) / ("packing-" + packing_key(spec) + ".geo")).string();
   if (std::filesystem::exists(path)) {
     Packing cached = read_geo(path);
     if (cached.centre.size() != spec.particles) {

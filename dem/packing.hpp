@@ -28,11 +28,11 @@ struct PackingSpec {
   double bond_gap = 0.05;
 };
 
-/// Smallest and largest target porosity generate_packing() accepts. The upper bound keeps the box
-/// a packing rather than a gas; the lower bound is about the densest a frictionless random packing
-/// between flat walls reaches with this method (measured: see dem/packing.cpp); near it the
-/// generator needs more particles (wall layers are looser) and may give up with PackingError.
-inline constexpr double kMinPorosity = 0.36;
+/// Smallest and largest target porosity generate_packing() accepts. The lower bound is the densest
+/// this method reached (31,400 spheres, r ∈ [0.75, 1.5] mm, aspect 2: 0.38 in ~20 s; 0.37 jams);
+/// smaller packings jam earlier because wall layers are looser (2,000 spheres: ≈ 0.40) and then
+/// throw PackingError. The upper bound keeps the box a packing rather than a gas.
+inline constexpr double kMinPorosity = 0.38;
 inline constexpr double kMaxPorosity = 0.95;
 
 /// Spheres in a box with their bonded neighbour pairs.

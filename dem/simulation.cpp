@@ -1,6 +1,7 @@
 #include "dem/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -23,6 +24,24 @@ DampingType parse_damping(const std::string& name) {
 }
 
 namespace {
+
+// Adds the time since `start` to `total` when profiling, and restarts the clock.
+class PhaseClock {
+ public:
+  explicit PhaseClock(bool on) : on_(on) {
+    if (on_) start_ = std::chrono::steady_clock::now();
+  }
+  void lap(double& total) {
+    if (!on_) return;
+    const auto now = std::chrono::steady_clock::now();
+    total += std::chrono::duration<double>(now - start_).count();
+    start_ = now;
+  }
+
+ private:
+  bool on_;
+  std::chrono::steady_clock::time_point start_;
+};
 
 // [begin, end) of the share of n items that thread t of T takes: contiguous blocks in thread
 // order, so per-thread lists concatenated in thread order are in item order.
@@ -473,12 +492,15 @@ void Simulation::body_forces() {
 }
 
 void Simulation::compute_forces() {
+  PhaseClock clock(opt_.profile);
   if (opt_.rotation) {
     bond_pass<true>();
   } else {
     bond_pass<false>();
   }
+  clock.lap(times_.bonds);
   if ((opt_.contacts.enabled || opt_.platens.enabled) && needs_rebuild()) rebuild_neighbours();
+  clock.lap(times_.neighbours);
   if (opt_.contacts.enabled) {
     if (opt_.rotation) {
       if (opt_.contacts.friction) contact_pass<true, true>(); else contact_pass<true, false>();
@@ -486,8 +508,10 @@ void Simulation::compute_forces() {
       if (opt_.contacts.friction) contact_pass<false, true>(); else contact_pass<false, false>();
     }
   }
+  clock.lap(times_.contacts);
   if (opt_.platens.enabled) platen_pass();
   body_forces();
+  clock.lap(times_.other);
 }
 
 void Simulation::step() {
@@ -503,6 +527,7 @@ void Simulation::step() {
   const double dt = dt_;
   const bool rot = opt_.rotation;
   const int T = threads_;
+  PhaseClock clock(opt_.profile);
   // Kick (half step) and drift.
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t i = 0; i < n; ++i) {
@@ -529,7 +554,9 @@ void Simulation::step() {
   }
   time_ += dt;
   ++steps_;
+  clock.lap(times_.integrate);
   compute_forces();
+  PhaseClock kick(opt_.profile);
   if (opt_.platens.enabled) {
     // Trapezoidal work of the platen forces over the platen displacement.
     platen_work_ += 0.5 * (fb_old + platen_.force_bottom) * (platen_.z_bottom - zb_old) +
@@ -541,6 +568,7 @@ void Simulation::step() {
     p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
     if (rot) p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
   }
+  kick.lap(times_.integrate);
   if (steps_ % static_cast<std::uint64_t>(opt_.check_interval) == 0) check_finite();
 }
 

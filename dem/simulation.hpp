@@ -53,6 +53,16 @@ struct SceneOptions {
   int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
   bool log_breaks = true;       ///< keep a BreakEvent per broken bond
   int check_interval = 100;     ///< steps between checks for non-finite state
+  bool profile = false;         ///< time each phase of the step (bench/dem_bench)
+};
+
+/// Wall time spent in each phase of the step so far (SceneOptions::profile) [s].
+struct PhaseTimes {
+  double bonds = 0.0;       ///< bond forces, breakage and their gather
+  double neighbours = 0.0;  ///< rebuild checks and Verlet list rebuilds
+  double contacts = 0.0;    ///< contact forces and their gather
+  double other = 0.0;       ///< platens, gravity, damping
+  double integrate = 0.0;   ///< the two kicks and the drift
 };
 
 /// Thrown when a scene goes numerically wrong (non-finite state); the message says where.
@@ -117,6 +127,7 @@ class Simulation {
   [[nodiscard]] const PlatenState& platens() const { return platen_; }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
+  [[nodiscard]] const PhaseTimes& phase_times() const { return times_; }
   /// A constant external force on particle i (a load; its work enters the energy balance).
   void set_external_force(std::uint32_t i, const Vec3& force);
 
@@ -176,7 +187,8 @@ class Simulation {
   std::vector<Vec3> x0_;              // positions at construction (gravity potential)
   std::vector<std::pair<std::uint32_t, Vec3>> external_;  // constant loads
   double initial_energy_ = 0.0;
-  bool started_ = false;  // initial energy taken and forces of the initial state computed
+  bool started_ = false;
+  PhaseTimes times_;  // initial energy taken and forces of the initial state computed
 };
 
 }  // namespace rdea::dem

@@ -3,7 +3,10 @@
 
 Usage: /usr/bin/python3 scripts/plot_study.py DIR
 Writes DIR/figures/: a histogram with a normal fit for each scalar output, every sample's curve
-for each series output, and a scatter of each output against each uncertain parameter.
+for each series output, and a scatter of each output against each uncertain parameter; for a sweep,
+each output's mean and COV against the first swept parameter. dem.ucs studies (plain, or the design
+points of a sweep) also get the paper's figures from scripts/plot_ucs.py (fig2 ... fig8, in place of
+the generic series curves).
 Needs Debian's python3-numpy, python3-h5py and python3-matplotlib (scripts/setup.sh installs them).
 """
 import json
@@ -17,6 +20,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import plot_ucs  # noqa: E402  (the paper's figures of dem.ucs studies, scripts/plot_ucs.py)
 
 
 def save(fig, out, name):
@@ -65,24 +71,36 @@ def sweep_figures(f, out):
     if not points:
         return files
     x_key = parameters[0]
-    for output in points[0]["outputs"]:
+    # Every output of any point: a design point may lack some (e.g. a fit output that only a
+    # point with that option has); it is left as a gap (NaN) there.
+    outputs = []
+    for p in points:
+        outputs += [o for o in p.get("outputs", {}) if o not in outputs]
+    for output in outputs:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4))
         groups = {}
         for p in points:
             others = tuple((k, json.dumps(v)) for k, v in sorted(p["values"].items()) if k != x_key)
             groups.setdefault(others, []).append(p)
+        numeric = all(isinstance(p["values"][x_key], (int, float)) for p in points)
         for others, members in groups.items():
-            members.sort(key=lambda p: p["values"][x_key])
-            xs = [p["values"][x_key] for p in members]
+            if numeric:
+                members.sort(key=lambda p: p["values"][x_key])
+            # Non-numeric values (e.g. a whole marginal object) are placed by design-point order.
+            xs = [p["values"][x_key] if numeric else points.index(p) for p in members]
             label = ", ".join(f"{k.split('/')[-1]}={v}" for k, v in others) or None
             for ax, stat in zip(axes, ["mean", "cov"]):
-                ys = [p["outputs"][output].get(stat) for p in members]
+                ys = [p.get("outputs", {}).get(output, {}).get(stat) for p in members]
                 ax.plot(xs, [np.nan if y is None else y for y in ys], "o-", label=label)
         for ax, stat in zip(axes, ["mean", "cov"]):
             ax.set_xlabel(x_key)
             ax.set_ylabel(f"{stat} of {output}")
-            if all(isinstance(p["values"][x_key], (int, float)) and p["values"][x_key] > 0 for p in points):
+            if numeric and all(p["values"][x_key] > 0 for p in points):
                 ax.set_xscale("log")
+            if not numeric:
+                ax.set_xticks(range(len(points)))
+                ax.set_xticklabels([str(p["values"][x_key].get("type", k)) if isinstance(p["values"][x_key], dict)
+                                    else str(p["values"][x_key]) for k, p in enumerate(points)], fontsize=7)
             ax.grid(alpha=0.3)
         if len(groups) > 1:
             axes[1].legend(fontsize=7)
@@ -99,7 +117,11 @@ def main(directory):
     with h5py.File(path, "r") as f:
         if f.attrs.get("format", "") == "rdea-sweep":
             written += sweep_figures(f, out)
-            print(f"figures: {len(written)} PNG files in {out}")
+            summary = json.loads(f.attrs["summary"])
+            # Design points that are dem.ucs studies also get the paper's figures (fig2 ... fig8).
+            if plot_ucs.is_ucs_sweep(summary, directory):
+                written += plot_ucs.figures_for_sweep(directory, summary, out)
+            print(f"figures: {len(written)} files in {out}")
             return
         study = json.loads(f.attrs["study"])
         status = f["samples/status"][()]
@@ -140,8 +162,8 @@ def main(directory):
             written += field_slices(f, model, done, out, name)
 
         for series in f["series"]:
-            if model.get("type") == "fields.probe":
-                continue  # drawn as slices above
+            if model.get("type") in ("fields.probe", "dem.ucs"):
+                continue  # drawn as slices above, or by plot_ucs below (curves against strain, sections)
             values = f["series"][series]["values"][()]
             lengths = f["series"][series]["length"][()]
             unit = f["series"][series]["values"].attrs.get("unit", "")
@@ -153,7 +175,9 @@ def main(directory):
             ax.set_ylabel(f"{series} [{unit}]")
             ax.set_title(f"{name}: {series} ({len(shown)} of {int(done.sum())} samples)")
             written.append(save(fig, out, f"{series}"))
-    print(f"figures: {len(written)} PNG files in {out}")
+    if model.get("type") == "dem.ucs":
+        written += plot_ucs.figures_for_study(directory, out)
+    print(f"figures: {len(written)} files in {out}")
 
 
 if __name__ == "__main__":

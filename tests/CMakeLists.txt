@@ -45,7 +45,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/convergence_test.cpp
   verification/bond_test.cpp
   verification/dem_dynamics_test.cpp
-  verification/contact_test.cpp)
+  verification/contact_test.cpp
+  verification/packing_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

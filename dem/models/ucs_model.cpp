@@ -61,7 +61,7 @@ uq::ComponentInfo UcsModel::info() {
   d.add("radius_min", uq::ParamType::number).with_unit("m").above(0).with_default(0.75e-3).with_doc("Smallest particle radius.");
   d.add("radius_max", uq::ParamType::number).with_unit("m").above(0).with_default(1.5e-3).with_doc("Largest particle radius (radii uniform in between).");
   d.add("aspect", uq::ParamType::number).with_unit("1").above(0).with_default(2.0).with_doc("Sample height / width (square cross-section).");
-  d.add("porosity", uq::ParamType::number).with_unit("1").at_least(kMinPorosity).below(kMaxPorosity).with_default(0.40)
+  d.add("porosity", uq::ParamType::number).with_unit("1").at_least(kMinPorosity).below(kMaxPorosity).with_default(0.42)
       .with_doc("Target porosity of the generated packing's box.");
   d.add("packing_seed", uq::ParamType::integer).with_unit("1").at_least(0).with_default(1)
       .with_doc("Seed of the packing (the same for every realization: only the fields vary).");
@@ -82,7 +82,7 @@ uq::ComponentInfo UcsModel::info() {
   d.add("strength_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling c.");
   d.add("friction_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling μ.");
   d.add("poisson", uq::ParamType::number).with_unit("1").above(-1).below(0.5).with_default(0.25).with_doc("Particle Poisson ratio ν: G = E/(2(1+ν)).");
-  d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(1.0)
+  d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
       .with_doc("tan φ of the bond: tensile strength c/tanφ, bending strength I c/(R tanφ).");
   // Bond conventions (docs/theory.md explains each default)
   d.add("rest_length", uq::ParamType::string).with_unit("").one_of({"initial", "sum_radii"}).with_default("initial")
@@ -93,9 +93,9 @@ uq::ComponentInfo UcsModel::info() {
   d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
       .with_doc("M_b = factor × k_b θ_b: 0.5 as ESyS, 1 for the Euler-Bernoulli beam.");
   d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
-      .with_default("mean").with_doc("How a bond or contact takes E from its two particles.");
+      .with_default("harmonic").with_doc("How a bond or contact takes E from its two particles (harmonic: half-bonds in series).");
   d.add("strength_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
-      .with_default("mean").with_doc("How a bond takes c from its two particles.");
+      .with_default("min").with_doc("How a bond takes c from its two particles (min: the weaker end fails).");
   // Contacts and damping
   d.add("contact_friction", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Coulomb friction at contacts (off: normal springs only).");
   d.add("rotate_shear_history", uq::ParamType::boolean).with_unit("").with_default(true)
@@ -330,6 +330,8 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   double peak = 0.0, peak_strain = 0.0;
   double onset_strain = -1.0, onset_stress = 0.0, weak_share_onset = 0.0;
   double prev_strain = 0.0, prev_stress = 0.0;
+  std::size_t recorded = 1;
+  bool stopping = false;
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / scene_.platens.strain_rate + 2.0 * ramp_strain_ / scene_.platens.strain_rate) /
@@ -359,10 +361,14 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
       weak_pct.push_back(pct * static_cast<double>(dispersed_weak));
       strong_pct.push_back(pct * static_cast<double>(dispersed_strong));
     }
+    const bool on_grid = stress.size() > recorded;
+    recorded = stress.size();
     prev_strain = strain;
     prev_stress = s;
-    const bool past_peak = peak > 0 && strain > peak_strain && s < stop_fraction_ * peak;
-    if (past_peak || strain >= max_strain_) break;
+    // Stop once past the peak the stress has fallen far enough, at the next grid strain so
+    // the curves end where the final state is.
+    stopping = stopping || (peak > 0 && strain > peak_strain && s < stop_fraction_ * peak) || strain >= max_strain_;
+    if (stopping && on_grid) break;
     if (sim.steps() > max_steps) {
       throw NumericalFailure("the platens did not reach max_strain within " + std::to_string(max_steps) + " steps");
     }

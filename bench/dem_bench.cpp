@@ -1,0 +1,130 @@
+// DEM step cost on a bonded box under platen loading, split by phase, intact and after failure
+// starts, with 1 and 2 threads. Prints a markdown table (docs/accuracy-cost.md).
+// Run: build/release/bench/rdea_dem_bench [--particles 5000,31400] [--threads 1,2] [--steps 200] [--reps 5]
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "dem/bonds.hpp"
+#include "dem/locality.hpp"
+#include "dem/packing.hpp"
+#include "dem/simulation.hpp"
+
+namespace {
+
+using rdea::dem::Simulation;
+
+std::vector<long> parse_list(const char* s) {
+  std::vector<long> out;
+  std::string item;
+  for (const char* c = s;; ++c) {
+    if (*c == ',' || *c == '\0') {
+      if (!item.empty()) out.push_back(std::stol(item));
+      item.clear();
+      if (*c == '\0') break;
+    } else {
+      item += *c;
+    }
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads) {
+  auto particles = rdea::dem::Particles::spheres(packing.centre, packing.radius, 2650.0, 3.1e9, strength, 0.577);
+  auto bonds = rdea::dem::make_bonds(particles, packing.bonds, {});
+  rdea::dem::SceneOptions o;
+  o.damping = {rdea::dem::DampingType::viscous, 0.01};
+  o.platens.enabled = true;
+  o.platens.strain_rate = strain_rate;
+  o.threads = threads;
+  o.profile = true;
+  o.log_breaks = false;
+  Simulation sim(std::move(particles), std::move(bonds), o);
+  sim.set_time_step(0.5 * sim.critical_time_step());
+  return sim;
+}
+
+struct Timing {
+  double step, bonds, neighbours, contacts, other, integrate;  // medians, seconds per step
+  std::size_t intact_bonds, active_contacts;
+};
+
+Timing time_steps(Simulation& sim, int steps, int reps) {
+  std::vector<double> total, b, nb, c, o, in;
+  for (int r = 0; r < reps; ++r) {
+    const rdea::dem::PhaseTimes before = sim.phase_times();
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run(static_cast<std::size_t>(steps));
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const rdea::dem::PhaseTimes& after = sim.phase_times();
+    total.push_back(wall / steps);
+    b.push_back((after.bonds - before.bonds) / steps);
+    nb.push_back((after.neighbours - before.neighbours) / steps);
+    c.push_back((after.contacts - before.contacts) / steps);
+    o.push_back((after.other - before.other) / steps);
+    in.push_back((after.integrate - before.integrate) / steps);
+  }
+  return {median(total), median(b), median(nb), median(c), median(o), median(in), sim.bonds().intact(),
+          sim.active_contacts()};
+}
+
+void row(const char* phase, std::size_t n, int threads, const Timing& t) {
+  std::printf("| %zu | %s | %d | %zu | %zu | %.3f | %.1f | %.2f | %.3f | %.3f | %.3f | %.3f |\n", n, phase, threads,
+              t.intact_bonds, t.active_contacts, 1e3 * t.step, 1e9 * t.bonds / static_cast<double>(t.intact_bonds),
+              static_cast<double>(n) / t.step / 1e6, 1e3 * t.bonds, 1e3 * t.neighbours, 1e3 * t.contacts,
+              1e3 * (t.other + t.integrate));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<long> sizes = {5000, 31400};
+  std::vector<long> thread_counts = {1, 2};
+  int steps = 200;
+  int reps = 5;
+  std::string cache = "cache/packings";
+  for (int a = 1; a + 1 < argc; a += 2) {
+    const std::string key = argv[a];
+    if (key == "--particles") sizes = parse_list(argv[a + 1]);
+    else if (key == "--threads") thread_counts = parse_list(argv[a + 1]);
+    else if (key == "--steps") steps = std::atoi(argv[a + 1]);
+    else if (key == "--reps") reps = std::atoi(argv[a + 1]);
+    else if (key == "--cache") cache = argv[a + 1];
+    else {
+      std::fprintf(stderr, "unknown option %s\n", key.c_str());
+      return 2;
+    }
+  }
+  std::printf("| particles | phase | threads | intact bonds | contacts | ms/step | ns/bond update (bond phase) | "
+              "10^6 particle-steps/s | bonds ms | neighbours ms | contacts ms | integrate+other ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (long n : sizes) {
+    rdea::dem::PackingSpec spec;
+    spec.particles = static_cast<std::size_t>(n);
+    auto packing = rdea::dem::load_or_generate(spec, cache);
+    rdea::dem::reorder_for_locality(packing);
+    for (long threads : thread_counts) {
+      {
+        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads));
+        sim.run(50);  // warm-up: first forces, first neighbour list
+        row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
+      }
+      {
+        // Failing: weak bonds loaded fast until 10 % have broken, so contacts are active.
+        Simulation sim = make_scene(packing, 2e6, 20.0, static_cast<int>(threads));
+        while (sim.bonds().n_broken < sim.bonds().size() / 10 && sim.platens().strain() < 0.05) sim.run(50);
+        row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
+      }
+    }
+  }
+  return 0;
+}
