@@ -46,7 +46,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/bond_test.cpp
   verification/dem_dynamics_test.cpp
   verification/contact_test.cpp
-  verification/packing_test.cpp)
+  verification/packing_test.cpp
+  verification/dem_scene_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

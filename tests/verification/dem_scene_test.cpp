@@ -1,0 +1,129 @@
+// Whole scenes: damping against theory, determinism across thread counts, and the energy balance
+// of a UCS test through failure.
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "dem/locality.hpp"
+#include "dem/packing.hpp"
+#include "tests/dem_support.hpp"
+#include "tests/support.hpp"
+
+using rdea::dem::Vec3;
+using namespace rdea::test;
+
+namespace {
+
+// Energy of an undamped-normal-mode bonded pair after `periods` periods with the given damping.
+double energy_ratio(rdea::dem::DampingOptions damping, double periods, double* omega_out = nullptr) {
+  const double r = 1e-3;
+  auto pair = bonded_pair(Vec3::UnitX(), r);
+  auto opts = bonded_only(false);
+  opts.damping = damping;
+  rdea::dem::Simulation sim(pair.particles, pair.bonds, opts);
+  sim.particles().v[0] = Vec3(-1e-3, 0, 0);
+  sim.particles().v[1] = Vec3(1e-3, 0, 0);
+  const BondTheory th(2 * r, r);
+  const double omega = std::sqrt(2 * th.kn / sim.particles().mass[0]);
+  if (omega_out) *omega_out = omega;
+  sim.set_time_step(0.01 * 2 * std::numbers::pi / omega);
+  sim.step();
+  const auto total = [&] { return sim.energy().kinetic + sim.energy().bonds; };
+  const double e0 = total();
+  sim.run(static_cast<std::size_t>(std::lround(periods * 100)));
+  return total() / e0;
+}
+
+rdea::dem::Packing small_packing() {
+  rdea::dem::PackingSpec spec;
+  spec.particles = 400;
+  spec.porosity = 0.45;
+  spec.seed = 3;
+  auto packing = rdea::dem::generate_packing(spec);
+  rdea::dem::reorder_for_locality(packing);
+  return packing;
+}
+
+rdea::dem::Simulation ucs_scene(const rdea::dem::Packing& packing, int threads, double strain_rate = 10.0) {
+  auto p = spheres(packing.centre, packing.radius);
+  // A heterogeneous material, so that failure starts somewhere in particular.
+  std::vector<double> alpha(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) alpha[i] = 0.7 + 0.6 * std::fmod(0.618034 * static_cast<double>(i), 1.0);
+  p.set_material(alpha, alpha, alpha, kYoung, kStrength, kFriction);
+  rdea::dem::BondOptions bo;
+  bo.tan_phi = 0.5;
+  auto bonds = rdea::dem::make_bonds(p, packing.bonds, bo);
+  rdea::dem::SceneOptions o;
+  o.platens.enabled = true;
+  o.platens.strain_rate = strain_rate;
+  o.damping = {rdea::dem::DampingType::viscous, 0.01};
+  o.threads = threads;
+  rdea::dem::Simulation sim(std::move(p), std::move(bonds), o);
+  sim.set_time_step(0.5 * sim.critical_time_step());
+  return sim;
+}
+
+}  // namespace
+
+TEST_CASE("damping: viscous damping decays the energy as exp(-ν t); local damping removes 4λ per cycle") {
+  double omega = 0;
+  energy_ratio({}, 1, &omega);
+  const double period = 2 * std::numbers::pi / omega;
+  SUBCASE("viscous") {
+    const double nu = 0.02 * omega;  // lightly damped: E ∝ exp(−ν t) over whole periods
+    const double ratio = energy_ratio({rdea::dem::DampingType::viscous, nu}, 5);
+    CHECK(ratio == doctest::Approx(std::exp(-nu * 5 * period)).epsilon(0.01));
+  }
+  SUBCASE("local") {
+    const double lambda = 0.005;
+    const double ratio = energy_ratio({rdea::dem::DampingType::local, lambda}, 4);
+    // Over a cycle the damping works λ|kx| along 4 quarter-amplitudes: ΔE/E = 4λ (to O(λ²)).
+    CHECK(ratio == doctest::Approx(std::pow(1 - 4 * lambda, 4)).epsilon(0.01));
+  }
+  SUBCASE("undamped reference") { CHECK(energy_ratio({}, 5) == doctest::Approx(1.0).epsilon(1e-3)); }
+}
+
+TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1 and 2 threads") {
+  const auto packing = small_packing();
+  auto one = ucs_scene(packing, 1);
+  auto two = ucs_scene(packing, 2);
+  // Run both well into failure (bonds breaking, contacts active).
+  while (one.bonds().n_broken < one.bonds().size() / 20 && one.platens().strain() < 0.05) {
+    one.run(200);
+    two.run(200);
+  }
+  REQUIRE(one.bonds().n_broken > 0);
+  CHECK(one.bonds().n_broken == two.bonds().n_broken);
+  CHECK(one.active_contacts() > 0);
+  const auto& a = one.particles();
+  const auto& b = two.particles();
+  CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
+  CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
+  CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
+  CHECK(one.platens().stress() == two.platens().stress());
+}
+
+TEST_CASE("energy balance: platen work equals stored + kinetic + dissipated energy through failure") {
+  const auto packing = small_packing();
+  auto sim = ucs_scene(packing, 1);
+  double peak = 0;
+  while (sim.platens().strain() < 0.03) {
+    sim.run(100);
+    peak = std::max(peak, sim.platens().stress());
+    if (sim.platens().stress() < 0.5 * peak) break;
+  }
+  const auto e = sim.energy();
+  CAPTURE(e.platen_work);
+  CAPTURE(e.bonds);
+  CAPTURE(e.broken);
+  CAPTURE(e.friction);
+  REQUIRE(sim.bonds().n_broken > sim.bonds().size() / 50);
+  CHECK(e.broken > 0);
+  CHECK(e.friction > 0);
+  // First-order non-conservative terms of the rotation coupling and the breakage events leave
+  // a residual of order 1e-3 of the work (docs/theory.md, "Energy balance").
+  CHECK(e.relative_residual < 5e-3);
+}
