@@ -40,7 +40,9 @@ double median(std::vector<double> v) {
 
 Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads) {
   auto particles = rdea::dem::Particles::spheres(packing.centre, packing.radius, 2650.0, 3.1e9, strength, 0.577);
-  auto bonds = rdea::dem::make_bonds(particles, packing.bonds, {});
+  rdea::dem::BondOptions bond;
+  bond.tan_phi = 0.5;  // the dem.ucs default
+  auto bonds = rdea::dem::make_bonds(particles, packing.bonds, bond);
   rdea::dem::SceneOptions o;
   o.damping = {rdea::dem::DampingType::viscous, 0.01};
   o.platens.enabled = true;
@@ -110,6 +112,7 @@ int main(int argc, char** argv) {
   for (long n : sizes) {
     rdea::dem::PackingSpec spec;
     spec.particles = static_cast<std::size_t>(n);
+    spec.porosity = 0.42;  // the dem.ucs default
     auto packing = rdea::dem::load_or_generate(spec, cache);
     rdea::dem::reorder_for_locality(packing);
     for (long threads : thread_counts) {
@@ -119,9 +122,10 @@ int main(int argc, char** argv) {
         row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
       {
-        // Failing: weak bonds loaded fast until 10 % have broken, so contacts are active.
-        Simulation sim = make_scene(packing, 2e6, 20.0, static_cast<int>(threads));
-        while (sim.bonds().n_broken < sim.bonds().size() / 10 && sim.platens().strain() < 0.05) sim.run(50);
+        // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
+        // near the peak of a UCS test; contacts are active and bonds keep breaking.
+        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads));
+        while (sim.bonds().n_broken < sim.bonds().size() / 20 && sim.platens().strain() < 0.05) sim.run(50);
         row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
     }

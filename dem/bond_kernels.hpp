@@ -36,7 +36,7 @@ inline BondStrain bond_strain(const BondConstants& c, const Vec3& xi, const Vec3
   BondStrain s;
   const Vec3 d = xj - xi;
   s.dist = d.norm();
-  s.n = d / s.dist;
+  s.n = d * (1.0 / s.dist);
   s.dn = s.dist - c.rest;
   if constexpr (Rotation) {
     // Mid frame: q_i ± q_j, the sign taking the shorter arc (q and −q are the same rotation).

@@ -183,15 +183,16 @@ void Simulation::set_time_step(double dt) {
 
 std::size_t Simulation::active_contacts() const {
   std::size_t count = 0;
-  for (const Contact& c : contacts_) {
-    const double reach = p_.radius[c.i] + p_.radius[c.j];
-    if ((p_.x[c.j] - p_.x[c.i]).squaredNorm() < reach * reach) ++count;
+  for (const auto* list : {&contacts_, &fresh_}) {
+    for (const Contact& c : *list) {
+      const double reach = p_.radius[c.i] + p_.radius[c.j];
+      if ((p_.x[c.j] - p_.x[c.i]).squaredNorm() < reach * reach) ++count;
+    }
   }
   return count;
 }
 
 bool Simulation::needs_rebuild() const {
-  if (bonds_changed_) return true;
   const double limit = 0.5 * skin_ - wall_travel_;
   if (limit <= 0.0) return true;
   const double limit2 = limit * limit;
@@ -207,7 +208,6 @@ void Simulation::rebuild_neighbours() {
   const std::size_t n = p_.size();
   x_at_build_ = p_.x;
   wall_travel_ = 0.0;
-  bonds_changed_ = false;
   if (opt_.platens.enabled) {
     near_bottom_.clear();
     near_top_.clear();
@@ -230,26 +230,26 @@ void Simulation::rebuild_neighbours() {
   CellList cells;
   cells.build(p_.x, box, cell);
   contacts_next_.clear();
-  const double G_factor = 1.0 / (2.0 * (1.0 + opt_.contacts.poisson));
   cells.for_each_candidate_pair([&](std::uint32_t a, std::uint32_t b) {
     const std::uint32_t i = std::min(a, b);
     const std::uint32_t j = std::max(a, b);
     const double reach = p_.radius[i] + p_.radius[j] + skin_;
     if ((p_.x[j] - p_.x[i]).squaredNorm() >= reach * reach) return;
     if (bonds_.bonded(i, j)) return;
-    Contact c{};
-    c.i = i;
-    c.j = j;
-    c.kn = contact_stiffness(i, j);
-    c.ks = c.kn * G_factor;
-    c.mu = 0.5 * (p_.friction[i] + p_.friction[j]);
-    c.ft.setZero();
-    c.dissipated = 0.0;
-    contacts_next_.push_back(c);
+    contacts_next_.push_back(make_contact(i, j));
   });
   std::sort(contacts_next_.begin(), contacts_next_.end(),
             [](const Contact& x, const Contact& y) { return x.key() < y.key(); });
-  // Carry the shear history and the dissipation of pairs that stay in the list.
+  // Carry the shear history and the dissipation of pairs that stay in the list (the fresh
+  // contacts of broken bonds join the old list for this).
+  if (!fresh_.empty()) {
+    std::sort(fresh_.begin(), fresh_.end(), [](const Contact& x, const Contact& y) { return x.key() < y.key(); });
+    const std::size_t old_size = contacts_.size();
+    contacts_.insert(contacts_.end(), fresh_.begin(), fresh_.end());
+    std::inplace_merge(contacts_.begin(), contacts_.begin() + static_cast<std::ptrdiff_t>(old_size), contacts_.end(),
+                       [](const Contact& x, const Contact& y) { return x.key() < y.key(); });
+    fresh_.clear();
+  }
   std::size_t o = 0;
   for (Contact& c : contacts_next_) {
     while (o < contacts_.size() && contacts_[o].key() < c.key()) retired_friction_ += contacts_[o++].dissipated;
@@ -288,6 +288,18 @@ double Simulation::contact_stiffness(std::uint32_t i, std::uint32_t j) const {
   return E * std::numbers::pi * R * R / L;
 }
 
+Contact Simulation::make_contact(std::uint32_t i, std::uint32_t j) const {
+  Contact c{};
+  c.i = i;
+  c.j = j;
+  c.kn = contact_stiffness(i, j);
+  c.ks = c.kn / (2.0 * (1.0 + opt_.contacts.poisson));
+  c.mu = 0.5 * (p_.friction[i] + p_.friction[j]);
+  c.ft.setZero();
+  c.dissipated = 0.0;
+  return c;
+}
+
 double Simulation::overlap_energy(std::uint32_t i, std::uint32_t j) const {
   const double overlap = p_.radius[i] + p_.radius[j] - (p_.x[j] - p_.x[i]).norm();
   return overlap > 0.0 ? 0.5 * contact_stiffness(i, j) * overlap * overlap : 0.0;
@@ -304,8 +316,38 @@ void Simulation::bond_pass() {
   Vec3* const bti = bonds_.torque_i.data();
   Vec3* const btj = bonds_.torque_j.data();
   const int T = threads_;
-  // Hot loop: one pass over the bond constants in order, writing per-bond results (no
-  // scatter, so no atomics); the gather below sums them per particle in a fixed order.
+  const std::size_t n = p_.size();
+  Vec3* const f = p_.f.data();
+  Vec3* const tq = p_.t.data();
+  if (T == 1) {
+    // Hot loop, one thread: one pass over the bond constants in order, scattering straight into
+    // the particles. Each particle then receives its bond terms in ascending bond order — the
+    // same sums, in the same order, as the threaded gather below, so the results are bitwise equal.
+    std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
+    std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
+    std::vector<std::uint32_t>& cand = break_candidates_[0];
+    cand.clear();
+    for (std::size_t k = 0; k < m; ++k) {
+      if (broken[k] != 0U) continue;
+      const BondConstants& c = bc[k];
+      Vec3 fi, ti, tj;
+      const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], fi, ti, tj);
+      if (crit >= 1.0 || !std::isfinite(crit)) {
+        cand.push_back(static_cast<std::uint32_t>(k));
+        continue;
+      }
+      f[c.i] += fi;
+      f[c.j] -= fi;
+      if constexpr (Rotation) {
+        tq[c.i] += ti;
+        tq[c.j] += tj;
+      }
+    }
+    process_breaks<Rotation>();
+    return;
+  }
+  // Hot loop, threads: per-bond results (no scatter, so no atomics), then a gather that sums
+  // them per particle in ascending bond order.
 #pragma omp parallel num_threads(T) if (T > 1)
   {
 #ifdef _OPENMP
@@ -323,6 +365,37 @@ void Simulation::bond_pass() {
       if (crit >= 1.0 || !std::isfinite(crit)) cand.push_back(static_cast<std::uint32_t>(k));
     }
   }
+  process_breaks<Rotation>();
+  // Gather per particle, bond ends in ascending order.
+  const std::uint32_t* const es = bonds_.end_start.data();
+  const std::uint32_t* const eb = bonds_.end_bond.data();
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 fs = Vec3::Zero();
+    Vec3 ts = Vec3::Zero();
+    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
+      const std::uint32_t k = eb[e] >> 1U;
+      if ((eb[e] & 1U) == 0U) {
+        fs += bf[k];
+        if constexpr (Rotation) ts += bti[k];
+      } else {
+        fs -= bf[k];
+        if constexpr (Rotation) ts += btj[k];
+      }
+    }
+    f[i] = fs;
+    tq[i] = ts;
+  }
+}
+
+template <bool Rotation>
+void Simulation::process_breaks() {
+  const BondConstants* const bc = bonds_.constants.data();
+  const Vec3* const x = p_.x.data();
+  const Quat* const q = p_.q.data();
+  Vec3* const bf = bonds_.force.data();
+  Vec3* const bti = bonds_.torque_i.data();
+  Vec3* const btj = bonds_.torque_j.data();
   // Breakage, serially in bond order: log, release the energy, drop the force.
   for (const auto& cand : break_candidates_) {
     for (std::uint32_t k : cand) {
@@ -344,31 +417,8 @@ void Simulation::bond_pass() {
       bf[k].setZero();
       bti[k].setZero();
       btj[k].setZero();
-      bonds_changed_ = true;
+      if (opt_.contacts.enabled) fresh_.push_back(make_contact(c.i, c.j));
     }
-  }
-  // Gather per particle, bond ends in ascending order.
-  const std::size_t n = p_.size();
-  const std::uint32_t* const es = bonds_.end_start.data();
-  const std::uint32_t* const eb = bonds_.end_bond.data();
-  Vec3* const f = p_.f.data();
-  Vec3* const tq = p_.t.data();
-#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 fs = Vec3::Zero();
-    Vec3 ts = Vec3::Zero();
-    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
-      const std::uint32_t k = eb[e] >> 1U;
-      if ((eb[e] & 1U) == 0U) {
-        fs += bf[k];
-        if constexpr (Rotation) ts += bti[k];
-      } else {
-        fs -= bf[k];
-        if constexpr (Rotation) ts += btj[k];
-      }
-    }
-    f[i] = fs;
-    tq[i] = ts;
   }
 }
 
@@ -408,6 +458,18 @@ void Simulation::contact_pass() {
         f[i] -= cf[k];
         if constexpr (Rotation) tq[i] += ctj[k];
       }
+    }
+  }
+  // Contacts of bonds broken since the last build: few, serially in the order they broke.
+  for (Contact& c : fresh_) {
+    const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+    Vec3 fi, ti, tj;
+    if (!contact_force<Rotation, Friction>(c, kin, dt, rotate, fi, ti, tj)) continue;
+    f[c.i] += fi;
+    f[c.j] -= fi;
+    if constexpr (Rotation) {
+      tq[c.i] += ti;
+      tq[c.j] += tj;
     }
   }
 }
@@ -605,9 +667,11 @@ EnergyReport Simulation::energy() const {
                              : bond_energy<false>(c, p_.x[c.i], p_.x[c.j], p_.q[c.i], p_.q[c.j]);
   }
   e.friction = retired_friction_;
-  for (const Contact& c : contacts_) {
-    e.contacts += contact_energy(c, p_.x[c.i], p_.x[c.j], p_.radius[c.i], p_.radius[c.j]);
-    e.friction += c.dissipated;
+  for (const auto* list : {&contacts_, &fresh_}) {
+    for (const Contact& c : *list) {
+      e.contacts += contact_energy(c, p_.x[c.i], p_.x[c.j], p_.radius[c.i], p_.radius[c.j]);
+      e.friction += c.dissipated;
+    }
   }
   e.contacts += wall_energy_;
   e.broken = broken_energy_;

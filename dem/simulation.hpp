@@ -121,6 +121,7 @@ class Simulation {
   /// Direct access for setting up a scene (velocities, displacements); call compute_forces after.
   Particles& particles() { return p_; }
   [[nodiscard]] const BondSet& bonds() const { return bonds_; }
+  /// The Verlet list of contact candidates (excluding pairs whose bond broke since the last build).
   [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
   [[nodiscard]] std::size_t active_contacts() const;
   [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
@@ -134,8 +135,11 @@ class Simulation {
  private:
   template <bool Rotation>
   void bond_pass();
+  template <bool Rotation>
+  void process_breaks();
   template <bool Rotation, bool Friction>
   void contact_pass();
+  [[nodiscard]] Contact make_contact(std::uint32_t i, std::uint32_t j) const;
   void platen_pass();
   void body_forces();
   void rebuild_neighbours();
@@ -161,7 +165,9 @@ class Simulation {
   std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending bonds
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
-  bool bonds_changed_ = false;
+  // Pairs whose bond broke since the last neighbour build: contacts at once, handled serially
+  // until the next rebuild merges them into the sorted list (no rebuild per breakage).
+  std::vector<Contact> fresh_;
 
   // Contacts: Verlet list of unbonded pairs within r₁ + r₂ + skin, sorted by key.
   std::vector<Contact> contacts_, contacts_next_;

@@ -20,7 +20,7 @@ inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
   const Vec3 t = 2.0 * u.cross(v);
   // Unit-quaternion formula v + w t + u × t, generalised by |q|² = w² + |u|².
   const double n2 = w * w + u.squaredNorm();
-  return ((w * w - u.squaredNorm()) * v + 2.0 * u.dot(v) * u + w * t) / n2;
+  return (1.0 / n2) * ((w * w - u.squaredNorm()) * v + 2.0 * u.dot(v) * u + w * t);
 }
 
 /// Rotation vector θ = angle·axis of the unit quaternion q (sign chosen so the angle is in

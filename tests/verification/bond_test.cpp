@@ -135,7 +135,7 @@ TEST_CASE("bond: force and moment equal the stiffness times each pure deformatio
   }
   SUBCASE("rotation of one particle: bending plus the rotation-induced shear") {
     auto pair = bonded_pair(axis, r);
-    const double phi = 1e-6;  // second-order terms are 1e-12 of the first-order ones
+    const double phi = 1e-5;  // second-order terms are 1e-10 of the first-order ones, rounding ~1e-11
     pair.particles.q[1] = rotation(phi * perp);
     const Result res = evaluate(pair.bonds, pair.particles);
     // The mid frame turns by φ/2: F_j = k_s L (φ/2) perp × n; moment on j −(k_b + k_s L²/4) φ.
