@@ -225,6 +225,10 @@ int run_cli(int argc, char** argv) {
   describe->add_option("name", name, "Component name, or 'study'");
   describe->add_flag("--markdown", markdown, "Print the whole study reference (docs/study-reference.md)");
 
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "(Re)write the PNG figures of a study's output directory.");
+  report->add_option("dir", report_dir, "Output directory of a study or sweep (holds results.h5)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -233,6 +237,15 @@ int run_cli(int argc, char** argv) {
   }
 
   try {
+    if (report->parsed()) {
+      if (!std::filesystem::exists(std::filesystem::path(report_dir) / "results.h5")) {
+        std::fprintf(stderr, "rdea report: %s/results.h5 not found (give the output directory of a study)\n",
+                     report_dir.c_str());
+        return bad_input;
+      }
+      write_figures(report_dir);
+      return ok;
+    }
     const uq::Registry registry = make_registry();
     if (list->parsed()) {
       for (const auto* info : registry.all()) {

@@ -1,5 +1,5 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp simulation.cpp packing.cpp locality.cpp
+  SOURCES particles.cpp bonds.cpp simulation.cpp packing.cpp locality.cpp vtk.cpp
           models/ucs_model.cpp register_components.cpp
   DEPS rdea::uq Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -436,17 +436,46 @@ void Simulation::contact_pass() {
   const double dt = dt_;
   const bool rotate = opt_.contacts.rotate_history;
   const int T = threads_;
-#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t k = 0; k < m; ++k) {
-    Contact& c = cs[k];
-    const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
-    contact_force<Rotation, Friction>(c, kin, dt, rotate, cf[k], cti[k], ctj[k]);
+  Vec3* const f = p_.f.data();
+  Vec3* const tq = p_.t.data();
+  if (T == 1) {
+    // One thread: scatter in ascending contact order — per particle the same sums in the same
+    // order as the threaded gather (bitwise equal), without the per-contact results.
+    for (std::size_t k = 0; k < m; ++k) {
+      Contact& c = cs[k];
+      const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+      Vec3 fi, ti, tj;
+      if (!contact_force<Rotation, Friction>(c, kin, dt, rotate, fi, ti, tj)) continue;
+      f[c.i] += fi;
+      f[c.j] -= fi;
+      if constexpr (Rotation) {
+        tq[c.i] += ti;
+        tq[c.j] += tj;
+      }
+    }
+  } else {
+#pragma omp parallel for schedule(static) num_threads(T)
+    for (std::size_t k = 0; k < m; ++k) {
+      Contact& c = cs[k];
+      const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+      contact_force<Rotation, Friction>(c, kin, dt, rotate, cf[k], cti[k], ctj[k]);
+    }
+    gather_contacts<Rotation>();
   }
+  fresh_contacts<Rotation, Friction>();
+}
+
+template <bool Rotation>
+void Simulation::gather_contacts() {
   const std::size_t n = p_.size();
   const std::uint32_t* const es = contact_end_start_.data();
   const std::uint32_t* const ce = contact_end_.data();
+  const Vec3* const cf = contact_force_.data();
+  const Vec3* const cti = contact_torque_i_.data();
+  const Vec3* const ctj = contact_torque_j_.data();
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
+  const int T = threads_;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
@@ -460,6 +489,18 @@ void Simulation::contact_pass() {
       }
     }
   }
+}
+
+template <bool Rotation, bool Friction>
+void Simulation::fresh_contacts() {
+  const Vec3* const x = p_.x.data();
+  const Vec3* const v = p_.v.data();
+  const Vec3* const w = p_.w.data();
+  const double* const r = p_.radius.data();
+  Vec3* const f = p_.f.data();
+  Vec3* const tq = p_.t.data();
+  const double dt = dt_;
+  const bool rotate = opt_.contacts.rotate_history;
   // Contacts of bonds broken since the last build: few, serially in the order they broke.
   for (Contact& c : fresh_) {
     const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};

@@ -139,6 +139,10 @@ class Simulation {
   void process_breaks();
   template <bool Rotation, bool Friction>
   void contact_pass();
+  template <bool Rotation>
+  void gather_contacts();
+  template <bool Rotation, bool Friction>
+  void fresh_contacts();
   [[nodiscard]] Contact make_contact(std::uint32_t i, std::uint32_t j) const;
   void platen_pass();
   void body_forces();

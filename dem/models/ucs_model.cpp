@@ -4,7 +4,10 @@
 #include <cmath>
 #include <numeric>
 
+#include <filesystem>
+
 #include "dem/locality.hpp"
+#include "dem/vtk.hpp"
 #include "uq/statistics/families.hpp"
 
 namespace rdea::dem {
@@ -125,6 +128,10 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("[lower, upper] of α for a 2-parameter Beta fit of the damage zone's α (absent: no fit outputs).");
   d.add("store_alpha", uq::ParamType::boolean).with_unit("").with_default(true)
       .with_doc("Store α of every particle and of the damage zone per realization (series).");
+  d.add("max_energy_residual", uq::ParamType::number).with_unit("1").above(0).with_default(0.05)
+      .with_doc("A realization whose energy balance residual exceeds this fraction of the platen work fails (numerically unsound).");
+  d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu.");
   d.add("threads", uq::ParamType::integer).with_unit("1").at_least(1).at_most(256).with_default(1)
       .with_doc("OpenMP threads inside one realization (results identical for any count).");
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
@@ -190,6 +197,11 @@ uq::ComponentInfo UcsModel::info() {
       {"section_z", uq::OutputKind::series, "m", "z of the slab particles"},
       {"section_alpha", uq::OutputKind::series, "1", "alpha of the slab particles"},
       {"section_dispersed", uq::OutputKind::series, "1", "1 where a slab particle lost a bond by the end"},
+      {"break_strain", uq::OutputKind::series, "1", "axial strain at which each bond broke, in breaking order"},
+      {"break_x", uq::OutputKind::series, "m", "x of each broken bond's midpoint"},
+      {"break_y", uq::OutputKind::series, "m", "y of each broken bond's midpoint"},
+      {"break_z", uq::OutputKind::series, "m", "z of each broken bond's midpoint"},
+      {"break_mode", uq::OutputKind::series, "1", "largest term of each break: 0 tension, 1 shear, 2 bending, 3 twisting"},
   };
   return info;
 }
@@ -280,6 +292,8 @@ UcsModel::UcsModel(const uq::BuildContext& context)
     beta_bounds_ = std::pair{b[0], b[1]};
   }
   store_alpha_ = p.at("store_alpha").get<bool>();
+  max_energy_residual_ = p.at("max_energy_residual").get<double>();
+  if (!p.at("vtk_dir").is_null()) vtk_dir_ = p.at("vtk_dir").get<std::string>();
   double ylo = 1e300, yhi = -1e300, rmax = 0;
   for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
     ylo = std::min(ylo, packing_.centre[i].y());
@@ -314,10 +328,17 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   std::size_t n_weak = 0;
   for (double a : P.alpha) n_weak += a <= 1.0 ? 1 : 0;
   std::size_t dispersed_weak = 0, dispersed_strong = 0, events_seen = 0;
+  std::vector<double> break_strain, break_x, break_y, break_z, break_mode;
   const auto absorb_breaks = [&] {
     const auto& ev = sim.breaks();
     for (; events_seen < ev.size(); ++events_seen) {
-      const BondConstants& c = sim.bonds().constants[ev[events_seen].bond];
+      const BreakEvent& e = ev[events_seen];
+      break_strain.push_back(sim.platens().strain());
+      break_x.push_back(e.position.x());
+      break_y.push_back(e.position.y());
+      break_z.push_back(e.position.z());
+      break_mode.push_back(static_cast<double>(std::max_element(e.terms.begin(), e.terms.end()) - e.terms.begin()));
+      const BondConstants& c = sim.bonds().constants[e.bond];
       for (std::uint32_t q : {c.i, c.j}) {
         if (dispersed[q] != 0U) continue;
         dispersed[q] = 1;
@@ -374,6 +395,12 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
     }
   }
   const EnergyReport energy = sim.energy();
+  const double residual = std::abs(energy.residual) / std::max(energy.platen_work, 1e-300);
+  if (!(residual <= max_energy_residual_)) {
+    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
+                           " of the platen work (max_energy_residual " + std::to_string(max_energy_residual_) +
+                           "): the time step is probably too large");
+  }
 
   // E: least-squares slope with intercept over the grid points with strain ≤ modulus_strain.
   double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
@@ -408,7 +435,7 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   out.set("damage_zone_alpha_mean", zone_mean);
   out.set("fragments", static_cast<double>(frag.count));
   out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
-  out.set("energy_residual", std::abs(energy.residual) / std::max(energy.platen_work, 1e-300));
+  out.set("energy_residual", residual);
   out.set("stop_strain", sim.platens().strain());
   if (beta_bounds_) {
     std::string why;
@@ -441,6 +468,19 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   out.set_series("section_z", std::move(sz_));
   out.set_series("section_alpha", std::move(sa_));
   out.set_series("section_dispersed", std::move(sd_));
+  out.set_series("break_strain", std::move(break_strain));
+  out.set_series("break_x", std::move(break_x));
+  out.set_series("break_y", std::move(break_y));
+  out.set_series("break_z", std::move(break_z));
+  out.set_series("break_mode", std::move(break_mode));
+  if (vtk_dir_) {
+    std::filesystem::create_directories(*vtk_dir_);
+    const std::string stem = *vtk_dir_ + "/sample_" + std::to_string(input.index);
+    std::vector<double> flag(n);
+    for (std::size_t i = 0; i < n; ++i) flag[i] = dispersed[i] != 0U ? 1.0 : 0.0;
+    write_particles_vtu(stem + "_particles.vtu", P, {{"dispersed", flag}});
+    write_bonds_vtu(stem + "_broken_bonds.vtu", P, sim.bonds(), true);
+  }
   out.diagnostic("time_step", sim.time_step());
   out.diagnostic("critical_time_step", sim.critical_time_step());
   out.diagnostic("steps", static_cast<double>(sim.steps()));

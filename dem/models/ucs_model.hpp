@@ -40,6 +40,8 @@ class UcsModel final : public uq::Model {
   double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_, ramp_strain_;
   std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
   bool store_alpha_;
+  double max_energy_residual_;
+  std::optional<std::string> vtk_dir_;
   double section_y_;      // mid-plane of the section figures [m]
   double section_half_;   // half-thickness of the section slab [m]
 };
