@@ -62,7 +62,9 @@ inline BondStrain bond_strain(const BondConstants& c, const Vec3& xi, const Vec3
 
 /// Forces and torques of one bond and its breakage criterion
 /// F_n/F_n,max + |F_s|/F_s,max + |M_b|/M_b,max + |M_t|/M_t,max (F_n signed, tension +).
-/// Writes the force on i (j gets −f_i) and the torques on i and j; fills `terms` if given.
+/// Writes the force on i (j gets −f_i) and the torques on i and j. With `terms` it fills them and
+/// returns the exact criterion; without, it may return an upper bound of it when that is below 1
+/// (the bond is intact either way) and the exact value otherwise.
 template <bool Rotation>
 inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
                          const Quat& qj, Vec3& f_i, Vec3& t_i, Vec3& t_j,
@@ -72,9 +74,6 @@ inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj,
   const Vec3 fs_j = -c.ks * s.shear;        // shear force on j, restoring
   // Normal force on i: tension pulls i towards j.
   f_i = fn * s.n - fs_j;
-  const double fs = c.ks * s.shear.norm();
-  double mb = 0.0;
-  double mt = 0.0;
   if constexpr (Rotation) {
     // Shear couple: the force acts at the contact point, half-way along the current axis
     // (arms dist/2 for both particles, so the moment of momentum is conserved exactly).
@@ -83,16 +82,21 @@ inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj,
     const Vec3 mtwist = (c.kt * s.twist) * s.n;
     t_i = ms + mbend + mtwist;
     t_j = ms - mbend - mtwist;
-    mb = c.kb * s.bend.norm();
-    mt = c.kt * std::abs(s.twist);
   } else {
     t_i.setZero();
     t_j.setZero();
   }
   const double tn = fn * c.inv_fn_max;
-  const double ts = fs * c.inv_fs_max;
-  const double tb = mb * c.inv_mb_max;
-  const double tt = mt * c.inv_mt_max;
+  const double tt = c.kt * std::abs(s.twist) * c.inv_mt_max;
+  if (terms == nullptr) {
+    // Far from breaking (the common case) an upper bound decides without the two square roots:
+    // |v|₂ ≤ |v|₁. NaN fails the comparison and falls through to the exact sum.
+    const double bound = tn + c.ks * s.shear.cwiseAbs().sum() * c.inv_fs_max +
+                         c.kb * s.bend.cwiseAbs().sum() * c.inv_mb_max + tt;
+    if (bound < 1.0) return bound;
+  }
+  const double ts = c.ks * s.shear.norm() * c.inv_fs_max;
+  const double tb = c.kb * s.bend.norm() * c.inv_mb_max;
   if (terms != nullptr) *terms = {tn, ts, tb, tt};
   return tn + ts + tb + tt;
 }

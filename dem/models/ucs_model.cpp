@@ -246,6 +246,7 @@ Packing make_packing(const json& p) {
 UcsModel::UcsModel(const uq::BuildContext& context)
     : uq::Model(outputs_of(context.params)), packing_(make_packing(context.params)) {
   const json& p = context.params;
+  packing_porosity_ = std::isfinite(packing_.porosity()) ? packing_.porosity() : -1.0;  // -1: no box
   for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
     points_.push_back({packing_.centre[i].x(), packing_.centre[i].y(), packing_.centre[i].z()});
   }
@@ -481,6 +482,8 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
     write_particles_vtu(stem + "_particles.vtu", P, {{"dispersed", flag}});
     write_bonds_vtu(stem + "_broken_bonds.vtu", P, sim.bonds(), true);
   }
+  out.diagnostic("packing_porosity", packing_porosity_);
+  out.diagnostic("packing_coordination", packing_.mean_coordination());
   out.diagnostic("time_step", sim.time_step());
   out.diagnostic("critical_time_step", sim.critical_time_step());
   out.diagnostic("steps", static_cast<double>(sim.steps()));

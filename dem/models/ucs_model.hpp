@@ -31,6 +31,7 @@ class UcsModel final : public uq::Model {
  private:
   Packing packing_;
   std::vector<uq::Point3> points_;
+  double packing_porosity_ = 0.0;  // of the packing's box (a .geo file's bounding box)
   double density_, young_, strength_, friction_;
   std::optional<std::string> young_field_, strength_field_, friction_field_;
   BondOptions bond_;
