@@ -48,6 +48,10 @@ FieldReport FieldSet::prepare(std::span<const Point3> points) {
   return all;
 }
 
+bool FieldSet::stratified() const {
+  return std::any_of(fields_.begin(), fields_.end(), [](const FieldDefinition& f) { return f.stratified; });
+}
+
 void FieldSet::realize_gaussian(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                                 FieldReport& report) const {
   out.names = names();
@@ -58,6 +62,7 @@ void FieldSet::realize_gaussian(std::uint64_t study_seed, std::size_t index, Fie
     Stream stream(study_seed, index,
                   static_cast<StreamPurpose>(static_cast<std::uint32_t>(StreamPurpose::fields) +
                                              (static_cast<std::uint32_t>(k) << 8)));
+    if (f.stratified && n_samples_ > 1) stream.stratify(sample_seed(study_seed, 1000003 + k), index, n_samples_);
     auto& values = out.values[k];
     values.resize(n_points_);
     if (f.marginal->variance() == 0.0) {

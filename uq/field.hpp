@@ -74,6 +74,7 @@ struct FieldDefinition {
   std::unique_ptr<CorrelationKernel> kernel;
   std::unique_ptr<FieldGenerator> generator;
   std::unique_ptr<Distribution> marginal;
+  bool stratified = false;  ///< Latin-hypercube germ across the study's samples ("germ": "lhs")
 };
 
 /// Fields whose Gaussian parts are cross-correlated: g = L ξ point by point, with L the
@@ -90,6 +91,10 @@ class FieldSet {
   void add(FieldCorrelation correlation) { correlations_.push_back(std::move(correlation)); }
   [[nodiscard]] bool empty() const { return fields_.empty(); }
   [[nodiscard]] std::vector<std::string> names() const;
+  /// The study's sample count, which stratified ("germ": "lhs") fields divide into strata.
+  void set_sample_count(std::size_t n) { n_samples_ = n; }
+  /// True if some field's germ is stratified, so its samples depend on the sample count.
+  [[nodiscard]] bool stratified() const;
 
   /// Prepares every generator at `points`; returns their set-up reports, prefixed by field name.
   /// A white-noise kernel (θ = 0) needs no generator: its values are drawn independently; a
@@ -107,6 +112,7 @@ class FieldSet {
   std::vector<FieldDefinition> fields_;
   std::vector<FieldCorrelation> correlations_;
   std::size_t n_points_ = 0;
+  std::size_t n_samples_ = 0;
 };
 
 }  // namespace rdea::uq

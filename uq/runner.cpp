@@ -187,6 +187,11 @@ RunResult run_study(Study& study, const RunOptions& options) {
                            old_sampler["type"].get<std::string>() + "' places samples by their count (" +
                            old_sampler["samples"].dump() + " before), so they would all change");
     }
+    if (old_sampler.contains("samples") && old_sampler["samples"].get<std::size_t>() != n && study.fields.stratified()) {
+      throw OutputDirError("cannot resume with " + std::to_string(n) + " samples: a field with \"germ\": \"lhs\" " +
+                           "stratifies its normals by the sample count (" + old_sampler["samples"].dump() +
+                           " before), so every realization would change");
+    }
   } else if (fs::exists(dir / "results.h5")) {
     throw OutputDirError("'" + dir.string() + "' already holds results.h5 but no journal; choose another --out");
   }

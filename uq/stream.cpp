@@ -25,6 +25,49 @@ Stream::Stream(std::uint64_t study_seed, std::uint64_t index, StreamPurpose purp
   engine_.seed(seq);
 }
 
-double Stream::normal() { return gsl_cdf_ugaussian_Pinv(uniform()); }
+namespace {
+
+std::uint64_t splitmix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30U)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27U)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31U);
+}
+
+}  // namespace
+
+std::uint64_t permute(std::uint64_t x, std::uint64_t n, std::uint64_t key) {
+  if (n <= 1) return 0;
+  unsigned bits = 2;
+  while ((std::uint64_t{1} << bits) < n) bits += 2;
+  const unsigned half = bits / 2;
+  const std::uint64_t mask = (std::uint64_t{1} << half) - 1;
+  // Cycle walking: a bijection of [0, 2^bits) applied until the value falls in [0, n) is a
+  // bijection of [0, n); at most ~4 rounds on average since n > 2^bits / 4.
+  do {
+    std::uint64_t left = x >> half, right = x & mask;
+    for (std::uint64_t round = 0; round < 4; ++round) {
+      const std::uint64_t f = splitmix(key ^ (round * 0x632be59bd9b4e019ULL) ^ right) & mask;
+      const std::uint64_t next = left ^ f;
+      left = right;
+      right = next;
+    }
+    x = (left << half) | right;
+  } while (x >= n);
+  return x;
+}
+
+void Stream::stratify(std::uint64_t key, std::uint64_t index, std::uint64_t n_samples) {
+  strata_ = n_samples;
+  key_ = key;
+  index_ = index;
+  drawn_ = 0;
+}
+
+double Stream::normal() {
+  if (strata_ == 0) return gsl_cdf_ugaussian_Pinv(uniform());
+  const std::uint64_t stratum = permute(index_, strata_, splitmix(key_ + splitmix(drawn_++)));
+  return gsl_cdf_ugaussian_Pinv((static_cast<double>(stratum) + uniform()) / static_cast<double>(strata_));
+}
 
 }  // namespace rdea::uq

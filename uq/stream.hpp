@@ -28,11 +28,24 @@ class Stream {
     return (static_cast<double>(engine_() >> 11) + 0.5) * 0x1.0p-53;
   }
   /// Standard normal by inversion, Φ⁻¹(uniform()); inversion keeps one draw per number, which
-  /// stratified samplers rely on.
+  /// stratified samplers rely on. After stratify(), Latin-hypercube stratified (below).
   double normal();
+
+  /// Latin-hypercube stratification of this stream's normal draws across the `n_samples` samples
+  /// of a study: the d-th normal() of sample `index` becomes Φ⁻¹((π_d(index) + v)/n) with v the
+  /// next uniform() and π_d a pseudo-random permutation of 0..n−1 keyed by (key, d), so over the
+  /// study each coordinate d of the germ has exactly one draw in each of n equal-probability
+  /// strata, whatever code draws them and in whatever number.
+  void stratify(std::uint64_t key, std::uint64_t index, std::uint64_t n_samples);
 
  private:
   std::mt19937_64 engine_;
+  std::uint64_t strata_ = 0;  // 0: plain draws
+  std::uint64_t key_ = 0, index_ = 0, drawn_ = 0;
 };
+
+/// A pseudo-random permutation of 0..n−1 evaluated at x < n in O(1): a 4-round Feistel network
+/// over the smallest even number of bits covering n, cycle-walked back into range.
+std::uint64_t permute(std::uint64_t x, std::uint64_t n, std::uint64_t key);
 
 }  // namespace rdea::uq

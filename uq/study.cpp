@@ -105,6 +105,9 @@ ParamDecl make_field_decl() {
   d.add("marginal", ParamType::object).with_unit("")
       .with_default(json{{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}})
       .with_doc("Distribution of the field's values: x = F^-1(Phi(g)), {\"type\": distribution name, ...}.");
+  d.add("germ", ParamType::string).with_unit("").one_of({"random", "lhs"}).with_default("random").with_doc(
+      "Independent normals of the generator: 'random' (Monte Carlo) or 'lhs' (each one Latin-hypercube stratified "
+      "across the study's samples; such a study cannot grow on --resume).");
   return d;
 }
 
@@ -498,6 +501,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
       field.kernel = registry.make_kernel(value["kernel"], pointer_append(path, "kernel"), context);
       field.generator = registry.make_field_generator(value["generator"], pointer_append(path, "generator"), context);
       field.marginal = registry.make_distribution(value["marginal"], pointer_append(path, "marginal"), context);
+      field.stratified = value["germ"] == "lhs";
       study.fields.add(std::move(field));
     });
   }
@@ -515,6 +519,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
     correlation.cholesky = cholesky_factor(a, correlation.fields.size());
     study.fields.add(std::move(correlation));
   }
+  if (study.sampler) study.fields.set_sample_count(study.sampler->size());
   build("/model", [&] { study.model = registry.make_model(resolved["model"], "/model", context); });
   if (study.model && !study.fields.empty() && study.model->field_points().empty()) {
     diagnostics.error("/fields", "model '" + resolved["model"]["type"].get<std::string>() +

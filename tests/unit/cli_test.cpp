@@ -65,3 +65,19 @@ TEST_CASE("cli: a second run into the same directory is refused with exit 2") {
   CHECK(again.exit_code == 2);
   CHECK(again.output.find("--resume") != std::string::npos);
 }
+
+TEST_CASE("cli: report rewrites the figures of a finished study; a directory without results exits 2") {
+  const auto dir = rdea::test::fresh_dir("cli-report");
+  auto study = rdea::test::linear_study(20, dir / "out");
+  study["output"]["figures"] = false;
+  rdea::test::write_text(dir / "study.json", study.dump());
+  REQUIRE(run_rdea("run '" + (dir / "study.json").string() + "' --progress none").exit_code == 0);
+  CHECK_FALSE(std::filesystem::exists(dir / "out/figures"));
+  const auto report = run_rdea("report '" + (dir / "out").string() + "'");
+  CAPTURE(report.output);
+  CHECK(report.exit_code == 0);
+  if (std::filesystem::exists("/usr/bin/python3")) CHECK(std::filesystem::exists(dir / "out/figures/y_histogram.png"));
+  const auto missing = run_rdea("report '" + (dir / "nothing").string() + "'");
+  CHECK(missing.exit_code == 2);
+  CHECK(missing.output.find("results.h5 not found") != std::string::npos);
+}

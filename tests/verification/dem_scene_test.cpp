@@ -9,6 +9,7 @@
 
 #include "dem/locality.hpp"
 #include "dem/packing.hpp"
+#include "dem/vtk.hpp"
 #include "tests/dem_support.hpp"
 #include "tests/support.hpp"
 
@@ -126,4 +127,21 @@ TEST_CASE("energy balance: platen work equals stored + kinetic + dissipated ener
   // First-order non-conservative terms of the rotation coupling and the breakage events leave
   // a residual of order 1e-3 of the work (docs/theory.md, "Energy balance").
   CHECK(e.relative_residual < 5e-3);
+}
+
+TEST_CASE("vtk: particles and broken bonds are written as VTK XML unstructured grids") {
+  const auto dir = rdea::test::fresh_dir("vtk");
+  auto p = spheres({Vec3::Zero(), Vec3(2e-3, 0, 0), Vec3(4e-3, 0, 0)}, {1e-3, 1e-3, 1e-3});
+  auto bonds = rdea::dem::make_bonds(p, {{0, 1}, {1, 2}}, {});
+  bonds.broken[1] = 1;
+  rdea::dem::write_particles_vtu((dir / "p.vtu").string(), p, {{"dispersed", {0, 1, 1}}});
+  rdea::dem::write_bonds_vtu((dir / "b.vtu").string(), p, bonds, true);
+  const std::string particles = rdea::test::read_text(dir / "p.vtu");
+  const std::string broken = rdea::test::read_text(dir / "b.vtu");
+  CHECK(particles.find("NumberOfPoints=\"3\" NumberOfCells=\"3\"") != std::string::npos);
+  CHECK(particles.find("Name=\"dispersed\"") != std::string::npos);
+  CHECK(particles.find("Name=\"radius\"") != std::string::npos);
+  CHECK(broken.find("NumberOfCells=\"1\"") != std::string::npos);
+  CHECK(broken.find("\n1 2\n") != std::string::npos);  // the broken bond's line cell
+  CHECK_THROWS(rdea::dem::write_particles_vtu((dir / "bad.vtu").string(), p, {{"x", {1.0}}}));
 }
