@@ -132,11 +132,12 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
                   bool resume, const std::string& progress) {
   uq::MpiSession mpi;
   uq::Study study;
+  std::optional<uq::Sweep> sweep;
   std::optional<uq::InputError> problem;
   try {
     study = uq::load_study(study_path, registry, overrides);
     if (study.resolved.contains("sweep") && !study.resolved["sweep"]["parameters"].empty()) {
-      throw uq::InputError("/sweep", "sweeps do not run under MPI yet; run each design point's study, or the sweep without mpirun");
+      sweep = uq::expand_sweep(study.resolved, registry, overrides);
     }
   } catch (const uq::InputError& e) {
     problem = e;
@@ -151,7 +152,16 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
   }
   if (mpi.rank() != 0) {
     try {
-      uq::serve_samples(study, mpi);
+      if (!sweep) {
+        uq::serve_samples(study, mpi);
+        return ok;
+      }
+      // A sweep: serve each design point's study in turn while rank 0 says to go on.
+      for (const auto& point : sweep->points) {
+        if (!mpi.all(true)) break;
+        uq::Study point_study = uq::build_study(point.document, registry);
+        uq::serve_samples(point_study, mpi);
+      }
       return ok;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "rdea (rank %d): error: %s\n", mpi.rank(), e.what());
@@ -159,6 +169,29 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
     }
   }
   const uq::RunOptions options = interactive_options(resume, progress);
+  if (sweep) {
+    uq::SweepResult swept;
+    std::size_t started = 0;
+    try {
+      swept = uq::run_sweep(*sweep, registry, options, [&](uq::Study& point, const uq::RunOptions& o) {
+        (void)mpi.all(true);  // the workers build this point's study and serve it
+        ++started;
+        return uq::run_study_mpi(point, o, mpi);
+      });
+    } catch (const uq::OutputDirError& e) {
+      std::fprintf(stderr, "rdea: %s\n", e.what());
+      std::fflush(stderr);
+      mpi.abort(bad_input);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rdea: error: %s\n", e.what());
+      std::fflush(stderr);
+      mpi.abort(runtime_error);
+    }
+    if (started < sweep->points.size()) (void)mpi.all(false);  // interrupted: release the workers
+    std::printf("(MPI: %d ranks, %d evaluating)\n", mpi.size(), std::max(1, mpi.size() - 1));
+    print_sweep(swept);
+    return swept.interrupted ? interrupted : ok;
+  }
   uq::RunResult result;
   try {
     result = uq::run_study_mpi(study, options, mpi);

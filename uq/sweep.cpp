@@ -180,7 +180,8 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
   return out;
 }
 
-SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options) {
+SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options,
+                      const PointRunner& runner) {
   SweepResult result;
   fs::create_directories(sweep.dir);
   json points = json::array();
@@ -195,7 +196,7 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
       std::fprintf(stderr, " %s = %s", sweep.pointers[j].c_str(), sweep.points[k].values[j].dump().c_str());
     }
     std::fprintf(stderr, "\n");
-    RunResult r = run_study(study, options);
+    RunResult r = runner ? runner(study, options) : run_study(study, options);
     result.interrupted = result.interrupted || r.interrupted;
     json values = json::object();
     for (std::size_t j = 0; j < sweep.pointers.size(); ++j) values[sweep.pointers[j]] = sweep.points[k].values[j];

@@ -4,6 +4,7 @@
 /// /fields/alpha/kernel/theta), each point a complete study with its own samples and statistics in
 /// DIR/point_KKK, and a sweep summary over the points in DIR/summary.json and DIR/results.h5.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,7 +43,11 @@ struct SweepResult {
   bool interrupted = false;
 };
 
+/// How one design point's study is run: run_study by default, or the MPI executor.
+using PointRunner = std::function<RunResult(Study& study, const RunOptions& options)>;
+
 /// Runs every design point (resuming each with options.resume) and writes the sweep summary.
-SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options);
+SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options,
+                      const PointRunner& runner = {});
 
 }  // namespace rdea::uq

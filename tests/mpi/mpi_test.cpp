@@ -122,3 +122,22 @@ TEST_CASE("mpi: a study killed mid-run resumes under MPI to the uninterrupted re
   REQUIRE(resumed.exit_code == 0);
   CHECK(same_bits(outputs(out), outputs(dir / "ref")));
 }
+
+TEST_CASE("mpi: a sweep runs every design point across the ranks, bitwise equal to the serial sweep") {
+  const auto dir = test::fresh_dir("mpi-sweep");
+  auto study = test::linear_study(120, dir / "unused", 9);
+  study["sweep"] = {{"parameters", {{"/model/intercept", {0.0, 5.0, -2.0}}}}};
+  test::write_text(dir / "study.json", study.dump());
+  const std::string file = (dir / "study.json").string();
+  const auto serial = test::run_rdea("run '" + file + "' --out '" + (dir / "s1").string() + "' --no-figures --progress none");
+  CAPTURE(serial.output);
+  REQUIRE(serial.exit_code == 0);
+  const auto parallel = shell(mpirun(3, "run '" + file + "' --out '" + (dir / "s3").string() + "' --no-figures --progress none"));
+  CAPTURE(parallel.output);
+  REQUIRE(parallel.exit_code == 0);
+  for (const char* point : {"point_000", "point_001", "point_002"}) {
+    CAPTURE(point);
+    CHECK(same_bits(outputs(dir / "s3" / point), outputs(dir / "s1" / point)));
+  }
+  CHECK(std::filesystem::exists(dir / "s3/summary.json"));
+}
