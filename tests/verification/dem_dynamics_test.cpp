@@ -191,3 +191,20 @@ TEST_CASE("cantilever: a clamped chain of bonded particles deflects as the discr
   const auto e = sim.energy();
   CHECK(e.relative_residual < 1e-3);
 }
+
+TEST_CASE("integrator: a free particle under gravity follows x0 + v0 t + g t²/2 exactly; energy balances") {
+  auto p = spheres({Vec3::Zero()}, {1e-3});
+  auto opts = bonded_only();
+  opts.gravity = Vec3(0, 0, -9.81);
+  rdea::dem::Simulation sim(p, rdea::dem::make_bonds(p, {}, {}), opts);
+  const Vec3 v0(0.3, 0, 2.0);
+  sim.particles().v[0] = v0;
+  sim.set_time_step(1e-4);
+  sim.run(5000);
+  const double t = sim.time();
+  // Velocity Verlet integrates a constant force exactly (up to rounding).
+  const Vec3 exact = v0 * t + 0.5 * opts.gravity * t * t;
+  CHECK((sim.particles().x[0] - exact).norm() <= 1e-12 * exact.norm());
+  const auto e = sim.energy();
+  CHECK(std::abs(e.residual) <= 1e-12 * e.kinetic);
+}
