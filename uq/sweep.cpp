@@ -3,6 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+
+#include <gsl/gsl_qrng.h>
 
 #include "rdea_version.hpp"
 #include "uq/hdf5_file.hpp"
@@ -19,8 +22,11 @@ ParamDecl make_sweep_decl() {
   ParamDecl d;
   d.add("parameters", ParamType::object).with_unit("").with_default(json::object()).with_doc(
       "JSON pointer -> values: a list [v1, v2, ...] or a range {\"from\": a, \"to\": b, \"n\": k, \"spacing\": \"linear\"|\"log\"}.");
-  d.add("design", ParamType::string).with_unit("").one_of({"factorial", "zip"}).with_default("factorial").with_doc(
-      "'factorial': every combination of the values; 'zip': the i-th value of every parameter together (equal lengths).");
+  d.add("design", ParamType::string).with_unit("").one_of({"factorial", "zip", "sobol"}).with_default("factorial").with_doc(
+      "'factorial': every combination of the values; 'zip': the i-th value of every parameter together (equal lengths); "
+      "'sobol': `points` design points of a Sobol' sequence over the ranges (each parameter a range; its n is not used).");
+  d.add("points", ParamType::integer).with_unit("").at_least(2).at_most(100000).with_default(16).with_doc(
+      "Number of design points of a 'sobol' design (the sequence from its second point: the first is the corner).");
   d.add("seeds", ParamType::string).with_unit("").one_of({"common", "independent"}).with_default("common").with_doc(
       "'common': every design point uses the study seed (common random numbers: smoother trends); "
       "'independent': point k uses seed + k.");
@@ -31,7 +37,8 @@ ParamDecl make_range_decl() {
   ParamDecl d;
   d.add("from", ParamType::number).with_unit("as the parameter").with_doc("First value.");
   d.add("to", ParamType::number).with_unit("as the parameter").with_doc("Last value.");
-  d.add("n", ParamType::integer).with_unit("").at_least(2).at_most(10000).with_doc("Number of values.");
+  d.add("n", ParamType::integer).with_unit("").at_least(2).at_most(10000).optional().with_doc(
+      "Number of values (not used by a 'sobol' design).");
   d.add("spacing", ParamType::string).with_unit("").one_of({"linear", "log"}).with_default("linear").with_doc(
       "Linear or logarithmic spacing (log needs from, to > 0).");
   return d;
@@ -48,18 +55,29 @@ std::vector<json> values_of(const json& spec, const std::string& path, Diagnosti
   const json r = range.resolve(spec, path, ResolveContext{}, diagnostics, {});
   if (diagnostics.size() != before) return {};
   const double from = r["from"].get<double>(), to = r["to"].get<double>();
-  const auto n = r["n"].get<std::size_t>();
   const bool log = r["spacing"] == "log";
   if (log && !(from > 0 && to > 0)) {
     diagnostics.error(path, "logarithmic spacing needs from > 0 and to > 0");
     return {};
   }
+  if (r["n"].is_null()) {
+    diagnostics.error(pointer_append(path, "n"), "is required for a 'factorial' or 'zip' design (the number of values)");
+    return {};
+  }
+  const auto n = r["n"].get<std::size_t>();
   std::vector<json> out;
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / static_cast<double>(n - 1);
     out.emplace_back(log ? from * std::pow(to / from, t) : from + t * (to - from));
   }
   return out;
+}
+
+/// Maps u ∈ [0, 1) onto a range spec {from, to, spacing} (already checked).
+json range_value(const json& spec, double u) {
+  const double from = spec.at("from").get<double>(), to = spec.at("to").get<double>();
+  const bool log = spec.value("spacing", std::string("linear")) == "log";
+  return log ? from * std::pow(to / from, u) : from + u * (to - from);
 }
 
 /// "fields.alpha.marginal.cov" for "/fields/alpha/marginal/cov": an HDF5-friendly name.
@@ -108,6 +126,20 @@ void check_sweep(const json& resolved, Diagnostics& diagnostics) {
       diagnostics.error(path, "names no value of the study (with its defaults filled in)");
       continue;
     }
+    if (sweep["design"] == "sobol") {
+      if (!spec.is_object()) {
+        diagnostics.error(path, "a 'sobol' design needs a range {\"from\": a, \"to\": b} for every parameter");
+        continue;
+      }
+      static const ParamDecl range = make_range_decl();
+      const std::size_t before = diagnostics.size();
+      const json r = range.resolve(spec, path, ResolveContext{}, diagnostics, {});
+      if (diagnostics.size() == before && r["spacing"] == "log" &&
+          !(r["from"].get<double>() > 0 && r["to"].get<double>() > 0)) {
+        diagnostics.error(path, "logarithmic spacing needs from > 0 and to > 0");
+      }
+      continue;
+    }
     const auto values = values_of(spec, path, diagnostics);
     if (sweep["design"] == "zip") {
       if (!first && values.size() != length) {
@@ -126,13 +158,30 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
   Sweep out;
   out.dir = resolved["output"]["dir"].get<std::string>();
   std::vector<std::vector<json>> values;
+  const bool sobol = sweep["design"] == "sobol";
   for (const auto& [pointer, spec] : sweep["parameters"].items()) {
     out.pointers.push_back(pointer);
-    values.push_back(values_of(spec, pointer_append("/sweep/parameters", pointer), diagnostics));
+    if (!sobol) values.push_back(values_of(spec, pointer_append("/sweep/parameters", pointer), diagnostics));
   }
   diagnostics.throw_if_any();
   std::vector<std::vector<json>> combos;
-  if (sweep["design"] == "zip") {
+  if (sobol) {
+    // Points 1..P of the Sobol' sequence (point 0, the corner u = 0, is left out), ≤ 40 dimensions.
+    const std::size_t dim = out.pointers.size();
+    if (dim > 40) throw InputError("/sweep/parameters", "a 'sobol' design supports at most 40 parameters; got " + std::to_string(dim));
+    const auto n_points = sweep["points"].get<std::size_t>();
+    std::unique_ptr<gsl_qrng, decltype(&gsl_qrng_free)> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(dim)),
+                                                         gsl_qrng_free);
+    if (!q) throw std::runtime_error("GSL could not allocate a Sobol' sequence");
+    std::vector<double> u(dim);  // GSL's sequence starts after the corner: (1/2, ...), (3/4, 1/4, ...), ...
+    for (std::size_t k = 0; k < n_points; ++k) {
+      if (gsl_qrng_get(q.get(), u.data()) != 0) throw std::runtime_error("GSL's Sobol' sequence ran out of points");
+      std::vector<json> c;
+      std::size_t j = 0;
+      for (const auto& [pointer, spec] : sweep["parameters"].items()) c.push_back(range_value(spec, u[j++]));
+      combos.push_back(std::move(c));
+    }
+  } else if (sweep["design"] == "zip") {
     for (std::size_t i = 0; i < values.front().size(); ++i) {
       std::vector<json> c;
       for (const auto& v : values) c.push_back(v[i]);

@@ -114,3 +114,41 @@ TEST_CASE("sweep: bad pointers, zip lengths and out-of-range design points are r
   doc["sweep"]["parameters"] = {{"/output/dir", {"x"}}};
   expect(doc, "/sweep/parameters/~1output~1dir", "cannot sweep /sweep, /output or /execution");
 }
+
+TEST_CASE("sweep: a Sobol' design fills the box of the ranges; a list in it is an error") {
+  const auto dir = test::fresh_dir("sweep-sobol");
+  json doc = line_study(dir / "a", 5);
+  doc["sweep"] = {{"design", "sobol"},
+                  {"points", 8},
+                  {"parameters",
+                   {{"/fields/g/marginal/std", {{"from", 0.5}, {"to", 2.5}}},
+                    {"/fields/g/kernel/theta", {{"from", 0.005}, {"to", 0.08}, {"spacing", "log"}}}}}};
+  const uq::Study base = uq::build_study(doc, test::registry());
+  const uq::Sweep sweep = uq::expand_sweep(base.resolved, test::registry(), {});
+  REQUIRE(sweep.points.size() == 8);
+  // The pointers are in sorted order: theta (kernel) before std (marginal).
+  REQUIRE(sweep.pointers[0] == "/fields/g/kernel/theta");
+  // Sobol' points 1.. of a 2-D sequence: (1/2, 1/2), (3/4, 1/4), (1/4, 3/4), ...
+  CHECK(sweep.points[0].values[0].get<double>() == doctest::Approx(0.005 * std::pow(16.0, 0.5)));
+  CHECK(sweep.points[0].values[1].get<double>() == doctest::Approx(1.5));
+  CHECK(sweep.points[1].values[0].get<double>() == doctest::Approx(0.005 * std::pow(16.0, 0.75)));
+  CHECK(sweep.points[1].values[1].get<double>() == doctest::Approx(1.0));
+  // Stratified: in each half of each range there are exactly 4 of the 8 points.
+  for (std::size_t j = 0; j < 2; ++j) {
+    int low = 0;
+    for (const auto& p : sweep.points) {
+      const double v = p.values[j].get<double>();
+      low += (j == 0 ? v < 0.005 * 4.0 : v < 1.5) ? 1 : 0;
+    }
+    CHECK(low == 4);
+  }
+  doc["sweep"]["parameters"]["/fields/g/marginal/std"] = {1.0, 2.0};
+  bool thrown = false;
+  try {
+    (void)uq::build_study(doc, test::registry());
+  } catch (const uq::InputError& e) {
+    thrown = true;
+    CHECK(std::string(e.what()).find("a 'sobol' design needs a range") != std::string::npos);
+  }
+  CHECK(thrown);
+}
