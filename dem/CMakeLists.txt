@@ -3,3 +3,5 @@ rdea_add_library(dem
   SOURCES particles.cpp bonds.cpp simulation.cpp packing.cpp locality.cpp vtk.cpp
           models/ucs_model.cpp register_components.cpp
   DEPS rdea::uq Eigen3::Eigen OpenMP::OpenMP_CXX)
+# The force loops call std::sqrt; without errno (never read here) it is one instruction.
+target_compile_options(rdea_dem PRIVATE -fno-math-errno)

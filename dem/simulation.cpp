@@ -433,7 +433,7 @@ void Simulation::contact_pass() {
   Vec3* const cf = contact_force_.data();
   Vec3* const cti = contact_torque_i_.data();
   Vec3* const ctj = contact_torque_j_.data();
-  const double dt = dt_;
+  const double dt = initial_pass_ ? 0.0 : dt_;
   const bool rotate = opt_.contacts.rotate_history;
   const int T = threads_;
   Vec3* const f = p_.f.data();
@@ -499,7 +499,7 @@ void Simulation::fresh_contacts() {
   const double* const r = p_.radius.data();
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
-  const double dt = dt_;
+  const double dt = initial_pass_ ? 0.0 : dt_;
   const bool rotate = opt_.contacts.rotate_history;
   // Contacts of bonds broken since the last build: few, serially in the order they broke.
   for (Contact& c : fresh_) {
@@ -620,7 +620,10 @@ void Simulation::compute_forces() {
 void Simulation::step() {
   if (!(dt_ > 0.0)) throw std::logic_error("Simulation::step: no stiffness limits this scene's step; call set_time_step");
   if (!started_) {
+    // Forces of the initial state: no time has passed, so contacts take no shear increment.
+    initial_pass_ = true;
     compute_forces();
+    initial_pass_ = false;
     std::fill(damping_work_.begin(), damping_work_.end(), 0.0);  // no step taken yet
     initial_energy_ = stored_and_kinetic();
     started_ = true;

@@ -315,10 +315,10 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   };
   const std::vector<double> ae = field(young_field_);
   particles.set_material(ae, field(strength_field_), field(friction_field_), young_, strength_, friction_);
-  const BondSet bonds = make_bonds(particles, packing_.bonds, bond_);
+  BondSet bonds = make_bonds(particles, packing_.bonds, bond_);
   const std::size_t n_bonds = bonds.size();
   if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
-  Simulation sim(std::move(particles), bonds, scene_);
+  Simulation sim(std::move(particles), std::move(bonds), scene_);
   if (time_step_) {
     sim.set_time_step(*time_step_);
   } else {
@@ -389,7 +389,9 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
     prev_stress = s;
     // Stop once past the peak the stress has fallen far enough, at the next grid strain so
     // the curves end where the final state is.
-    stopping = stopping || (peak > 0 && strain > peak_strain && s < stop_fraction_ * peak) || strain >= max_strain_;
+    // (Not before modulus_strain: stress chatter at the first contacts must not end a run.)
+    stopping = stopping || (strain > modulus_strain_ && strain > peak_strain && s < stop_fraction_ * peak) ||
+               strain >= max_strain_;
     if (stopping && on_grid) break;
     if (sim.steps() > max_steps) {
       throw NumericalFailure("the platens did not reach max_strain within " + std::to_string(max_steps) + " steps");
