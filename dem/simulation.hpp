@@ -197,8 +197,9 @@ class Simulation {
   std::vector<Vec3> x0_;              // positions at construction (gravity potential)
   std::vector<std::pair<std::uint32_t, Vec3>> external_;  // constant loads
   double initial_energy_ = 0.0;
-  bool started_ = false;
-  PhaseTimes times_;  // initial energy taken and forces of the initial state computed
+  bool started_ = false;       // initial energy taken and forces of the initial state computed
+  bool initial_pass_ = false;  // computing the initial state's forces: no shear increments
+  PhaseTimes times_;
 };
 
 }  // namespace rdea::dem
