@@ -31,7 +31,7 @@ struct BondStrain {
 };
 
 template <bool Rotation>
-inline BondStrain bond_strain(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
+[[gnu::always_inline]] inline BondStrain bond_strain(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
                               const Quat& qj) {
   BondStrain s;
   const Vec3 d = xj - xi;
@@ -66,7 +66,7 @@ inline BondStrain bond_strain(const BondConstants& c, const Vec3& xi, const Vec3
 /// returns the exact criterion; without, it may return an upper bound of it when that is below 1
 /// (the bond is intact either way) and the exact value otherwise.
 template <bool Rotation>
-inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
+[[gnu::always_inline]] inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
                          const Quat& qj, Vec3& f_i, Vec3& t_i, Vec3& t_j,
                          std::array<double, 4>* terms = nullptr) {
   const BondStrain s = bond_strain<Rotation>(c, xi, xj, qi, qj);
@@ -104,7 +104,7 @@ inline double bond_force(const BondConstants& c, const Vec3& xi, const Vec3& xj,
 /// Elastic energy ½k_n δ_n² + ½k_s|δ_s|² + ½k_b|θ_b|² + ½k_t θ_t² [J] (k_b with the bending factor,
 /// so the energy is the one the applied moments derive from).
 template <bool Rotation>
-inline double bond_energy(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
+[[gnu::always_inline]] inline double bond_energy(const BondConstants& c, const Vec3& xi, const Vec3& xj, const Quat& qi,
                           const Quat& qj) {
   const BondStrain s = bond_strain<Rotation>(c, xi, xj, qi, qj);
   return 0.5 * (c.kn * s.dn * s.dn + c.ks * s.shear.squaredNorm() + c.kb * s.bend.squaredNorm() +

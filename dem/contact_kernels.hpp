@@ -36,7 +36,7 @@ struct ContactKinematics {
 /// Updates c.ft and writes the force on i (j gets −f_i) and the torques; returns false (and
 /// zero outputs) when the spheres do not overlap.
 template <bool Rotation, bool Friction>
-inline bool contact_force(Contact& c, const ContactKinematics& k, double dt, bool rotate_history, Vec3& f_i,
+[[gnu::always_inline]] inline bool contact_force(Contact& c, const ContactKinematics& k, double dt, bool rotate_history, Vec3& f_i,
                           Vec3& t_i, Vec3& t_j) {
   const Vec3 d = k.xj - k.xi;
   const double dist2 = d.squaredNorm();

@@ -14,7 +14,7 @@ using Quat = Eigen::Quaterniond;
 
 /// Rotates v by the (not necessarily unit) quaternion q: q v q* / |q|². Avoids a square root
 /// when q is a sum of unit quaternions, as in the bond's mid frame.
-inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
+[[gnu::always_inline]] inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
   const Vec3 u = q.vec();
   const double w = q.w();
   const Vec3 t = 2.0 * u.cross(v);
@@ -26,7 +26,7 @@ inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
 /// Rotation vector θ = angle·axis of the unit quaternion q (sign chosen so the angle is in
 /// [0, π]). For small angles a series replaces atan2: |v| < 0.05 (θ < 5.7°) keeps the
 /// truncation error below 1e-15 relative, and bonds break far below that angle.
-inline Vec3 rotation_vector(const Quat& q) {
+[[gnu::always_inline]] inline Vec3 rotation_vector(const Quat& q) {
   double w = q.w();
   Vec3 v = q.vec();
   if (w < 0.0) {
@@ -46,7 +46,7 @@ inline Vec3 rotation_vector(const Quat& q) {
 
 /// The unit quaternion of a rotation by the rotation vector phi: (cos(|φ|/2), sin(|φ|/2) φ̂).
 /// Series for |φ| < 0.02 (the per-step rotation of any DEM particle is far smaller).
-inline Quat quaternion_from_rotation_vector(const Vec3& phi) {
+[[gnu::always_inline]] inline Quat quaternion_from_rotation_vector(const Vec3& phi) {
   const double h2 = 0.25 * phi.squaredNorm();  // (|φ|/2)²
   double c;
   double s_over_h;  // sin(h)/h
