@@ -53,6 +53,18 @@ inline std::pair<std::size_t, std::size_t> block(std::size_t n, int t, int T) {
   return {begin, begin + per + (tt < extra ? 1 : 0)};
 }
 
+// Adds a pair interaction to its two particles: force f_i on i and −f_i on j, torques t_i, t_j.
+template <bool Rotation>
+inline void add_pair(Vec3* f, Vec3* tq, std::uint32_t i, std::uint32_t j, const Vec3& fi, const Vec3& ti,
+                     const Vec3& tj) {
+  f[i] += fi;
+  f[j] -= fi;
+  if constexpr (Rotation) {
+    tq[i] += ti;
+    tq[j] += tj;
+  }
+}
+
 std::string at(std::size_t i, const Vec3& x) {
   std::ostringstream s;
   s << "particle " << i << " at (" << x.x() << ", " << x.y() << ", " << x.z() << ")";
@@ -336,12 +348,7 @@ void Simulation::bond_pass() {
         cand.push_back(static_cast<std::uint32_t>(k));
         continue;
       }
-      f[c.i] += fi;
-      f[c.j] -= fi;
-      if constexpr (Rotation) {
-        tq[c.i] += ti;
-        tq[c.j] += tj;
-      }
+      add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
     }
     process_breaks<Rotation>();
     return;
@@ -446,12 +453,7 @@ void Simulation::contact_pass() {
       const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
       Vec3 fi, ti, tj;
       if (!contact_force<Rotation, Friction>(c, kin, dt, rotate, fi, ti, tj)) continue;
-      f[c.i] += fi;
-      f[c.j] -= fi;
-      if constexpr (Rotation) {
-        tq[c.i] += ti;
-        tq[c.j] += tj;
-      }
+      add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
     }
   } else {
 #pragma omp parallel for schedule(static) num_threads(T)
@@ -506,12 +508,7 @@ void Simulation::fresh_contacts() {
     const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
     Vec3 fi, ti, tj;
     if (!contact_force<Rotation, Friction>(c, kin, dt, rotate, fi, ti, tj)) continue;
-    f[c.i] += fi;
-    f[c.j] -= fi;
-    if constexpr (Rotation) {
-      tq[c.i] += ti;
-      tq[c.j] += tj;
-    }
+    add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
   }
 }
 
