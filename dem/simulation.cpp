@@ -128,6 +128,15 @@ double Simulation::compute_critical_dt() const {
   const std::size_t n = p_.size();
   std::vector<double> row_t(n, 0.0), row_r(n, 0.0);
   const bool rot = opt_.rotation;
+  // Row sums of particle a's translational and rotational rows for one pair (a, o) with block
+  // norms ktt, ktr, krr (ktr, krr only with rotation).
+  const auto add_rows = [&](std::uint32_t a, std::uint32_t o, double ktt, double ktr, double krr) {
+    const double ma = p_.mass[a], mo = p_.mass[o], Ia = p_.inertia[a], Io = p_.inertia[o];
+    row_t[a] += ktt * (1.0 / ma + 1.0 / std::sqrt(ma * mo));
+    if (!rot) return;
+    row_t[a] += ktr * (1.0 / std::sqrt(ma * Ia) + 1.0 / std::sqrt(ma * Io));
+    row_r[a] += ktr * (1.0 / std::sqrt(Ia * ma) + 1.0 / std::sqrt(Ia * mo)) + krr * (1.0 / Ia + 1.0 / std::sqrt(Ia * Io));
+  };
   for (std::size_t k = 0; k < bonds_.size(); ++k) {
     if (bonds_.broken[k] != 0U) continue;
     const BondConstants& b = bonds_.constants[k];
@@ -135,39 +144,18 @@ double Simulation::compute_critical_dt() const {
     const double ktt = std::max(b.kn, b.ks);
     const double ktr = 0.5 * b.ks * d;
     const double krr = 0.25 * b.ks * d * d + std::max(b.kb, b.kt);
-    const std::uint32_t ends[2] = {b.i, b.j};
-    for (int side = 0; side < 2; ++side) {
-      const std::uint32_t a = ends[side];
-      const std::uint32_t o = ends[1 - side];
-      const double ma = p_.mass[a], mo = p_.mass[o], Ia = p_.inertia[a], Io = p_.inertia[o];
-      row_t[a] += ktt * (1.0 / ma + 1.0 / std::sqrt(ma * mo));
-      if (rot) {
-        row_t[a] += ktr * (1.0 / std::sqrt(ma * Ia) + 1.0 / std::sqrt(ma * Io));
-        row_r[a] += ktr * (1.0 / std::sqrt(Ia * ma) + 1.0 / std::sqrt(Ia * mo)) +
-                    krr * (1.0 / Ia + 1.0 / std::sqrt(Ia * Io));
-      }
-    }
+    add_rows(b.i, b.j, ktt, ktr, krr);
+    add_rows(b.j, b.i, ktt, ktr, krr);
   }
-  // Contacts in the Verlet list (pairs within the skin), as bonds of length r₁ + r₂.
+  // Contacts in the Verlet list (pairs within the skin), as bonds of length r₁ + r₂ whose
+  // contact-point arms are the radii; without friction they have no shear, so no rotation terms.
   for (const Contact& c : contacts_) {
-    const double li = p_.radius[c.i];  // contact-point arms at first touch
-    const double lj = p_.radius[c.j];
+    const double li = p_.radius[c.i], lj = p_.radius[c.j];
     const double ktt = std::max(c.kn, c.ks);
-    const std::uint32_t ends[2] = {c.i, c.j};
-    const double arm[2] = {li, lj};
-    for (int side = 0; side < 2; ++side) {
-      const std::uint32_t a = ends[side];
-      const std::uint32_t o = ends[1 - side];
-      const double ma = p_.mass[a], mo = p_.mass[o], Ia = p_.inertia[a], Io = p_.inertia[o];
-      row_t[a] += ktt * (1.0 / ma + 1.0 / std::sqrt(ma * mo));
-      if (rot && opt_.contacts.friction) {
-        const double ktr = c.ks * std::max(li, lj);
-        const double krr = c.ks * arm[side] * std::max(li, lj);
-        row_t[a] += ktr * (1.0 / std::sqrt(ma * Ia) + 1.0 / std::sqrt(ma * Io));
-        row_r[a] += ktr * (1.0 / std::sqrt(Ia * ma) + 1.0 / std::sqrt(Ia * mo)) +
-                    krr * (1.0 / Ia + 1.0 / std::sqrt(Ia * Io));
-      }
-    }
+    const double shear = opt_.contacts.friction ? c.ks : 0.0;
+    const double arm = std::max(li, lj);
+    add_rows(c.i, c.j, ktt, shear * arm, shear * li * arm);
+    add_rows(c.j, c.i, ktt, shear * arm, shear * lj * arm);
   }
   double lambda = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
