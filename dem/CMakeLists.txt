@@ -1,7 +1,9 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp simulation.cpp packing.cpp locality.cpp vtk.cpp
+  SOURCES particles.cpp bonds.cpp bond_loops.cpp simulation.cpp packing.cpp locality.cpp vtk.cpp
           models/ucs_model.cpp register_components.cpp
   DEPS rdea::uq Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.
-target_compile_options(rdea_dem PRIVATE -fno-math-errno)
+# Contraction into fused multiply-adds only happens where the ISA has them: the AVX2 + FMA build
+# of the bond loops (bond_loops.hpp); the baseline code is unchanged by it.
+target_compile_options(rdea_dem PRIVATE -fno-math-errno -ffp-contract=fast)

@@ -9,7 +9,7 @@
 /// no square root of a quaternion), and bending/twisting come from the rotation vector of the
 /// relative rotation q_j q_i*, split along and across the current bond axis.
 ///
-/// Cost: ~170 flops, three square roots, no transcendental function for relative rotations
+/// Cost: ~170 flops, one division, three square roots, no transcendental function for relative rotations
 /// below 5.7° (a bond breaks far below that); all constants precomputed per bond.
 
 #include <array>
@@ -36,7 +36,6 @@ template <bool Rotation>
   BondStrain s;
   const Vec3 d = xj - xi;
   s.dist = d.norm();
-  s.n = d * (1.0 / s.dist);
   s.dn = s.dist - c.rest;
   if constexpr (Rotation) {
     // Mid frame: q_i ± q_j, the sign taking the shorter arc (q and −q are the same rotation).
@@ -47,12 +46,17 @@ template <bool Rotation>
     } else {
       qm.coeffs() = qi.coeffs() - qj.coeffs();
     }
-    const Vec3 a = rotate_unnormalized(qm, c.ref);
+    // One division for both 1/dist and 1/|q_m|².
+    const double n2 = qm.coeffs().squaredNorm();
+    const double r = 1.0 / (s.dist * n2);
+    s.n = d * (r * n2);
+    const Vec3 a = rotate_scaled(qm, c.ref, r * s.dist);
     s.shear = -s.dist * (a - a.dot(s.n) * s.n);
     const Vec3 theta = rotation_vector(qj * qi.conjugate());
     s.twist = theta.dot(s.n);
     s.bend = theta - s.twist * s.n;
   } else {
+    s.n = d * (1.0 / s.dist);
     s.shear = -s.dist * (c.ref - c.ref.dot(s.n) * s.n);
     s.bend.setZero();
     s.twist = 0.0;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "dem/bond_kernels.hpp"
+#include "dem/bond_loops.hpp"
 #include "dem/cell_list.hpp"
 
 #ifdef _OPENMP
@@ -74,7 +75,7 @@ std::string at(std::size_t i, const Vec3& x) {
 }  // namespace
 
 Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& options)
-    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)) {
+    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), fma_(bond_loops_fma()) {
   const std::size_t n = p_.size();
   if (n == 0) throw std::invalid_argument("a DEM scene needs at least one particle");
   if (bonds_.end_start.size() != n + 1) {
@@ -325,19 +326,8 @@ void Simulation::bond_pass() {
     // same sums, in the same order, as the threaded gather below, so the results are bitwise equal.
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
-    std::vector<std::uint32_t>& cand = break_candidates_[0];
-    cand.clear();
-    for (std::size_t k = 0; k < m; ++k) {
-      if (broken[k] != 0U) continue;
-      const BondConstants& c = bc[k];
-      Vec3 fi, ti, tj;
-      const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], fi, ti, tj);
-      if (crit >= 1.0 || !std::isfinite(crit)) {
-        cand.push_back(static_cast<std::uint32_t>(k));
-        continue;
-      }
-      add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
-    }
+    break_candidates_[0].clear();
+    scatter_bond_forces<Rotation>({bc, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, fma_);
     process_breaks<Rotation>();
     return;
   }
@@ -353,12 +343,7 @@ void Simulation::bond_pass() {
     auto [k0, k1] = block(m, t, T);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    for (std::size_t k = k0; k < k1; ++k) {
-      if (broken[k] != 0U) continue;
-      const BondConstants& c = bc[k];
-      const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], bf[k], bti[k], btj[k]);
-      if (crit >= 1.0 || !std::isfinite(crit)) cand.push_back(static_cast<std::uint32_t>(k));
-    }
+    store_bond_forces<Rotation>({bc, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);
   }
   process_breaks<Rotation>();
   // Gather per particle, bond ends in ascending order.

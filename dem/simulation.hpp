@@ -160,6 +160,7 @@ class Simulation {
   BondSet bonds_;
   SceneOptions opt_;
   int threads_ = 1;
+  bool fma_ = false;  // bond loops built for AVX2 + FMA (bond_loops.hpp)
   double dt_ = 0.0;
   double critical_dt_ = 0.0;
   double time_ = 0.0;

@@ -14,13 +14,17 @@ using Quat = Eigen::Quaterniond;
 
 /// Rotates v by the (not necessarily unit) quaternion q: q v q* / |q|². Avoids a square root
 /// when q is a sum of unit quaternions, as in the bond's mid frame.
+[[gnu::always_inline]] inline Vec3 rotate_scaled(const Quat& q, const Vec3& v, double inv_n2);
 [[gnu::always_inline]] inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
+  return rotate_scaled(q, v, 1.0 / q.coeffs().squaredNorm());
+}
+/// The same with 1/|q|² given (the bond kernel gets it from a division it shares).
+[[gnu::always_inline]] inline Vec3 rotate_scaled(const Quat& q, const Vec3& v, double inv_n2) {
   const Vec3 u = q.vec();
   const double w = q.w();
   const Vec3 t = 2.0 * u.cross(v);
   // Unit-quaternion formula v + w t + u × t, generalised by |q|² = w² + |u|².
-  const double n2 = w * w + u.squaredNorm();
-  return (1.0 / n2) * ((w * w - u.squaredNorm()) * v + 2.0 * u.dot(v) * u + w * t);
+  return inv_n2 * ((w * w - u.squaredNorm()) * v + 2.0 * u.dot(v) * u + w * t);
 }
 
 /// Rotation vector θ = angle·axis of the unit quaternion q (sign chosen so the angle is in

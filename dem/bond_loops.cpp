@@ -1,0 +1,119 @@
+#include "dem/bond_loops.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+namespace rdea::dem {
+
+namespace {
+
+// The kernel the loops call: inlined in the baseline build; in the FMA build one out-of-line copy
+// that both loops call, because contraction into FMAs may differ between two inlined copies and
+// the one-thread scatter must stay bitwise equal to the threaded store + gather.
+template <bool Rotation>
+[[gnu::always_inline]] inline double base_kernel(const BondConstants& c, const Vec3& xi, const Vec3& xj,
+                                                 const Quat& qi, const Quat& qj, Vec3& fi, Vec3& ti, Vec3& tj) {
+  return bond_force<Rotation>(c, xi, xj, qi, qj, fi, ti, tj);
+}
+
+template <bool Rotation, auto kernel>
+[[gnu::always_inline]] inline void scatter_loop(const BondLoop& l, Vec3* f, Vec3* t) {
+  for (std::size_t k = l.begin; k < l.end; ++k) {
+    if (l.broken[k] != 0U) continue;
+    const BondConstants& c = l.bonds[k];
+    Vec3 fi, ti, tj;
+    const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], fi, ti, tj);
+    // `!(crit < 1)` also catches NaN: the break pass then reports the non-finite force.
+    if (!(crit < 1.0)) {
+      l.candidates->push_back(static_cast<std::uint32_t>(k));
+      continue;
+    }
+    f[c.i] += fi;
+    f[c.j] -= fi;
+    if constexpr (Rotation) {
+      t[c.i] += ti;
+      t[c.j] += tj;
+    }
+  }
+}
+
+template <bool Rotation, auto kernel>
+[[gnu::always_inline]] inline void store_loop(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
+  for (std::size_t k = l.begin; k < l.end; ++k) {
+    if (l.broken[k] != 0U) continue;
+    const BondConstants& c = l.bonds[k];
+    const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], force[k], ti[k], tj[k]);
+    if (!(crit < 1.0)) l.candidates->push_back(static_cast<std::uint32_t>(k));
+  }
+}
+
+template <bool Rotation>
+void scatter_base(const BondLoop& l, Vec3* f, Vec3* t) {
+  scatter_loop<Rotation, base_kernel<Rotation>>(l, f, t);
+}
+template <bool Rotation>
+void store_base(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
+  store_loop<Rotation, base_kernel<Rotation>>(l, force, ti, tj);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define RDEA_DEM_FMA_BUILD 1
+// The same loops for AVX2 + FMA; the library is compiled with -ffp-contract=fast, which only
+// changes code where the ISA has fused multiply-adds, i.e. here.
+template <bool Rotation>
+[[gnu::target("avx2,fma"), gnu::noinline]] double fma_kernel(const BondConstants& c, const Vec3& xi, const Vec3& xj,
+                                                             const Quat& qi, const Quat& qj, Vec3& fi, Vec3& ti,
+                                                             Vec3& tj) {
+  return bond_force<Rotation>(c, xi, xj, qi, qj, fi, ti, tj);
+}
+template <bool Rotation>
+[[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
+  scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
+}
+template <bool Rotation>
+[[gnu::target("avx2,fma")]] void store_fma(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
+  store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
+}
+#endif
+
+}  // namespace
+
+bool bond_loops_fma() {
+#ifdef RDEA_DEM_FMA_BUILD
+  static const bool on = [] {
+    const char* off = std::getenv("RDEA_DEM_NO_FMA");
+    if (off != nullptr && std::strcmp(off, "") != 0 && std::strcmp(off, "0") != 0) return false;
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return on;
+#else
+  return false;
+#endif
+}
+
+template <bool Rotation>
+void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, bool fma) {
+#ifdef RDEA_DEM_FMA_BUILD
+  if (fma) return scatter_fma<Rotation>(loop, f, t);
+#endif
+  (void)fma;
+  scatter_base<Rotation>(loop, f, t);
+}
+
+template <bool Rotation>
+void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, bool fma) {
+#ifdef RDEA_DEM_FMA_BUILD
+  if (fma) return store_fma<Rotation>(loop, force, torque_i, torque_j);
+#endif
+  (void)fma;
+  store_base<Rotation>(loop, force, torque_i, torque_j);
+}
+
+template void scatter_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, bool);
+template void scatter_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, bool);
+template void store_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, Vec3*, bool);
+template void store_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, Vec3*, bool);
+
+}  // namespace rdea::dem

@@ -1,0 +1,36 @@
+#pragma once
+/// The two hot loops over the bonds (simulation.cpp, Simulation::bond_pass), compiled twice on
+/// x86-64: for the baseline ISA and for AVX2 + FMA, chosen once at run time (bond_loops_fma).
+/// The kernel is scalar, ~170 flops per bond, and limited by arithmetic, so fused multiply-adds
+/// (one rounding instead of two, fewer instructions) take ~9 % off the bond phase
+/// (docs/accuracy-cost.md). Both loops of a scene use the same build, so 1 and T threads stay
+/// bitwise equal; results differ in the last bits between a CPU with FMA and one without
+/// (RDEA_DEM_NO_FMA=1 forces the baseline build for cross-machine bitwise comparisons).
+
+#include <cstdint>
+#include <vector>
+
+#include "dem/bond_kernels.hpp"
+
+namespace rdea::dem {
+
+struct BondLoop {
+  const BondConstants* bonds;
+  const std::uint8_t* broken;
+  const Vec3* x;
+  const Quat* q;
+  std::size_t begin, end;              ///< bond range [begin, end)
+  std::vector<std::uint32_t>* candidates;  ///< bonds at or past the criterion (ascending)
+};
+
+/// True when this CPU runs the AVX2 + FMA build and RDEA_DEM_NO_FMA is not set.
+bool bond_loops_fma();
+
+/// One thread: forces straight into the particles' f and t (bond order), breaking bonds skipped.
+template <bool Rotation>
+void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, bool fma);
+/// Threads: per-bond results (force on i, torques on i and j), gathered afterwards.
+template <bool Rotation>
+void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, bool fma);
+
+}  // namespace rdea::dem
