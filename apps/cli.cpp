@@ -14,7 +14,9 @@
 
 #include "apps/components.hpp"
 #include "rdea_version.hpp"
+#include "uq/estimate.hpp"
 #include "uq/mpi_executor.hpp"
+#include "uq/results.hpp"
 #include "uq/reference_docs.hpp"
 #include "uq/runner.hpp"
 #include "uq/study.hpp"
@@ -50,6 +52,54 @@ std::string cell(const nlohmann::json& entry, const nlohmann::json::json_pointer
   return format_number(entry[pointer].get<double>());
 }
 
+// "estimate: predicted X, took Y (ratio), memory predicted M MB, peak P MB" when the run had one.
+void print_estimate_comparison(const nlohmann::json& summary) {
+  if (!summary.contains("estimate")) return;
+  const auto& e = summary["estimate"];
+  std::printf("estimate (rdea run --estimate): predicted %s, took %s (actual/predicted %.2f); memory predicted %.0f MB, "
+              "peak %.0f MB\n",
+              uq::format_duration(e["predicted_wall_s"].get<double>()).c_str(),
+              uq::format_duration(e["actual_wall_s"].get<double>()).c_str(), e["ratio"].get<double>(),
+              e["predicted_memory_mb"].get<double>(), e["peak_rss_mb"].get<double>());
+}
+
+// `rdea run --estimate`: calibrates each study (each design point of a sweep), prints the
+// prediction and keeps it in the output directory for the comparison after the real run.
+int estimate_command(uq::Study& study, const std::optional<uq::Sweep>& sweep, const uq::Registry& registry) {
+  std::vector<std::pair<std::string, uq::StudyEstimate>> parts;
+  if (sweep) {
+    for (std::size_t k = 0; k < sweep->points.size(); ++k) {
+      uq::Study point = uq::build_study(sweep->points[k].document, registry);
+      std::fprintf(stderr, "rdea: calibrating sweep point %zu/%zu ...\n", k + 1, sweep->points.size());
+      parts.emplace_back(point.output.dir, uq::estimate_study(point));
+    }
+  } else {
+    std::fprintf(stderr, "rdea: calibrating ...\n");
+    parts.emplace_back(study.output.dir, uq::estimate_study(study));
+  }
+  double wall = 0, memory = 0, calibration = 0;
+  std::printf("estimate on this machine (%u cores):\n", parts.front().second.parallel.cores);
+  for (const auto& [dir, e] : parts) {
+    std::filesystem::create_directories(dir);
+    uq::write_summary_json(uq::estimate_path(dir), e.to_json());
+    std::printf("  %s: %zu samples, %s; %s per sample; %s, %.0f MB\n    calibration: %s\n", e.name.c_str(), e.samples,
+                e.parallel.describe(e.samples).c_str(), uq::format_duration(e.seconds_per_sample).c_str(),
+                uq::format_duration(e.wall_s()).c_str(), e.memory_mb(), e.method.c_str());
+    wall += e.wall_s();
+    memory = std::max(memory, e.memory_mb());
+    calibration += e.calibration_s;
+  }
+  std::printf("predicted: %s wall time, %.0f MB peak memory (calibration took %s)\n", uq::format_duration(wall).c_str(),
+              memory, uq::format_duration(calibration).c_str());
+  if (sweep) {
+    uq::write_summary_json(uq::estimate_path(sweep->dir),
+                           {{"predicted_wall_s", wall}, {"predicted_memory_mb", memory}, {"points", parts.size()}});
+  }
+  std::printf("kept in %s; the next `rdea run` of this study compares it with what happens\n",
+              uq::estimate_path(sweep ? std::filesystem::path(sweep->dir) : std::filesystem::path(study.output.dir)).c_str());
+  return 0;
+}
+
 void print_summary(const uq::RunResult& result) {
   const auto& s = result.summary;
   std::printf("\nstudy '%s': %zu samples, %zu done, %zu failed, %zu pending (%.3g s)\n",
@@ -71,6 +121,7 @@ void print_summary(const uq::RunResult& result) {
       std::printf("  %5d  %s\n", count.get<int>(), reason.c_str());
     }
   }
+  print_estimate_comparison(s);
   std::printf("results: %s/results.h5, %s/summary.json\n", result.dir.c_str(), result.dir.c_str());
 }
 
@@ -93,6 +144,7 @@ void print_sweep(const uq::SweepResult& swept) {
                   cell(e, P("/cov")).c_str());
     }
   }
+  print_estimate_comparison(swept.summary);
 }
 
 /// Runs scripts/plot_study.py with Debian's python3 (which has matplotlib); a missing
@@ -231,17 +283,20 @@ int run_cli(int argc, char** argv) {
   std::string study_path;
   std::string out_dir;
   std::int64_t samples = 0, threads = 0;
-  bool resume = false, no_figures = false;
+  bool resume = false, no_figures = false, estimate = false;
   std::string progress = "auto";
   auto* run = app.add_subcommand("run", "Run a study: writes DIR/results.h5 and DIR/summary.json.");
   run->add_option("study", study_path, "Study JSON file")->required();
   auto* out_option = run->add_option("--out", out_dir, "Output directory (default: the study's /output/dir)");
   auto* samples_option = run->add_option("--samples", samples, "Number of samples (replaces /sampler/samples)");
-  auto* threads_option = run->add_option("--threads", threads, "Samples run at once (replaces /execution/threads)");
+  auto* threads_option = run->add_option("--threads", threads, "Samples run at once, 0: automatic (replaces /execution/threads)");
   run->add_flag("--resume", resume, "Continue the study in the output directory; finished samples are kept");
   run->add_option("--progress", progress, "Progress display: auto (bar on a terminal), bar, lines, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   run->add_flag("--no-figures", no_figures, "Do not write PNG figures");
+  run->add_flag("--estimate", estimate,
+                "Predict the study's wall time and memory on this machine from a short calibration, keep the "
+                "prediction in the output directory and run nothing else (the next run compares)");
 
   auto* validate = app.add_subcommand("validate", "Check a study without running it (exit 2 if bad).");
   validate->add_option("study", study_path, "Study JSON file")->required();
@@ -321,7 +376,7 @@ int run_cli(int argc, char** argv) {
     if (*samples_option) overrides.samples = samples;
     if (*threads_option) overrides.threads = threads;
     if (*out_option) overrides.out_dir = out_dir;
-    if (run->parsed() && uq::launched_by_mpi()) {
+    if (run->parsed() && !estimate && uq::launched_by_mpi()) {
       return run_under_mpi(study_path, registry, overrides, resume, progress);
     }
     uq::Study study;
@@ -351,6 +406,7 @@ int run_cli(int argc, char** argv) {
       return ok;
     }
 
+    if (estimate) return estimate_command(study, sweep, registry);
     const uq::RunOptions options = interactive_options(resume, progress);
     if (sweep) {
       uq::SweepResult swept;

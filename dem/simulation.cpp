@@ -659,6 +659,25 @@ void Simulation::check_finite() const {
   }
 }
 
+namespace {
+template <class... V>
+std::size_t heap_bytes(const V&... v) {
+  return ((v.capacity() * sizeof(typename V::value_type)) + ... + 0);
+}
+}  // namespace
+
+std::size_t Simulation::memory_bytes() const {
+  std::size_t b = heap_bytes(p_.x, p_.v, p_.q, p_.w, p_.f, p_.t, p_.radius, p_.mass, p_.inv_mass, p_.inertia,
+                             p_.inv_inertia, p_.young, p_.bond_strength, p_.friction, p_.alpha);
+  b += heap_bytes(bonds_.constants, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
+                  bonds_.end_bond);
+  b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
+                  contact_end_start_, contact_end_, x_at_build_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
+                  external_);
+  for (const auto& c : break_candidates_) b += heap_bytes(c);
+  return b;
+}
+
 double Simulation::stored_and_kinetic() const {
   const EnergyReport e = energy();
   return e.kinetic + e.bonds + e.contacts + e.gravity;

@@ -128,6 +128,8 @@ class Simulation {
   [[nodiscard]] const PlatenState& platens() const { return platen_; }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
+  /// Heap memory this scene holds (particles, bonds, contacts, breaks, bookkeeping) [bytes].
+  [[nodiscard]] std::size_t memory_bytes() const;
   [[nodiscard]] const PhaseTimes& phase_times() const { return times_; }
   /// A constant external force on particle i (a load; its work enters the energy balance).
   void set_external_force(std::uint32_t i, const Vec3& force);

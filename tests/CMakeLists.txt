@@ -26,7 +26,8 @@ rdea_add_test_suite(rdea_unit_tests unit
   unit/registry_test.cpp
   unit/runner_test.cpp
   unit/resume_kill_test.cpp
-  unit/cli_test.cpp)
+  unit/cli_test.cpp
+  unit/estimate_test.cpp)
 
 rdea_add_test_suite(rdea_verification_tests verification
   main.cpp
@@ -40,6 +41,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/samplers_test.cpp
   verification/fits_test.cpp
   verification/sweep_test.cpp
+  verification/ucs_cost_test.cpp
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp
   verification/convergence_test.cpp

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <stdexcept>
 
 namespace rdea::uq {
 
@@ -47,6 +48,17 @@ std::string take(std::vector<std::pair<std::string, T>>& values, const std::stri
 }
 
 }  // namespace
+
+CostSample Model::calibrate(const SampleInput& input) const {
+  const Evaluation e = evaluate(input);
+  if (!e.ok) throw std::runtime_error("calibration sample " + std::to_string(input.index) + " failed: " + e.error);
+  CostSample c;
+  c.seconds = e.wall_s;
+  c.record_bytes = 8.0 * static_cast<double>(e.scalars.size());
+  for (const auto& s : e.series) c.record_bytes += 8.0 * static_cast<double>(s.size());
+  c.method = "one full evaluation";
+  return c;
+}
 
 Evaluation Model::evaluate(const SampleInput& input) const {
   Evaluation result;

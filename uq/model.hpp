@@ -31,6 +31,9 @@ struct SampleInput {
   std::uint64_t study_seed = 0;
   std::span<const double> parameters;  ///< values of the study's /parameters, in their order
   const FieldValues* fields = nullptr;  ///< the study's fields at field_points(), if any
+  /// Cores the runner leaves to this sample: more than 1 only when the study's parallelism is
+  /// automatic, the model splits_samples() and fewer samples than cores run at once.
+  unsigned threads = 1;
   /// The sample's own stream for draws the model makes itself.
   [[nodiscard]] Stream model_stream() const {
     return Stream(study_seed, index, StreamPurpose::model);
@@ -64,6 +67,14 @@ struct Evaluation {
   double wall_s = 0.0;  ///< wall time of evaluate_impl [s]
 };
 
+/// What a calibration run (`rdea run --estimate`) measured, scaled to one full sample.
+struct CostSample {
+  double seconds = 0.0;       ///< predicted wall time of one full evaluation [s]
+  double record_bytes = 0.0;  ///< outputs the runner keeps per finished sample [bytes]
+  std::string method;         ///< how it was measured, for the report
+  SampleDiagnostics detail;   ///< the model's own predictions (dem.ucs: predicted_steps, ...)
+};
+
 class Model {
  public:
   explicit Model(std::vector<OutputSpec> outputs);
@@ -83,6 +94,15 @@ class Model {
   /// Points where the study's random fields are evaluated for this model (e.g. particle centres).
   /// Empty: the model takes no fields, and a study giving it some is rejected.
   [[nodiscard]] virtual std::span<const Point3> field_points() const { return {}; }
+
+  /// True when one sample can use several threads (SampleInput::threads). The automatic choice
+  /// then gives a sample the cores that other samples leave idle; otherwise samples run side by side.
+  [[nodiscard]] virtual bool splits_samples() const { return false; }
+
+  /// Measures what one full sample costs. Default: one full evaluation, timed. A model whose
+  /// samples are long overrides it with a shorter run it can scale (dem.ucs: a faster loading).
+  /// Throws when the calibration sample fails.
+  [[nodiscard]] virtual CostSample calibrate(const SampleInput& input) const;
 
  protected:
   virtual void evaluate_impl(const SampleInput& input, Outputs& outputs) const = 0;

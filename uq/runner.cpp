@@ -1,10 +1,14 @@
 #include "uq/runner.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <sys/file.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 #include <condition_variable>
 #include <cstring>
@@ -15,6 +19,7 @@
 
 #include "rdea_version.hpp"
 #include "uq/convergence.hpp"
+#include "uq/estimate.hpp"
 #include "uq/journal.hpp"
 #include "uq/results.hpp"
 
@@ -99,7 +104,46 @@ StudyResults make_results(const Study& study, std::vector<SampleRecord> records)
 
 }  // namespace
 
-void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields) {
+unsigned available_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0) return static_cast<unsigned>(std::max(1, CPU_COUNT(&set)));
+  return std::max(1U, std::thread::hardware_concurrency());
+}
+
+unsigned Parallelism::threads_per_sample(std::size_t remaining) const {
+  if (!automatic || !model_splits) return 1;
+  const std::size_t running = std::max<std::size_t>(1, std::min(samples_at_once, remaining));
+  return std::max(1U, static_cast<unsigned>(cores / running));
+}
+
+std::string Parallelism::describe(std::size_t samples) const {
+  std::string text = std::to_string(samples_at_once) + (samples_at_once == 1 ? " sample" : " samples") +
+                     " at once on " + std::to_string(cores) + (cores == 1 ? " core" : " cores") + ", " +
+                     std::to_string(threads_per_sample(samples)) + " thread(s) per sample";
+  if (!automatic) return text + " (execution.threads " + std::to_string(samples_at_once) + ")";
+  text += " (automatic: samples side by side";
+  if (model_splits) text += "; a sample takes the cores other samples leave idle";
+  return text + ")";
+}
+
+Parallelism choose_parallelism(const Study& study, std::size_t pending, unsigned cores) {
+  Parallelism p;
+  p.cores = std::max(1U, cores);
+  p.automatic = study.execution.threads == 0;
+  p.model_splits = study.model && study.model->splits_samples();
+  const std::size_t wanted = p.automatic ? p.cores : study.execution.threads;
+  p.samples_at_once = std::max<std::size_t>(1, std::min(wanted, pending));
+  return p;
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads) {
   const std::size_t dim = study.parameters.size();
   std::vector<double> u(dim);
   try {
@@ -116,6 +160,7 @@ void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fiel
     input.index = record.index;
     input.study_seed = study.seed;
     input.parameters = record.inputs;
+    input.threads = std::max(1U, threads);
     FieldReport report;
     if (!study.fields.empty()) {
       study.fields.realize(study.seed, record.index, fields, report);
@@ -237,6 +282,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
   json convergence_trace = json::array();
   const auto stop_requested = [&] { return abort.load() || (options.stop != nullptr && options.stop->load()); };
 
+  const Parallelism parallel = choose_parallelism(study, pending.size(), available_cores());
   const unsigned attempts = study.execution.failure_policy == FailurePolicy::retry ? 1 + study.execution.retries : 1;
   std::atomic<bool> aborted_by_policy{false};
   auto worker = [&](std::size_t thread_slot) {
@@ -249,6 +295,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
         if (stop_requested() || next >= pending.size()) break;
         k = next++;
       }
+      const unsigned sample_threads = parallel.threads_per_sample(limit - k);
       SampleRecord record;
       record.index = pending[k];
       unsigned started = 0;
@@ -264,7 +311,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
           if (options.remote) {
             options.remote(record, thread_slot);
           } else {
-            evaluate_sample(study, record, fields);
+            evaluate_sample(study, record, fields, sample_threads);
           }
           if (record.status == SampleStatus::done) break;
         }
@@ -293,8 +340,11 @@ RunResult run_study(Study& study, const RunOptions& options) {
     }
   };
 
-  const std::size_t wanted = options.remote ? options.remote_workers : study.execution.threads;
-  const std::size_t n_threads = std::max<std::size_t>(1, std::min<std::size_t>(wanted, pending.size()));
+  const std::size_t n_threads =
+      options.remote ? std::max<std::size_t>(1, std::min(options.remote_workers, pending.size())) : parallel.samples_at_once;
+  const std::string parallel_text = options.remote ? std::to_string(n_threads) + " samples at once on MPI ranks"
+                                                   : parallel.describe(pending.size());
+  if (options.progress != ProgressMode::none && !pending.empty()) std::fprintf(stderr, "rdea: %s\n", parallel_text.c_str());
   Progress progress(n, finished, options.progress);
   auto last_checkpoint = std::chrono::steady_clock::now();
   {
@@ -342,6 +392,12 @@ RunResult run_study(Study& study, const RunOptions& options) {
   }
   if (aborted_by_policy) results.summary["aborted"] = "failure_policy 'abort': stopped after the first failed sample";
   results.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  results.summary["execution"] = {{"parallelism", parallel_text}, {"cores", parallel.cores},
+                                  {"samples_at_once", n_threads}, {"peak_rss_mb", peak_rss_mb()}};
+  if (json compared = compare_with_estimate(dir, evaluated, results.summary["wall_time_s"].get<double>(), peak_rss_mb());
+      !compared.is_null()) {
+    results.summary["estimate"] = std::move(compared);
+  }
   if (fatal) {
     // Keep what is known, then report the failure that stopped the study.
     try {
@@ -356,6 +412,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
 
   RunResult result;
   result.dir = dir;
+  result.parallelism = parallel_text;
   result.n_samples = n;
   result.n_failed = failed;
   result.n_done = finished - failed;

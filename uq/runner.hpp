@@ -37,6 +37,7 @@ struct RunOptions {
 
 struct RunResult {
   std::filesystem::path dir;
+  std::string parallelism;  ///< Parallelism::describe() of this run
   std::size_t n_samples = 0, n_done = 0, n_failed = 0, n_pending = 0;
   std::size_t evaluated = 0;  ///< samples run by this call
   bool interrupted = false;  ///< stopped with samples pending (resume continues)
@@ -58,7 +59,30 @@ RunResult run_study(Study& study, const RunOptions& options);
 /// Inputs, fields and model of one sample into `record` (index set); a problem with this sample (a
 /// non-finite input, a field or model error) becomes a recorded failure, never an exception.
 /// The study's sampler and fields must be prepared (run_study does it; MPI workers too).
-void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields);
+void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads = 1);
+
+/// Peak resident memory of this process so far [MiB].
+double peak_rss_mb();
+
+/// Cores this process may run on (its CPU affinity mask; at least 1).
+unsigned available_cores();
+
+/// How a study's samples share the cores: `samples_at_once` workers, each sample given
+/// threads_per_sample(remaining) threads. Automatic (execution.threads 0): as many samples side by
+/// side as there are cores and samples — on a small machine that beats splitting one sample over
+/// threads (docs/accuracy-cost.md) — and cores left idle (fewer samples than cores) go to the
+/// samples of a model that splits_samples().
+struct Parallelism {
+  unsigned cores = 1;
+  std::size_t samples_at_once = 1;
+  bool automatic = false;
+  bool model_splits = false;
+  /// Threads for a sample started when `remaining` samples (it included) are still to start.
+  [[nodiscard]] unsigned threads_per_sample(std::size_t remaining) const;
+  /// One line: what was chosen and why.
+  [[nodiscard]] std::string describe(std::size_t samples) const;
+};
+Parallelism choose_parallelism(const Study& study, std::size_t pending, unsigned cores);
 
 /// Prepares the sampler and fields of a study for evaluate_sample(); returns the fields' set-up report.
 nlohmann::json prepare_study(Study& study);

@@ -70,8 +70,11 @@ ParamDecl make_study_decl() {
 
 ParamDecl make_execution_decl() {
   ParamDecl d;
-  d.add("threads", ParamType::integer).with_unit("").at_least(1).at_most(1024).with_default(1)
-      .with_doc("Samples evaluated at once by a thread pool; results do not depend on it.");
+  d.add("threads", ParamType::integer).with_unit("").at_least(0).at_most(1024).with_default(0)
+      .with_doc("Samples evaluated at once by a thread pool; results do not depend on it. 0: automatic — as many "
+                "as the cores this process may use (and samples to run), and a model that can split one sample "
+                "over threads (dem.ucs with threads 0) gets the cores other samples leave idle; the choice is "
+                "printed and stored in summary.json (execution).");
   d.add("failure_policy", ParamType::string).with_unit("").one_of({"skip", "retry", "abort"}).with_default("skip")
       .with_doc("A failed sample: 'skip' records it and goes on; 'retry' runs it again up to 'retries' times "
                 "(helps transient failures only: a sample's inputs and streams do not change); 'abort' stops "

@@ -28,7 +28,7 @@ struct StudyOverrides {
 enum class FailurePolicy { skip, retry, abort };
 
 struct ExecutionSettings {
-  unsigned threads = 1;  ///< samples evaluated at once
+  unsigned threads = 0;  ///< samples evaluated at once; 0: automatic (runner.hpp, Parallelism)
   FailurePolicy failure_policy = FailurePolicy::skip;
   unsigned retries = 0;  ///< extra attempts of a failed sample under FailurePolicy::retry
 };

@@ -256,6 +256,23 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
   result.summary = {{"sweep", {{"parameters", sweep.pointers}, {"points", points}}},
                     {"rdea_version", RDEA_VERSION_STRING},
                     {"complete", !result.interrupted && result.points.size() == sweep.points.size()}};
+  // With `rdea run --estimate` kept for the points: the sweep's prediction against what happened.
+  double predicted = 0, actual = 0, predicted_mb = 0, peak_mb = 0;
+  bool estimated = false;
+  for (const auto& r : result.points) {
+    if (!r.summary.contains("estimate")) continue;
+    const json& e = r.summary["estimate"];
+    estimated = true;
+    predicted += e["predicted_wall_s"].get<double>();
+    actual += e["actual_wall_s"].get<double>();
+    predicted_mb = std::max(predicted_mb, e["predicted_memory_mb"].get<double>());
+    peak_mb = std::max(peak_mb, e["peak_rss_mb"].get<double>());
+  }
+  if (estimated) {
+    result.summary["estimate"] = {{"predicted_wall_s", predicted}, {"actual_wall_s", actual},
+                                  {"ratio", predicted > 0 ? actual / predicted : 0.0},
+                                  {"predicted_memory_mb", predicted_mb}, {"peak_rss_mb", peak_mb}};
+  }
   write_summary_json(fs::path(sweep.dir) / "summary.json", result.summary);
 
   // results.h5 of the sweep: one row per design point.

@@ -1,6 +1,7 @@
 #include "dem/models/ucs_model.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -132,8 +133,10 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("A realization whose energy balance residual exceeds this fraction of the platen work fails (numerically unsound).");
   d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
       .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu.");
-  d.add("threads", uq::ParamType::integer).with_unit("1").at_least(1).at_most(256).with_default(1)
-      .with_doc("OpenMP threads inside one realization (results identical for any count).");
+  d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
+      .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
+                "cores the runner leaves to the realization (execution.threads 0: more than 1 only when fewer "
+                "realizations than cores are left to run).");
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     if (p.at("radius_min").get<double>() > p.at("radius_max").get<double>()) {
       diag.error(uq::pointer_append(path, "radius_max"), "must be >= radius_min");
@@ -305,7 +308,33 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   section_half_ = rmax;
 }
 
-void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
+void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const { run(input, out, 1.0, nullptr); }
+
+uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
+  // The same realization loaded kCalibrationSpeedup × faster: the same strain path at the same
+  // time step in 1/k of the steps (UCS and the stop strain change by a few % at most, docs/accuracy-cost.md
+  // "Strain rate"), so the full run costs setup + k × the stepping measured here.
+  uq::Outputs out;
+  RunCost cost;
+  const auto t0 = std::chrono::steady_clock::now();
+  run(input, out, kCalibrationSpeedup, &cost);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  uq::CostSample c;
+  c.seconds = cost.setup_s + kCalibrationSpeedup * std::max(0.0, wall - cost.setup_s);
+  c.record_bytes = cost.record_bytes;
+  c.detail = {{"predicted_steps", kCalibrationSpeedup * static_cast<double>(cost.steps)},
+              {"calibration_steps", static_cast<double>(cost.steps)},
+              {"calibration_stop_strain", cost.stop_strain},
+              {"setup_s", cost.setup_s}};
+  c.method = "the sample loaded " + std::to_string(static_cast<int>(kCalibrationSpeedup)) + "x faster (" +
+             std::to_string(cost.steps) + " steps to strain " + std::to_string(cost.stop_strain) + " in " +
+             std::to_string(wall).substr(0, 5) + " s), stepping scaled by " +
+             std::to_string(static_cast<int>(kCalibrationSpeedup));
+  return c;
+}
+
+void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_factor, RunCost* cost) const {
+  const auto start = std::chrono::steady_clock::now();
   const std::size_t n = packing_.centre.size();
   Particles particles = Particles::spheres(packing_.centre, packing_.radius, density_, young_, strength_, friction_);
   const auto field = [&](const std::optional<std::string>& name) {
@@ -318,12 +347,17 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   BondSet bonds = make_bonds(particles, packing_.bonds, bond_);
   const std::size_t n_bonds = bonds.size();
   if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
-  Simulation sim(std::move(particles), std::move(bonds), scene_);
+  SceneOptions scene = scene_;
+  if (scene.threads == 0) scene.threads = static_cast<int>(input.threads);
+  scene.platens.strain_rate *= rate_factor;
+  scene.platens.ramp_time /= rate_factor;
+  Simulation sim(std::move(particles), std::move(bonds), scene);
   if (time_step_) {
     sim.set_time_step(*time_step_);
   } else {
     sim.set_time_step(safety_ * sim.critical_time_step());
   }
+  if (cost != nullptr) cost->setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Particles& P = sim.particles();
   std::vector<std::uint8_t> dispersed(n, 0);
   std::size_t n_weak = 0;
@@ -356,7 +390,7 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   bool stopping = false;
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
-      10.0 * (max_strain_ / scene_.platens.strain_rate + 2.0 * ramp_strain_ / scene_.platens.strain_rate) /
+      10.0 * (max_strain_ / scene.platens.strain_rate + 2.0 * ramp_strain_ / scene.platens.strain_rate) /
       sim.time_step());
   while (true) {
     sim.step();
@@ -451,6 +485,8 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
     out.set("damage_zone_beta_a", params.at("a").get<double>());
     out.set("damage_zone_beta_b", params.at("b").get<double>());
   }
+  double record_values = 20.0 + 4.0 * static_cast<double>(stress.size()) + 5.0 * static_cast<double>(break_x.size()) +
+                         (store_alpha_ ? static_cast<double>(n + zone.size()) : 0.0);
   out.set_series("stress", std::move(stress));
   out.set_series("damage", std::move(damage));
   out.set_series("dispersed_weak_pct", std::move(weak_pct));
@@ -467,6 +503,7 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
     sa_.push_back(P.alpha[i]);
     sd_.push_back(dispersed[i] != 0U ? 1.0 : 0.0);
   }
+  record_values += 4.0 * static_cast<double>(sx_.size());
   out.set_series("section_x", std::move(sx_));
   out.set_series("section_z", std::move(sz_));
   out.set_series("section_alpha", std::move(sa_));
@@ -476,7 +513,12 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   out.set_series("break_y", std::move(break_y));
   out.set_series("break_z", std::move(break_z));
   out.set_series("break_mode", std::move(break_mode));
-  if (vtk_dir_) {
+  if (cost != nullptr) {
+    cost->steps = sim.steps();
+    cost->stop_strain = sim.platens().strain();
+    cost->record_bytes = 8.0 * record_values;
+  }
+  if (vtk_dir_ && rate_factor == 1.0) {
     std::filesystem::create_directories(*vtk_dir_);
     const std::string stem = *vtk_dir_ + "/sample_" + std::to_string(input.index);
     std::vector<double> flag(n);
@@ -492,6 +534,13 @@ void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) con
   out.diagnostic("bonds", static_cast<double>(n_bonds));
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
+  out.diagnostic("threads", static_cast<double>(scene.threads));
+  // The realization's own memory: the scene plus its field values and output curves (the packing
+  // is shared by all realizations of the study).
+  const double series_bytes = 8.0 * static_cast<double>(n) * (store_alpha_ ? 2.0 : 0.0) +
+                              8.0 * 5.0 * static_cast<double>(sim.bonds().n_broken);
+  out.diagnostic("memory_mb", (static_cast<double>(sim.memory_bytes()) +
+                               8.0 * static_cast<double>(n) * 3.0 + series_bytes) / (1024.0 * 1024.0));
 }
 
 }  // namespace rdea::dem

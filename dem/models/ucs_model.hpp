@@ -24,11 +24,25 @@ class UcsModel final : public uq::Model {
 
   [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
   [[nodiscard]] const Packing& packing() const { return packing_; }
+  /// With `threads` 0 a realization uses the cores the runner leaves to it.
+  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
+  /// The realization loaded kCalibrationSpeedup × faster, its stepping time scaled back.
+  [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
+  static constexpr double kCalibrationSpeedup = 5.0;
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
+  struct RunCost {
+    double setup_s = 0.0;       // bonds and scene built [s]
+    std::uint64_t steps = 0;
+    double stop_strain = 0.0;
+    double record_bytes = 0.0;  // outputs kept per realization [bytes]
+  };
+  /// The test with the platens `rate_factor` × faster than strain_rate (1: the realization itself).
+  void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;
+
   Packing packing_;
   std::vector<uq::Point3> points_;
   double packing_porosity_ = 0.0;  // of the packing's box (a .geo file's bounding box)

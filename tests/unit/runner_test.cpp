@@ -200,3 +200,66 @@ TEST_CASE("failure policy: abort stops after the first failure, retry re-runs a 
     CHECK(rec.evaluations == (rec.status == uq::SampleStatus::failed ? 3u : 1u));
   }
 }
+
+namespace {
+// A model that can split a sample over threads, to check the automatic choice.
+class SplittingModel final : public uq::Model {
+ public:
+  SplittingModel() : Model({{"y", uq::OutputKind::scalar, "1", "threads it was given"}}) {}
+  [[nodiscard]] bool splits_samples() const override { return true; }
+
+ protected:
+  void evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const override {
+    out.set("y", static_cast<double>(input.threads));
+  }
+};
+}  // namespace
+
+TEST_CASE("runner: automatic parallelism runs samples side by side and gives idle cores to a splitting model") {
+  uq::Study study;
+  study.execution.threads = 0;
+  study.model = std::make_unique<SplittingModel>();
+  // 24 samples on 2 cores: two at once, one thread each, until only one is left to start.
+  uq::Parallelism p = uq::choose_parallelism(study, 24, 2);
+  CHECK(p.automatic);
+  CHECK(p.samples_at_once == 2);
+  CHECK(p.threads_per_sample(24) == 1);
+  CHECK(p.threads_per_sample(2) == 1);
+  CHECK(p.threads_per_sample(1) == 2);  // the last sample takes the core the finished worker leaves
+  CHECK(p.describe(24).find("2 samples at once on 2 cores") != std::string::npos);
+  // One sample on 8 cores: one at a time, 8 threads.
+  p = uq::choose_parallelism(study, 1, 8);
+  CHECK(p.samples_at_once == 1);
+  CHECK(p.threads_per_sample(1) == 8);
+  // 3 samples on 8 cores: 3 at once, 2 threads each (8/3 rounded down).
+  p = uq::choose_parallelism(study, 3, 8);
+  CHECK(p.samples_at_once == 3);
+  CHECK(p.threads_per_sample(3) == 2);
+  // A fixed count is taken as given and never splits a sample.
+  study.execution.threads = 3;
+  p = uq::choose_parallelism(study, 24, 2);
+  CHECK(!p.automatic);
+  CHECK(p.samples_at_once == 3);
+  CHECK(p.threads_per_sample(1) == 1);
+  CHECK(p.describe(24).find("execution.threads 3") != std::string::npos);
+  // A model that does not split: one thread per sample whatever is left.
+  study.execution.threads = 0;
+  study.model.reset();
+  p = uq::choose_parallelism(study, 1, 4);
+  CHECK(p.threads_per_sample(1) == 1);
+  CHECK(uq::available_cores() >= 1);
+}
+
+TEST_CASE("runner: summary.json records the parallelism chosen and the peak memory") {
+  const auto dir = test::fresh_dir("parallelism");
+  json study = test::linear_study(20, dir / "out");
+  study["execution"] = json::object();  // automatic
+  const auto r = run(study);
+  CHECK(r.n_done == 20);
+  CHECK(r.parallelism.find("automatic") != std::string::npos);
+  const json& e = r.summary["execution"];
+  CHECK(e["cores"].get<unsigned>() == uq::available_cores());
+  CHECK(e["samples_at_once"].get<std::size_t>() == std::min<std::size_t>(20, uq::available_cores()));
+  CHECK(e["peak_rss_mb"].get<double>() > 1.0);
+  CHECK(e["parallelism"].get<std::string>() == r.parallelism);
+}

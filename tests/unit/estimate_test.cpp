@@ -1,0 +1,80 @@
+// rdea run --estimate: the cost model's arithmetic, the calibration of a study, and the comparison
+// a later run makes with the kept prediction.
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+#include "apps/components.hpp"
+#include "tests/support.hpp"
+#include "uq/estimate.hpp"
+#include "uq/runner.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+
+TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes in flight plus kept outputs") {
+  uq::StudyEstimate e;
+  e.samples = 5;
+  e.parallel.samples_at_once = 2;
+  e.seconds_per_sample = 10.0;
+  e.calibration_rss_mb = 100.0;
+  e.record_mb = 0.5;
+  CHECK(e.wall_s() == doctest::Approx(30.0));  // 3 rounds: 2 + 2 + 1
+  CHECK(e.wall_s_for(4) == doctest::Approx(20.0));
+  CHECK(e.wall_s_for(0) == 0.0);
+  CHECK(e.memory_mb() == doctest::Approx(102.5));
+  e.name = "x";
+  e.method = "m";
+  e.parallel.cores = 2;
+  const uq::StudyEstimate back = uq::StudyEstimate::from_json(e.to_json());
+  CHECK(back.wall_s() == doctest::Approx(e.wall_s()));
+  CHECK(back.memory_mb() == doctest::Approx(e.memory_mb()));
+  CHECK(uq::format_duration(12.34) == "12.3 s");
+  CHECK(uq::format_duration(185) == "3 min 05 s");
+  CHECK(uq::format_duration(3599.9) == "1 h 00 min");
+  CHECK(uq::format_duration(7385) == "2 h 03 min");
+}
+
+TEST_CASE("estimate: a study is calibrated on as many samples as it runs at once, and its run compares") {
+  static const auto registry = app::make_registry();
+  const auto dir = test::fresh_dir("estimate");
+  json s = test::linear_study(50, dir / "out");
+  s["execution"] = {{"threads", 2}};
+  uq::Study study = uq::build_study(s, registry);
+  const uq::StudyEstimate e = uq::estimate_study(study);
+  CHECK(e.samples == 50);
+  CHECK(e.calibrated == 2);
+  CHECK(e.parallel.samples_at_once == 2);
+  CHECK(e.seconds_per_sample >= 0.0);
+  // The linear model's outputs are scalars: 8 bytes each per sample.
+  CHECK(e.record_mb == doctest::Approx(8.0 * static_cast<double>(study.model->outputs().size()) / (1024.0 * 1024.0)));
+  CHECK(e.calibration_rss_mb > 1.0);
+  CHECK(e.method == "one full evaluation");
+  // Nothing of the study was run into its directory.
+  CHECK(!std::filesystem::exists(dir / "out" / "journal.jsonl"));
+
+  // Kept, then compared by the run.
+  std::filesystem::create_directories(dir / "out");
+  std::ofstream(uq::estimate_path(dir / "out")) << e.to_json().dump();
+  uq::Study again = uq::build_study(s, registry);
+  const uq::RunResult r = uq::run_study(again, uq::RunOptions::quiet());
+  REQUIRE(r.summary.contains("estimate"));
+  const json& c = r.summary["estimate"];
+  CHECK(c["samples_evaluated"].get<std::size_t>() == 50);
+  CHECK(c["predicted_wall_s"].get<double>() == doctest::Approx(e.wall_s()));
+  CHECK(c["actual_wall_s"].get<double>() == doctest::Approx(r.wall_s));
+  CHECK(c["peak_rss_mb"].get<double>() > 1.0);
+  // Without a kept estimate there is no comparison.
+  const auto plain = test::fresh_dir("estimate-none");
+  uq::Study other = uq::build_study(test::linear_study(5, plain / "out"), registry);
+  CHECK(!uq::run_study(other, uq::RunOptions::quiet()).summary.contains("estimate"));
+}
+
+TEST_CASE("estimate: a failing calibration sample is an error naming the sample") {
+  static const auto registry = app::make_registry();
+  const auto dir = test::fresh_dir("estimate-fail");
+  json s = test::linear_study(10, dir / "out");
+  s["model"]["fail_above"] = -1e9;  // every sample fails
+  uq::Study study = uq::build_study(s, registry);
+  CHECK_THROWS_WITH(uq::estimate_study(study), doctest::Contains("sample 0"));
+}
