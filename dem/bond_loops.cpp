@@ -1,5 +1,7 @@
 #include "dem/bond_loops.hpp"
 
+#include "dem/bond_block.hpp"
+
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -48,13 +50,70 @@ template <bool Rotation, auto kernel>
   }
 }
 
+// With rotations: blocks of kBondBlock bonds through the SIMD kernel (bond_block.hpp); the lanes
+// it flags go through the scalar kernel, which decides breakage exactly. `block_kernel` is one
+// out-of-line function per build, shared by both loops (bitwise agreement, as above).
+template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
+[[gnu::always_inline]] inline void blocked_loop(const BondLoop& l, Vec3* f, Vec3* t, Vec3* force, Vec3* ti,
+                                                Vec3* tj) {
+  static_assert(kBondBlock % W == 0, "thread ranges must hold whole blocks");
+  BondBlock<W> o;
+  for (std::size_t k0 = l.begin; k0 < l.end; k0 += W) {
+    block_kernel(l, k0, o);
+    const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
+    for (std::size_t w = 0; w < lanes; ++w) {
+      const std::size_t k = k0 + w;
+      if (l.broken[k] != 0U) continue;
+      const BondConstants& c = l.bonds[k];
+      Vec3 fi, tI, tJ;
+      if (o.exact[w] != 0.0) {
+        const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], fi, tI, tJ);
+        if (!(crit < 1.0)) {
+          l.candidates->push_back(static_cast<std::uint32_t>(k));
+          continue;
+        }
+      } else {
+        fi = {o.fx[w], o.fy[w], o.fz[w]};
+        tI = {o.tix[w], o.tiy[w], o.tiz[w]};
+        tJ = {o.tjx[w], o.tjy[w], o.tjz[w]};
+      }
+      if constexpr (Scatter) {
+        f[c.i] += fi;
+        f[c.j] -= fi;
+        t[c.i] += tI;
+        t[c.j] += tJ;
+      } else {
+        force[k] = fi;
+        ti[k] = tI;
+        tj[k] = tJ;
+      }
+    }
+  }
+}
+
+// Block widths measured best (docs/accuracy-cost.md): 4 bonds for SSE2 (two 2-wide vectors per
+// operation), 8 for AVX2 (two 4-wide ones).
+constexpr std::size_t kBaseBlock = 4, kFmaBlock = 8;
+
+[[gnu::noinline]] void block_base(const BondLoop& l, std::size_t k0, BondBlock<kBaseBlock>& o) {
+  bond_block<kBaseBlock>(l, k0, o);
+}
+
 template <bool Rotation>
 void scatter_base(const BondLoop& l, Vec3* f, Vec3* t) {
-  scatter_loop<Rotation, base_kernel<Rotation>>(l, f, t);
+  if constexpr (Rotation) {
+    blocked_loop<kBaseBlock, block_base, base_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+  } else {
+    scatter_loop<Rotation, base_kernel<Rotation>>(l, f, t);
+  }
 }
 template <bool Rotation>
 void store_base(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  store_loop<Rotation, base_kernel<Rotation>>(l, force, ti, tj);
+  if constexpr (Rotation) {
+    blocked_loop<kBaseBlock, block_base, base_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
+  } else {
+    store_loop<Rotation, base_kernel<Rotation>>(l, force, ti, tj);
+  }
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -67,13 +126,25 @@ template <bool Rotation>
                                                              Vec3& tj) {
   return bond_force<Rotation>(c, xi, xj, qi, qj, fi, ti, tj);
 }
+[[gnu::target("avx2,fma"), gnu::noinline]] void block_fma(const BondLoop& l, std::size_t k0,
+                                                          BondBlock<kFmaBlock>& o) {
+  bond_block<kFmaBlock>(l, k0, o);
+}
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
-  scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
+  if constexpr (Rotation) {
+    blocked_loop<kFmaBlock, block_fma, fma_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+  } else {
+    scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
+  }
 }
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void store_fma(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
+  if constexpr (Rotation) {
+    blocked_loop<kFmaBlock, block_fma, fma_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
+  } else {
+    store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
+  }
 }
 #endif
 

@@ -14,6 +14,10 @@
 
 namespace rdea::dem {
 
+/// Thread ranges start at multiples of this many bonds (a multiple of every SIMD block width), so
+/// every bond has the same lane with any thread count.
+inline constexpr std::size_t kBondBlock = 8;
+
 struct BondLoop {
   const BondConstants* bonds;
   const std::uint8_t* broken;

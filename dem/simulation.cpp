@@ -340,7 +340,9 @@ void Simulation::bond_pass() {
 #else
     const int t = 0;
 #endif
-    auto [k0, k1] = block(m, t, T);
+    // Whole SIMD blocks per thread (bond_loops.hpp).
+    const auto [b0, b1] = block((m + kBondBlock - 1) / kBondBlock, t, T);
+    const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
     store_bond_forces<Rotation>({bc, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);

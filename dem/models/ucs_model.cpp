@@ -117,8 +117,8 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("Fixed time step (the paper: 2e-7); refused if above the realization's stability limit. Absent: safety × limit.");
   d.add("time_step_safety", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
       .with_doc("Automatic step as a fraction of the stability limit (contacts that form later add stiffness).");
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(0.6)
-      .with_doc("Stop once past the peak the stress falls below this fraction of the UCS.");
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.6)
+      .with_doc("Stop once past the peak the stress falls below this fraction of the UCS (0: never; run to max_strain).");
   d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.02).with_doc("Stop at this axial strain at the latest.");
   d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5).with_doc("Spacing of the output strain grid of the curves.");
   d.add("modulus_strain", uq::ParamType::number).with_unit("1").above(0).with_default(0.003)
@@ -424,7 +424,8 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     // Stop once past the peak the stress has fallen far enough, at the next grid strain so
     // the curves end where the final state is.
     // (Not before modulus_strain: stress chatter at the first contacts must not end a run.)
-    stopping = stopping || (strain > modulus_strain_ && strain > peak_strain && s < stop_fraction_ * peak) ||
+    stopping = stopping ||
+               (stop_fraction_ > 0 && strain > modulus_strain_ && strain > peak_strain && s < stop_fraction_ * peak) ||
                strain >= max_strain_;
     if (stopping && on_grid) break;
     if (sim.steps() > max_steps) {

@@ -15,7 +15,7 @@ TEST_CASE("cli: --version, --help and a missing subcommand") {
   CHECK(run_rdea("frobnicate").exit_code == 2);
 }
 
-TEST_CASE("cli: list shows every kind with one-line docs; describe shows parameters and outputs") {
+TEST_CASE("cli: list shows every kind with one-line docs — describe shows parameters and outputs") {
   const auto list = run_rdea("list");
   CHECK(list.exit_code == 0);
   CHECK(list.output.find("analytic.linear") != std::string::npos);
@@ -66,7 +66,7 @@ TEST_CASE("cli: a second run into the same directory is refused with exit 2") {
   CHECK(again.output.find("--resume") != std::string::npos);
 }
 
-TEST_CASE("cli: report rewrites the figures of a finished study; a directory without results exits 2") {
+TEST_CASE("cli: report rewrites the figures of a finished study — a directory without results exits 2") {
   const auto dir = rdea::test::fresh_dir("cli-report");
   auto study = rdea::test::linear_study(20, dir / "out");
   study["output"]["figures"] = false;

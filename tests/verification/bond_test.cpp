@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "dem/bond_block.hpp"
 #include "dem/bond_kernels.hpp"
 #include "tests/dem_support.hpp"
 
@@ -250,7 +251,7 @@ TEST_CASE("bond: rigid motions give no force, at any angle about any axis") {
   }
 }
 
-TEST_CASE("bond: a deformed pair rotated rigidly gives the rotated forces; swapping the particles changes nothing") {
+TEST_CASE("bond: a deformed pair rotated rigidly gives the rotated forces — swapping the particles changes nothing") {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> N01;
   const double r = 0.9e-3;
@@ -290,4 +291,62 @@ TEST_CASE("bond: a deformed pair rotated rigidly gives the rotated forces; swapp
   CHECK((sw.t_i - base.t_j).norm() <= 1e-12 * tscale);
   CHECK((sw.t_j - base.t_i).norm() <= 1e-12 * tscale);
   CHECK(sw.criterion == doctest::Approx(base.criterion).epsilon(1e-12));
+}
+
+TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotations and near-breaking bonds are flagged") {
+  // A chain of 13 bonded particles (12 bonds: one block of 8 and a partial one of 4), each
+  // displaced and rotated at random by amounts far below breaking, then one bond rotated by 10°
+  // (outside the series' range) and one stretched to 2 × its tensile strength.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.75e-3;
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < 13; ++k) {
+    x.emplace_back(2.0 * r * k, 0.0, 0.0);
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+    if (k > 0) pairs.push_back({k - 1, k});
+  }
+  auto p = spheres(x, radii);
+  const auto bonds = rdea::dem::make_bonds(p, pairs, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
+    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
+  }
+  p.q[5] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * p.q[5];  // bonds 4 and 5
+  const BondTheory th(2.0 * r, r);
+  p.x[10].x() += 2.0 * th.fn_max / bonds.constants[9].kn;  // bond 9 far past its tensile strength
+  for (std::size_t k = 11; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[9].kn;
+
+  std::vector<std::uint8_t> broken(bonds.size(), 0);
+  std::vector<std::uint32_t> candidates;
+  const rdea::dem::BondLoop loop{bonds.constants.data(), broken.data(), p.x.data(), p.q.data(), 0, bonds.size(),
+                                 &candidates};
+  const auto check = [&](auto& block, std::size_t width) {
+    for (std::size_t k0 = 0; k0 < bonds.size(); k0 += width) {
+      rdea::dem::bond_block(loop, k0, block);
+      for (std::size_t w = 0; w < width && k0 + w < bonds.size(); ++w) {
+        const std::size_t k = k0 + w;
+        const auto& c = bonds.constants[k];
+        Vec3 fi, ti, tj;
+        const double crit = rdea::dem::bond_force<true>(c, p.x[c.i], p.x[c.j], p.q[c.i], p.q[c.j], fi, ti, tj);
+        const bool big_rotation = k == 4 || k == 5;
+        CAPTURE(k);
+        CHECK((block.exact[w] != 0.0) == (big_rotation || crit >= 1.0));
+        if (big_rotation) continue;  // the series does not hold there: the scalar kernel takes over
+        // Rounding differs (other operation order, FMAs): the force is k_n (dist − rest), so its
+        // error is a few ulps of k_n·dist, the moments' of k_n·dist² (64 ulps allowed).
+        const double dist = (p.x[c.j] - p.x[c.i]).norm();
+        const double fscale = 64.0 * 1.1e-16 / 1e-12 * c.kn * dist, tscale = fscale * dist;
+        CHECK((Vec3(block.fx[w], block.fy[w], block.fz[w]) - fi).norm() <= 1e-12 * fscale);
+        CHECK((Vec3(block.tix[w], block.tiy[w], block.tiz[w]) - ti).norm() <= 1e-12 * tscale);
+        CHECK((Vec3(block.tjx[w], block.tjy[w], block.tjz[w]) - tj).norm() <= 1e-12 * tscale);
+      }
+    }
+  };
+  rdea::dem::BondBlock<4> four;
+  rdea::dem::BondBlock<8> eight;
+  check(four, 4);
+  check(eight, 8);
 }

@@ -109,7 +109,7 @@ TEST_CASE("contact: the stored shear force turns with a rigidly rotating pair") 
   }
 }
 
-TEST_CASE("platen: a particle pressed by a platen feels π E r × overlap; stress is force over area") {
+TEST_CASE("platen: a particle pressed by a platen feels π E r × overlap — stress is force over area") {
   const double r = 1e-3;
   auto p = spheres({Vec3(0, 0, 0)}, {r});
   rdea::dem::SceneOptions o;

@@ -130,7 +130,7 @@ TEST_CASE("integrator: the quaternion of a spinning particle stays unit and turn
   CHECK(angle_error < 1e-8);
 }
 
-TEST_CASE("integrator: a time step above the stability limit is refused; just below it stays bounded") {
+TEST_CASE("integrator: a time step above the stability limit is refused — just below it stays bounded") {
   const double r = 1e-3;
   std::vector<Vec3> x;
   for (int i = 0; i < 6; ++i) x.emplace_back(2 * r * i, 0, 0);
@@ -192,7 +192,7 @@ TEST_CASE("cantilever: a clamped chain of bonded particles deflects as the discr
   CHECK(e.relative_residual < 1e-3);
 }
 
-TEST_CASE("integrator: a free particle under gravity follows x0 + v0 t + g t²/2 exactly; energy balances") {
+TEST_CASE("integrator: a free particle under gravity follows x0 + v0 t + g t²/2 exactly — energy balances") {
   auto p = spheres({Vec3::Zero()}, {1e-3});
   auto opts = bonded_only();
   opts.gravity = Vec3(0, 0, -9.81);

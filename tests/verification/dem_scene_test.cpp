@@ -69,7 +69,7 @@ rdea::dem::Simulation ucs_scene(const rdea::dem::Packing& packing, int threads, 
 
 }  // namespace
 
-TEST_CASE("damping: viscous damping decays the energy as exp(-ν t); local damping removes 4λ per cycle") {
+TEST_CASE("damping: viscous damping decays the energy as exp(-ν t) — local damping removes 4λ per cycle") {
   double omega = 0;
   energy_ratio({}, 1, &omega);
   const double period = 2 * std::numbers::pi / omega;

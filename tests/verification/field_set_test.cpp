@@ -70,7 +70,7 @@ TEST_CASE("fields.probe through the pipeline: Beta marginal of the paper, bounds
   CHECK(r.summary["field_setup"]["alpha.coarse_points"] == 40);
 }
 
-TEST_CASE("fields: a white-noise kernel and a constant marginal skip generation; generator errors name the field") {
+TEST_CASE("fields: a white-noise kernel and a constant marginal skip generation — generator errors name the field") {
   const auto dir = test::fresh_dir("probe-skip");
   json study = probe_study(dir / "a", 3);
   study["fields"] = {{"alpha", {{"kernel", {{"type", "exponential"}, {"theta", 0.0}}}}},

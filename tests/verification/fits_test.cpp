@@ -1,8 +1,10 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <fstream>
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_sf_psi.h>
 
 #include "tests/field_support.hpp"
 #include "uq/statistics/families.hpp"
@@ -86,7 +88,7 @@ TEST_CASE("fit: the 4-parameter Beta brackets the data and its likelihood is at 
   CHECK(four->log_likelihood(x) >= two->log_likelihood(x) - 1e-6);
 }
 
-TEST_CASE("fit: KS and AD reject a wrong family; AIC ranks the true one first") {
+TEST_CASE("fit: KS and AD reject a wrong family — AIC ranks the true one first") {
   // Lognormal with sigma_log 0.6 (skewness ~2): a normal fit is rejected at 1 %.
   const auto x = draw(500, 8, [](double u) { return std::exp(0.6 * gsl_cdf_ugaussian_Pinv(u)); });
   const auto stat = statistic({{"type", "fit"}, {"families", {"normal", "lognormal", "gumbel"}}, {"bootstrap", 200}});
@@ -170,4 +172,26 @@ TEST_CASE("moments: bootstrap intervals of mean, std and cov bracket the truth f
   CHECK(inside(b["mean_ci"], 1.0));
   CHECK(inside(b["std_ci"], 0.3));
   CHECK(inside(b["cov_ci"], 0.3));
+}
+
+TEST_CASE("fit: the known-bounds Beta solves its likelihood equations on a damage zone where a simplex search stalled") {
+  // α of the dispersed particles of a quick-study realization (seed 7002, sample 1) whose Beta fit
+  // failed with Nelder–Mead ("did not converge"), which cost the realization.
+  std::ifstream in(std::string(RDEA_SOURCE_DIR) + "/tests/data/damage_zone_alpha_stall.txt");
+  std::vector<double> x;
+  for (double v; in >> v;) x.push_back(v);
+  REQUIRE(x.size() == 580);
+  const double lo = 0.458, hi = 2.102;
+  std::string why;
+  const auto fit = uq::fit_family("beta", x, std::make_pair(lo, hi), why);
+  REQUIRE_MESSAGE(fit, why);
+  const double a = fit->parameters()["a"].get<double>(), b = fit->parameters()["b"].get<double>();
+  // The maximum likelihood equations: ψ(a) − ψ(a+b) = mean ln t, ψ(b) − ψ(a+b) = mean ln(1 − t).
+  double l1 = 0, l2 = 0;
+  for (double v : x) {
+    l1 += std::log((v - lo) / (hi - lo)) / static_cast<double>(x.size());
+    l2 += std::log1p(-(v - lo) / (hi - lo)) / static_cast<double>(x.size());
+  }
+  CHECK(gsl_sf_psi(a) - gsl_sf_psi(a + b) == doctest::Approx(l1).epsilon(1e-9));
+  CHECK(gsl_sf_psi(b) - gsl_sf_psi(a + b) == doctest::Approx(l2).epsilon(1e-9));
 }

@@ -69,7 +69,7 @@ TEST_CASE("kernels: closed forms and conventions of other codes") {
   CHECK(m15->correlation(10.0, 0, 0) == 0.0);  // far tail underflows cleanly, no NaN
 }
 
-TEST_CASE("kernels: anisotropy reduces to the 1-D kernel with theta_k along axis k; theta = 0 is white noise") {
+TEST_CASE("kernels: anisotropy reduces to the 1-D kernel with theta_k along axis k — theta = 0 is white noise") {
   const auto k = kernel({{"type", "squared_exponential"}, {"theta_xyz", {0.04, 0.04, 0.01}}});
   CHECK(k->correlation(0.01, 0, 0) == doctest::Approx(std::exp(-M_PI / 16)).epsilon(1e-14));
   CHECK(k->correlation(0, 0, 0.01) == doctest::Approx(std::exp(-M_PI)).epsilon(1e-14));

@@ -92,7 +92,7 @@ TEST_CASE("beta: z = +-10 maps inside the support with the right tail behaviour"
   CHECK(d.quantile(gsl_cdf_ugaussian_P(-1e-9)) <= d.quantile_complement(gsl_cdf_ugaussian_Q(1e-9)));
 }
 
-TEST_CASE("truncated normal: moments by closed form match quadrature; never outside the bounds") {
+TEST_CASE("truncated normal: moments by closed form match quadrature — never outside the bounds") {
   const auto d = test::distribution({{"type", "truncated_normal"}, {"mean", 1.0}, {"std", 0.5}, {"lower", 0.0}, {"upper", 1.2}});
   double sum = 0.0, sum2 = 0.0;
   const int n = 200000;

@@ -45,7 +45,7 @@ TEST_CASE("regression and correlation of y = 0.5 + 1.5 x1 - 2 x2 against their c
   CHECK(std::abs(s["correlation"]["pearson"]["x1|x2"]["r"].get<double>()) < 4 / std::sqrt(static_cast<double>(n)));
 }
 
-TEST_CASE("regression: a noiseless line is recovered exactly; failed samples are left out and counted") {
+TEST_CASE("regression: a noiseless line is recovered exactly — failed samples are left out and counted") {
   const auto dir = test::fresh_dir("relations-exact");
   json study = test::linear_study(200, dir / "out", 5);
   study["parameters"].erase("x2");

@@ -115,7 +115,7 @@ TEST_CASE("sweep: bad pointers, zip lengths and out-of-range design points are r
   expect(doc, "/sweep/parameters/~1output~1dir", "cannot sweep /sweep, /output or /execution");
 }
 
-TEST_CASE("sweep: a Sobol' design fills the box of the ranges; a list in it is an error") {
+TEST_CASE("sweep: a Sobol' design fills the box of the ranges — a list in it is an error") {
   const auto dir = test::fresh_dir("sweep-sobol");
   json doc = line_study(dir / "a", 5);
   doc["sweep"] = {{"design", "sobol"},

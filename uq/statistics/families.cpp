@@ -197,6 +197,37 @@ std::optional<std::vector<double>> nelder_mead(const std::function<double(const 
   return best;
 }
 
+/// Shapes (a, b) maximising (a−1)·l1 + (b−1)·l2 − ln B(a, b), with l1, l2 the means of ln t and
+/// ln(1−t): damped Newton from (a0, b0); {0, 0} if it does not converge in 200 steps.
+std::pair<double, double> beta_shapes_mle(double l1, double l2, double a, double b) {
+  gsl_errors_return_codes();
+  const auto loglik = [&](double aa, double bb) { return (aa - 1) * l1 + (bb - 1) * l2 - gsl_sf_lnbeta(aa, bb); };
+  double current = loglik(a, b);
+  for (int it = 0; it < 200; ++it) {
+    const double pc = gsl_sf_psi(a + b), tc = gsl_sf_psi_1(a + b);
+    const double g1 = l1 - gsl_sf_psi(a) + pc, g2 = l2 - gsl_sf_psi(b) + pc;
+    // −Hessian: [[ψ'(a) − ψ'(a+b), −ψ'(a+b)], [−ψ'(a+b), ψ'(b) − ψ'(a+b)]], positive definite.
+    const double m11 = gsl_sf_psi_1(a) - tc, m22 = gsl_sf_psi_1(b) - tc, m12 = -tc;
+    const double det = m11 * m22 - m12 * m12;
+    if (!(det > 0)) return {0.0, 0.0};
+    double da = (m22 * g1 - m12 * g2) / det, db = (m11 * g2 - m12 * g1) / det;
+    double step = 1.0;
+    double na = a + da, nb = b + db;
+    while (!(na > 0 && nb > 0 && loglik(na, nb) >= current - 1e-15 * std::abs(current)) && step > 1e-12) {
+      step *= 0.5;
+      na = a + step * da;
+      nb = b + step * db;
+    }
+    if (step <= 1e-12) return {0.0, 0.0};
+    const bool done = std::abs(na - a) <= 1e-10 * a && std::abs(nb - b) <= 1e-10 * b;
+    a = na;
+    b = nb;
+    current = loglik(a, b);
+    if (done) return {a, b};
+  }
+  return {0.0, 0.0};
+}
+
 }  // namespace
 
 double FittedFamily::log_likelihood(std::span<const double> x) const {
@@ -316,19 +347,26 @@ std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<co
         why = "values outside the given Beta bounds";
         return nullptr;
       }
-      // Method-of-moments start, then maximise over (ln a, ln b).
+      // Method-of-moments start, then Newton's method on the likelihood equations
+      // ψ(a) − ψ(a+b) = mean ln t, ψ(b) − ψ(a+b) = mean ln(1−t): the Beta family is exponential
+      // in (a, b), so the log-likelihood is strictly concave and damped Newton converges from any
+      // start (a simplex search stalled on flat likelihoods of some damage zones).
       const double m = (mean - blo) / (bhi - blo), v = var / ((bhi - blo) * (bhi - blo));
       const double common = std::max(m * (1 - m) / v - 1, 0.1);
-      const auto best = nelder_mead([&](const std::vector<double>& p) {
-        double l = 0.0;
-        for (double val : x) l += Beta4::beta_log_pdf(val, std::exp(p[0]), std::exp(p[1]), blo, bhi);
-        return l;
-      }, {std::log(m * common), std::log((1 - m) * common)}, 0.2);
-      if (!best) {
+      double l1 = 0.0, l2 = 0.0;
+      for (double val : x) {
+        const double t = (val - blo) / (bhi - blo);
+        l1 += std::log(t);
+        l2 += std::log1p(-t);
+      }
+      l1 /= static_cast<double>(n);
+      l2 /= static_cast<double>(n);
+      const auto [a, b] = beta_shapes_mle(l1, l2, m * common, (1 - m) * common);
+      if (!(a > 0 && b > 0)) {
         why = "the Beta likelihood maximisation did not converge";
         return nullptr;
       }
-      return std::make_unique<Beta4>(std::exp((*best)[0]), std::exp((*best)[1]), blo, bhi, false);
+      return std::make_unique<Beta4>(a, b, blo, bhi, false);
     }
     // Four parameters: bounds lower = min − e^s·range, upper = max + e^t·range, shapes a, b > 1
     // (a = 1 + e^p): with a or b below 1 the likelihood is unbounded as a bound approaches the data.
