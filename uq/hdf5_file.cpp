@@ -150,7 +150,16 @@ void Hdf5File::write_matrix(const std::string& path, const std::vector<double>& 
   Handle space(check(H5Screate_simple(2, dims, nullptr), "dataspace for " + path), H5Sclose);
   Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), "property list"), H5Pclose);
   H5Pset_create_intermediate_group(lcpl, 1);
-  Handle set(check(H5Dcreate2(id_, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+  // One chunk per row (a sample's curve), byte-shuffled and deflated: rows are padded with NaN to
+  // the longest curve and pending samples are all NaN, which then cost almost nothing on disk.
+  Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "property list"), H5Pclose);
+  if (rows > 0 && cols > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    const hsize_t chunk[2] = {1, cols};
+    check_status(H5Pset_chunk(dcpl, 2, chunk), "chunking of " + path);
+    check_status(H5Pset_shuffle(dcpl), "shuffle filter of " + path);
+    check_status(H5Pset_deflate(dcpl, 1), "deflate filter of " + path);
+  }
+  Handle set(check(H5Dcreate2(id_, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, dcpl, H5P_DEFAULT),
                    "create " + path),
              H5Dclose);
   if (!values.empty()) {

@@ -81,3 +81,37 @@ TEST_CASE("cli: report rewrites the figures of a finished study — a directory 
   CHECK(missing.exit_code == 2);
   CHECK(missing.output.find("results.h5 not found") != std::string::npos);
 }
+
+TEST_CASE("cli: every study shipped in studies/ validates") {
+  // Validation builds each model (dem.ucs makes or reads its packing, cached in the test's
+  // working directory: a few seconds on a clean build tree, then reused).
+  std::size_t checked = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(std::filesystem::path(RDEA_SOURCE_DIR) / "studies")) {
+    if (entry.path().extension() != ".json") continue;
+    const auto result = run_rdea("validate '" + entry.path().string() + "'");
+    CAPTURE(entry.path().string());
+    CAPTURE(result.output);
+    CHECK(result.exit_code == 0);
+    ++checked;
+  }
+  CHECK(checked >= 10);
+}
+
+TEST_CASE("cli: run --estimate predicts, keeps the estimate, and the next run compares") {
+  const auto dir = rdea::test::fresh_dir("cli-estimate");
+  rdea::test::write_text(dir / "study.json", rdea::test::linear_study(40, dir / "out").dump());
+  const auto estimate = run_rdea("run '" + (dir / "study.json").string() + "' --estimate");
+  CAPTURE(estimate.output);
+  CHECK(estimate.exit_code == 0);
+  CHECK(estimate.output.find("predicted:") != std::string::npos);
+  CHECK(estimate.output.find("one full evaluation") != std::string::npos);
+  CHECK(std::filesystem::exists(dir / "out/estimate.json"));
+  CHECK(!std::filesystem::exists(dir / "out/results.h5"));  // nothing was run
+  const auto run = run_rdea("run '" + (dir / "study.json").string() + "' --progress none");
+  CAPTURE(run.output);
+  CHECK(run.exit_code == 0);
+  CHECK(run.output.find("estimate (rdea run --estimate): predicted") != std::string::npos);
+  const auto summary = nlohmann::json::parse(rdea::test::read_text(dir / "out/summary.json"));
+  CHECK(summary["estimate"]["samples_evaluated"] == 40);
+  CHECK(summary["execution"]["parallelism"].get<std::string>().find("automatic") != std::string::npos);
+}

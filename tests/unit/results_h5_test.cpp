@@ -60,3 +60,21 @@ TEST_CASE("results.h5: opening something that is not HDF5 gives HDF5's reason, n
   CHECK_THROWS_WITH_AS(Hdf5File(dir / "results.h5", Hdf5File::Mode::read_only),
                        doctest::Contains("cannot open"), std::runtime_error);
 }
+
+TEST_CASE("results.h5: curve matrices are chunked per row and compressed, so NaN padding costs almost nothing") {
+  // 500 samples of which one is done, curves of 20,000 points: 80 MB as a plain matrix.
+  const auto dir = rdea::test::fresh_dir("h5-compress");
+  const std::size_t rows = 500, cols = 20000;
+  std::vector<double> m(rows * cols, std::nan(""));
+  for (std::size_t j = 0; j < cols; ++j) m[j] = 0.001 * static_cast<double>(j);
+  {
+    rdea::uq::Hdf5File f(dir / "m.h5", rdea::uq::Hdf5File::Mode::create_truncate);
+    f.write_matrix("/series/x/values", m, rows, cols);
+  }
+  CHECK(std::filesystem::file_size(dir / "m.h5") < 2'000'000);
+  rdea::uq::Hdf5File f(dir / "m.h5", rdea::uq::Hdf5File::Mode::read_only);
+  const auto back = f.read_doubles("/series/x/values");
+  REQUIRE(back.size() == rows * cols);
+  CHECK(back[12345] == m[12345]);
+  CHECK(std::isnan(back[cols + 7]));
+}
