@@ -22,7 +22,9 @@ double StudyEstimate::wall_s_for(std::size_t evaluated) const {
   return rounds * seconds_per_sample;
 }
 
-double StudyEstimate::memory_mb() const { return calibration_rss_mb + static_cast<double>(samples) * record_mb; }
+double StudyEstimate::memory_mb_for(std::size_t evaluated) const {
+  return calibration_rss_mb + static_cast<double>(evaluated) * record_mb + static_cast<double>(samples) * largest_series_mb;
+}
 
 json StudyEstimate::to_json() const {
   return {{"study", name},
@@ -36,6 +38,7 @@ json StudyEstimate::to_json() const {
           {"detail", detail},
           {"seconds_per_sample", seconds_per_sample},
           {"record_mb", record_mb},
+          {"largest_series_mb", largest_series_mb},
           {"calibration_rss_mb", calibration_rss_mb},
           {"predicted_wall_s", wall_s()},
           {"predicted_memory_mb", memory_mb()}};
@@ -52,6 +55,7 @@ StudyEstimate StudyEstimate::from_json(const json& j) {
   e.method = j.at("method").get<std::string>();
   e.seconds_per_sample = j.at("seconds_per_sample").get<double>();
   e.record_mb = j.at("record_mb").get<double>();
+  e.largest_series_mb = j.value("largest_series_mb", 0.0);
   e.calibration_rss_mb = j.at("calibration_rss_mb").get<double>();
   return e;
 }
@@ -100,6 +104,7 @@ StudyEstimate estimate_study(Study& study) {
     if (!errors[k].empty()) throw std::runtime_error("estimate of '" + study.name + "': sample " + std::to_string(k) + ": " + errors[k]);
     e.seconds_per_sample += costs[k].seconds / static_cast<double>(e.calibrated);
     e.record_mb += costs[k].record_bytes / (1024.0 * 1024.0) / static_cast<double>(e.calibrated);
+    e.largest_series_mb = std::max(e.largest_series_mb, costs[k].largest_series_bytes / (1024.0 * 1024.0));
   }
   if (e.calibrated > 0) {
     e.method = costs[0].method;
@@ -126,7 +131,7 @@ json compare_with_estimate(const fs::path& dir, std::size_t evaluated, double wa
           {"actual_wall_s", wall_s},
           {"ratio", predicted > 0 ? wall_s / predicted : 0.0},
           {"samples_evaluated", evaluated},
-          {"predicted_memory_mb", e.memory_mb()},
+          {"predicted_memory_mb", e.memory_mb_for(evaluated)},
           {"peak_rss_mb", peak_rss}};
 }
 

@@ -22,6 +22,7 @@ struct StudyEstimate {
   std::size_t calibrated = 0;       ///< calibration samples (run at once)
   double seconds_per_sample = 0.0;  ///< mean predicted wall time of one sample at that concurrency [s]
   double record_mb = 0.0;           ///< outputs kept per finished sample [MiB]
+  double largest_series_mb = 0.0;   ///< a sample's longest output curve [MiB]
   double calibration_rss_mb = 0.0;  ///< peak memory of this process during calibration [MiB]
   double calibration_s = 0.0;       ///< wall time the calibration took [s]
   std::string method;               ///< the model's calibration method
@@ -29,8 +30,11 @@ struct StudyEstimate {
 
   /// ceil(samples / samples_at_once) rounds of one sample each.
   [[nodiscard]] double wall_s() const;
-  /// Scenes in flight (the calibration's peak) plus every sample's kept outputs.
-  [[nodiscard]] double memory_mb() const;
+  /// Scenes in flight (the calibration's peak) plus every sample's kept outputs plus, at a
+  /// checkpoint, one curve matrix over all samples (results.h5 is assembled one curve at a time).
+  [[nodiscard]] double memory_mb() const { return memory_mb_for(samples); }
+  /// The same when `evaluated` samples are finished.
+  [[nodiscard]] double memory_mb_for(std::size_t evaluated) const;
   /// What a run that evaluates `evaluated` samples should take [s].
   [[nodiscard]] double wall_s_for(std::size_t evaluated) const;
   [[nodiscard]] nlohmann::json to_json() const;

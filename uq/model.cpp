@@ -55,7 +55,10 @@ CostSample Model::calibrate(const SampleInput& input) const {
   CostSample c;
   c.seconds = e.wall_s;
   c.record_bytes = 8.0 * static_cast<double>(e.scalars.size());
-  for (const auto& s : e.series) c.record_bytes += 8.0 * static_cast<double>(s.size());
+  for (const auto& s : e.series) {
+    c.record_bytes += 8.0 * static_cast<double>(s.size());
+    c.largest_series_bytes = std::max(c.largest_series_bytes, 8.0 * static_cast<double>(s.size()));
+  }
   c.method = "one full evaluation";
   return c;
 }

@@ -71,6 +71,9 @@ struct Evaluation {
 struct CostSample {
   double seconds = 0.0;       ///< predicted wall time of one full evaluation [s]
   double record_bytes = 0.0;  ///< outputs the runner keeps per finished sample [bytes]
+  /// The longest output curve of the sample [bytes]: results.h5 is assembled one curve matrix
+  /// (all samples × the longest curve) at a time, so this × samples is held at each checkpoint.
+  double largest_series_bytes = 0.0;
   std::string method;         ///< how it was measured, for the report
   SampleDiagnostics detail;   ///< the model's own predictions (dem.ucs: predicted_steps, ...)
 };

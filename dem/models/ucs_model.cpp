@@ -322,6 +322,7 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
   uq::CostSample c;
   c.seconds = cost.setup_s + kCalibrationSpeedup * std::max(0.0, wall - cost.setup_s);
   c.record_bytes = cost.record_bytes;
+  c.largest_series_bytes = cost.largest_series_bytes;
   c.detail = {{"predicted_steps", kCalibrationSpeedup * static_cast<double>(cost.steps)},
               {"calibration_steps", static_cast<double>(cost.steps)},
               {"calibration_stop_strain", cost.stop_strain},
@@ -488,6 +489,8 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   }
   double record_values = 20.0 + 4.0 * static_cast<double>(stress.size()) + 5.0 * static_cast<double>(break_x.size()) +
                          (store_alpha_ ? static_cast<double>(n + zone.size()) : 0.0);
+  const double longest = std::max({static_cast<double>(stress.size()), static_cast<double>(break_x.size()),
+                                   store_alpha_ ? static_cast<double>(n) : 0.0});
   out.set_series("stress", std::move(stress));
   out.set_series("damage", std::move(damage));
   out.set_series("dispersed_weak_pct", std::move(weak_pct));
@@ -518,6 +521,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     cost->steps = sim.steps();
     cost->stop_strain = sim.platens().strain();
     cost->record_bytes = 8.0 * record_values;
+    cost->largest_series_bytes = 8.0 * longest;
   }
   if (vtk_dir_ && rate_factor == 1.0) {
     std::filesystem::create_directories(*vtk_dir_);

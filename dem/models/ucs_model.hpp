@@ -39,6 +39,7 @@ class UcsModel final : public uq::Model {
     std::uint64_t steps = 0;
     double stop_strain = 0.0;
     double record_bytes = 0.0;  // outputs kept per realization [bytes]
+    double largest_series_bytes = 0.0;
   };
   /// The test with the platens `rate_factor` × faster than strain_rate (1: the realization itself).
   void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;

@@ -12,17 +12,19 @@
 using namespace rdea;
 using nlohmann::json;
 
-TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes in flight plus kept outputs") {
+TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes in flight, kept outputs and one curve matrix") {
   uq::StudyEstimate e;
   e.samples = 5;
   e.parallel.samples_at_once = 2;
   e.seconds_per_sample = 10.0;
   e.calibration_rss_mb = 100.0;
   e.record_mb = 0.5;
+  e.largest_series_mb = 0.2;
   CHECK(e.wall_s() == doctest::Approx(30.0));  // 3 rounds: 2 + 2 + 1
   CHECK(e.wall_s_for(4) == doctest::Approx(20.0));
   CHECK(e.wall_s_for(0) == 0.0);
-  CHECK(e.memory_mb() == doctest::Approx(102.5));
+  CHECK(e.memory_mb() == doctest::Approx(100.0 + 5 * 0.5 + 5 * 0.2));
+  CHECK(e.memory_mb_for(2) == doctest::Approx(100.0 + 2 * 0.5 + 5 * 0.2));
   e.name = "x";
   e.method = "m";
   e.parallel.cores = 2;
