@@ -1,10 +1,11 @@
 #include "dem/bond_loops.hpp"
 
-#include "dem/bond_block.hpp"
-
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+
+#include "dem/bond_block.hpp"
 
 namespace rdea::dem {
 

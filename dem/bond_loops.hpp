@@ -1,11 +1,12 @@
 #pragma once
 /// The two hot loops over the bonds (simulation.cpp, Simulation::bond_pass), compiled twice on
 /// x86-64: for the baseline ISA and for AVX2 + FMA, chosen once at run time (bond_loops_fma).
-/// The kernel is scalar, ~170 flops per bond, and limited by arithmetic, so fused multiply-adds
-/// (one rounding instead of two, fewer instructions) take ~9 % off the bond phase
-/// (docs/accuracy-cost.md). Both loops of a scene use the same build, so 1 and T threads stay
-/// bitwise equal; results differ in the last bits between a CPU with FMA and one without
-/// (RDEA_DEM_NO_FMA=1 forces the baseline build for cross-machine bitwise comparisons).
+/// With rotations they run the SIMD block kernel (bond_block.hpp: 4 bonds per block in the
+/// baseline build, 8 with AVX2) and the scalar kernel for the lanes it flags; docs/accuracy-cost.md
+/// has what each step bought (bond phase 32 → 21.6 ns per bond at 31,400 particles). Both loops
+/// of a build call the same out-of-line kernels, so 1 and T threads stay bitwise equal; results
+/// differ in the last bits between a CPU with FMA and one without (RDEA_DEM_NO_FMA=1 forces the
+/// baseline build for cross-machine bitwise comparisons).
 
 #include <cstdint>
 #include <vector>
