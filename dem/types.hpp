@@ -12,13 +12,8 @@ namespace rdea::dem {
 using Vec3 = Eigen::Vector3d;
 using Quat = Eigen::Quaterniond;
 
-/// Rotates v by the (not necessarily unit) quaternion q: q v q* / |q|². Avoids a square root
-/// when q is a sum of unit quaternions, as in the bond's mid frame.
-[[gnu::always_inline]] inline Vec3 rotate_scaled(const Quat& q, const Vec3& v, double inv_n2);
-[[gnu::always_inline]] inline Vec3 rotate_unnormalized(const Quat& q, const Vec3& v) {
-  return rotate_scaled(q, v, 1.0 / q.coeffs().squaredNorm());
-}
-/// The same with 1/|q|² given (the bond kernel gets it from a division it shares).
+/// Rotates v by the (not necessarily unit) quaternion q, given 1/|q|²: q v q* / |q|². The bond
+/// kernel's mid frame is a sum of unit quaternions, and it shares the division with 1/dist.
 [[gnu::always_inline]] inline Vec3 rotate_scaled(const Quat& q, const Vec3& v, double inv_n2) {
   const Vec3 u = q.vec();
   const double w = q.w();
