@@ -76,23 +76,11 @@ StudyEstimate estimate_study(Study& study) {
     for (std::size_t k = 0; k < e.calibrated; ++k) {
       workers.emplace_back([&, k] {
         try {
-          SampleRecord record;
-          record.index = k;
-          std::vector<double> u(study.parameters.size());
-          study.sampler->coordinates(study.seed, k, u);
-          std::vector<double> inputs(u.size());
-          for (std::size_t j = 0; j < u.size(); ++j) inputs[j] = study.parameters[j]->quantile(u[j]);
-          SampleInput input;
-          input.index = k;
-          input.study_seed = study.seed;
-          input.parameters = inputs;
-          input.threads = e.parallel.threads_per_sample(e.samples - k);
+          std::vector<double> inputs;
           FieldValues fields;
           FieldReport report;
-          if (!study.fields.empty()) {
-            study.fields.realize(study.seed, k, fields, report);
-            input.fields = &fields;
-          }
+          const SampleInput input =
+              sample_input(study, k, inputs, fields, report, e.parallel.threads_per_sample(e.samples - k));
           costs[k] = study.model->calibrate(input);
         } catch (const std::exception& ex) {
           errors[k] = ex.what();

@@ -143,29 +143,35 @@ double peak_rss_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads) {
+SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
+                         FieldReport& report, unsigned threads) {
   const std::size_t dim = study.parameters.size();
   std::vector<double> u(dim);
+  inputs.resize(dim);
+  study.sampler->coordinates(study.seed, index, u);
+  for (std::size_t j = 0; j < dim; ++j) {
+    inputs[j] = study.parameters[j]->quantile(u[j]);
+    if (!std::isfinite(inputs[j])) {
+      throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
+                               " at u = " + std::to_string(u[j]));
+    }
+  }
+  SampleInput input;
+  input.index = index;
+  input.study_seed = study.seed;
+  input.parameters = inputs;
+  input.threads = std::max(1U, threads);
+  if (!study.fields.empty()) {
+    study.fields.realize(study.seed, index, fields, report);
+    input.fields = &fields;
+  }
+  return input;
+}
+
+void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads) {
   try {
-    record.inputs.resize(dim);
-    study.sampler->coordinates(study.seed, record.index, u);
-    for (std::size_t j = 0; j < dim; ++j) {
-      record.inputs[j] = study.parameters[j]->quantile(u[j]);
-      if (!std::isfinite(record.inputs[j])) {
-        throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(record.inputs[j]) +
-                                 " at u = " + std::to_string(u[j]));
-      }
-    }
-    SampleInput input;
-    input.index = record.index;
-    input.study_seed = study.seed;
-    input.parameters = record.inputs;
-    input.threads = std::max(1U, threads);
     FieldReport report;
-    if (!study.fields.empty()) {
-      study.fields.realize(study.seed, record.index, fields, report);
-      input.fields = &fields;
-    }
+    const SampleInput input = sample_input(study, record.index, record.inputs, fields, report, threads);
     Evaluation evaluation = study.model->evaluate(input);
     record.status = evaluation.ok ? SampleStatus::done : SampleStatus::failed;
     record.error = std::move(evaluation.error);

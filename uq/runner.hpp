@@ -61,6 +61,11 @@ RunResult run_study(Study& study, const RunOptions& options);
 /// The study's sampler and fields must be prepared (run_study does it; MPI workers too).
 void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads = 1);
 
+/// The model input of sample `index`: parameters (into `inputs`, which it points at), fields
+/// (into `fields`, their report into `report`). Throws for a non-finite parameter value.
+SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
+                         FieldReport& report, unsigned threads);
+
 /// Peak resident memory of this process so far [MiB].
 double peak_rss_mb();
 
