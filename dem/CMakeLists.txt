@@ -2,7 +2,7 @@
 rdea_add_library(dem
   SOURCES particles.cpp bonds.cpp bond_loops.cpp simulation.cpp packing.cpp locality.cpp vtk.cpp
           models/ucs_model.cpp register_components.cpp
-  DEPS rdea::uq Eigen3::Eigen OpenMP::OpenMP_CXX)
+  DEPS rdea::uq rdea::ode Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.
 # Contraction into fused multiply-adds only happens where the ISA has them: the AVX2 + FMA build
 # of the bond loops (bond_loops.hpp); the baseline code is unchanged by it.
