@@ -1,0 +1,12 @@
+#include "bar/register_components.hpp"
+
+#include "bar/models/dynamic_bar_model.hpp"
+
+namespace rdea::bar {
+
+void register_components(uq::Registry& registry) {
+  registry.add_model(DynamicBarModel::info(),
+                     [](const uq::BuildContext& c) { return std::make_unique<DynamicBarModel>(c); });
+}
+
+}  // namespace rdea::bar

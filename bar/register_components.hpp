@@ -1,0 +1,10 @@
+#pragma once
+
+#include "uq/registry.hpp"
+
+namespace rdea::bar {
+
+/// Registers the bar models (`bar.dynamic`).
+void register_components(uq::Registry& registry);
+
+}  // namespace rdea::bar
