@@ -382,6 +382,11 @@ void Simulation::process_breaks() {
   for (const auto& cand : break_candidates_) {
     for (std::uint32_t k : cand) {
       const BondConstants& c = bc[k];
+      if (smooth_only_) {
+        throw NotSmooth("bond " + std::to_string(k) + " between particles " + std::to_string(c.i) + " and " +
+                        std::to_string(c.j) + " reaches its strength at t = " + std::to_string(time_) +
+                        " s: reference integration covers smooth scenes only (no breakage)");
+      }
       std::array<double, 4> terms{};
       Vec3 f, ti, tj;
       const double crit = bond_force<Rotation>(c, x[c.i], x[c.j], q[c.i], q[c.j], f, ti, tj, &terms);

@@ -71,6 +71,13 @@ class NumericalFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A bond reached its strength during reference integration (reference_integrator.hpp), where
+/// forces must be smooth functions of the state.
+class NotSmooth : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Terms of the energy balance; work of the platens = change of (kinetic + stored) + dissipated.
 struct EnergyReport {
   double kinetic = 0.0;       ///< ½mv² + ½Iω² [J]
@@ -135,6 +142,8 @@ class Simulation {
   void set_external_force(std::uint32_t i, const Vec3& force);
 
  private:
+  friend class ReferenceIntegrator;  // sets the state and time it integrates (reference_integrator.hpp)
+
   template <bool Rotation>
   void bond_pass();
   template <bool Rotation>
@@ -202,6 +211,7 @@ class Simulation {
   double initial_energy_ = 0.0;
   bool started_ = false;       // initial energy taken and forces of the initial state computed
   bool initial_pass_ = false;  // computing the initial state's forces: no shear increments
+  bool smooth_only_ = false;   // reference integration: a bond reaching its strength is an error
   PhaseTimes times_;
 };
 
