@@ -21,6 +21,7 @@ include(cmake/Warnings.cmake)
 # Sources include headers from the repository root: #include "uq/registry.hpp".
 add_subdirectory(uq)
 add_subdirectory(ode)
+add_subdirectory(bar)
 add_subdirectory(samplers)
 add_subdirectory(fields)
 add_subdirectory(dem)

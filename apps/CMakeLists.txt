@@ -1,6 +1,6 @@
 # rdea::app composes every folder's components and holds the CLI, so tests can drive it in-process.
 rdea_add_library(app SOURCES components.cpp cli.cpp
-                 DEPS rdea::uq rdea::samplers rdea::fields rdea::dem rdea::analytic CLI11::CLI11)
+                 DEPS rdea::uq rdea::samplers rdea::fields rdea::dem rdea::analytic rdea::bar CLI11::CLI11)
 target_compile_definitions(rdea_app PRIVATE RDEA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(rdea main.cpp)

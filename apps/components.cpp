@@ -1,6 +1,7 @@
 #include "apps/components.hpp"
 
 #include "analytic/register_components.hpp"
+#include "bar/register_components.hpp"
 #include "dem/register_components.hpp"
 #include "fields/register_components.hpp"
 #include "samplers/register_components.hpp"
@@ -14,6 +15,7 @@ uq::Registry make_registry() {
   fields::register_components(registry);
   analytic::register_components(registry);
   dem::register_components(registry);
+  bar::register_components(registry);
   return registry;
 }
 

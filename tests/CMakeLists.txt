@@ -51,6 +51,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/packing_test.cpp
   verification/dem_scene_test.cpp
   verification/germ_lhs_test.cpp
+  verification/bar_dynamic_test.cpp
   verification/ode_solvers_test.cpp
   verification/dem_reference_test.cpp)
 

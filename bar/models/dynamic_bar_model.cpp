@@ -103,8 +103,8 @@ uq::ComponentInfo DynamicBarModel::info() {
   });
   info.outputs = {
       {"effective_modulus", uq::OutputKind::scalar, "Pa",
-       "least-squares slope through the origin of fixed-end force vs end displacement, times L/A, "
-       "over the points below modulus_fraction x peak"},
+       "least-squares slope (with intercept) of fixed-end force vs end displacement, times L/A, "
+       "over the curve points before the first above modulus_fraction x peak"},
       {"peak_force", uq::OutputKind::scalar, "N", "largest fixed-end force over the curve points (the break included)"},
       {"failure_position", uq::OutputKind::scalar, "m", "midpoint of the segment that broke (with failure)"},
       {"failure_strain", uq::OutputKind::scalar, "1", "nominal strain u_N / L when it broke (with failure)"},
@@ -265,18 +265,24 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
   }
 
   const double peak = *std::max_element(force.begin(), force.end());
-  // E_eff = (L/A) Σ F_k u_k / Σ u_k² over k ≥ 1 up to the first point above modulus_fraction × peak.
-  double fu = 0.0, uu = 0.0;
+  // E_eff = (L/A) × the least-squares slope (with intercept) of F against u_N over the points k ≥ 0
+  // before the first above modulus_fraction × peak. The intercept absorbs the constant viscous
+  // stress η ε̇ of a steady pull and the lag of the ramp (docs/theory.md).
+  double s_u = 0.0, s_f = 0.0, s_uu = 0.0, s_uf = 0.0;
   std::size_t used = 0;
-  for (std::size_t k = 1; k < force.size() && force[k] <= modulus_fraction_ * peak; ++k, ++used) {
-    fu += force[k] * displacement[k];
-    uu += displacement[k] * displacement[k];
+  for (std::size_t k = 0; k < force.size() && force[k] <= modulus_fraction_ * peak; ++k, ++used) {
+    s_u += displacement[k];
+    s_f += force[k];
+    s_uu += displacement[k] * displacement[k];
+    s_uf += displacement[k] * force[k];
   }
   if (used < 3) {
     throw std::runtime_error("only " + std::to_string(used) + " curve points lie below modulus_fraction x peak force: "
                              "raise output_points or modulus_fraction");
   }
-  out.set("effective_modulus", fu / uu * length_ / area_);
+  const double m = static_cast<double>(used);
+  const double slope = (m * s_uf - s_u * s_f) / (m * s_uu - s_u * s_u);  // [N/m]
+  out.set("effective_modulus", slope * length_ / area_);
   out.set("peak_force", peak);
   if (failure_) {
     out.set("failure_position", (static_cast<double>(*broken) + 0.5) * h);
