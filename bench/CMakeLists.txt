@@ -7,3 +7,6 @@ target_link_libraries(rdea_fields_accuracy_cost PRIVATE rdea::app)
 
 add_executable(rdea_dem_bench dem_bench.cpp)
 target_link_libraries(rdea_dem_bench PRIVATE rdea::dem)
+
+add_executable(rdea_dem_convergence dem_convergence.cpp)
+target_link_libraries(rdea_dem_convergence PRIVATE rdea::dem)
