@@ -5,6 +5,7 @@
 // reference needs (the quick study's ν = 0.01 /s changes the stress by ~1e-5 over this time).
 // Prints a markdown table: per step size, the errors in positions, platen stress and energy, the
 // observed order and the cost. Usage: rdea_dem_convergence [--particles N] [--rtol R]
+// `--small`: the same table for a bonded pair in each mode and a spinning cluster instead.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -30,6 +31,87 @@ double mechanical(const Simulation& s) {
   return e.kinetic + e.bonds + e.contacts;
 }
 
+// A bonded pair (r = 0.75 mm) in one mode, or the 7-particle cluster spinning at 20,000 rad/s
+// with a vibration (tests/verification/dem_reference_test.cpp): Verlet errors against the
+// reference at rtol 1e-12 after `periods` × the stability limit.
+Simulation small_scene(const std::string& name) {
+  const double r = 0.75e-3, v0 = 0.05, w0 = 200.0;
+  SceneOptions o;
+  o.contacts.enabled = false;
+  if (name == "cluster") {
+    std::vector<Vec3> x = {Vec3::Zero()};
+    for (int a = 0; a < 3; ++a) {
+      x.push_back(2 * r * Vec3::Unit(a));
+      x.push_back(-2 * r * Vec3::Unit(a));
+    }
+    Particles p = Particles::spheres(x, std::vector<double>(7, r), kDensity, kYoung, kStrength, kFriction);
+    std::vector<std::array<std::uint32_t, 2>> pairs;
+    for (std::uint32_t k = 1; k < 7; ++k) pairs.push_back({0, k});
+    BondSet bonds = make_bonds(p, pairs, {});
+    const Vec3 spin = 20000.0 * Vec3(0.3, -0.5, 1.0).normalized();
+    for (std::size_t i = 0; i < 7; ++i) {
+      p.v[i] = spin.cross(p.x[i]);
+      p.w[i] = spin;
+    }
+    p.v[1] += Vec3(0.04, 0.01, 0);
+    p.w[3] += Vec3(150, 0, 0);
+    return Simulation(std::move(p), std::move(bonds), o);
+  }
+  Particles p = Particles::spheres({Vec3::Zero(), Vec3(2 * r, 0, 0)}, {r, r}, kDensity, kYoung, kStrength, kFriction);
+  BondSet bonds = make_bonds(p, {{0, 1}}, {});
+  Vec3 v = Vec3::Zero(), w = Vec3::Zero();
+  if (name == "axial") v = Vec3(v0, 0, 0);
+  if (name == "shear") v = Vec3(0, v0, 0);
+  if (name == "twist") w = Vec3(w0, 0, 0);
+  if (name == "bending") w = Vec3(0, 0, w0);
+  p.v[0] = -v;
+  p.v[1] = v;
+  p.w[0] = -w;
+  p.w[1] = w;
+  return Simulation(std::move(p), std::move(bonds), o);
+}
+
+void small_table() {
+  std::printf("| scene | dt / limit | state error | order | energy error | order | steps | Verlet wall [µs] | reference steps | reference wall [µs] |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : {"axial", "shear", "twist", "bending", "cluster"}) {
+    Simulation ref = small_scene(name);
+    const double T = std::string(name) == "cluster" ? 80e-6 : 20 * ref.critical_time_step();
+    auto t0 = std::chrono::steady_clock::now();
+    ReferenceIntegrator integrator(ref, {rdea::ode::ExplicitTable::verner_6_5, 1e-12, 100'000'000});
+    integrator.advance(T);
+    const double ref_wall = seconds_since(t0);
+    const double e_ref = mechanical(ref);
+    double prev_x = 0, prev_e = 0;
+    for (double f : {0.5, 0.25, 0.1, 0.05, 0.025}) {
+      Simulation s = small_scene(name);
+      const auto n = static_cast<std::size_t>(std::llround(T / (f * s.critical_time_step())));
+      s.set_time_step(T / static_cast<double>(n));
+      t0 = std::chrono::steady_clock::now();
+      s.run(n);
+      const double wall = seconds_since(t0);
+      double ex = 0.0;
+      for (std::size_t i = 0; i < s.particles().size(); ++i) {
+        ex = std::max({ex, (s.particles().x[i] - ref.particles().x[i]).norm() / 0.75e-3, s.particles().q[i].angularDistance(ref.particles().q[i])});
+      }
+      const double ee = std::abs(mechanical(s) - e_ref) / e_ref;
+      char ox[16] = "", oe[16] = "";
+      static double prev_f = 0;
+      if (prev_x > 0) {
+        std::snprintf(ox, sizeof ox, "%.2f", std::log(prev_x / ex) / std::log(prev_f / f));
+        std::snprintf(oe, sizeof oe, "%.2f", std::log(prev_e / ee) / std::log(prev_f / f));
+      }
+      std::printf("| %s | %.3f | %.2e | %s | %.2e | %s | %zu | %.0f | %s | %s |\n", name, f, ex, ox, ee, oe, n, 1e6 * wall,
+                  f == 0.5 ? std::to_string(integrator.stats().steps).c_str() : "",
+                  f == 0.5 ? std::to_string(static_cast<long>(1e6 * ref_wall)).c_str() : "");
+      prev_x = ex;
+      prev_e = ee;
+      prev_f = f;
+    }
+  }
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,6 +120,10 @@ int main(int argc, char** argv) {
   for (int k = 1; k + 1 < argc; k += 2) {
     if (std::strcmp(argv[k], "--particles") == 0) particles = std::stoul(argv[k + 1]);
     if (std::strcmp(argv[k], "--rtol") == 0) rtol = std::stod(argv[k + 1]);
+  }
+  if (argc > 1 && std::strcmp(argv[1], "--small") == 0) {
+    small_table();
+    return 0;
   }
   PackingSpec spec;
   spec.particles = particles;
