@@ -12,7 +12,9 @@ Usage: /usr/bin/python3 bench/bar_theta_table.py [SWEEP_DIR]   (default out/bar_
   rho_Y = (exp(s^2 rho) - 1)/(exp(s^2) - 1), rho the Gaussian kernel);
 - Vanmarcke's continuum variance function gamma(L/theta) of the kernel, for comparison;
 - the static bar's exact COV(N / sum 1/E_j) by Monte Carlo with numpy (2e5 draws from the same
-  Gaussian covariance), which separates the first-order error of the theory from the model's.
+  Gaussian covariance), which separates the first-order error of the theory from the model's;
+- the mean of E_eff / E-bar measured and to second order, (1 + c_M^2)/(1 + COV^2) with c_M the
+  predicted COV (E[1/E] = (1 + COV^2)/E-bar for a lognormal, E[1/M] ~ (1 + c_M^2)/E[M]).
 """
 import json
 import math
@@ -45,7 +47,7 @@ def vanmarcke_gamma(kind, theta, length):
     if kind == "exponential":  # rho = exp(-2 tau/theta)
         return (1.0 / t) * (1.0 - (1.0 - math.exp(-2.0 * t)) / (2.0 * t))
     # squared exponential, rho = exp(-pi tau^2/theta^2)
-    return (math.sqrt(math.pi) * t * math.erf(math.sqrt(math.pi) * t) + math.exp(-math.pi * t * t) - 1.0) / (math.pi * t * t)
+    return (math.pi * t * math.erf(math.sqrt(math.pi) * t) + math.exp(-math.pi * t * t) - 1.0) / (math.pi * t * t)
 
 
 def predictions(study, theta):
@@ -80,8 +82,8 @@ with open(os.path.join(sweep, "summary.json")) as f:
     summary = json.load(f)
 pointer = "/fields/E/kernel/theta"
 print("| θ/L | realizations | COV(E_eff) measured [95 % CI] | predicted COV(1/E)·√γ_N | continuum COV·√γ(L/θ) "
-      "| static bar, exact (MC) | mean E_eff / Ē |")
-print("|---|---|---|---|---|---|---|")
+      "| static bar, exact (MC) | mean E_eff / Ē measured | predicted |")
+print("|---|---|---|---|---|---|---|---|")
 for point in summary["sweep"]["points"]:
     with h5py.File(os.path.join(sweep, point["dir"], "results.h5"), "r") as h:
         study = json.loads(h.attrs["study"])
@@ -90,5 +92,7 @@ for point in summary["sweep"]["points"]:
     ci = stats["moments"]["bootstrap"]["cov_ci"]
     first, continuum, exact, _ = predictions(study, theta)
     length = study["model"]["length"]
+    cov = study["fields"][study["model"]["modulus_field"]]["marginal"]["cov"]
+    mean_pred = (1.0 + first * first) / (1.0 + cov * cov)
     print(f"| {theta / length:g} | {stats['n']} | {stats['cov']:.4f} [{ci[0]:.4f}, {ci[1]:.4f}] | {first:.4f} "
-          f"| {continuum:.4f} | {exact:.4f} | {stats['mean'] / study['model']['modulus']:.4f} |")
+          f"| {continuum:.4f} | {exact:.4f} | {stats['mean'] / study['model']['modulus']:.4f} | {mean_pred:.4f} |")
