@@ -65,7 +65,7 @@ inline void bar_rhs(const Chain& c, double t, const double* y, double* ydot) {
   const double* d = c.dashpot.data();
   const double inv_m = c.inv_mass;
   double left = k[0] * y[0] + (Damped ? d[0] * y[1] : 0.0);  // T_0: node 0 is fixed
-  for (std::size_t i = 1; i + 1 < n; ++i) {                   // node i; segment i joins nodes i, i + 1
+  for (std::size_t i = 1; i + 1 < n; ++i) {                  // node i; segment i joins nodes i, i + 1
     const double* a = y + 2 * (i - 1);
     const double right = k[i] * (a[2] - a[0]) + (Damped ? d[i] * (a[3] - a[1]) : 0.0);
     ydot[2 * (i - 1)] = a[1];
@@ -73,8 +73,8 @@ inline void bar_rhs(const Chain& c, double t, const double* y, double* ydot) {
     left = right;
   }
   const double* a = y + 2 * (n - 2);  // the last free node, n − 1, tied to the driven node n
-  const double right = k[n - 1] * (c.load.displacement(t) - a[0]) +
-                       (Damped ? d[n - 1] * (c.load.velocity(t) - a[1]) : 0.0);
+  const double right =
+      k[n - 1] * (c.load.displacement(t) - a[0]) + (Damped ? d[n - 1] * (c.load.velocity(t) - a[1]) : 0.0);
   ydot[2 * (n - 2)] = a[1];
   ydot[2 * (n - 2) + 1] = (right - left) * inv_m;
 }

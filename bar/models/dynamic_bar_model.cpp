@@ -22,20 +22,25 @@ std::optional<std::string> optional_string(const json& p, const char* key) {
 std::string number(double v) { return uq::describe_value(v); }
 
 // The study's fields must exist, and each one must be used (an unused field is a mistake).
-void check_fields(const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+void check_fields(const json& p, const std::string& path, const uq::ResolveContext& study,
+                  uq::Diagnostics& diag) {
   for (const char* key : kFieldKeys) {
     if (p.at(key).is_null()) continue;
     const auto name = p.at(key).get<std::string>();
     if (std::find(study.field_names.begin(), study.field_names.end(), name) == study.field_names.end()) {
       diag.error(uq::pointer_append(path, key),
-                 "names field '" + name + "', which /fields does not define" + uq::did_you_mean(name, study.field_names) +
+                 "names field '" + name + "', which /fields does not define" +
+                     uq::did_you_mean(name, study.field_names) +
                      (study.field_names.empty() ? "" : "; defined: " + uq::join(study.field_names)));
     }
   }
   for (const auto& f : study.field_names) {
     bool used = false;
-    for (const char* key : kFieldKeys) used = used || (!p.at(key).is_null() && p.at(key).get<std::string>() == f);
-    if (!used) diag.error("/fields/" + f, "is not used by the model: name it in /model/modulus_field or /model/strength_field");
+    for (const char* key : kFieldKeys)
+      used = used || (!p.at(key).is_null() && p.at(key).get<std::string>() == f);
+    if (!used)
+      diag.error("/fields/" + f,
+                 "is not used by the model: name it in /model/modulus_field or /model/strength_field");
   }
 }
 
@@ -55,48 +60,115 @@ uq::ComponentInfo DynamicBarModel::info() {
   info.kind = uq::Kind::model;
   info.name = "bar.dynamic";
   info.summary =
-      "1-D elastic bar of N segments with random-field modulus and strength, pulled at a constant strain rate "
-      "and integrated by CVODE (BDF or Adams) up to the first segment break: effective modulus, peak force, "
-      "failure position.";
+      "1-D elastic bar of N segments with random-field modulus and strength, pulled at a constant "
+      "strain rate and integrated by CVODE (BDF or Adams) up to the first segment break: effective "
+      "modulus, peak force, failure position.";
   auto& d = info.params;
   // Geometry and material
   d.add("length", uq::ParamType::number).with_unit("m").above(0).with_default(1.0).with_doc("Bar length L.");
-  d.add("area", uq::ParamType::number).with_unit("m^2").above(0).with_default(1e-4).with_doc("Cross-section A.");
-  d.add("density", uq::ParamType::number).with_unit("kg/m^3").above(0).with_default(2650.0).with_doc("Density ρ.");
-  d.add("modulus", uq::ParamType::number).with_unit("Pa").above(0).with_default(3.1e9)
+  d.add("area", uq::ParamType::number)
+      .with_unit("m^2")
+      .above(0)
+      .with_default(1e-4)
+      .with_doc("Cross-section A.");
+  d.add("density", uq::ParamType::number)
+      .with_unit("kg/m^3")
+      .above(0)
+      .with_default(2650.0)
+      .with_doc("Density ρ.");
+  d.add("modulus", uq::ParamType::number)
+      .with_unit("Pa")
+      .above(0)
+      .with_default(3.1e9)
       .with_doc("Young's modulus Ē; segment j has E_j = Ē × modulus_field at its midpoint.");
-  d.add("strength", uq::ParamType::number).with_unit("Pa").above(0).with_default(13e6)
+  d.add("strength", uq::ParamType::number)
+      .with_unit("Pa")
+      .above(0)
+      .with_default(13e6)
       .with_doc("Tensile strength S̄; segment j has S_j = S̄ × strength_field at its midpoint.");
-  d.add("modulus_field", uq::ParamType::string).with_unit("").optional()
+  d.add("modulus_field", uq::ParamType::string)
+      .with_unit("")
+      .optional()
       .with_doc("Field whose values (positive multipliers) scale the modulus. Absent: uniform E = Ē.");
-  d.add("strength_field", uq::ParamType::string).with_unit("").optional()
+  d.add("strength_field", uq::ParamType::string)
+      .with_unit("")
+      .optional()
       .with_doc("Field whose values (positive multipliers) scale the strength. Absent: uniform S = S̄.");
-  d.add("viscosity", uq::ParamType::number).with_unit("Pa s").at_least(0).with_default(0.0)
+  d.add("viscosity", uq::ParamType::number)
+      .with_unit("Pa s")
+      .at_least(0)
+      .with_default(0.0)
       .with_doc("η of the Kelvin-Voigt segments, σ = E ε + η dε/dt (0: undamped).");
-  d.add("segments", uq::ParamType::integer).with_unit("1").at_least(2).at_most(1e6).with_default(100)
+  d.add("segments", uq::ParamType::integer)
+      .with_unit("1")
+      .at_least(2)
+      .at_most(1e6)
+      .with_default(100)
       .with_doc("Number N of equal segments (N - 1 free nodes, 2(N - 1) unknowns).");
   // Loading and stop
-  d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
+  d.add("strain_rate", uq::ParamType::number)
+      .with_unit("1/s")
+      .above(0)
+      .with_default(1.0)
       .with_doc("Nominal strain rate: the driven end moves at ε̇ L once the ramp is over.");
-  d.add("ramp_time", uq::ParamType::number).with_unit("s").at_least(0).with_default(0.0)
+  d.add("ramp_time", uq::ParamType::number)
+      .with_unit("s")
+      .at_least(0)
+      .with_default(0.0)
       .with_doc("The end velocity rises linearly from 0 over this time (0: a velocity step, which rings).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.01)
+  d.add("max_strain", uq::ParamType::number)
+      .with_unit("1")
+      .above(0)
+      .at_most(0.5)
+      .with_default(0.01)
       .with_doc("The run ends when the nominal strain u_N / L reaches this, if no segment broke first.");
-  d.add("failure", uq::ParamType::boolean).with_unit("").with_default(true)
-      .with_doc("Stop at the first segment whose stress reaches its strength (a realization that reaches max_strain "
-                "unbroken fails); off: elastic to max_strain, no failure_* outputs.");
-  d.add("output_points", uq::ParamType::integer).with_unit("1").at_least(10).at_most(1e6).with_default(200)
+  d.add("failure", uq::ParamType::boolean)
+      .with_unit("")
+      .with_default(true)
+      .with_doc(
+          "Stop at the first segment whose stress reaches its strength (a realization that reaches "
+          "max_strain "
+          "unbroken fails); off: elastic to max_strain, no failure_* outputs.");
+  d.add("output_points", uq::ParamType::integer)
+      .with_unit("1")
+      .at_least(10)
+      .at_most(1e6)
+      .with_default(200)
       .with_doc("Curve samples at t_k = k t_end / P, k = 0..P (t_end: time to max_strain), up to the break.");
-  d.add("modulus_fraction", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
-      .with_doc("effective_modulus fits the curve points before the fixed-end force first exceeds this fraction of the peak.");
+  d.add("modulus_fraction", uq::ParamType::number)
+      .with_unit("1")
+      .above(0)
+      .at_most(1)
+      .with_default(0.5)
+      .with_doc(
+          "effective_modulus fits the curve points before the fixed-end force first exceeds this fraction of "
+          "the peak.");
   // Solver
-  d.add("method", uq::ParamType::string).with_unit("").one_of({"bdf", "adams"}).with_default("bdf")
-      .with_doc("CVODE method: bdf (stiff: fine bars; banded Newton) or adams (non-stiff: coarse bars; fixed point).");
-  d.add("rtol", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(1e-6)
+  d.add("method", uq::ParamType::string)
+      .with_unit("")
+      .one_of({"bdf", "adams"})
+      .with_default("bdf")
+      .with_doc(
+          "CVODE method: bdf (stiff: fine bars; banded Newton) or adams (non-stiff: coarse bars; fixed "
+          "point).");
+  d.add("rtol", uq::ParamType::number)
+      .with_unit("1")
+      .above(0)
+      .below(1)
+      .with_default(1e-6)
       .with_doc("CVODE relative tolerance of the local error per step.");
-  d.add("atol", uq::ParamType::number).with_unit("1").above(0).with_default(1e-9)
-      .with_doc("Absolute tolerance as a fraction of the scales: displacements of max_strain L, velocities of ε̇ L.");
-  d.add("max_steps", uq::ParamType::integer).with_unit("1").at_least(1).at_most(1e12).with_default(10'000'000)
+  d.add("atol", uq::ParamType::number)
+      .with_unit("1")
+      .above(0)
+      .with_default(1e-9)
+      .with_doc(
+          "Absolute tolerance as a fraction of the scales: displacements of max_strain L, velocities of ε̇ "
+          "L.");
+  d.add("max_steps", uq::ParamType::integer)
+      .with_unit("1")
+      .at_least(1)
+      .at_most(1e12)
+      .with_default(10'000'000)
       .with_doc("A realization taking more CVODE steps fails (checked at each output point).");
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_fields(p, path, study, diag);
@@ -105,14 +177,17 @@ uq::ComponentInfo DynamicBarModel::info() {
       {"effective_modulus", uq::OutputKind::scalar, "Pa",
        "least-squares slope (with intercept) of fixed-end force vs end displacement, times L/A, "
        "over the curve points before the first above modulus_fraction x peak"},
-      {"peak_force", uq::OutputKind::scalar, "N", "largest fixed-end force over the curve points (the break included)"},
+      {"peak_force", uq::OutputKind::scalar, "N",
+       "largest fixed-end force over the curve points (the break included)"},
       {"failure_position", uq::OutputKind::scalar, "m", "midpoint of the segment that broke (with failure)"},
       {"failure_strain", uq::OutputKind::scalar, "1", "nominal strain u_N / L when it broke (with failure)"},
       {"failure_time", uq::OutputKind::scalar, "s", "time when it broke (with failure)"},
-      {"time", uq::OutputKind::series, "s", "times of the curve points: k t_end / P up to the stop, then the break"},
+      {"time", uq::OutputKind::series, "s",
+       "times of the curve points: k t_end / P up to the stop, then the break"},
       {"displacement", uq::OutputKind::series, "m", "end displacement u_N at the curve points"},
       {"force", uq::OutputKind::series, "N", "tension of the first segment: the fixed end's load cell"},
-      {"force_loaded", uq::OutputKind::series, "N", "tension of the last segment: the driven end (less its node's inertia)"},
+      {"force_loaded", uq::OutputKind::series, "N",
+       "tension of the last segment: the driven end (less its node's inertia)"},
   };
   return info;
 }
@@ -141,7 +216,8 @@ DynamicBarModel::DynamicBarModel(const uq::BuildContext& context) : uq::Model(ou
   if (modulus_field_ || strength_field_) {
     const double h = length_ / static_cast<double>(segments_);
     points_.reserve(segments_);
-    for (std::size_t j = 0; j < segments_; ++j) points_.push_back({(static_cast<double>(j) + 0.5) * h, 0.0, 0.0});
+    for (std::size_t j = 0; j < segments_; ++j)
+      points_.push_back({(static_cast<double>(j) + 0.5) * h, 0.0, 0.0});
   }
 }
 
@@ -155,8 +231,9 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
     const auto v = input.fields->at(*name);
     for (std::size_t j = 0; j < n; ++j) {
       if (!(v[j] > 0.0) || !std::isfinite(v[j])) {
-        throw std::runtime_error(std::string(what) + " multiplier of segment " + std::to_string(j) + " (field '" + *name +
-                                 "') is " + number(v[j]) + ": it must be positive and finite (choose a marginal with "
+        throw std::runtime_error(std::string(what) + " multiplier of segment " + std::to_string(j) +
+                                 " (field '" + *name + "') is " + number(v[j]) +
+                                 ": it must be positive and finite (choose a marginal with "
                                  "positive support, e.g. lognormal, or beta with a positive lower bound)");
       }
       m[j] = v[j];
@@ -198,14 +275,18 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
   options.max_steps = max_steps_;
   const bool damped = viscosity_ > 0.0;
   if (method_ == ode::Multistep::bdf) {
-    options.lower_bandwidth = 3;             // v̇ᵢ ← u_{i−1}
+    options.lower_bandwidth = 3;               // v̇ᵢ ← u_{i−1}
     options.upper_bandwidth = damped ? 2 : 1;  // v̇ᵢ ← v_{i+1} (dashpots); u̇ᵢ ← vᵢ
   }
   ode::Rhs rhs;
   if (damped) {
-    rhs = [&chain](double t, std::span<const double> y, std::span<double> ydot) { bar_rhs<true>(chain, t, y.data(), ydot.data()); };
+    rhs = [&chain](double t, std::span<const double> y, std::span<double> ydot) {
+      bar_rhs<true>(chain, t, y.data(), ydot.data());
+    };
   } else {
-    rhs = [&chain](double t, std::span<const double> y, std::span<double> ydot) { bar_rhs<false>(chain, t, y.data(), ydot.data()); };
+    rhs = [&chain](double t, std::span<const double> y, std::span<double> ydot) {
+      bar_rhs<false>(chain, t, y.data(), ydot.data());
+    };
   }
   const std::vector<double> y0(dim, 0.0);
   ode::MultistepSolver solver(std::move(rhs), 0.0, y0, options);
@@ -217,7 +298,8 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
       for (std::size_t j = 0; j < n; ++j) g[j] -= strength_force[j];
     });
   }
-  if (ramp_time_ > 0.0 && ramp_time_ < t_end) solver.set_stop_time(ramp_time_);  // no step across the ramp's kink
+  if (ramp_time_ > 0.0 && ramp_time_ < t_end)
+    solver.set_stop_time(ramp_time_);  // no step across the ramp's kink
 
   std::vector<double> time, displacement, force, force_loaded;
   const std::size_t capacity = output_points_ + 2;
@@ -235,12 +317,13 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
   record(0.0, y0);
   std::optional<std::size_t> broken;
   for (std::size_t k = 1; k <= output_points_ && !broken; ++k) {
-    const double t_k = k == output_points_ ? t_end : t_end * static_cast<double>(k) / static_cast<double>(output_points_);
+    const double t_k =
+        k == output_points_ ? t_end : t_end * static_cast<double>(k) / static_cast<double>(output_points_);
     ode::Stop stop = solver.advance(t_k);
     while (!stop.at_root && stop.time < t_k) stop = solver.advance(t_k);  // returned at the ramp's end
     if (solver.stats().steps > max_steps_) {
-      throw std::runtime_error("more than max_steps = " + std::to_string(max_steps_) + " CVODE steps by t = " +
-                               number(stop.time) + " s of " + number(t_end) + " s");
+      throw std::runtime_error("more than max_steps = " + std::to_string(max_steps_) +
+                               " CVODE steps by t = " + number(stop.time) + " s of " + number(t_end) + " s");
     }
     record(stop.time, solver.state());
     if (stop.at_root) {
@@ -277,7 +360,8 @@ void DynamicBarModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& o
     s_uf += displacement[k] * force[k];
   }
   if (used < 3) {
-    throw std::runtime_error("only " + std::to_string(used) + " curve points lie below modulus_fraction x peak force: "
+    throw std::runtime_error("only " + std::to_string(used) +
+                             " curve points lie below modulus_fraction x peak force: "
                              "raise output_points or modulus_fraction");
   }
   const double m = static_cast<double>(used);

@@ -30,12 +30,12 @@ class DynamicBarModel final : public uq::Model {
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
-  double length_;      ///< L [m]
-  double area_;        ///< A [m²]
-  double density_;     ///< ρ [kg/m³]
-  double modulus_;     ///< Ē, mean Young's modulus [Pa]
-  double strength_;    ///< S̄, mean tensile strength [Pa]
-  double viscosity_;   ///< η of the Kelvin–Voigt segments [Pa·s]
+  double length_;     ///< L [m]
+  double area_;       ///< A [m²]
+  double density_;    ///< ρ [kg/m³]
+  double modulus_;    ///< Ē, mean Young's modulus [Pa]
+  double strength_;   ///< S̄, mean tensile strength [Pa]
+  double viscosity_;  ///< η of the Kelvin–Voigt segments [Pa·s]
   std::optional<std::string> modulus_field_, strength_field_;
   std::size_t segments_;
   double strain_rate_;  ///< ε̇ of the driven end, u_N = ε̇ L t after the ramp [1/s]

@@ -18,11 +18,11 @@ namespace {
 using nlohmann::json;
 namespace uq = rdea::uq;
 
-constexpr double kE = 3.1e9;      // default modulus [Pa]
-constexpr double kS = 13e6;       // default strength [Pa]
-constexpr double kRho = 2650.0;   // default density [kg/m³]
-constexpr double kA = 1e-4;       // default area [m²]
-constexpr double kL = 1.0;        // default length [m]
+constexpr double kE = 3.1e9;     // default modulus [Pa]
+constexpr double kS = 13e6;      // default strength [Pa]
+constexpr double kRho = 2650.0;  // default density [kg/m³]
+constexpr double kA = 1e-4;      // default area [m²]
+constexpr double kL = 1.0;       // default length [m]
 
 struct BarResult {
   std::map<std::string, double> scalar;
@@ -32,7 +32,8 @@ struct BarResult {
 
 /// Builds bar.dynamic from `params` through the registry (as a study would) and evaluates one
 /// sample whose modulus / strength multipliers are given directly (empty: no field).
-BarResult run_bar(json params, const std::vector<double>& modulus = {}, const std::vector<double>& strength = {}) {
+BarResult run_bar(json params, const std::vector<double>& modulus = {},
+                  const std::vector<double>& strength = {}) {
   params["type"] = "bar.dynamic";
   uq::ResolveContext context;
   uq::FieldValues fields;
@@ -81,7 +82,9 @@ double harmonic_mean(const std::vector<double>& e) {
 
 }  // namespace
 
-TEST_CASE("bar.dynamic: at a slow loading rate the effective modulus is the static one - the harmonic mean of the segments") {
+TEST_CASE(
+    "bar.dynamic: at a slow loading rate the effective modulus is the static one - the harmonic mean of the "
+    "segments") {
   // Segments in series: u_N = Σ h σ/E_j, so E_static = N / Σ 1/E_j. Quasi-static: ω₁ t_end ≈ 3400,
   // with η damping the ramp's ringing; the steady viscous stress η ε̇ shifts the curve without
   // changing its slope (the fit has an intercept), so what remains is the decaying transient.
@@ -89,8 +92,13 @@ TEST_CASE("bar.dynamic: at a slow loading rate the effective modulus is the stat
   std::vector<double> moduli(e.size());
   for (std::size_t j = 0; j < e.size(); ++j) moduli[j] = kE * e[j];
   const double expected = harmonic_mean(moduli);
-  const auto r = run_bar({{"segments", 100}, {"strain_rate", 1e-3}, {"ramp_time", 0.05}, {"viscosity", 1e5},
-                          {"failure", false}, {"max_strain", 1e-3}}, e);
+  const auto r = run_bar({{"segments", 100},
+                          {"strain_rate", 1e-3},
+                          {"ramp_time", 0.05},
+                          {"viscosity", 1e5},
+                          {"failure", false},
+                          {"max_strain", 1e-3}},
+                         e);
   CAPTURE(r.scalar.at("effective_modulus"));
   CAPTURE(expected);
   CHECK(r.diag.at("static_modulus") == doctest::Approx(expected).epsilon(1e-12));
@@ -108,8 +116,13 @@ TEST_CASE("bar.dynamic: a velocity step travels at c = sqrt(E/rho) and doubles a
   const double c = std::sqrt(kE / kRho);
   const double T = kL / c;
   const double v0 = 1.0;  // ε̇ = 1 /s on L = 1 m
-  const auto r = run_bar({{"segments", 500}, {"strain_rate", 1.0}, {"failure", false}, {"max_strain", 2.5 * T * v0 / kL},
-                          {"output_points", 2500}, {"modulus_fraction", 1.0}, {"method", "adams"}});
+  const auto r = run_bar({{"segments", 500},
+                          {"strain_rate", 1.0},
+                          {"failure", false},
+                          {"max_strain", 2.5 * T * v0 / kL},
+                          {"output_points", 2500},
+                          {"modulus_fraction", 1.0},
+                          {"method", "adams"}});
   const auto& t = r.series.at("time");
   const auto& f = r.series.at("force");
   const double plateau = 2.0 * kRho * c * kA * v0;
@@ -124,12 +137,15 @@ TEST_CASE("bar.dynamic: a velocity step travels at c = sqrt(E/rho) and doubles a
       n += 1.0;
     }
   }
-  MESSAGE("arrival at half height: t/T = " << t_half / T << ", plateau / 2 rho c A v0 = " << sum / n / plateau);
+  MESSAGE("arrival at half height: t/T = " << t_half / T
+                                           << ", plateau / 2 rho c A v0 = " << sum / n / plateau);
   CHECK(t_half / T == doctest::Approx(1.0).epsilon(0.02));
   CHECK(sum / n / plateau == doctest::Approx(1.0).epsilon(0.02));
 }
 
-TEST_CASE("bar.dynamic: in the quasi-static limit the peak force is the weakest segment's strength times the area") {
+TEST_CASE(
+    "bar.dynamic: in the quasi-static limit the peak force is the weakest segment's strength times the "
+    "area") {
   // Steady pull: no inertia, so every segment carries the same stress σ = E_h ε_N + η ε̇ κ
   // (κ = E_h Σ E_j⁻² / Σ E_j⁻¹, docs/theory.md); the weakest segment breaks first, at F = S_min A and
   // nominal strain (S_min − η ε̇ κ)/E_h.
@@ -148,13 +164,17 @@ TEST_CASE("bar.dynamic: in the quasi-static limit the peak force is the weakest 
   }
   const double kappa = eh * inv2 / inv;
   const double eta = 1e5, rate = 1e-2;
-  const auto r = run_bar({{"segments", n}, {"strain_rate", rate}, {"ramp_time", 0.01}, {"viscosity", eta}}, e, s);
+  const auto r =
+      run_bar({{"segments", n}, {"strain_rate", rate}, {"ramp_time", 0.01}, {"viscosity", eta}}, e, s);
   const double h = kL / static_cast<double>(n);
   const double s_min = 0.8 * kS;
-  MESSAGE("peak / (S_min A) - 1 = " << r.scalar.at("peak_force") / (s_min * kA) - 1.0 << ", failure strain / theory - 1 = "
-                                    << r.scalar.at("failure_strain") / ((s_min - eta * rate * kappa) / eh) - 1.0);
+  MESSAGE("peak / (S_min A) - 1 = " << r.scalar.at("peak_force") / (s_min * kA) - 1.0
+                                    << ", failure strain / theory - 1 = "
+                                    << r.scalar.at("failure_strain") / ((s_min - eta * rate * kappa) / eh) -
+                                           1.0);
   CHECK(r.scalar.at("peak_force") == doctest::Approx(s_min * kA).epsilon(1e-4));
-  CHECK(r.scalar.at("failure_position") == doctest::Approx((static_cast<double>(weakest) + 0.5) * h).epsilon(1e-12));
+  CHECK(r.scalar.at("failure_position") ==
+        doctest::Approx((static_cast<double>(weakest) + 0.5) * h).epsilon(1e-12));
   CHECK(r.scalar.at("failure_strain") == doctest::Approx((s_min - eta * rate * kappa) / eh).epsilon(1e-4));
 }
 
@@ -197,13 +217,15 @@ TEST_CASE("bar.dynamic: a stiff bar of 10^4 segments takes BDF a bounded number 
   const auto e = uniform_multipliers(n, 0.5, 1.5, 31);
   std::vector<double> moduli(n);
   for (std::size_t j = 0; j < n; ++j) moduli[j] = kE * e[j];
-  const json stiff = {{"segments", n}, {"strain_rate", 1e-2}, {"ramp_time", 0.01}, {"viscosity", 1e5},
-                      {"failure", false}, {"max_strain", 1e-3}};
+  const json stiff = {{"segments", n},    {"strain_rate", 1e-2}, {"ramp_time", 0.01},
+                      {"viscosity", 1e5}, {"failure", false},    {"max_strain", 1e-3}};
   const auto r = run_bar(stiff, e);
   const double t_end = 1e-3 / 1e-2 + 0.5 * 0.01;  // max_strain / ε̇ + t_r / 2
-  const double explicit_steps = t_end * (2.0 * std::sqrt(*std::max_element(moduli.begin(), moduli.end()) / kRho) / (kL / n)) / 2.0;
+  const double explicit_steps =
+      t_end * (2.0 * std::sqrt(*std::max_element(moduli.begin(), moduli.end()) / kRho) / (kL / n)) / 2.0;
   CHECK(r.diag.at("explicit_steps_estimate") == doctest::Approx(explicit_steps).epsilon(1e-9));
-  MESSAGE("BDF steps " << r.diag.at("steps") << " of an explicit " << explicit_steps << "; E_eff / harmonic mean - 1 = "
+  MESSAGE("BDF steps " << r.diag.at("steps") << " of an explicit " << explicit_steps
+                       << "; E_eff / harmonic mean - 1 = "
                        << r.scalar.at("effective_modulus") / harmonic_mean(moduli) - 1.0);
   CHECK(r.diag.at("steps") < 0.01 * explicit_steps);
   CHECK(r.scalar.at("effective_modulus") == doctest::Approx(harmonic_mean(moduli)).epsilon(5e-3));
@@ -221,23 +243,27 @@ TEST_CASE("bar.dynamic: a stiff bar of 10^4 segments takes BDF a bounded number 
   MESSAGE("100 segments: BDF " << bdf.diag.at("steps") << " steps, Adams " << adams.diag.at("steps"));
   CHECK(adams.diag.at("method") == 1.0);
   CHECK(adams.diag.at("steps") > 10.0 * bdf.diag.at("steps"));
-  CHECK(adams.scalar.at("effective_modulus") == doctest::Approx(bdf.scalar.at("effective_modulus")).epsilon(1e-4));
+  CHECK(adams.scalar.at("effective_modulus") ==
+        doctest::Approx(bdf.scalar.at("effective_modulus")).epsilon(1e-4));
 }
 
-TEST_CASE("bar.dynamic: bad input is rejected with its JSON path - bad fields and unbroken bars fail the sample with a reason") {
+TEST_CASE(
+    "bar.dynamic: bad input is rejected with its JSON path - bad fields and unbroken bars fail the sample "
+    "with a reason") {
   uq::Diagnostics d;
   uq::ResolveContext context;
   context.field_names = {"E", "unused"};
-  rdea::test::registry().resolve(uq::Kind::model,
-                                 {{"type", "bar.dynamic"}, {"modulus_field", "e"}, {"segments", 1}, {"method", "rk4"}},
-                                 "/model", context, d);
+  rdea::test::registry().resolve(
+      uq::Kind::model, {{"type", "bar.dynamic"}, {"modulus_field", "e"}, {"segments", 1}, {"method", "rk4"}},
+      "/model", context, d);
   std::map<std::string, std::string> issues;
   for (const auto& i : d.issues()) issues[i.path] += i.message;
   CHECK(issues["/model/segments"].find("must be in [2, 1000000]; got 1") != std::string::npos);
   CHECK(issues["/model/method"].find("bdf, adams") != std::string::npos);
   // Field cross-checks run once the keys pass their own checks: a second study with only the field problems.
   uq::Diagnostics f;
-  rdea::test::registry().resolve(uq::Kind::model, {{"type", "bar.dynamic"}, {"modulus_field", "e"}}, "/model", context, f);
+  rdea::test::registry().resolve(uq::Kind::model, {{"type", "bar.dynamic"}, {"modulus_field", "e"}}, "/model",
+                                 context, f);
   std::map<std::string, std::string> field_issues;
   for (const auto& i : f.issues()) field_issues[i.path] += i.message;
   CHECK(field_issues["/model/modulus_field"].find("did you mean 'E'") != std::string::npos);
@@ -245,7 +271,8 @@ TEST_CASE("bar.dynamic: bad input is rejected with its JSON path - bad fields an
 
   // A non-positive modulus multiplier, and a bar that reaches max_strain unbroken, fail the sample.
   context.field_names = {"E"};
-  const json params = {{"type", "bar.dynamic"}, {"segments", 4}, {"modulus_field", "E"}, {"max_strain", 1e-3}};
+  const json params = {
+      {"type", "bar.dynamic"}, {"segments", 4}, {"modulus_field", "E"}, {"max_strain", 1e-3}};
   uq::Diagnostics ok;
   const json resolved = rdea::test::registry().resolve(uq::Kind::model, params, "/model", context, ok);
   REQUIRE(ok.empty());
