@@ -27,7 +27,8 @@ rdea_add_test_suite(rdea_unit_tests unit
   unit/runner_test.cpp
   unit/resume_kill_test.cpp
   unit/cli_test.cpp
-  unit/estimate_test.cpp)
+  unit/estimate_test.cpp
+  unit/faults_test.cpp)
 
 rdea_add_test_suite(rdea_verification_tests verification
   main.cpp

@@ -55,6 +55,11 @@ class Handle {
 
 void disable_auto_print() {
   static const bool done = [] {
+    // HDF5's exit handler closes files left open; a file whose close failed (a write past a full
+    // disk) is left half-closed and that handler then crashes (HDF5 1.10, seen in faults_test).
+    // rdea closes its files itself and writes results through a temporary + rename, so nothing
+    // is lost without it. Must precede any other HDF5 call.
+    H5dont_atexit();
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();

@@ -117,7 +117,7 @@ JournalContents Journal::read(const std::filesystem::path& path) {
 Journal Journal::create(const std::filesystem::path& path, const json& header, bool fsync_always) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
   if (fd < 0) throw system_error("cannot create journal", path);
-  Journal journal(fd, fsync_always);
+  Journal journal(fd, path.string(), fsync_always);
   journal.append(header.dump() + '\n');
   journal.sync();
   return journal;
@@ -130,11 +130,11 @@ Journal Journal::reopen(const std::filesystem::path& path, std::uintmax_t valid_
     ::close(fd);
     throw system_error("cannot cut the torn last line of journal", path);
   }
-  return Journal(fd, fsync_always);
+  return Journal(fd, path.string(), fsync_always);
 }
 
 Journal::Journal(Journal&& other) noexcept
-    : fd_(other.fd_), fsync_always_(other.fsync_always_), last_sync_(other.last_sync_) {
+    : fd_(other.fd_), path_(std::move(other.path_)), fsync_always_(other.fsync_always_), last_sync_(other.last_sync_) {
   other.fd_ = -1;
 }
 
@@ -152,7 +152,9 @@ void Journal::append(const std::string& line) {
     const ssize_t n = ::write(fd_, line.data() + written, line.size() - written);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw std::runtime_error(std::string("cannot write the journal: ") + std::strerror(errno));
+      // The lines before this one are whole and stay; a torn tail is cut off by --resume.
+      throw std::runtime_error("cannot write the journal '" + path_ + "': " + std::strerror(errno) +
+                               "; the samples recorded so far are kept, free space and run again with --resume");
     }
     written += static_cast<std::size_t>(n);
   }

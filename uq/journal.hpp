@@ -69,10 +69,11 @@ class Journal {
   void sync();
 
  private:
-  Journal(int fd, bool fsync_always) : fd_(fd), fsync_always_(fsync_always) {}
+  Journal(int fd, std::string path, bool fsync_always) : fd_(fd), path_(std::move(path)), fsync_always_(fsync_always) {}
   void append(const std::string& line);
 
   int fd_ = -1;
+  std::string path_;  ///< for messages
   bool fsync_always_ = false;
   std::mutex mutex_;
   std::chrono::steady_clock::time_point last_sync_{};

@@ -172,6 +172,15 @@ uq::ComponentInfo UcsModel::info() {
         diag.error(uq::pointer_append(path, "damage_zone_bounds"), "must be [lower, upper] with lower < upper");
       }
     }
+    if (!p.at("packing_file").is_null()) {
+      // Found at validation, before any output is created (`rdea validate` reports it too).
+      const std::string file = p.at("packing_file").get<std::string>();
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(file, ec)) {
+        diag.error(uq::pointer_append(path, "packing_file"),
+                   "no such file '" + file + "' (relative paths are from the working directory)");
+      }
+    }
   });
   info.outputs = {
       {"ucs", uq::OutputKind::scalar, "Pa", "uniaxial compressive strength: the peak axial stress"},

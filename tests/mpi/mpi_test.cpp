@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <random>
 #include <thread>
 
 #include "tests/support.hpp"
@@ -140,4 +141,49 @@ TEST_CASE("mpi: a sweep runs every design point across the ranks, bitwise equal 
     CHECK(same_bits(outputs(dir / "s3" / point), outputs(dir / "s1" / point)));
   }
   CHECK(std::filesystem::exists(dir / "s3/summary.json"));
+}
+
+TEST_CASE("mpi: 5 SIGKILLs of the whole job at random moments, each resumed under MPI, give the uninterrupted result") {
+  // Kill times uniform over the run (seed fixed), all ranks and mpirun at once; each resume runs
+  // on 2 ranks and must end bitwise equal to the serial reference.
+  const auto dir = test::fresh_dir("mpi-kill-random");
+  auto doc = test::linear_study(120, dir / "unused", 6);
+  doc["model"]["cost_s"] = 0.005;
+  doc["output"]["checkpoint_s"] = 0.05;
+  test::write_text(dir / "study.json", doc.dump());
+  const std::string study = (dir / "study.json").string();
+  REQUIRE(test::run_rdea("run '" + study + "' --out '" + (dir / "ref").string() + "' --no-figures --progress none").exit_code == 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE(shell(mpirun(3, "run '" + study + "' --out '" + (dir / "timing").string() + "' --no-figures --progress none")).exit_code == 0);
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::mt19937_64 rng(20261214);
+  std::uniform_real_distribution<double> when(0.2 * run_s, 0.9 * run_s);  // mpirun's own start-up first
+  int kills = 0;
+  for (int attempt = 0; kills < 5 && attempt < 10; ++attempt) {
+    CAPTURE(attempt);
+    const auto out = dir / ("killed" + std::to_string(attempt));
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >/dev/null 2>&1";
+      ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    ::kill(-pid, SIGKILL);
+    REQUIRE(std::system(("pkill -KILL -f '" + out.string() + "'").c_str()) >= 0);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    for (int i = 0; i < 50 && std::system(("pgrep -f '" + out.string() + "' >/dev/null").c_str()) == 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    if (!WIFSIGNALED(status)) continue;  // finished before the kill: not a trial
+    ++kills;
+    const auto resumed = shell(mpirun(2, "run '" + study + "' --out '" + out.string() + "' --resume --no-figures --progress none"));
+    CAPTURE(resumed.output);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK(same_bits(outputs(out), outputs(dir / "ref")));
+  }
+  CHECK(kills == 5);
 }

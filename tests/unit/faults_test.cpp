@@ -1,0 +1,229 @@
+// Faults a long study meets: SIGKILL at random moments, a full disk, an unwritable output
+// directory, a damaged results.h5, a missing packing file and a second writer. Each must end
+// with a clear error and leave what was already computed intact, and --resume must then give
+// the results of an uninterrupted run. docs/reliability.md lists them.
+#include <doctest/doctest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "tests/support.hpp"
+#include "uq/hdf5_file.hpp"
+#include "uq/journal.hpp"
+
+using namespace rdea;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Child {
+  pid_t pid = -1;
+  fs::path log;
+};
+
+/// Starts `rdea ARGS...` with stdout and stderr in `log`; `file_limit` > 0 caps the size of any
+/// file it writes (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG, as on a full disk).
+Child start(const std::vector<std::string>& args, const fs::path& log, rlim_t file_limit = 0) {
+  Child c{::fork(), log};
+  REQUIRE(c.pid >= 0);
+  if (c.pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (file_limit > 0) {
+      ::signal(SIGXFSZ, SIG_IGN);
+      rlimit limit{file_limit, file_limit};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    std::vector<char*> argv{const_cast<char*>(RDEA_EXE)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(RDEA_EXE, argv.data());
+    ::_exit(127);
+  }
+  return c;
+}
+
+/// Waits for the child; its exit code, or 128 + signal.
+int finish(const Child& c) {
+  int status = 0;
+  ::waitpid(c.pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::vector<double> outputs_of(const fs::path& dir) {
+  uq::Hdf5File f(dir / "results.h5", uq::Hdf5File::Mode::read_only);
+  return f.read_doubles("/outputs/y");
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+fs::path write_study(const fs::path& dir, const std::string& name, std::size_t n, double cost_s) {
+  auto study = test::linear_study(n, dir / name);
+  study["model"]["cost_s"] = cost_s;
+  study["execution"] = {{"threads", 2}};
+  study["output"]["checkpoint_s"] = 0.05;  // results.h5 rewritten often: kills land in its writes too
+  test::write_text(dir / (name + ".json"), study.dump());
+  return dir / (name + ".json");
+}
+
+const std::vector<std::string> kQuiet = {"--no-figures", "--progress", "none"};
+
+std::vector<std::string> run_args(const fs::path& study, bool resume) {
+  std::vector<std::string> a = {"run", study.string()};
+  if (resume) a.push_back("--resume");
+  a.insert(a.end(), kQuiet.begin(), kQuiet.end());
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("faults: 20 SIGKILLs at random moments, each followed by --resume, give the uninterrupted results") {
+  // Kill times drawn uniformly over the whole run (from before the journal exists to the last
+  // checkpoint), seed fixed. After each kill `--resume` must finish with bitwise the outputs of
+  // the uninterrupted run, whatever state the kill left (no journal, a torn journal line, a
+  // results.h5 half written).
+  const auto dir = test::fresh_dir("faults-kill");
+  const std::size_t n = 120;
+  const auto reference = write_study(dir, "reference", n, 0.002);
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto expected = outputs_of(dir / "reference");
+  REQUIRE(expected.size() == n);
+
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<double> when(0.0, 0.9 * run_s);
+  int kills = 0, before_journal = 0;
+  for (int attempt = 0; kills < 20 && attempt < 40; ++attempt) {
+    CAPTURE(attempt);
+    const std::string name = "killed" + std::to_string(attempt);
+    const auto study = write_study(dir, name, n, 0.002);
+    const Child child = start(run_args(study, false), dir / (name + ".log"));
+    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    ::kill(child.pid, SIGKILL);
+    if (finish(child) != 128 + SIGKILL) continue;  // it had already finished: not a trial
+    ++kills;
+    before_journal += fs::exists(dir / name / "journal.jsonl") ? 0 : 1;
+    const Child resumed = start(run_args(study, true), dir / (name + "-resume.log"));
+    const int resumed_code = finish(resumed);
+    INFO(test::read_text(dir / (name + "-resume.log")));
+    REQUIRE(resumed_code == 0);
+    CHECK(same_bits(outputs_of(dir / name), expected));
+    for (const auto& r : uq::Journal::read(dir / name / "journal.jsonl").records) CHECK(r.status == uq::SampleStatus::done);
+  }
+  CHECK(kills == 20);
+  CHECK(before_journal <= 5);  // most kills must land inside the run for the test to mean something
+}
+
+TEST_CASE("faults: a full disk stops the run with the file named — resuming with space finishes it") {
+  // RLIMIT_FSIZE of 48 KiB: the journal or results.h5 grows past it part way through.
+  const auto dir = test::fresh_dir("faults-disk");
+  const std::size_t n = 400;
+  const auto reference = write_study(dir, "reference", n, 0.0);
+  REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
+  const auto study = write_study(dir, "full", n, 0.0);
+  const int code = finish(start(run_args(study, false), dir / "full.log", 48 * 1024));
+  const std::string log = test::read_text(dir / "full.log");
+  CAPTURE(log);
+  CHECK(code != 0);
+  CHECK(code < 128);  // an error exit, not a crash
+  CHECK(log.find("File too large") != std::string::npos);
+  CHECK((log.find("journal.jsonl") != std::string::npos || log.find("results.h5") != std::string::npos));
+  // What was journaled before the disk filled is kept, and --resume completes it.
+  const auto partial = uq::Journal::read(dir / "full" / "journal.jsonl");
+  std::size_t done = 0;
+  for (const auto& r : partial.records) done += r.status == uq::SampleStatus::done ? 1 : 0;
+  CHECK(done > 0);
+  CHECK(done < n);
+  REQUIRE(finish(start(run_args(study, true), dir / "full-resume.log")) == 0);
+  CHECK(same_bits(outputs_of(dir / "full"), outputs_of(dir / "reference")));
+}
+
+TEST_CASE("faults: an output directory that cannot be created or written is a clear I/O error (exit 1)") {
+  const auto dir = test::fresh_dir("faults-readonly");
+  auto study = test::linear_study(10, "/proc/rdea-cannot-write-here/out");
+  test::write_text(dir / "study.json", study.dump());
+  const int code = finish(start(run_args(dir / "study.json", false), dir / "proc.log"));
+  const std::string log = test::read_text(dir / "proc.log");
+  CAPTURE(log);
+  CHECK(code == 1);
+  CHECK(log.find("/proc/rdea-cannot-write-here/out") != std::string::npos);
+  if (::geteuid() != 0) {  // permissions bind only non-root users
+    fs::create_directories(dir / "ro");
+    fs::permissions(dir / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    auto ro = test::linear_study(10, dir / "ro" / "out");
+    test::write_text(dir / "ro.json", ro.dump());
+    CHECK(finish(start(run_args(dir / "ro.json", false), dir / "ro.log")) == 1);
+    fs::permissions(dir / "ro", fs::perms::owner_all);
+  }
+}
+
+TEST_CASE("faults: a truncated or corrupted results.h5 is rebuilt from the journal by --resume") {
+  const auto dir = test::fresh_dir("faults-h5");
+  const auto study = write_study(dir, "study", 50, 0.0);
+  REQUIRE(finish(start(run_args(study, false), dir / "first.log")) == 0);
+  const auto expected = outputs_of(dir / "study");
+  const auto h5 = dir / "study" / "results.h5";
+  SUBCASE("truncated") { fs::resize_file(h5, fs::file_size(h5) / 3); }
+  SUBCASE("corrupted") {
+    std::fstream f(h5, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(0);
+    f.write("garbage!", 8);  // the HDF5 signature
+  }
+  // Reading the damaged file is an error with HDF5's reason, not a crash.
+  CHECK_THROWS(outputs_of(dir / "study"));
+  const Child resumed = start(run_args(study, true), dir / "resume.log");
+  const int code = finish(resumed);
+  INFO(test::read_text(dir / "resume.log"));
+  REQUIRE(code == 0);
+  CHECK(same_bits(outputs_of(dir / "study"), expected));
+}
+
+TEST_CASE("faults: a missing packing file is refused before anything runs, naming the path") {
+  const auto dir = test::fresh_dir("faults-packing");
+  nlohmann::json study = {{"name", "missing_packing"},
+                          {"seed", 1},
+                          {"sampler", {{"type", "mc"}, {"samples", 2}}},
+                          {"model", {{"type", "dem.ucs"}, {"packing_file", (dir / "no-such.geo").string()}}},
+                          {"output", {{"dir", (dir / "out").string()}}}};
+  test::write_text(dir / "study.json", study.dump());
+  const int code = finish(start(run_args(dir / "study.json", false), dir / "log"));
+  const std::string log = test::read_text(dir / "log");
+  CAPTURE(log);
+  CHECK(code == 2);
+  CHECK(log.find("no-such.geo") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "out" / "journal.jsonl"));
+}
+
+TEST_CASE("faults: a second rdea run on a directory being written is refused by its lock — the first finishes intact") {
+  const auto dir = test::fresh_dir("faults-lock");
+  const auto reference = write_study(dir, "reference", 60, 0.0);
+  REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
+  const auto study = write_study(dir, "busy", 60, 0.02);  // ~0.6 s on 2 threads
+  const Child first = start(run_args(study, false), dir / "first.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(dir / "busy" / "journal.jsonl") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (bool resume : {false, true}) {
+    CAPTURE(resume);
+    const int code = finish(start(run_args(study, resume), dir / "second.log"));
+    const std::string log = test::read_text(dir / "second.log");
+    CAPTURE(log);
+    CHECK(code == 2);
+    CHECK((log.find("another rdea run") != std::string::npos || log.find("already holds a study") != std::string::npos));
+  }
+  REQUIRE(finish(first) == 0);
+  CHECK(same_bits(outputs_of(dir / "busy"), outputs_of(dir / "reference")));
+}
