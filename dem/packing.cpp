@@ -170,6 +170,28 @@ double Packing::max_overlap() const {
   return worst;
 }
 
+void check_overlaps(const Packing& packing, double max_overlap, const std::string& source) {
+  check_arrays(packing, "check_overlaps");
+  std::uint32_t wi = 0, wj = 0;
+  double worst = -1.0, worst_d = 0.0;
+  for_each_close_pair(packing, 0.0, [&](std::uint32_t i, std::uint32_t j, double d) {
+    const double o = d > 0.0 ? (packing.radius[i] + packing.radius[j] - d) / std::min(packing.radius[i], packing.radius[j])
+                             : std::numeric_limits<double>::infinity();
+    if (o > worst) {
+      worst = o;
+      wi = i;
+      wj = j;
+      worst_d = d;
+    }
+  });
+  if (worst > max_overlap) {
+    throw std::invalid_argument(source + ": a degenerate packing: spheres " + std::to_string(wi) + " and " + std::to_string(wj) +
+                                (worst_d > 0.0 ? " overlap by " + fmt(worst) + " of the smaller radius (at most " + fmt(max_overlap) + ")"
+                                               : " have the same centre") +
+                                " (0-based, in file order)");
+  }
+}
+
 std::vector<std::array<std::uint32_t, 2>> find_neighbour_pairs(const Packing& packing, double bond_gap) {
   if (!(bond_gap >= 0) || !std::isfinite(bond_gap)) {
     throw std::invalid_argument("find_neighbour_pairs: bond_gap = " + fmt(bond_gap) +

@@ -92,6 +92,11 @@ Packing generate_packing(const PackingSpec& spec, PackingStats& stats);
 /// Throws std::invalid_argument unless bond_gap is finite and ≥ 0.
 std::vector<std::array<std::uint32_t, 2>> find_neighbour_pairs(const Packing& packing, double bond_gap);
 
+/// Throws std::invalid_argument naming `source` and the worst pair (file order) if two spheres
+/// share a centre or overlap by more than `max_overlap` × the smaller radius: such a packing
+/// gives undefined contact normals or huge initial forces.
+void check_overlaps(const Packing& packing, double max_overlap, const std::string& source);
+
 /// Reads an ESyS-Particle / GenGeo "LSMGeometry 1.2" file (3D, non-periodic, "Simple" particles):
 /// particle ids are mapped to indices in file order, connections become sorted index pairs i < j,
 /// a missing BeginConnect block gives no bonds. Tags are checked to be integers and dropped.

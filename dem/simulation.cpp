@@ -657,11 +657,20 @@ void Simulation::step() {
 
 void Simulation::check_finite() const {
   const std::size_t n = p_.size();
+  const bool domain = (opt_.domain_hi.array() > opt_.domain_lo.array()).all();
   for (std::size_t i = 0; i < n; ++i) {
     if (!p_.x[i].allFinite() || !p_.v[i].allFinite() || !p_.w[i].allFinite()) {
       throw NumericalFailure(at(i, p_.x[i]) + " has a non-finite position or velocity at t = " +
                              std::to_string(time_) + " s (step " + std::to_string(steps_) +
                              "); the time step is probably too large for this scene");
+    }
+    if (domain && ((p_.x[i].array() < opt_.domain_lo.array()).any() || (p_.x[i].array() > opt_.domain_hi.array()).any())) {
+      std::ostringstream m;
+      m << at(i, p_.x[i]) << " left the domain [(" << opt_.domain_lo.x() << ", " << opt_.domain_lo.y() << ", "
+        << opt_.domain_lo.z() << "), (" << opt_.domain_hi.x() << ", " << opt_.domain_hi.y() << ", " << opt_.domain_hi.z()
+        << ")] at t = " << time_ << " s (step " << steps_ << ", speed " << p_.v[i].norm()
+        << " m/s): the scene is unstable (time step, loading rate or a degenerate packing)";
+      throw NumericalFailure(m.str());
     }
   }
 }

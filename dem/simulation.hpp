@@ -52,7 +52,10 @@ struct SceneOptions {
   PlatenOptions platens;
   int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
   bool log_breaks = true;       ///< keep a BreakEvent per broken bond
-  int check_interval = 100;     ///< steps between checks for non-finite state
+  int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
+  /// With hi > lo: a particle whose centre leaves this box [m] stops the run (NumericalFailure)
+  /// at the next check — fragments do not fly that far in a stable run, an instability does.
+  Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
   bool profile = false;         ///< time each phase of the step (bench/dem_bench)
 };
 
@@ -65,7 +68,8 @@ struct PhaseTimes {
   double integrate = 0.0;   ///< the two kicks and the drift
 };
 
-/// Thrown when a scene goes numerically wrong (non-finite state); the message says where.
+/// Thrown when a scene goes numerically wrong (non-finite state, a particle out of its domain);
+/// the message says where.
 class NumericalFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -54,7 +54,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/germ_lhs_test.cpp
   verification/bar_dynamic_test.cpp
   verification/ode_solvers_test.cpp
-  verification/dem_reference_test.cpp)
+  verification/dem_reference_test.cpp
+  verification/dem_trouble_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include <filesystem>
+#include <sstream>
 
 #include "dem/locality.hpp"
 #include "dem/vtk.hpp"
@@ -131,6 +132,10 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("Store α of every particle and of the damage zone per realization (series).");
   d.add("max_energy_residual", uq::ParamType::number).with_unit("1").above(0).with_default(0.05)
       .with_doc("A realization whose energy balance residual exceeds this fraction of the platen work fails (numerically unsound).");
+  d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
+      .with_doc("A realization whose platens strain the sample by more than this during one elastic wave transit "
+                "(strain_rate × height / √(E/ρ)) fails: its loading is dynamic, not a UCS test (1 /s on the paper's "
+                "sample: 1.1e-4).");
   d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
       .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu.");
   d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
@@ -235,6 +240,7 @@ Packing make_packing(const json& p) {
   Packing packing;
   if (!p.at("packing_file").is_null()) {
     packing = read_geo(p.at("packing_file").get<std::string>());
+    check_overlaps(packing, 0.5, p.at("packing_file").get<std::string>());
     if (packing.bonds.empty()) {
       packing.bonds = find_neighbour_pairs(packing, p.at("bond_gap").get<double>());
     }
@@ -306,6 +312,12 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   }
   store_alpha_ = p.at("store_alpha").get<bool>();
   max_energy_residual_ = p.at("max_energy_residual").get<double>();
+  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
+  // Fragments of a stable run stay near the sample; a particle a sample size beyond its box is an
+  // instability, and stops the realization (Simulation::check_finite).
+  const Vec3 size = packing_.box.size();
+  scene_.domain_lo = packing_.box.lo - size;
+  scene_.domain_hi = packing_.box.hi + size;
   if (!p.at("vtk_dir").is_null()) vtk_dir_ = p.at("vtk_dir").get<std::string>();
   double ylo = 1e300, yhi = -1e300, rmax = 0;
   for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
@@ -398,6 +410,21 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   double prev_strain = 0.0, prev_stress = 0.0;
   std::size_t recorded = 1;
   bool stopping = false;
+  // Quasi-static loading: the platens may strain the sample only a little while an elastic wave
+  // crosses it (E of the realization's particles; the bonded sample's wave speed is close to it).
+  double young_sum = 0.0;
+  for (double e : P.young) young_sum += e;
+  const double transit = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(n) / density_);
+  const double per_transit = scene_.platens.strain_rate * transit;  // the realization's own rate
+  if (per_transit > max_strain_per_transit_) {
+    std::ostringstream m;
+    m.precision(3);
+    m << "the loading is dynamic: strain_rate " << scene_.platens.strain_rate << " /s strains the sample by " << per_transit
+      << " during one elastic wave transit (" << transit << " s), above max_strain_per_transit " << max_strain_per_transit_
+      << "; lower strain_rate (or raise the limit for a dynamic test)";
+    throw std::runtime_error(m.str());
+  }
+  out.diagnostic("strain_per_transit", per_transit);
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / scene.platens.strain_rate + 2.0 * ramp_strain_ / scene.platens.strain_rate) /

@@ -57,6 +57,7 @@ class UcsModel final : public uq::Model {
   std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
   bool store_alpha_;
   double max_energy_residual_;
+  double max_strain_per_transit_;
   std::optional<std::string> vtk_dir_;
   double section_y_;      // mid-plane of the section figures [m]
   double section_half_;   // half-thickness of the section slab [m]

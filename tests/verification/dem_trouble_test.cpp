@@ -1,0 +1,189 @@
+// Numerical trouble in dem.ucs realizations: each case has a defined outcome — a realization
+// recorded as failed with its reason (and the study going on per its failure policy), or a
+// result that is right — never NaN, a hang or a silently wrong number. docs/reliability.md.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "apps/components.hpp"
+#include "dem/packing.hpp"
+#include "tests/dem_support.hpp"
+#include "tests/support.hpp"
+#include "uq/runner.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const uq::Registry& registry() {
+  static const auto r = app::make_registry();
+  return r;
+}
+
+json ucs_study(const fs::path& dir, json model = json::object()) {
+  json m = {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"store_alpha", false}, {"cache_dir", (dir / "cache").string()}};
+  m.update(model);
+  return {{"name", "trouble"},
+          {"seed", 3},
+          {"sampler", {{"type", "mc"}, {"samples", 1}}},
+          {"model", m},
+          {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+}
+
+uq::Evaluation evaluate(const json& document, const uq::FieldValues* fields = nullptr) {
+  uq::Study study = uq::build_study(document, registry());
+  uq::SampleInput input;
+  input.study_seed = 3;
+  input.fields = fields;
+  return study.model->evaluate(input);
+}
+
+// The packing dem.ucs generates for ucs_study (600 spheres, porosity 0.45), written to a .geo file
+// after `edit`.
+template <class Edit>
+fs::path edited_packing(const fs::path& dir, Edit edit) {
+  dem::PackingSpec spec;
+  spec.particles = 600;
+  spec.porosity = 0.45;
+  auto packing = dem::generate_packing(spec);
+  edit(packing);
+  const auto path = dir / "edited.geo";
+  dem::write_geo(path.string(), packing);
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("trouble: a NaN, zero or negative value in a material field fails the realization, naming field and particle") {
+  const auto dir = test::fresh_dir("trouble-nan");
+  json doc = ucs_study(dir, {{"alpha_field", "alpha"}});
+  doc["fields"] = {{"alpha", {{"kernel", {{"type", "exponential"}, {"theta", 0.01}}}, {"marginal", {{"type", "constant"}, {"value", 1.0}}}}}};
+  uq::Study study = uq::build_study(doc, registry());
+  const std::size_t n = study.model->field_points().size();
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), 0.0, -0.5, std::numeric_limits<double>::infinity()}) {
+    CAPTURE(bad);
+    uq::FieldValues fields{{"alpha"}, {std::vector<double>(n, 1.0)}};
+    fields.values[0][17] = bad;
+    uq::SampleInput input;
+    input.fields = &fields;
+    const uq::Evaluation e = study.model->evaluate(input);
+    CHECK_FALSE(e.ok);
+    CAPTURE(e.error);
+    CHECK(e.error.find("particle 17") != std::string::npos);
+  }
+}
+
+TEST_CASE("trouble: zero-strength bonds fail the realization with the reason, a near-zero strength gives a finite weak sample") {
+  const auto dir = test::fresh_dir("trouble-zero");
+  json doc = ucs_study(dir, {{"strength_field", "s"}});
+  doc["fields"] = {{"s", {{"kernel", {{"type", "exponential"}, {"theta", 0.01}}}, {"marginal", {{"type", "constant"}, {"value", 1.0}}}}}};
+  uq::Study study = uq::build_study(doc, registry());
+  const std::size_t n = study.model->field_points().size();
+  const auto names = study.model->scalar_names();
+  const auto ucs = static_cast<std::size_t>(std::find(names.begin(), names.end(), "ucs") - names.begin());
+  auto run = [&](double strength_factor) {
+    uq::FieldValues fields{{"s"}, {std::vector<double>(n, strength_factor)}};
+    uq::SampleInput input;
+    input.fields = &fields;
+    return study.model->evaluate(input);
+  };
+  const uq::Evaluation zero = run(0.0);
+  CHECK_FALSE(zero.ok);
+  CHECK(zero.error.find("bond strength coefficient") != std::string::npos);
+  // 1e-4 of the strength: every bond breaks in the elastic range; the UCS is that of a cohesionless
+  // frictional pack — positive, finite, far below the intact sample's ~10 MPa.
+  const uq::Evaluation weak = run(1e-4);
+  INFO(weak.error);
+  if (weak.ok) {
+    CHECK(std::isfinite(weak.scalars[ucs]));
+    CHECK(weak.scalars[ucs] < 1e6);  // [Pa]
+  } else {  // everything breaks at once: recorded as failed, with the reason
+    CHECK((weak.error.find("too few points to fit E") != std::string::npos || weak.error.find("energy balance") != std::string::npos));
+  }
+}
+
+TEST_CASE("trouble: an extreme strain rate is refused as dynamic loading, a fast but quasi-static one runs") {
+  const auto dir = test::fresh_dir("trouble-rate");
+  const uq::Evaluation fast = evaluate(ucs_study(dir, {{"strain_rate", 1e4}}));
+  CHECK_FALSE(fast.ok);
+  CHECK(fast.error.find("the loading is dynamic") != std::string::npos);
+  const uq::Evaluation ok = evaluate(ucs_study(dir, {{"strain_rate", 10.0}}));
+  INFO(ok.error);
+  CHECK(ok.ok);
+  // The limit is a parameter: a user who wants a dynamic test raises it explicitly.
+  CHECK(uq::build_study(ucs_study(dir, {{"strain_rate", 1e4}, {"max_strain_per_transit", 1.0}}), registry()).model != nullptr);
+}
+
+TEST_CASE("trouble: an energy balance above max_energy_residual fails the realization — the study goes on per its policy") {
+  const auto dir = test::fresh_dir("trouble-energy");
+  json doc = ucs_study(dir, {{"max_energy_residual", 1e-9}});
+  const uq::Evaluation e = evaluate(doc);
+  CHECK_FALSE(e.ok);
+  CHECK(e.error.find("energy balance") != std::string::npos);
+  // Under 'skip' every realization is recorded as failed with the reason and the run ends with
+  // exit 3; under 'abort' it stops after the first with exit 4.
+  doc["sampler"]["samples"] = 2;
+  for (const char* policy : {"skip", "abort"}) {
+    INFO("policy " << policy);
+    doc["execution"] = {{"failure_policy", policy}, {"threads", 1}};
+    doc["output"]["dir"] = (dir / policy).string();
+    test::write_text(dir / "study.json", doc.dump());
+    const auto r = test::run_rdea("run '" + (dir / "study.json").string() + "' --no-figures --progress none");
+    CAPTURE(r.output);
+    CHECK(r.exit_code == (std::string(policy) == "skip" ? 3 : 4));  // docs/cli.md exit codes
+    CHECK(r.output.find("energy balance") != std::string::npos);
+  }
+}
+
+TEST_CASE("trouble: a particle leaving the domain stops the scene with the particle named") {
+  auto pair = test::bonded_pair(dem::Vec3::UnitX());
+  auto o = test::bonded_only(true);
+  o.domain_lo = dem::Vec3::Constant(-0.01);
+  o.domain_hi = dem::Vec3::Constant(0.01);
+  o.check_interval = 10;
+  dem::Simulation sim(pair.particles, pair.bonds, o);
+  sim.particles().v[1] = dem::Vec3(0, 0, 500.0);  // breaks its bond at once and flies off
+  CHECK_THROWS_WITH_AS(sim.run(100000), doctest::Contains("particle 1 at"), dem::NumericalFailure);
+  CHECK(sim.particles().x[1].z() > 0.01);
+  CHECK(sim.steps() < 100000);
+}
+
+TEST_CASE("trouble: degenerate packings — coincident or deeply overlapping spheres are refused, an unbonded sphere is simulated") {
+  const auto dir = test::fresh_dir("trouble-packing");
+  SUBCASE("two particles at one point") {
+    const auto geo = edited_packing(dir, [](dem::Packing& p) { p.centre[1] = p.centre[0]; });
+    const uq::Evaluation e = [&] {
+      try {
+        return evaluate(ucs_study(dir, {{"packing_file", geo.string()}}));
+      } catch (const std::exception& ex) {
+        uq::Evaluation failed;
+        failed.error = ex.what();
+        return failed;
+      }
+    }();
+    CAPTURE(e.error);
+    CHECK_FALSE(e.ok);
+    CHECK(e.error.find("spheres 0 and 1 have the same centre") != std::string::npos);
+  }
+  SUBCASE("two spheres overlapping by more than half the smaller radius") {
+    const auto geo = edited_packing(dir, [](dem::Packing& p) {
+      p.centre[1] = p.centre[0] + dem::Vec3(0.3 * std::min(p.radius[0], p.radius[1]), 0, 0);
+    });
+    CHECK_THROWS_WITH(evaluate(ucs_study(dir, {{"packing_file", geo.string()}})), doctest::Contains("spheres 0 and 1 overlap by"));
+  }
+  SUBCASE("a particle without bonds") {
+    const auto geo = edited_packing(dir, [](dem::Packing& p) {
+      // The file's bonds are used as they are: drop every bond of the last sphere, which then
+      // rattles in its cage, held by contacts only.
+      const auto last = static_cast<std::uint32_t>(p.centre.size() - 1);
+      std::erase_if(p.bonds, [&](const auto& b) { return b[0] == last || b[1] == last; });
+    });
+    const uq::Evaluation e = evaluate(ucs_study(dir, {{"packing_file", geo.string()}}));
+    CAPTURE(e.error);
+    CHECK(e.ok);
+  }
+}
