@@ -8,6 +8,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(rdea_options INTERFACE -Wno-restrict)
 endif()
+# clang reports a `#pragma omp simd` loop it does not vectorise (the SSE2 build of the bond block,
+# dem/bond_block.hpp) as a warning; vectorisation is a speed hint there, not a correctness need.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(rdea_options INTERFACE -Wno-pass-failed)
+endif()
 if(RDEA_WERROR)
   target_compile_options(rdea_options INTERFACE -Werror)
 endif()
@@ -15,6 +20,18 @@ if(RDEA_SANITIZE)
   target_compile_options(rdea_options INTERFACE -fsanitize=address,undefined
                          -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(rdea_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(RDEA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "rdea: RDEA_FUZZ needs clang (apt-get install clang libclang-rt-14-dev); use the fuzz preset")
+  endif()
+  target_compile_options(rdea_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(rdea_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(RDEA_TSAN)
+  target_compile_options(rdea_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(rdea_options INTERFACE -fsanitize=thread)
 endif()
 target_include_directories(rdea_options INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 

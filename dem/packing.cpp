@@ -487,6 +487,10 @@ class GeoReader {
 Packing read_geo(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open for reading: " + std::strerror(errno));
+  return read_geo(in, path);
+}
+
+Packing read_geo(std::istream& in, const std::string& path) {
   GeoReader geo(in, path);
   Packing out;
 

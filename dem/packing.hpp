@@ -6,6 +6,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <istream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -103,6 +104,8 @@ void check_overlaps(const Packing& packing, double max_overlap, const std::strin
 /// Throws GeoFormatError("path:line: ...") for anything malformed, std::runtime_error if the file
 /// cannot be opened.
 Packing read_geo(const std::string& path);
+/// The same from a stream; `path` names it in messages.
+Packing read_geo(std::istream& in, const std::string& path);
 
 /// Writes `packing` in the same format (ids = indices, tags 0, numbers as %.17g so that read_geo
 /// gives back the same doubles). Atomic: writes a temporary file beside `path`, then renames it.

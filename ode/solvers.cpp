@@ -12,6 +12,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <sstream>
 
@@ -94,7 +95,7 @@ struct Callbacks {
     self->message = std::string(module) + " " + function + ": " + msg;
   }
   // Rethrows a callback's exception, or turns a failed return flag into a SolverError.
-  void fail(const char* what, const char* flag_name, double t) {
+  void fail(const char* what, const std::string& flag_name, double t) {
     if (error) {
       auto e = error;
       error = nullptr;
@@ -107,6 +108,13 @@ struct Callbacks {
   }
   std::size_t root_count = 0;
 };
+
+// SUNDIALS' *GetReturnFlagName returns a malloc'ed string the caller frees.
+std::string flag_name(char* name) {
+  std::string s = name ? name : "unknown flag";
+  std::free(name);
+  return s;
+}
 
 void require(int flag, const char* call) {
   if (flag != 0) throw SolverError(std::string("SUNDIALS: ") + call + " returned " + std::to_string(flag));
@@ -213,7 +221,7 @@ std::span<const double> ExplicitRungeKutta::advance(double t_out) {
   double reached = m.t;
   const int flag = ERKStepEvolve(m.mem, t_out, m.y.v, &reached, ARK_NORMAL);
   m.t = reached;
-  if (flag < 0) m.callbacks.fail("ARKODE ERKStep", ERKStepGetReturnFlagName(flag), reached);
+  if (flag < 0) m.callbacks.fail("ARKODE ERKStep", flag_name(ERKStepGetReturnFlagName(flag)), reached);
   return state();
 }
 
@@ -333,7 +341,7 @@ Stop MultistepSolver::advance(double t_out) {
   const int flag = CVode(m.mem, t_out, m.y.v, &reached, CV_NORMAL);
   m.t = reached;
   stop.time = reached;
-  if (flag < 0) m.callbacks.fail("CVODE", CVodeGetReturnFlagName(flag), reached);
+  if (flag < 0) m.callbacks.fail("CVODE", flag_name(CVodeGetReturnFlagName(flag)), reached);
   if (flag == CV_ROOT_RETURN) {
     stop.at_root = true;
     require(CVodeGetRootInfo(m.mem, m.root_info.data()), "CVodeGetRootInfo");

@@ -28,7 +28,8 @@ rdea_add_test_suite(rdea_unit_tests unit
   unit/resume_kill_test.cpp
   unit/cli_test.cpp
   unit/estimate_test.cpp
-  unit/faults_test.cpp)
+  unit/faults_test.cpp
+  unit/fuzz_replay_test.cpp)
 
 rdea_add_test_suite(rdea_verification_tests verification
   main.cpp

@@ -488,7 +488,11 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
       for (const auto& issue : e.issues()) diagnostics.error(issue.path.empty() ? path : issue.path, issue.message);
     }
   };
-  for (const auto& [key, value] : resolved["parameters"].items()) {
+  // Named copies, not structured bindings: lambdas capture those only from C++20 compilers that
+  // implement P1091 (not clang 14, which builds the fuzz and tsan presets).
+  for (const auto& item : resolved["parameters"].items()) {
+    const std::string key = item.key();
+    const json& value = item.value();
     const std::string path = pointer_append("/parameters", key);
     build(path, [&] {
       study.parameter_names.push_back(key);
@@ -496,7 +500,9 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
     });
   }
   build("/sampler", [&] { study.sampler = registry.make_sampler(resolved["sampler"], "/sampler", context); });
-  for (const auto& [key, value] : resolved["fields"].items()) {
+  for (const auto& item : resolved["fields"].items()) {
+    const std::string key = item.key();
+    const json& value = item.value();
     const std::string path = pointer_append("/fields", key);
     build(path, [&] {
       FieldDefinition field;

@@ -20,7 +20,9 @@ TEST_CASE("bad studies: each is rejected with its JSON path and the gist of the 
   const auto registry = rdea::app::make_registry();
   const auto expected = expectations();
   REQUIRE(expected.size() >= 20);
-  for (const auto& [file, want] : expected.items()) {
+  for (const auto& item : expected.items()) {
+    const std::string file = item.key();
+    const auto& want = item.value();
     CAPTURE(file);
     const std::string path = want["path"].get<std::string>();
     const std::string gist = want["contains"].get<std::string>();
@@ -44,7 +46,9 @@ TEST_CASE("bad studies: each is rejected with its JSON path and the gist of the 
 
 TEST_CASE("bad studies: `rdea validate` exits 2 and prints the path of each problem") {
   const auto expected = expectations();
-  for (const auto& [file, want] : expected.items()) {
+  for (const auto& item : expected.items()) {
+    const std::string file = item.key();
+    const auto& want = item.value();
     CAPTURE(file);
     const auto result = rdea::test::run_rdea("validate '" + (kBadDir / file).string() + "'");
     CAPTURE(result.output);

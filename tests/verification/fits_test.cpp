@@ -55,9 +55,10 @@ TEST_CASE("fit: each family recovers its parameters (within 99.9 % bootstrap int
     CAPTURE(c.family);
     const auto stat = statistic({{"type", "fit"}, {"families", {c.family}}, {"bootstrap", 300}, {"level", 0.999}});
     const json result = stat->compute(c.data)["fit"]["families"][c.family];
-    for (const auto& [key, value] : c.truth) {
+    for (const auto& entry : c.truth) {
+      const auto& key = entry.first;
       CAPTURE(key);
-      CHECK(inside(result["parameter_ci"][key], value));
+      CHECK(inside(result["parameter_ci"][key], entry.second));
     }
     CHECK(result["ks"]["p_value"].get<double>() > 0.001);  // the right family is not rejected
   }

@@ -1,0 +1,16 @@
+// libFuzzer target: rdea::fuzz::results_h5_input (fuzz_inputs.hpp) on every input; a Finding aborts,
+// so libFuzzer keeps the input as a crash artifact.
+#include <cstdio>
+#include <cstdlib>
+
+#include "fuzz/fuzz_inputs.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    rdea::fuzz::results_h5_input(std::string_view(reinterpret_cast<const char*>(data), size));
+  } catch (const rdea::fuzz::Finding& f) {
+    std::fprintf(stderr, "%s\n", f.what());
+    std::abort();
+  }
+  return 0;
+}
