@@ -2,6 +2,8 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <type_traits>
 
@@ -148,29 +150,63 @@ void Hdf5File::write(const std::string& path, const std::vector<std::string>& va
   write_1d(id_, path, type, pointers);
 }
 
-void Hdf5File::write_matrix(const std::string& path, const std::vector<double>& values,
-                            std::size_t rows, std::size_t cols) {
-  if (values.size() != rows * cols) throw std::logic_error("write_matrix: size mismatch for " + path);
+namespace {
+// A rows × cols double dataset: chunks of whole rows (samples' curves), about 64 KiB each,
+// byte-shuffled and deflated, NaN where nothing is written. Rows are padded with NaN to the
+// longest curve and pending samples are all NaN, which then cost almost nothing on disk; whole
+// rows of at least 64 KiB because a chunk per short row costs HDF5 ~2 kB of bookkeeping per chunk
+// while writing (480 MB for 100,000 samples of a 2-point curve).
+hid_t create_matrix(hid_t file, const std::string& path, std::size_t rows, std::size_t cols) {
   const hsize_t dims[2] = {rows, cols};
   Handle space(check(H5Screate_simple(2, dims, nullptr), "dataspace for " + path), H5Sclose);
   Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), "property list"), H5Pclose);
   H5Pset_create_intermediate_group(lcpl, 1);
-  // One chunk per row (a sample's curve), byte-shuffled and deflated: rows are padded with NaN to
-  // the longest curve and pending samples are all NaN, which then cost almost nothing on disk.
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "property list"), H5Pclose);
+  const double nan = std::nan("");
+  check_status(H5Pset_fill_value(dcpl, H5T_NATIVE_DOUBLE, &nan), "fill value of " + path);
   if (rows > 0 && cols > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-    const hsize_t chunk[2] = {1, cols};
+    const hsize_t rows_per_chunk = std::clamp<hsize_t>(65536 / (8 * cols), 1, rows);
+    const hsize_t chunk[2] = {rows_per_chunk, cols};
     check_status(H5Pset_chunk(dcpl, 2, chunk), "chunking of " + path);
     check_status(H5Pset_shuffle(dcpl), "shuffle filter of " + path);
     check_status(H5Pset_deflate(dcpl, 1), "deflate filter of " + path);
   }
-  Handle set(check(H5Dcreate2(id_, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, dcpl, H5P_DEFAULT),
-                   "create " + path),
-             H5Dclose);
+  return check(H5Dcreate2(file, path.c_str(), H5T_NATIVE_DOUBLE, space, lcpl, dcpl, H5P_DEFAULT), "create " + path);
+}
+}  // namespace
+
+void Hdf5File::write_matrix(const std::string& path, const std::vector<double>& values,
+                            std::size_t rows, std::size_t cols) {
+  if (values.size() != rows * cols) throw std::logic_error("write_matrix: size mismatch for " + path);
+  Handle set(create_matrix(id_, path, rows, cols), H5Dclose);
   if (!values.empty()) {
     check_status(H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
                  "write " + path);
   }
+}
+
+Hdf5File::Rows Hdf5File::create_rows(const std::string& path, std::size_t rows, std::size_t cols) {
+  return Rows(create_matrix(id_, path, rows, cols), path, cols);
+}
+
+Hdf5File::Rows::Rows(Rows&& other) noexcept : set_(other.set_), path_(std::move(other.path_)), cols_(other.cols_) {
+  other.set_ = -1;
+}
+
+Hdf5File::Rows::~Rows() {
+  if (set_ >= 0) H5Dclose(set_);
+}
+
+void Hdf5File::Rows::write(std::size_t row, std::span<const double> values) {
+  if (values.empty()) return;
+  if (values.size() > cols_) throw std::logic_error("Rows::write: a row longer than the matrix in " + path_);
+  Handle file_space(check(H5Dget_space(set_), "dataspace of " + path_), H5Sclose);
+  const hsize_t start[2] = {row, 0};
+  const hsize_t count[2] = {1, values.size()};
+  check_status(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, count, nullptr), "select a row of " + path_);
+  const hsize_t n = values.size();
+  Handle memory(check(H5Screate_simple(1, &n, nullptr), "row dataspace"), H5Sclose);
+  check_status(H5Dwrite(set_, H5T_NATIVE_DOUBLE, memory, file_space, H5P_DEFAULT, values.data()), "write a row of " + path_);
 }
 
 void Hdf5File::set_attribute(const std::string& object, const std::string& name, const std::string& value) {

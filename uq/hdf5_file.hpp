@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,27 @@ class Hdf5File {
   /// A rows × cols row-major matrix of doubles.
   void write_matrix(const std::string& path, const std::vector<double>& values, std::size_t rows,
                     std::size_t cols);
+
+  /// A rows × cols matrix of doubles written one row at a time, so it is never whole in memory;
+  /// what is never written reads as NaN. Same storage as write_matrix.
+  class Rows {
+   public:
+    ~Rows();
+    Rows(Rows&& other) noexcept;
+    Rows(const Rows&) = delete;
+    Rows& operator=(const Rows&) = delete;
+    Rows& operator=(Rows&&) = delete;
+    /// Row `row` from column 0 (at most cols values).
+    void write(std::size_t row, std::span<const double> values);
+
+   private:
+    friend class Hdf5File;
+    Rows(std::int64_t set, std::string path, std::size_t cols) : set_(set), path_(std::move(path)), cols_(cols) {}
+    std::int64_t set_ = -1;  ///< hid_t of the dataset
+    std::string path_;
+    std::size_t cols_ = 0;
+  };
+  Rows create_rows(const std::string& path, std::size_t rows, std::size_t cols);
 
   /// Attributes on an existing group or dataset ("/" is the file).
   void set_attribute(const std::string& object, const std::string& name, const std::string& value);

@@ -27,7 +27,14 @@ json record_to_json(const SampleRecord& r) {
   if (r.status == SampleStatus::failed) line["error"] = r.error;
   line["in"] = r.inputs;
   line["out"] = r.scalars;
-  line["series"] = r.series;
+  if (!r.series_at.empty()) {
+    // The values are in series.bin (series_store.hpp); the line says where.
+    json at = json::array();
+    for (const auto& ref : r.series_at) at.push_back({ref.offset, ref.length});
+    line["series_at"] = std::move(at);
+  } else {
+    line["series"] = r.series;  // an MPI worker's message, or a model without series
+  }
   json diag = json::array();
   for (const auto& [name, value] : r.diagnostics) diag.push_back({name, value});
   line["diag"] = diag;
@@ -52,7 +59,12 @@ SampleRecord record_from_json(const json& value) {
   r.error = value.value("error", std::string());
   r.inputs = doubles(value["in"]);
   r.scalars = doubles(value["out"]);
-  for (const auto& s : value["series"]) r.series.push_back(doubles(s));
+  if (value.contains("series")) {
+    for (const auto& s : value["series"]) r.series.push_back(doubles(s));
+  }
+  if (value.contains("series_at")) {
+    for (const auto& ref : value["series_at"]) r.series_at.push_back({ref.at(0).get<std::uint64_t>(), ref.at(1).get<std::uint64_t>()});
+  }
   for (const auto& d : value["diag"]) {
     r.diagnostics.emplace_back(d[0].get<std::string>(), d[1].is_null() ? std::nan("") : d[1].get<double>());
   }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uq/model.hpp"
+#include "uq/series_store.hpp"
 
 namespace rdea::uq {
 
@@ -28,7 +29,10 @@ struct SampleRecord {
   std::string error;              ///< why it failed
   std::vector<double> inputs;     ///< values of the study's parameters
   std::vector<double> scalars;    ///< declared scalar outputs, in order
+  /// Declared series outputs, in order, while they travel from the model (or an MPI worker) to
+  /// the runner; once in series.bin they are dropped here and `series_at` says where they are.
   std::vector<std::vector<double>> series;
+  std::vector<SeriesRef> series_at;
   SampleDiagnostics diagnostics;
   double wall_s = 0.0;  ///< model evaluation time [s]
 };

@@ -212,19 +212,33 @@ void write_results_h5(const std::filesystem::path& path, const StudyResults& res
         file.set_attribute(name, "doc", spec.doc);
       } else {
         const std::size_t k = series++;
+        // A curve is in the record (a test, an MPI message) or in series.bin; rows are written
+        // one at a time from either, so the matrix is never whole in memory.
+        const auto length_of = [&](const SampleRecord& r) -> std::size_t {
+          if (r.status != SampleStatus::done) return 0;
+          if (k < r.series.size()) return r.series[k].size();
+          return k < r.series_at.size() ? r.series_at[k].length : 0;
+        };
         std::size_t width = 0;
         std::vector<std::uint64_t> lengths(n, 0);
         for (std::size_t i = 0; i < n; ++i) {
-          const auto& r = results.records[i];
-          if (r.status == SampleStatus::done) lengths[i] = r.series[k].size();
+          lengths[i] = length_of(results.records[i]);
           width = std::max<std::size_t>(width, lengths[i]);
         }
-        std::vector<double> matrix(n * width, std::nan(""));
-        for (std::size_t i = 0; i < n; ++i) {
-          for (std::size_t j = 0; j < lengths[i]; ++j) matrix[i * width + j] = results.records[i].series[k][j];
-        }
         const std::string group = "/series/" + spec.name;
-        file.write_matrix(group + "/values", matrix, n, width);
+        auto rows = file.create_rows(group + "/values", n, width);
+        std::vector<double> buffer;
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto& r = results.records[i];
+          if (lengths[i] == 0) continue;
+          if (k < r.series.size()) {
+            rows.write(i, r.series[k]);
+          } else {
+            if (results.series_store == nullptr) throw std::logic_error("write_results_h5: series in series.bin but no store");
+            results.series_store->read(r.series_at[k], buffer);
+            rows.write(i, buffer);
+          }
+        }
         file.write(group + "/length", lengths);
         file.set_attribute(group + "/values", "unit", spec.unit);
         file.set_attribute(group + "/values", "doc", spec.doc);

@@ -22,6 +22,7 @@ struct StudyResults {
   std::vector<std::string> parameter_names;
   std::vector<OutputSpec> outputs;
   std::vector<SampleRecord> records;  ///< one per sample, by index
+  const SeriesStore* series_store = nullptr;  ///< where records' series_at point (series.bin)
   nlohmann::json summary;
 };
 

@@ -22,6 +22,7 @@
 #include "uq/estimate.hpp"
 #include "uq/journal.hpp"
 #include "uq/results.hpp"
+#include "uq/series_store.hpp"
 
 namespace rdea::uq {
 
@@ -88,6 +89,34 @@ std::vector<const Statistic*> statistic_views(const Study& study) {
   std::vector<const Statistic*> views;
   for (const auto& s : study.statistics) views.push_back(s.get());
   return views;
+}
+
+/// Opens series.bin for the records read from the journal. Curves a journal of an older rdea
+/// holds inline move there; a sample whose curves the store no longer has (a damaged or deleted
+/// series.bin) becomes pending again and reruns — its outputs are reproducible.
+void open_series_store(const fs::path& path, std::vector<SampleRecord>& records, std::optional<SeriesStore>& store) {
+  std::error_code ec;
+  const auto bytes = fs::exists(path) ? fs::file_size(path, ec) : 0;
+  const std::uint64_t have = ec ? 0 : bytes / sizeof(double);
+  std::uint64_t keep = 0;
+  for (auto& r : records) {
+    bool lost = false;
+    for (const auto& ref : r.series_at) lost = lost || ref.offset + ref.length > have;
+    if (lost) {
+      const std::uint32_t evaluations = r.evaluations;
+      r = SampleRecord{};
+      r.index = static_cast<std::size_t>(&r - records.data());
+      r.evaluations = evaluations;
+      continue;
+    }
+    for (const auto& ref : r.series_at) keep = std::max(keep, ref.offset + ref.length);
+  }
+  store.emplace(path, keep);
+  for (auto& r : records) {
+    if (r.series.empty()) continue;
+    r.series_at = store->append(r.series);
+    r.series = {};
+  }
 }
 
 StudyResults make_results(const Study& study, std::vector<SampleRecord> records) {
@@ -256,6 +285,8 @@ RunResult run_study(Study& study, const RunOptions& options) {
   } else {
     journal.emplace(Journal::create(journal_path, journal_header(study), study.output.fsync_always));
   }
+  std::optional<SeriesStore> series_store;
+  open_series_store(dir / "series.bin", records, series_store);
 
   std::vector<std::size_t> pending;
   std::size_t finished = 0, failed = 0;
@@ -321,6 +352,12 @@ RunResult run_study(Study& study, const RunOptions& options) {
           }
           if (record.status == SampleStatus::done) break;
         }
+        if (!record.series.empty()) {
+          // The curves go to series.bin before the journal line that names them.
+          record.series_at = series_store->append(record.series);
+          record.series = {};
+          if (study.output.fsync_always) series_store->sync();
+        }
         journal->finished(record);
       } catch (...) {  // the journal could not be written: nothing more can be recorded safely
         std::lock_guard guard(mutex);
@@ -378,7 +415,9 @@ RunResult run_study(Study& study, const RunOptions& options) {
       if (std::chrono::duration<double>(now - last_checkpoint).count() >= study.output.checkpoint_s) {
         std::vector<SampleRecord> snapshot = records;
         guard.unlock();
-        write_results_h5(dir / "results.h5", make_results(study, std::move(snapshot)));
+        StudyResults checkpoint = make_results(study, std::move(snapshot));
+        checkpoint.series_store = &*series_store;
+        write_results_h5(dir / "results.h5", checkpoint);
         guard.lock();
         last_checkpoint = now;
       }
@@ -390,6 +429,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
   progress.finish(finished, failed);
 
   StudyResults results = make_results(study, records);
+  results.series_store = &*series_store;
   if (!field_setup.empty()) results.summary["field_setup"] = field_setup;
   results.summary["failure_policy"] = study.resolved["execution"]["failure_policy"];
   if (convergence.enabled()) {
@@ -412,6 +452,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
     }
     std::rethrow_exception(fatal);
   }
+  series_store->sync();
   journal->sync();
   write_results_h5(dir / "results.h5", results);
   write_summary_json(dir / "summary.json", results.summary);
