@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package rdea needs to build, test, plot and run under MPI.
+# Installs every Debian package rdea needs to build, test (clang for the sanitizer and fuzz
+# builds), plot and run under MPI.
 # Idempotent and quiet: packages already present are not touched; run as root (or via sudo).
 set -euo pipefail
 
@@ -8,6 +9,7 @@ packages=(
   libeigen3-dev libgsl-dev libhdf5-dev hdf5-tools nlohmann-json3-dev libcli11-dev
   doctest-dev libbenchmark-dev libfftw3-dev libsundials-dev libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-h5py python3-matplotlib
+  clang libclang-rt-14-dev libomp-14-dev
 )
 
 missing=()

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Sets up, builds and tests rdea: Debian packages (scripts/setup.sh), a release build with
-# -Wall -Wextra -Wpedantic -Werror, the unit, verification, validation and MPI tests, then the unit
-# and verification tests again under AddressSanitizer + UndefinedBehaviorSanitizer. Exit status 0
-# only if all of it passes.
+# -Wall -Wextra -Wpedantic -Werror and the unit, verification, validation and MPI tests; then a
+# clang build with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer coverage) running
+# the unit and verification tests and a short fuzz of each fuzz target; then the threaded tests
+# under ThreadSanitizer. Exit status 0 only if all of it passes. docs/reliability.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc 2>/dev/null || echo 2)
@@ -16,10 +17,20 @@ cmake --build --preset release -j "$jobs"
 echo "== unit, verification, validation and MPI tests"
 ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi'
 
-echo "== unit and verification tests under ASan + UBSan"
-cmake --preset asan >/dev/null
-cmake --build --preset asan -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests
+echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz)"
+cmake --preset fuzz >/dev/null
+cmake --build --preset fuzz -j "$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset asan -j "$jobs" -L 'unit|verification'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification'
+
+echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
+./scripts/fuzz.sh 15
+
+echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer)"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests
+TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
+OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so \
+  ctest --preset tsan -j "$jobs" -R '^(runner|failure policy|resume|faults: a second|cli: validate|determinism|dem.ucs: automatic|mpi executor)'
 
 echo "== all tests passed"
