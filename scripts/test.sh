@@ -19,7 +19,8 @@ ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi'
 
 echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz)"
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz -j "$jobs"
+cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests \
+  rdea_fuzz_study rdea_fuzz_geo rdea_fuzz_results_h5
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset fuzz -j "$jobs" -L 'unit|verification'
 
@@ -28,9 +29,9 @@ echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 
 echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer)"
 cmake --preset tsan >/dev/null
-cmake --build --preset tsan -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests
+cmake --build --preset tsan -j "$jobs" --target rdea rdea_unit_tests rdea_thread_tests
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
 OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so \
-  ctest --preset tsan -j "$jobs" -R '^(runner|failure policy|resume|faults: a second|cli: validate|determinism|dem.ucs: automatic|mpi executor)'
+  ctest --preset tsan -j "$jobs" -L 'unit|threads' -R '^(runner|failure policy|resume|faults: a second|cli: validate|determinism)'
 
 echo "== all tests passed"

@@ -67,3 +67,12 @@ rdea_add_test_suite(rdea_validation_tests validation
 rdea_add_test_suite(rdea_mpi_tests mpi
   main.cpp
   mpi/mpi_test.cpp)
+
+# Under ThreadSanitizer (preset tsan) only the threaded tests run: the runner's thread pool is in
+# the unit suite, the DEM's OpenMP loops in this small one (the scene tests, also part of the
+# verification suite, which the tsan stage does not build).
+if(RDEA_TSAN)
+  rdea_add_test_suite(rdea_thread_tests threads
+    main.cpp
+    verification/dem_scene_test.cpp)
+endif()

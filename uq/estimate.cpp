@@ -23,7 +23,8 @@ double StudyEstimate::wall_s_for(std::size_t evaluated) const {
 }
 
 double StudyEstimate::memory_mb_for(std::size_t evaluated) const {
-  return calibration_rss_mb + static_cast<double>(evaluated) * record_mb + static_cast<double>(samples) * largest_series_mb;
+  // Records of the finished samples, and one curve while results.h5 is written row by row.
+  return calibration_rss_mb + static_cast<double>(evaluated) * record_mb + largest_series_mb;
 }
 
 json StudyEstimate::to_json() const {

@@ -54,9 +54,10 @@ CostSample Model::calibrate(const SampleInput& input) const {
   if (!e.ok) throw std::runtime_error("calibration sample " + std::to_string(input.index) + " failed: " + e.error);
   CostSample c;
   c.seconds = e.wall_s;
-  c.record_bytes = 8.0 * static_cast<double>(e.scalars.size());
+  // The runner keeps a sample's scalars and diagnostics (curves go to series.bin), plus the
+  // record's own bookkeeping (~0.5 KiB: 100,000 analytic samples peak at 91 MB in all).
+  c.record_bytes = 8.0 * static_cast<double>(e.scalars.size() + e.diagnostics.size()) + kRecordOverheadBytes;
   for (const auto& s : e.series) {
-    c.record_bytes += 8.0 * static_cast<double>(s.size());
     c.largest_series_bytes = std::max(c.largest_series_bytes, 8.0 * static_cast<double>(s.size()));
   }
   c.method = "one full evaluation";

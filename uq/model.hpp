@@ -67,12 +67,15 @@ struct Evaluation {
   double wall_s = 0.0;  ///< wall time of evaluate_impl [s]
 };
 
+/// Memory of one sample's record beyond its values (vectors, strings) [bytes].
+inline constexpr double kRecordOverheadBytes = 512.0;
+
 /// What a calibration run (`rdea run --estimate`) measured, scaled to one full sample.
 struct CostSample {
   double seconds = 0.0;       ///< predicted wall time of one full evaluation [s]
-  double record_bytes = 0.0;  ///< outputs the runner keeps per finished sample [bytes]
-  /// The longest output curve of the sample [bytes]: results.h5 is assembled one curve matrix
-  /// (all samples × the longest curve) at a time, so this × samples is held at each checkpoint.
+  double record_bytes = 0.0;  ///< what the runner keeps per finished sample: scalars, diagnostics, bookkeeping [bytes]
+  /// The longest output curve of the sample [bytes]: curves wait in series.bin and results.h5 is
+  /// written one row at a time, so one is held.
   double largest_series_bytes = 0.0;
   std::string method;         ///< how it was measured, for the report
   SampleDiagnostics detail;   ///< the model's own predictions (dem.ucs: predicted_steps, ...)

@@ -523,8 +523,6 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     out.set("damage_zone_beta_a", params.at("a").get<double>());
     out.set("damage_zone_beta_b", params.at("b").get<double>());
   }
-  double record_values = 20.0 + 4.0 * static_cast<double>(stress.size()) + 5.0 * static_cast<double>(break_x.size()) +
-                         (store_alpha_ ? static_cast<double>(n + zone.size()) : 0.0);
   const double longest = std::max({static_cast<double>(stress.size()), static_cast<double>(break_x.size()),
                                    store_alpha_ ? static_cast<double>(n) : 0.0});
   out.set_series("stress", std::move(stress));
@@ -543,7 +541,6 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     sa_.push_back(P.alpha[i]);
     sd_.push_back(dispersed[i] != 0U ? 1.0 : 0.0);
   }
-  record_values += 4.0 * static_cast<double>(sx_.size());
   out.set_series("section_x", std::move(sx_));
   out.set_series("section_z", std::move(sz_));
   out.set_series("section_alpha", std::move(sa_));
@@ -556,7 +553,8 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   if (cost != nullptr) {
     cost->steps = sim.steps();
     cost->stop_strain = sim.platens().strain();
-    cost->record_bytes = 8.0 * record_values;
+    // Scalars and diagnostics stay in memory per realization (about 20 + 25 values); curves go to series.bin.
+    cost->record_bytes = 8.0 * 45.0 + uq::kRecordOverheadBytes;
     cost->largest_series_bytes = 8.0 * longest;
   }
   if (vtk_dir_ && rate_factor == 1.0) {

@@ -12,7 +12,7 @@
 using namespace rdea;
 using nlohmann::json;
 
-TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes in flight, kept outputs and one curve matrix") {
+TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes in flight, kept records and one curve") {
   uq::StudyEstimate e;
   e.samples = 5;
   e.parallel.samples_at_once = 2;
@@ -23,8 +23,9 @@ TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes i
   CHECK(e.wall_s() == doctest::Approx(30.0));  // 3 rounds: 2 + 2 + 1
   CHECK(e.wall_s_for(4) == doctest::Approx(20.0));
   CHECK(e.wall_s_for(0) == 0.0);
-  CHECK(e.memory_mb() == doctest::Approx(100.0 + 5 * 0.5 + 5 * 0.2));
-  CHECK(e.memory_mb_for(2) == doctest::Approx(100.0 + 2 * 0.5 + 5 * 0.2));
+  // Curves wait in series.bin and results.h5 is written a row at a time: one curve is held.
+  CHECK(e.memory_mb() == doctest::Approx(100.0 + 5 * 0.5 + 0.2));
+  CHECK(e.memory_mb_for(2) == doctest::Approx(100.0 + 2 * 0.5 + 0.2));
   e.name = "x";
   e.method = "m";
   e.parallel.cores = 2;
@@ -48,8 +49,9 @@ TEST_CASE("estimate: a study is calibrated on as many samples as it runs at once
   CHECK(e.calibrated == 2);
   CHECK(e.parallel.samples_at_once == 2);
   CHECK(e.seconds_per_sample >= 0.0);
-  // The linear model's outputs are scalars: 8 bytes each per sample.
-  CHECK(e.record_mb == doctest::Approx(8.0 * static_cast<double>(study.model->outputs().size()) / (1024.0 * 1024.0)));
+  // Kept per sample: 8 bytes per scalar output and diagnostic (the linear model has one scalar,
+  // y, and no diagnostics; its curve goes to series.bin) plus the record's bookkeeping.
+  CHECK(e.record_mb == doctest::Approx((8.0 * 1 + uq::kRecordOverheadBytes) / (1024.0 * 1024.0)));
   CHECK(e.calibration_rss_mb > 1.0);
   CHECK(e.method == "one full evaluation");
   // Nothing of the study was run into its directory.
