@@ -29,9 +29,9 @@ echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 
 echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer)"
 cmake --preset tsan >/dev/null
-cmake --build --preset tsan -j "$jobs" --target rdea rdea_unit_tests rdea_thread_tests
+cmake --build --preset tsan -j "$jobs" --target rdea rdea_thread_tests
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
 OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so \
-  ctest --preset tsan -j "$jobs" -L 'unit|threads' -R '^(runner|failure policy|resume|faults: a second|cli: validate|determinism)'
+  ctest --preset tsan -j "$jobs" -L threads
 
 echo "== all tests passed"

@@ -68,11 +68,12 @@ rdea_add_test_suite(rdea_mpi_tests mpi
   main.cpp
   mpi/mpi_test.cpp)
 
-# Under ThreadSanitizer (preset tsan) only the threaded tests run: the runner's thread pool is in
-# the unit suite, the DEM's OpenMP loops in this small one (the scene tests, also part of the
-# verification suite, which the tsan stage does not build).
+# Under ThreadSanitizer (preset tsan) only the threaded tests run, as their own suite: the
+# runner's thread pool (unit/runner_test.cpp) and the DEM's OpenMP loops (the scene tests: 1 and 2
+# threads on a failing UCS scene). Both files are also in the unit and verification suites.
 if(RDEA_TSAN)
   rdea_add_test_suite(rdea_thread_tests threads
     main.cpp
+    unit/runner_test.cpp
     verification/dem_scene_test.cpp)
 endif()
