@@ -21,8 +21,11 @@ echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz)"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests \
   rdea_fuzz_study rdea_fuzz_geo rdea_fuzz_results_h5
+# Left out here: the bitwise thread-count comparison of a whole dem.ucs realization (160 s under
+# this build; the release run above has it, and the DEM's threaded path runs here and under TSan
+# in the shorter determinism test).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 ./scripts/fuzz.sh 15

@@ -47,6 +47,33 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
+/// Starts `mpirun -np 3 rdea run STUDY --out OUT` in a process group of its own.
+pid_t start_mpi_job(const std::string& study, const std::filesystem::path& out) {
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::setpgid(0, 0);
+    const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+    ::_exit(127);
+  }
+  return pid;
+}
+
+/// SIGKILLs the job (mpirun and every rank) and waits until none of its processes is left.
+/// True if it was still running (killed), false if it had finished.
+bool kill_mpi_job(pid_t pid, const std::filesystem::path& out) {
+  // OpenMPI puts its ranks in process groups of their own: kill every process naming this output dir.
+  ::kill(-pid, SIGKILL);
+  REQUIRE(std::system(("pkill -KILL -f '" + out.string() + "'").c_str()) >= 0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  for (int i = 0; i < 50 && std::system(("pgrep -f '" + out.string() + "' >/dev/null").c_str()) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return WIFSIGNALED(status);
+}
+
 }  // namespace
 
 TEST_CASE("mpi: 1, 2 and 3 ranks give bitwise equal results, also after resuming an extended study") {
@@ -90,28 +117,14 @@ TEST_CASE("mpi: a study killed mid-run resumes under MPI to the uninterrupted re
   const std::string study = (dir / "study.json").string();
   REQUIRE(test::run_rdea("run '" + study + "' --out '" + (dir / "ref").string() + "' --no-figures --progress none").exit_code == 0);
   const auto out = dir / "killed";
-  const pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    ::setpgid(0, 0);
-    const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >/dev/null 2>&1";
-    ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
-    ::_exit(127);
-  }
-  // Wait for some results, then kill the whole job (mpirun and every rank).
+  const pid_t pid = start_mpi_job(study, out);
+  // Wait for some results, then kill the whole job.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < deadline) {
     if (std::filesystem::exists(out / "journal.jsonl") && std::filesystem::file_size(out / "journal.jsonl") > 4000) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  // OpenMPI puts its ranks in process groups of their own: kill every process naming this output dir.
-  ::kill(-pid, SIGKILL);
-  REQUIRE(std::system(("pkill -KILL -f '" + out.string() + "'").c_str()) >= 0);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  for (int i = 0; i < 50 && std::system(("pgrep -f '" + out.string() + "' >/dev/null").c_str()) == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  kill_mpi_job(pid, out);
   // It was stopped part way: some results, not all.
   const std::string journal = test::read_text(out / "journal.jsonl");
   std::size_t results = 0;
@@ -162,23 +175,9 @@ TEST_CASE("mpi: 5 SIGKILLs of the whole job at random moments, each resumed unde
   for (int attempt = 0; kills < 5 && attempt < 10; ++attempt) {
     CAPTURE(attempt);
     const auto out = dir / ("killed" + std::to_string(attempt));
-    const pid_t pid = ::fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      ::setpgid(0, 0);
-      const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >/dev/null 2>&1";
-      ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
-      ::_exit(127);
-    }
+    const pid_t pid = start_mpi_job(study, out);
     std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
-    ::kill(-pid, SIGKILL);
-    REQUIRE(std::system(("pkill -KILL -f '" + out.string() + "'").c_str()) >= 0);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    for (int i = 0; i < 50 && std::system(("pgrep -f '" + out.string() + "' >/dev/null").c_str()) == 0; ++i) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    if (!WIFSIGNALED(status)) continue;  // finished before the kill: not a trial
+    if (!kill_mpi_job(pid, out)) continue;  // finished before the kill: not a trial
     ++kills;
     const auto resumed = shell(mpirun(2, "run '" + study + "' --out '" + out.string() + "' --resume --no-figures --progress none"));
     CAPTURE(resumed.output);

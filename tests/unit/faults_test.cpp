@@ -79,6 +79,19 @@ fs::path write_study(const fs::path& dir, const std::string& name, std::size_t n
 
 const std::vector<std::string> kQuiet = {"--no-figures", "--progress", "none"};
 
+// AddressSanitizer's redzones and quarantine (up to 256 MB of freed memory) inflate RSS.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr double kRssLimitMb = 1000.0;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr double kRssLimitMb = 1000.0;
+#else
+constexpr double kRssLimitMb = 200.0;
+#endif
+#else
+constexpr double kRssLimitMb = 200.0;
+#endif
+
 std::vector<std::string> run_args(const fs::path& study, bool resume) {
   std::vector<std::string> a = {"run", study.string()};
   if (resume) a.push_back("--resume");
@@ -267,7 +280,7 @@ TEST_CASE("load: 100,000 samples of analytic.linear run in bounded memory, curve
   REQUIRE(finish(start(run_args(dir / "study.json", false), dir / "log")) == 0);
   const auto summary = nlohmann::json::parse(test::read_text(dir / "out" / "summary.json"));
   CAPTURE(summary["execution"].dump());
-  CHECK(summary["execution"]["peak_rss_mb"].get<double>() < 200.0);
+  CHECK(summary["execution"]["peak_rss_mb"].get<double>() < kRssLimitMb);
   CHECK(outputs_of(dir / "out").size() == 100'000);
   // The journal names where each curve is instead of holding it.
   CHECK(test::read_text(dir / "out" / "journal.jsonl").find("\"series_at\"") != std::string::npos);

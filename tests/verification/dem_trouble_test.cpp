@@ -120,7 +120,9 @@ TEST_CASE("trouble: an extreme strain rate is refused as dynamic loading, a fast
 
 TEST_CASE("trouble: an energy balance above max_energy_residual fails the realization — the study goes on per its policy") {
   const auto dir = test::fresh_dir("trouble-energy");
-  json doc = ucs_study(dir, {{"max_energy_residual", 1e-9}});
+  // The balance is checked at the end of the run: stopping at 0.2 % strain (the elastic part)
+  // keeps the three runs short.
+  json doc = ucs_study(dir, {{"max_energy_residual", 1e-9}, {"max_strain", 0.002}, {"modulus_strain", 0.001}});
   const uq::Evaluation e = evaluate(doc);
   CHECK_FALSE(e.ok);
   CHECK(e.error.find("energy balance") != std::string::npos);
