@@ -34,7 +34,8 @@ for target in study geo results_h5; do
   # Fork mode goes on past hangs and crashes of that target, keeping each input under
   # build/fuzz/findings/ to look at; they do not fail the script, as libhdf5's are not rdea's.
   if [[ $target == results_h5 ]]; then
-    extra=(-fork=1 -ignore_timeouts=1 -ignore_crashes=1 -timeout=3)
+    # (fork mode still ends with the last hang's exit code: those are set to 0 here)
+    extra=(-fork=1 -ignore_timeouts=1 -ignore_crashes=1 -timeout=3 -timeout_exitcode=0 -error_exitcode=0)
     leaks=0
     null=1  # libhdf5 asks for absurd sizes on some files: malloc returns NULL, as without ASan
   fi
