@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libgsl-dev libhdf5-dev hdf5-tools nlohmann-json3-dev libcli11-dev
   doctest-dev libbenchmark-dev libfftw3-dev libsundials-dev libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-h5py python3-matplotlib
-  clang libclang-rt-14-dev libomp-14-dev
+  clang libclang-rt-14-dev libomp-14-dev libnlopt-cxx-dev
 )
 
 missing=()

@@ -5,6 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <thread>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -52,6 +55,39 @@ inline CommandResult run_rdea(const std::string& args) {
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+/// Result lines of a journal written so far (start lines are {"s": i}; result lines carry "ok");
+/// a last line without its newline is still being written and does not count. 0 if no journal.
+inline std::size_t journal_results(const std::filesystem::path& journal) {
+  std::ifstream in(journal, std::ios::binary);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) {
+    if (in.eof()) break;  // torn: no newline yet
+    n += line.find("\"ok\":") != std::string::npos ? 1 : 0;
+  }
+  return n;
+}
+
+/// True while child process `pid` has not exited. Does not reap it (WNOWAIT), so the caller's
+/// waitpid still gets its status.
+inline bool still_running(pid_t pid) {
+  siginfo_t info{};
+  info.si_pid = 0;
+  if (::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) != 0) return false;
+  return info.si_pid == 0;
+}
+
+/// Waits until `journal` holds at least `results` result lines, or the child `pid` has ended.
+/// Progress, not time, decides: on a busy machine it simply waits longer (ctest's timeout bounds
+/// a real hang). True if the progress was seen while the child was still running.
+inline bool wait_for_results(const std::filesystem::path& journal, std::size_t results, pid_t pid) {
+  while (still_running(pid)) {
+    if (journal_results(journal) >= results) return still_running(pid);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
 }
 
 /// A linear-model study y = a + Σ bᵢ xᵢ with normal inputs: closed-form mean and variance.

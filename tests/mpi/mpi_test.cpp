@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -60,17 +61,32 @@ pid_t start_mpi_job(const std::string& study, const std::filesystem::path& out) 
   return pid;
 }
 
+/// Processes (other than this one) whose command line names `path`: mpirun and the ranks of a job
+/// writing there. Read from /proc, since `pgrep -f PATH` run through a shell matches that shell too.
+std::vector<pid_t> processes_naming(const std::filesystem::path& path) {
+  std::vector<pid_t> found;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const auto pid = static_cast<pid_t>(std::stol(name));
+    if (pid == ::getpid()) continue;
+    std::string cmdline = test::read_text(entry.path() / "cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(path.string()) != std::string::npos) found.push_back(pid);
+  }
+  return found;
+}
+
 /// SIGKILLs the job (mpirun and every rank) and waits until none of its processes is left.
 /// True if it was still running (killed), false if it had finished.
 bool kill_mpi_job(pid_t pid, const std::filesystem::path& out) {
   // OpenMPI puts its ranks in process groups of their own: kill every process naming this output dir.
   ::kill(-pid, SIGKILL);
-  REQUIRE(std::system(("pkill -KILL -f '" + out.string() + "'").c_str()) >= 0);
+  for (const pid_t p : processes_naming(out)) ::kill(p, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  for (int i = 0; i < 50 && std::system(("pgrep -f '" + out.string() + "' >/dev/null").c_str()) == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
+  // Killed ranks are reaped by their parents; wait for them by observation, not for a fixed time.
+  while (!processes_naming(out).empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   return WIFSIGNALED(status);
 }
 
@@ -118,12 +134,8 @@ TEST_CASE("mpi: a study killed mid-run resumes under MPI to the uninterrupted re
   REQUIRE(test::run_rdea("run '" + study + "' --out '" + (dir / "ref").string() + "' --no-figures --progress none").exit_code == 0);
   const auto out = dir / "killed";
   const pid_t pid = start_mpi_job(study, out);
-  // Wait for some results, then kill the whole job.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (std::filesystem::exists(out / "journal.jsonl") && std::filesystem::file_size(out / "journal.jsonl") > 4000) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  // Wait for 20 results (progress, not time: a busy machine only waits longer), then kill the whole job.
+  CHECK(test::wait_for_results(out / "journal.jsonl", 20, pid));
   kill_mpi_job(pid, out);
   // It was stopped part way: some results, not all.
   const std::string journal = test::read_text(out / "journal.jsonl");
@@ -157,8 +169,10 @@ TEST_CASE("mpi: a sweep runs every design point across the ranks, bitwise equal 
 }
 
 TEST_CASE("mpi: 5 SIGKILLs of the whole job at random moments, each resumed under MPI, give the uninterrupted result") {
-  // Kill times uniform over the run (seed fixed), all ranks and mpirun at once; each resume runs
-  // on 2 ranks and must end bitwise equal to the serial reference.
+  // Kill moments drawn by progress (seed fixed): after k results, k uniform in [5, 100] of 120,
+  // plus a random 0-5 ms; all ranks and mpirun at once. However slow mpirun's start-up or the
+  // machine, the kill lands inside the run. Each resume runs on 2 ranks and must end bitwise
+  // equal to the serial reference.
   const auto dir = test::fresh_dir("mpi-kill-random");
   auto doc = test::linear_study(120, dir / "unused", 6);
   doc["model"]["cost_s"] = 0.005;
@@ -166,17 +180,18 @@ TEST_CASE("mpi: 5 SIGKILLs of the whole job at random moments, each resumed unde
   test::write_text(dir / "study.json", doc.dump());
   const std::string study = (dir / "study.json").string();
   REQUIRE(test::run_rdea("run '" + study + "' --out '" + (dir / "ref").string() + "' --no-figures --progress none").exit_code == 0);
-  const auto t0 = std::chrono::steady_clock::now();
-  REQUIRE(shell(mpirun(3, "run '" + study + "' --out '" + (dir / "timing").string() + "' --no-figures --progress none")).exit_code == 0);
-  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::mt19937_64 rng(20261214);
-  std::uniform_real_distribution<double> when(0.2 * run_s, 0.9 * run_s);  // mpirun's own start-up first
+  std::uniform_int_distribution<std::size_t> after(5, 100);
+  std::uniform_int_distribution<int> extra_us(0, 5000);
   int kills = 0;
   for (int attempt = 0; kills < 5 && attempt < 10; ++attempt) {
     CAPTURE(attempt);
     const auto out = dir / ("killed" + std::to_string(attempt));
     const pid_t pid = start_mpi_job(study, out);
-    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    const std::size_t k = after(rng);
+    CAPTURE(k);
+    CHECK(test::wait_for_results(out / "journal.jsonl", k, pid));
+    std::this_thread::sleep_for(std::chrono::microseconds(extra_us(rng)));
     if (!kill_mpi_job(pid, out)) continue;  // finished before the kill: not a trial
     ++kills;
     const auto resumed = shell(mpirun(2, "run '" + study + "' --out '" + out.string() + "' --resume --no-figures --progress none"));

@@ -102,32 +102,39 @@ std::vector<std::string> run_args(const fs::path& study, bool resume) {
 }  // namespace
 
 TEST_CASE("faults: 20 SIGKILLs at random moments, each followed by --resume, give the uninterrupted results") {
-  // Kill times drawn uniformly over the whole run (from before the journal exists to the last
-  // checkpoint), seed fixed. After each kill `--resume` must finish with bitwise the outputs of
-  // the uninterrupted run, whatever state the kill left (no journal, a torn journal line, a
-  // results.h5 half written).
+  // Kill moments drawn over the whole run by progress, not by the clock (seed fixed): after k
+  // finished samples, k uniform in [0, 0.9 n] (k = 0: right after the start, often before the
+  // journal exists), plus a random 0-3 ms so the kill lands anywhere between two results (a torn
+  // journal line, results.h5 half written). A loaded machine only makes each wait longer. After
+  // each kill `--resume` must finish with bitwise the outputs of the uninterrupted run.
   const auto dir = test::fresh_dir("faults-kill");
   const std::size_t n = 120;
   const auto reference = write_study(dir, "reference", n, 0.002);
-  const auto t0 = std::chrono::steady_clock::now();
   REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
-  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const auto expected = outputs_of(dir / "reference");
   REQUIRE(expected.size() == n);
 
   std::mt19937_64 rng(20261213);
-  std::uniform_real_distribution<double> when(0.0, 0.9 * run_s);
-  int kills = 0, before_journal = 0;
+  std::uniform_int_distribution<std::size_t> after(0, 9 * n / 10);
+  std::uniform_int_distribution<int> extra_us(0, 3000);
+  int kills = 0, inside_run = 0;
   for (int attempt = 0; kills < 20 && attempt < 40; ++attempt) {
     CAPTURE(attempt);
     const std::string name = "killed" + std::to_string(attempt);
     const auto study = write_study(dir, name, n, 0.002);
+    const std::size_t k = attempt < 2 ? 0 : after(rng);  // the first two: at the very start
     const Child child = start(run_args(study, false), dir / (name + ".log"));
-    std::this_thread::sleep_for(std::chrono::duration<double>(when(rng)));
+    const bool progressed = test::wait_for_results(dir / name / "journal.jsonl", k, child.pid);
+    std::this_thread::sleep_for(std::chrono::microseconds(extra_us(rng)));
     ::kill(child.pid, SIGKILL);
     if (finish(child) != 128 + SIGKILL) continue;  // it had already finished: not a trial
     ++kills;
-    before_journal += fs::exists(dir / name / "journal.jsonl") ? 0 : 1;
+    const std::size_t at_kill = test::journal_results(dir / name / "journal.jsonl");
+    CAPTURE(k);
+    CAPTURE(at_kill);
+    CHECK(progressed);
+    CHECK(at_kill >= k);
+    inside_run += at_kill > 0 && at_kill < n ? 1 : 0;
     const Child resumed = start(run_args(study, true), dir / (name + "-resume.log"));
     const int resumed_code = finish(resumed);
     INFO(test::read_text(dir / (name + "-resume.log")));
@@ -136,7 +143,7 @@ TEST_CASE("faults: 20 SIGKILLs at random moments, each followed by --resume, giv
     for (const auto& r : uq::Journal::read(dir / name / "journal.jsonl").records) CHECK(r.status == uq::SampleStatus::done);
   }
   CHECK(kills == 20);
-  CHECK(before_journal <= 5);  // most kills must land inside the run for the test to mean something
+  CHECK(inside_run >= 15);  // most kills land with some but not all samples journaled
 }
 
 TEST_CASE("faults: a full disk stops the run with the file named — resuming with space finishes it") {
@@ -225,10 +232,10 @@ TEST_CASE("faults: a second rdea run on a directory being written is refused by 
   REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
   const auto study = write_study(dir, "busy", 60, 0.02);  // ~0.6 s on 2 threads
   const Child first = start(run_args(study, false), dir / "first.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!fs::exists(dir / "busy" / "journal.jsonl") && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  // The first run is frozen (SIGSTOP) once it has journaled a result, so it holds its lock while
+  // the second tries, however slow the machine is; then it goes on and must finish intact.
+  REQUIRE(test::wait_for_results(dir / "busy" / "journal.jsonl", 1, first.pid));
+  REQUIRE(::kill(first.pid, SIGSTOP) == 0);
   for (bool resume : {false, true}) {
     CAPTURE(resume);
     const int code = finish(start(run_args(study, resume), dir / "second.log"));
@@ -237,6 +244,7 @@ TEST_CASE("faults: a second rdea run on a directory being written is refused by 
     CHECK(code == 2);
     CHECK((log.find("another rdea run") != std::string::npos || log.find("already holds a study") != std::string::npos));
   }
+  REQUIRE(::kill(first.pid, SIGCONT) == 0);
   REQUIRE(finish(first) == 0);
   CHECK(same_bits(outputs_of(dir / "busy"), outputs_of(dir / "reference")));
 }

@@ -5,9 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstring>
-#include <thread>
 
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
@@ -16,15 +14,6 @@
 using namespace rdea;
 
 namespace {
-
-/// Result lines of the journal (start lines are {"s": i}; result lines carry "ok").
-std::size_t count_results(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) n += line.find("\"ok\":") != std::string::npos ? 1 : 0;
-  return n;
-}
 
 /// Starts `rdea run STUDY` as a child process and SIGKILLs it once `finished` samples are in the
 /// journal. Returns how many result lines the journal held at the kill.
@@ -39,16 +28,12 @@ std::size_t run_and_kill(const std::filesystem::path& study, const std::filesyst
     ::_exit(127);
   }
   const auto journal = out / "journal.jsonl";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (std::filesystem::exists(journal) && count_results(journal) >= finished) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  CHECK(test::wait_for_results(journal, finished, pid));  // by progress: a busy machine only waits longer
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
   CHECK(WIFSIGNALED(status));  // killed before it could finish
-  return count_results(journal);
+  return test::journal_results(journal);
 }
 
 std::vector<double> outputs_of(const std::filesystem::path& dir) {

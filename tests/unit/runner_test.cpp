@@ -78,16 +78,17 @@ TEST_CASE("runner: a failing sample is recorded with its error and the study goe
 
 TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uninterrupted one") {
   const auto dir = test::fresh_dir("resume-inprocess");
-  json full = test::linear_study(60, dir / "full");
+  json full = test::linear_study(300, dir / "full");
   full["model"]["cost_s"] = 0.002;
   run(full);
 
-  json parted = test::linear_study(60, dir / "parted");
+  json parted = test::linear_study(300, dir / "parted");
   parted["model"]["cost_s"] = 0.002;
   parted["execution"] = {{"threads", 2}};
   std::atomic<bool> stop{false};
+  // Stop once 10 results are journaled (progress, not a clock: a busy machine only waits longer).
   std::jthread stopper([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(40));
+    while (test::journal_results(dir / "parted" / "journal.jsonl") < 10) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     stop = true;
   });
   uq::RunOptions first;
@@ -106,7 +107,7 @@ TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uni
   // A stop lets the samples in flight finish, so every sample ran exactly once.
   uq::Hdf5File f(dir / "parted/results.h5", uq::Hdf5File::Mode::read_only);
   const auto status = f.read_doubles("/samples/wall_time");
-  CHECK(status.size() == 60);
+  CHECK(status.size() == 300);
 }
 
 TEST_CASE("runner: an output directory holding a study is not overwritten without --resume") {
