@@ -14,6 +14,7 @@
 
 #include "apps/components.hpp"
 #include "rdea_version.hpp"
+#include "uq/calibration.hpp"
 #include "uq/estimate.hpp"
 #include "uq/mpi_executor.hpp"
 #include "uq/results.hpp"
@@ -262,6 +263,46 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
   return result.n_done == 0 && result.n_samples > 0 ? all_failed : ok;
 }
 
+/// Runs scripts/plot_calibration.py on a calibration's directory (a warning if it cannot).
+void write_calibration_figures(const std::filesystem::path& dir) {
+  const std::filesystem::path script = std::filesystem::path(RDEA_SOURCE_DIR) / "scripts" / "plot_calibration.py";
+  const char* python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = std::string(python) + " '" + script.string() + "' '" + dir.string() + "'";
+  if (!std::filesystem::exists(script) || std::system(command.c_str()) != 0) {
+    std::fprintf(stderr, "rdea: warning: calibration figures were not written (install python3-matplotlib, then run: %s)\n",
+                 command.c_str());
+  }
+}
+
+void print_calibration(const uq::CalibrationResult& result) {
+  const auto& s = result.summary;
+  std::printf("calibration %s: %s after %s evaluations (%s search), %.1f s of evaluations\n", result.dir.c_str(),
+              s["status"].get<std::string>().c_str(), s["evaluations"]["total"].dump().c_str(),
+              s["evaluations"]["search"].dump().c_str(), s["evaluation_wall_s"].get<double>());
+  if (!s.contains("best")) return;
+  std::printf("best: evaluation %s\n", s["best"]["evaluation"].dump().c_str());
+  const nlohmann::json* unc = s.contains("uncertainty") && s["uncertainty"].contains("parameters") ? &s["uncertainty"]["parameters"] : nullptr;
+  for (const auto& [pointer, value] : s["best"]["parameters"].items()) {
+    std::printf("  %-32s %14s", pointer.c_str(), format_number(value.get<double>()).c_str());
+    if (unc != nullptr && unc->contains(pointer)) {
+      const auto& u = (*unc)[pointer];
+      std::printf("   95 %%: [%s, %s]", format_number(u["lower_95"].get<double>()).c_str(),
+                  format_number(u["upper_95"].get<double>()).c_str());
+    }
+    std::printf("\n");
+  }
+  std::printf("  %-24s %14s %14s %10s %10s\n", "target", "achieved", "wanted", "error", "tolerance");
+  for (const auto& t : s["best"]["targets"]) {
+    const std::string name = t["output"].get<std::string>() + (t["statistic"] == "mean" ? "" : "." + t["statistic"].get<std::string>());
+    std::printf("  %-24s %14s %14s %9.2f%% %9.2f%% %s\n", name.c_str(),
+                t["achieved"].is_number() ? format_number(t["achieved"].get<double>()).c_str() : "-",
+                format_number(t["target"].get<double>()).c_str(),
+                t["relative_error"].is_number() ? 100.0 * t["relative_error"].get<double>() : std::nan(""),
+                100.0 * t["tolerance"].get<double>(), t["met"].get<bool>() ? "met" : "NOT met");
+  }
+  std::printf("calibrated study: %s\n", s["calibrated_study"].get<std::string>().c_str());
+}
+
 int report_input_error(const uq::InputError& e, const std::string& source) {
   std::fprintf(stderr, "rdea: %s: %zu problem%s:\n", source.c_str(), e.issues().size(),
                e.issues().size() == 1 ? "" : "s");
@@ -312,6 +353,16 @@ int run_cli(int argc, char** argv) {
       "describe", "Describe a component's parameters and outputs; 'study' describes the file's own sections.");
   describe->add_option("name", name, "Component name, or 'study'");
   describe->add_flag("--markdown", markdown, "Print the whole study reference (docs/study-reference.md)");
+
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "Calibrate a study's free parameters to targets (its /calibration section): DIR/calibration.json, "
+                   "evaluations.csv, calibrated_study.json, figures/.");
+  calibrate->add_option("study", study_path, "Study JSON file with a /calibration section")->required();
+  auto* calibrate_out = calibrate->add_option("--out", out_dir, "Output directory (default: the study's /output/dir)");
+  calibrate->add_flag("--resume", resume, "Continue the calibration in the output directory; finished evaluations are replayed");
+  calibrate->add_option("--progress", progress, "Progress of each evaluation's samples: auto, bar, lines, none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+  calibrate->add_flag("--no-figures", no_figures, "Do not write PNG figures");
 
   std::string report_dir;
   auto* report = app.add_subcommand("report", "(Re)write the PNG figures of a study's output directory.");
@@ -375,7 +426,7 @@ int run_cli(int argc, char** argv) {
     uq::StudyOverrides overrides;
     if (*samples_option) overrides.samples = samples;
     if (*threads_option) overrides.threads = threads;
-    if (*out_option) overrides.out_dir = out_dir;
+    if (*out_option || *calibrate_out) overrides.out_dir = out_dir;
     if (run->parsed() && !estimate && uq::launched_by_mpi()) {
       return run_under_mpi(study_path, registry, overrides, resume, progress);
     }
@@ -392,6 +443,46 @@ int run_cli(int argc, char** argv) {
       } catch (const uq::InputError& e) {
         return report_input_error(e, study_path);
       }
+    }
+    const bool is_calibration = study.resolved.contains("calibration");
+    if (calibrate->parsed() && !is_calibration) {
+      std::fprintf(stderr, "rdea calibrate: %s has no /calibration section (docs/calibration.md)\n", study_path.c_str());
+      return bad_input;
+    }
+    if (validate->parsed() && is_calibration) {
+      std::printf("%s: ok — calibration of %zu parameters to %zu targets, model '%s', %zu samples per evaluation\n",
+                  study_path.c_str(), study.resolved["calibration"]["parameters"].size(),
+                  study.resolved["calibration"]["targets"].size(), study.resolved["model"]["type"].get<std::string>().c_str(),
+                  study.sampler->size());
+      return ok;
+    }
+    if (run->parsed() && is_calibration) {
+      std::fprintf(stderr, "rdea run: %s is a calibration (it has /calibration); run it with: rdea calibrate %s\n",
+                   study_path.c_str(), study_path.c_str());
+      return bad_input;
+    }
+    if (calibrate->parsed()) {
+      uq::CalibrationOptions copt;
+      const uq::RunOptions ro = interactive_options(resume, progress);
+      copt.resume = resume;
+      copt.stop = ro.stop;
+      copt.progress = progress == "auto" ? uq::ProgressMode::none : ro.progress;
+      uq::CalibrationResult result;
+      try {
+        result = uq::run_calibration(study, registry, copt);
+      } catch (const uq::OutputDirError& e) {
+        std::fprintf(stderr, "rdea: %s\n", e.what());
+        return bad_input;
+      }
+      print_calibration(result);
+      std::fflush(stdout);
+      if (study.output.figures && !no_figures && result.summary.contains("best")) write_calibration_figures(result.dir);
+      if (result.interrupted) {
+        std::fprintf(stderr, "rdea: interrupted; continue with: rdea calibrate %s --resume%s\n", study_path.c_str(),
+                     *calibrate_out ? (" --out " + out_dir).c_str() : "");
+        return interrupted;
+      }
+      return ok;
     }
     if (validate->parsed() && sweep) {
       std::printf("%s: ok — sweep of %zu design points over %s, each: model '%s', %zu samples\n", study_path.c_str(),

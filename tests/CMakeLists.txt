@@ -56,7 +56,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/bar_dynamic_test.cpp
   verification/ode_solvers_test.cpp
   verification/dem_reference_test.cpp
-  verification/dem_trouble_test.cpp)
+  verification/dem_trouble_test.cpp
+  verification/calibration_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

@@ -2,8 +2,9 @@
 
 #include <sstream>
 
-#include "uq/study.hpp"
+#include "uq/calibration.hpp"
 #include "uq/convergence.hpp"
+#include "uq/study.hpp"
 #include "uq/sweep.hpp"
 
 namespace rdea::uq {
@@ -91,6 +92,16 @@ std::string describe_study_sections() {
   text_table(out, convergence_target_decl());
   out << "\n/sweep\n";
   text_table(out, sweep_decl());
+  out << "\n/calibration\n";
+  text_table(out, calibration_decl());
+  out << "\n/calibration/parameters/N\n";
+  text_table(out, calibration_parameter_decl());
+  out << "\n/calibration/targets/N\n";
+  text_table(out, calibration_target_decl());
+  out << "\n/calibration/method\n";
+  text_table(out, calibration_method_decl());
+  out << "\n/calibration/uncertainty\n";
+  text_table(out, calibration_uncertainty_decl());
   return out.str();
 }
 
@@ -119,6 +130,16 @@ std::string study_reference_markdown(const Registry& registry) {
   markdown_table(out, convergence_target_decl());
   out << "## `/sweep`\n\n";
   markdown_table(out, sweep_decl());
+  out << "## `/calibration`\n\nRun by `rdea calibrate` (docs/calibration.md).\n\n";
+  markdown_table(out, calibration_decl());
+  out << "## `/calibration/parameters/N`\n\n";
+  markdown_table(out, calibration_parameter_decl());
+  out << "## `/calibration/targets/N`\n\n";
+  markdown_table(out, calibration_target_decl());
+  out << "## `/calibration/method`\n\n";
+  markdown_table(out, calibration_method_decl());
+  out << "## `/calibration/uncertainty`\n\n";
+  markdown_table(out, calibration_uncertainty_decl());
   for (const Kind kind : {Kind::model, Kind::sampler, Kind::statistic, Kind::distribution, Kind::field_generator,
                           Kind::kernel}) {
     out << "## " << kind_name(kind) << "s\n\n";

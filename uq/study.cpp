@@ -1,6 +1,7 @@
 #include "uq/study.hpp"
 
 #include "uq/convergence.hpp"
+#include "uq/calibration.hpp"
 #include "uq/sweep.hpp"
 
 #include <algorithm>
@@ -65,6 +66,9 @@ ParamDecl make_study_decl() {
       "Stop early once chosen statistics are precise enough (see the convergence section).");
   d.add("sweep", ParamType::object).with_unit("").optional().with_doc(
       "Run the study once per design point of chosen parameters (see the sweep section).");
+  d.add("calibration", ParamType::object).with_unit("").optional().with_doc(
+      "Make this study a calibration, run by `rdea calibrate`: free parameters, targets, method "
+      "(see the calibration sections; docs/calibration.md).");
   return d;
 }
 
@@ -463,6 +467,11 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
     resolved["output"] = output;
   }
   if (diagnostics.empty()) check_sweep(resolved, diagnostics);
+  if (resolved.contains("calibration") && !resolved["calibration"].is_null()) {
+    resolve_calibration(resolved, registry, context, diagnostics);
+  } else {
+    resolved.erase("calibration");
+  }
   return resolved;
 }
 

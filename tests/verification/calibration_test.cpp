@@ -1,0 +1,210 @@
+// Calibration (uq/calibration.*): the optimiser finds known inverses of an analytic model and of
+// bar.dynamic, the reported parameter interval covers the truth when the objective is noisy, and a
+// calibration killed at any moment resumes to bitwise the uninterrupted result.
+#include <doctest/doctest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "apps/components.hpp"
+#include "tests/support.hpp"
+#include "uq/calibration.hpp"
+#include "uq/study.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+
+namespace {
+
+const uq::Registry& registry() {
+  static const uq::Registry r = app::make_registry();
+  return r;
+}
+
+/// y = a + b x1 - 2 x2 with x1 ~ N(1, 2²) and x2 = 1.5: over a sample, mean(y) = a + b x̄1 - 3 and
+/// std(y) = b s1, so (a, b) for a target mean and std follow in closed form from x̄1 and s1.
+json linear_calibration(const std::filesystem::path& dir, std::uint64_t seed, std::size_t samples, double tolerance) {
+  json study = {
+      {"name", "linear_calibration"},
+      {"seed", seed},
+      {"parameters",
+       {{"x1", {{"type", "normal"}, {"mean", 1.0}, {"std", 2.0}}}, {"x2", {{"type", "constant"}, {"value", 1.5}}}}},
+      {"sampler", {{"type", "mc"}, {"samples", samples}}},
+      {"model", {{"type", "analytic.linear"}, {"intercept", 0.5}, {"coefficients", {{"x1", 1.5}, {"x2", -2.0}}}}},
+      {"output", {{"dir", dir.string()}, {"figures", false}}},
+      {"calibration",
+       {{"parameters",
+         {{{"pointer", "/model/intercept"}, {"lower", -10.0}, {"upper", 10.0}},
+          {{"pointer", "/model/coefficients/x1"}, {"lower", 0.1}, {"upper", 10.0}, {"scale", "log"}}}},
+        {"targets",
+         {{{"output", "y"}, {"value", 3.0}, {"tolerance", tolerance}},
+          {{"output", "y"}, {"statistic", "std"}, {"value", 5.0}, {"tolerance", tolerance}}}},
+        {"method", {{"xtol", 1e-12}}},
+        {"max_evaluations", 300}}}};
+  return study;
+}
+
+uq::CalibrationResult calibrate(const json& document) {
+  uq::Study study = uq::build_study(document, registry());
+  return uq::run_calibration(study, registry(), uq::CalibrationOptions{});
+}
+
+/// evaluations.csv without its last column (wall_s: the only value that differs run to run).
+std::string without_wall_time(const std::string& csv) {
+  std::string out, line;
+  std::istringstream in(csv);
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+double best(const uq::CalibrationResult& r, const std::string& pointer) {
+  return r.summary["best"]["parameters"][pointer].get<double>();
+}
+
+}  // namespace
+
+TEST_CASE("calibration: the mean and std of an analytic model are matched by the closed-form inverse to 1e-6") {
+  const auto dir = test::fresh_dir("calibration-exact");
+  const auto result = calibrate(linear_calibration(dir, 7, 50, 1e-10));
+  REQUIRE(result.converged);
+  CHECK(result.summary["status"] == "converged");
+  // x̄1 and s1 of the 50 samples, read back from the first evaluation's outputs at (a0, b0) = start.
+  const json first = json::parse(test::read_text(dir / "eval_000" / "summary.json"));
+  const json cal = json::parse(test::read_text(dir / "calibration.json"));
+  const double a0 = 0.5, b0 = 1.5;  // the study's own values are the start
+  const double xbar = (first["outputs"]["y"]["mean"].get<double>() - a0 + 3.0) / b0;
+  const double s1 = first["outputs"]["y"]["std"].get<double>() / b0;
+  const double b = 5.0 / s1, a = 3.0 - b * xbar + 3.0;
+  CHECK(std::abs(best(result, "/model/coefficients/x1") / b - 1.0) < 1e-6);
+  CHECK(std::abs(best(result, "/model/intercept") / a - 1.0) < 1e-6);
+  CHECK(cal["best"]["targets"][0]["met"].get<bool>());
+  // The calibrated study is ready to run and carries the values.
+  const json calibrated = json::parse(test::read_text(dir / "calibrated_study.json"));
+  CHECK(calibrated["model"]["intercept"].get<double>() == best(result, "/model/intercept"));
+  CHECK_FALSE(calibrated.contains("calibration"));
+  CHECK(std::filesystem::exists(dir / "evaluations.csv"));
+}
+
+TEST_CASE("calibration: bar.dynamic's segment modulus is found from the bar's effective modulus") {
+  // A uniform bar pulled quasi-statically: E_eff = E (docs/theory.md, the 1-D dynamic bar; within
+  // 0.2 % at this loading), so the calibrated modulus for E_eff = 5 GPa is 5 GPa to that accuracy.
+  const auto dir = test::fresh_dir("calibration-bar");
+  json doc = {{"name", "bar_calibration"},
+              {"seed", 1},
+              {"sampler", {{"type", "mc"}, {"samples", 1}}},
+              {"model",
+               {{"type", "bar.dynamic"}, {"segments", 20}, {"strain_rate", 0.01}, {"ramp_time", 0.01}, {"viscosity", 3e5},
+                {"max_strain", 0.001}, {"failure", false}, {"rtol", 1e-6}}},
+              {"output", {{"dir", dir.string()}, {"figures", false}}},
+              {"calibration",
+               {{"parameters", {{{"pointer", "/model/modulus"}, {"lower", 1e9}, {"upper", 2e10}, {"scale", "log"}}}},
+                {"targets", {{{"output", "effective_modulus"}, {"value", 5e9}, {"tolerance", 1e-4}}}},
+                {"max_evaluations", 40}}}};
+  const auto result = calibrate(doc);
+  REQUIRE(result.converged);
+  CHECK(std::abs(best(result, "/model/modulus") / 5e9 - 1.0) < 2e-3);
+  CHECK(result.summary["evaluations"]["search"].get<int>() <= 40);
+}
+
+TEST_CASE("calibration: with a noisy objective the reported 95 % interval covers the truth") {
+  // Each evaluation's mean and std come from 40 samples, so the calibrated (a, b) scatter around
+  // the population's inverse: mean = a + b - 3 = 3 and std = 2 b = 5, i.e. a = 3.5, b = 2.5.
+  // Replicates redraw the samples (/seed); their scatter through the inverse Jacobian is the
+  // interval. Over 20 independent calibrations a 95 % interval misses the truth in 1 on average;
+  // 16 or more covering has probability 0.997 if the intervals are right.
+  int covered_a = 0, covered_b = 0;
+  for (std::uint64_t seed = 100; seed < 120; ++seed) {
+    CAPTURE(seed);
+    const auto dir = test::fresh_dir("calibration-noisy-" + std::to_string(seed));
+    json doc = linear_calibration(dir, seed, 40, 1e-6);
+    json replicates = json::array();
+    for (int r = 1; r <= 4; ++r) replicates.push_back({{"/seed", seed * 1000 + r}});
+    doc["calibration"]["uncertainty"] = {{"replicates", replicates}};
+    const auto result = calibrate(doc);
+    REQUIRE(result.converged);
+    const json& u = result.summary["uncertainty"]["parameters"];
+    const auto covers = [&](const char* p, double truth) {
+      return u[p]["lower_95"].get<double>() <= truth && truth <= u[p]["upper_95"].get<double>();
+    };
+    covered_a += covers("/model/intercept", 3.5) ? 1 : 0;
+    covered_b += covers("/model/coefficients/x1", 2.5) ? 1 : 0;
+    CHECK(u["/model/intercept"]["std"].get<double>() > 0);
+  }
+  CHECK(covered_a >= 16);
+  CHECK(covered_b >= 16);
+}
+
+TEST_CASE("calibration: killed during any evaluation, --resume gives bitwise the uninterrupted calibration") {
+  const auto dir = test::fresh_dir("calibration-kill");
+  const auto make = [&](const std::string& name) {
+    json doc = linear_calibration(dir / name, 7, 40, 1e-6);
+    doc["model"]["cost_s"] = 0.001;  // 40 samples: ~20 ms per evaluation on 2 threads
+    doc["calibration"]["uncertainty"] = {{"replicates", {{{"/seed", 8}}, {{"/seed", 9}}}}};
+    test::write_text(dir / (name + ".json"), doc.dump());
+    return dir / (name + ".json");
+  };
+  const auto reference = test::run_rdea("calibrate '" + make("reference").string() + "' --no-figures");
+  INFO(reference.output);
+  REQUIRE(reference.exit_code == 0);
+  const std::string expected = without_wall_time(test::read_text(dir / "reference" / "evaluations.csv"));
+  const json expected_summary = json::parse(test::read_text(dir / "reference" / "calibration.json"));
+  const std::size_t total = expected_summary["evaluations"]["total"].get<std::size_t>();
+  REQUIRE(total > 10);
+  // Kill after k journaled evaluations (progress, not time), k over the whole run, then resume.
+  for (const std::size_t k : {std::size_t{0}, std::size_t{3}, total / 2, total - 2}) {
+    CAPTURE(k);
+    const std::string name = "killed" + std::to_string(k);
+    const auto study = make(name);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      ::dup2(devnull, 1);
+      ::dup2(devnull, 2);
+      ::execl(RDEA_EXE, RDEA_EXE, "calibrate", study.c_str(), "--no-figures", nullptr);
+      ::_exit(127);
+    }
+    const auto journal = dir / name / "calibration.jsonl";
+    while (test::still_running(pid)) {  // lines of the journal beyond its header
+      std::ifstream in(journal);
+      std::size_t lines = 0;
+      std::string line;
+      while (std::getline(in, line)) lines += in.eof() ? 0 : 1;
+      if (lines >= k + 1) break;
+      ::usleep(500);
+    }
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFSIGNALED(status)) continue;  // it had finished: nothing to resume
+    const auto resumed = test::run_rdea("calibrate '" + study.string() + "' --resume --no-figures");
+    INFO(resumed.output);
+    REQUIRE(resumed.exit_code == 0);
+    CHECK(without_wall_time(test::read_text(dir / name / "evaluations.csv")) == expected);
+    const json summary = json::parse(test::read_text(dir / name / "calibration.json"));
+    CHECK(summary["best"] == expected_summary["best"]);
+    CHECK(summary["uncertainty"] == expected_summary["uncertainty"]);
+  }
+}
+
+TEST_CASE("calibration: a second calibrate into the same directory is refused, and run refuses a calibration") {
+  const auto dir = test::fresh_dir("calibration-cli");
+  test::write_text(dir / "c.json", linear_calibration(dir / "out", 7, 10, 1e-3).dump());
+  const auto file = (dir / "c.json").string();
+  REQUIRE(test::run_rdea("calibrate '" + file + "' --no-figures").exit_code == 0);
+  const auto again = test::run_rdea("calibrate '" + file + "' --no-figures");
+  CHECK(again.exit_code == 2);
+  CHECK(again.output.find("already holds a calibration") != std::string::npos);
+  const auto run = test::run_rdea("run '" + file + "' --no-figures");
+  CHECK(run.exit_code == 2);
+  CHECK(run.output.find("rdea calibrate") != std::string::npos);
+  const auto validate = test::run_rdea("validate '" + file + "'");
+  CHECK(validate.exit_code == 0);
+  CHECK(validate.output.find("calibration of 2 parameters to 2 targets") != std::string::npos);
+}

@@ -1,0 +1,268 @@
+#include "uq/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "uq/calibration_run.hpp"
+
+namespace rdea::uq {
+
+using nlohmann::json;
+
+namespace {
+
+ParamDecl make_calibration_decl() {
+  ParamDecl d;
+  d.add("parameters", ParamType::object_list).with_unit("").with_min_items(1).with_doc(
+      "Free parameters: [{\"pointer\": \"/model/bond_strength\", \"lower\": .., \"upper\": .., \"scale\": \"log\"}, ...] "
+      "(see /calibration/parameters/N).");
+  d.add("targets", ParamType::object_list).with_unit("").with_min_items(1).with_doc(
+      "What the outputs must meet: [{\"output\": \"ucs\", \"value\": 11.9e6, \"tolerance\": 0.02}, ...] "
+      "(see /calibration/targets/N).");
+  d.add("method", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+      "The optimiser (see /calibration/method).");
+  d.add("max_evaluations", ParamType::integer).with_unit("").at_least(1).at_most(100000).with_default(25).with_doc(
+      "Budget of the search: evaluations (each a whole study run); the uncertainty evaluations come on top.");
+  d.add("max_wall_s", ParamType::number).with_unit("s").above(0).optional().with_doc(
+      "Budget of the search in wall time, summed over all sessions of a resumed calibration.");
+  d.add("uncertainty", ParamType::object).with_unit("").optional().with_doc(
+      "After the search: the parameters' uncertainty from replicates at the optimum (see /calibration/uncertainty).");
+  d.add("write", ParamType::string_list).with_unit("").with_default(json::array()).with_doc(
+      "Study files to write again with the calibrated values set at the pointers, into DIR/calibrated/ "
+      "(e.g. [\"studies/paper.json\"]); the calibrated study itself is always DIR/calibrated_study.json.");
+  return d;
+}
+
+ParamDecl make_parameter_decl() {
+  ParamDecl d;
+  d.add("pointer", ParamType::string).with_unit("").with_doc(
+      "JSON pointer to a number of the study, e.g. /model/bond_strength or /fields/alpha/marginal/cov.");
+  d.add("lower", ParamType::number).with_unit("as the parameter").with_doc("Lower bound.");
+  d.add("upper", ParamType::number).with_unit("as the parameter").with_doc("Upper bound (> lower).");
+  d.add("scale", ParamType::string).with_unit("").one_of({"linear", "log"}).with_default("linear").with_doc(
+      "How the optimiser sees the range: 'log' for parameters spanning orders of magnitude or acting by "
+      "ratio (moduli, strengths; needs lower > 0).");
+  d.add("start", ParamType::number).with_unit("as the parameter").optional().with_doc(
+      "Starting value (absent: the study's own value at the pointer if inside the bounds, else the middle of the "
+      "scaled range).");
+  return d;
+}
+
+ParamDecl make_target_decl() {
+  ParamDecl d;
+  d.add("output", ParamType::string).with_unit("").with_doc("A scalar output of the model.");
+  d.add("statistic", ParamType::string).with_unit("").one_of({"mean", "std", "cov", "min", "max", "p50"})
+      .with_default("mean").with_doc(
+          "Statistic of the output over the evaluation's samples (one sample: mean = its value).");
+  d.add("value", ParamType::number).with_unit("as the output").with_doc("Target value (not 0: tolerances are relative).");
+  d.add("tolerance", ParamType::number).with_unit("1").above(0).with_default(0.01).with_doc(
+      "Met when |y - value| <= tolerance |value|; the search stops once every target is met.");
+  d.add("weight", ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc(
+      "Weight of this target's squared error (in tolerances) in the objective.");
+  return d;
+}
+
+ParamDecl make_method_decl() {
+  ParamDecl d;
+  d.add("type", ParamType::string).with_unit("").one_of({"auto", "bobyqa", "cobyla", "neldermead", "sbplx"})
+      .with_default("auto").with_doc(
+          "NLopt's derivative-free bounded local optimisers: 'bobyqa' (quadratic trust-region models, Powell; "
+          "needs ≥ 2 parameters), 'cobyla' (linear models), 'neldermead', 'sbplx' (Rowan's subplex). 'auto': "
+          "bobyqa with ≥ 2 parameters, cobyla with one.");
+  d.add("initial_step", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.2).with_doc(
+      "First step (trust-region radius) as a fraction of each parameter's scaled range: large enough that noise "
+      "in the objective does not steer the first models.");
+  d.add("xtol", ParamType::number).with_unit("1").above(0).with_default(1e-4).with_doc(
+      "Stop when a step changes every scaled parameter by less than this (fraction of its range).");
+  d.add("seed", ParamType::integer).with_unit("").at_least(0).with_default(1).with_doc(
+      "NLopt's random seed (the local methods here are deterministic; set for reproducibility).");
+  return d;
+}
+
+ParamDecl make_uncertainty_decl() {
+  ParamDecl d;
+  d.add("replicates", ParamType::object_list).with_unit("").with_default(json::array()).with_doc(
+      "Replicate evaluations at the optimum, each a set of JSON pointer -> value changes that re-draw the noise "
+      "(e.g. [{\"/model/packing_seed\": 2}, {\"/model/packing_seed\": 3}] or other /seed values). Their scatter "
+      "of the outputs, mapped through the inverse Jacobian, is the parameters' covariance.");
+  d.add("jacobian_step", ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.05).with_doc(
+      "Forward-difference step of the Jacobian at the optimum, as a fraction of each scaled range (large enough "
+      "to rise above the model's noise).");
+  return d;
+}
+
+/// The value of the resolved study at `pointer` (a number unless `any_type`), or an error at `path`.
+std::optional<json> value_at(const json& resolved, const std::string& pointer, const std::string& path,
+                             Diagnostics& diagnostics, bool any_type = false) {
+  if (pointer.empty() || pointer[0] != '/') {
+    diagnostics.error(path, "must be a JSON pointer such as /model/bond_strength");
+    return std::nullopt;
+  }
+  for (const char* forbidden : {"/calibration", "/output", "/execution", "/sweep"}) {
+    if (pointer.rfind(forbidden, 0) == 0) {
+      diagnostics.error(path, "cannot calibrate /calibration, /output, /execution or /sweep");
+      return std::nullopt;
+    }
+  }
+  json::json_pointer target;
+  try {
+    target = json::json_pointer(pointer);
+  } catch (const json::exception&) {
+    diagnostics.error(path, "'" + pointer + "' is not a valid JSON pointer");
+    return std::nullopt;
+  }
+  if (!resolved.contains(target)) {
+    diagnostics.error(path, "'" + pointer + "' names no value of the study (with its defaults filled in)");
+    return std::nullopt;
+  }
+  if (!any_type && !resolved[target].is_number()) {
+    diagnostics.error(path, "'" + pointer + "' names a " + std::string(resolved[target].type_name()) +
+                                ", not a number; only numbers can be calibrated");
+    return std::nullopt;
+  }
+  return resolved[target];
+}
+
+void check_parameter(const json& resolved, json& p, const std::string& path, Diagnostics& diagnostics) {
+  const double lo = p["lower"].get<double>(), hi = p["upper"].get<double>();
+  if (!(lo < hi)) diagnostics.error(pointer_append(path, "upper"), "must be above lower (" + describe_value(p["lower"]) + ")");
+  const bool log = p["scale"] == "log";
+  if (log && !(lo > 0)) diagnostics.error(pointer_append(path, "lower"), "must be > 0 for scale 'log'");
+  const auto current = value_at(resolved, p["pointer"].get<std::string>(), pointer_append(path, "pointer"), diagnostics);
+  if (!p["start"].is_null()) {
+    const double s = p["start"].get<double>();
+    if (!(s >= lo && s <= hi)) diagnostics.error(pointer_append(path, "start"), "must lie within [lower, upper]");
+  } else if (current && current->get<double>() >= lo && current->get<double>() <= hi) {
+    p["start"] = *current;
+  } else if (lo < hi && (!log || lo > 0)) {
+    p["start"] = log ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+  }
+}
+
+void check_target(const json& t, const std::string& path, const ComponentInfo* model, Diagnostics& diagnostics) {
+  if (!(std::abs(t["value"].get<double>()) > 0)) {
+    diagnostics.error(pointer_append(path, "value"), "must not be 0 (the tolerance is relative to it)");
+  }
+  if (model == nullptr) return;
+  const std::string name = t["output"].get<std::string>();
+  std::vector<std::string> scalars;
+  for (const auto& o : model->outputs) {
+    if (o.kind == OutputKind::scalar) scalars.push_back(o.name);
+  }
+  if (std::find(scalars.begin(), scalars.end(), name) == scalars.end()) {
+    diagnostics.error(pointer_append(path, "output"), "model '" + model->name + "' has no scalar output '" + name + "'" +
+                                                          did_you_mean(name, scalars) + "; its scalar outputs: " + join(scalars));
+  }
+}
+
+}  // namespace
+
+const ParamDecl& calibration_decl() {
+  static const ParamDecl d = make_calibration_decl();
+  return d;
+}
+const ParamDecl& calibration_parameter_decl() {
+  static const ParamDecl d = make_parameter_decl();
+  return d;
+}
+const ParamDecl& calibration_target_decl() {
+  static const ParamDecl d = make_target_decl();
+  return d;
+}
+const ParamDecl& calibration_method_decl() {
+  static const ParamDecl d = make_method_decl();
+  return d;
+}
+const ParamDecl& calibration_uncertainty_decl() {
+  static const ParamDecl d = make_uncertainty_decl();
+  return d;
+}
+
+void resolve_calibration(json& resolved, const Registry& registry, const ResolveContext& context, Diagnostics& diagnostics) {
+  const std::size_t before = diagnostics.size();
+  json c = calibration_decl().resolve(resolved["calibration"], "/calibration", context, diagnostics, {});
+  if (diagnostics.size() != before) {
+    resolved["calibration"] = c;
+    return;
+  }
+  if (resolved.contains("sweep")) {
+    diagnostics.error("/sweep", "a calibration runs one study per evaluation; remove /sweep (calibrate each design "
+                                "point's study on its own)");
+  }
+  std::set<std::string> pointers;
+  for (std::size_t i = 0; i < c["parameters"].size(); ++i) {
+    const std::string path = pointer_append("/calibration/parameters", i);
+    const std::size_t n0 = diagnostics.size();
+    json p = calibration_parameter_decl().resolve(c["parameters"][i], path, context, diagnostics, {});
+    if (diagnostics.size() == n0) {
+      check_parameter(resolved, p, path, diagnostics);
+      if (!pointers.insert(p["pointer"].get<std::string>()).second) {
+        diagnostics.error(pointer_append(path, "pointer"), "names the same value as an earlier parameter");
+      }
+    }
+    c["parameters"][i] = p;
+  }
+  const ComponentInfo* model =
+      resolved.contains("model") && resolved["model"].contains("type") && resolved["model"]["type"].is_string()
+          ? registry.find(Kind::model, resolved["model"]["type"].get<std::string>())
+          : nullptr;
+  for (std::size_t i = 0; i < c["targets"].size(); ++i) {
+    const std::string path = pointer_append("/calibration/targets", i);
+    const std::size_t n0 = diagnostics.size();
+    json t = calibration_target_decl().resolve(c["targets"][i], path, context, diagnostics, {});
+    if (diagnostics.size() == n0) check_target(t, path, model, diagnostics);
+    c["targets"][i] = t;
+  }
+  c["method"] = calibration_method_decl().resolve(c["method"], "/calibration/method", context, diagnostics, {});
+  if (c["method"].contains("type") && c["method"]["type"] == "bobyqa" && c["parameters"].size() < 2) {
+    diagnostics.error("/calibration/method/type", "bobyqa needs at least 2 free parameters; use cobyla or sbplx "
+                                                  "(or auto) for one");
+  }
+  for (std::size_t i = 0; i < c["write"].size(); ++i) {
+    std::error_code ec;
+    const std::string file = c["write"][i].get<std::string>();
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      diagnostics.error(pointer_append("/calibration/write", i), "no such study file '" + file +
+                                                                      "' (relative paths are from the working directory)");
+    }
+  }
+  if (!c["uncertainty"].is_null()) {
+    json u = calibration_uncertainty_decl().resolve(c["uncertainty"], "/calibration/uncertainty", context, diagnostics, {});
+    if (u.contains("replicates")) {
+      for (std::size_t r = 0; r < u["replicates"].size(); ++r) {
+        const std::string path = pointer_append("/calibration/uncertainty/replicates", r);
+        if (u["replicates"][r].empty()) diagnostics.error(path, "must change at least one value");
+        for (const auto& [pointer, value] : u["replicates"][r].items()) {
+          (void)value;
+          if (pointers.count(pointer) != 0) {
+            diagnostics.error(pointer_append(path, pointer), "is a calibrated parameter; a replicate changes the noise only");
+          } else {
+            (void)value_at(resolved, pointer, pointer_append(path, pointer), diagnostics, true);
+          }
+        }
+      }
+    }
+    c["uncertainty"] = u;
+  }
+  resolved["calibration"] = c;
+}
+
+double FreeParameter::value(double z) const {
+  z = std::clamp(z, 0.0, 1.0);
+  if (log) return std::exp(std::log(lower) + z * (std::log(upper) - std::log(lower)));
+  return lower + z * (upper - lower);
+}
+
+double FreeParameter::scaled(double x) const {
+  if (log) return (std::log(x) - std::log(lower)) / (std::log(upper) - std::log(lower));
+  return (x - lower) / (upper - lower);
+}
+
+CalibrationResult run_calibration(const Study& study, const Registry& registry, const CalibrationOptions& options) {
+  CalibrationRun run(study, registry, options);
+  return run.execute();
+}
+
+}  // namespace rdea::uq

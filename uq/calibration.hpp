@@ -1,0 +1,72 @@
+#pragma once
+/// Calibration (inverse UQ): free parameters of a study — JSON pointers into it, with bounds — are
+/// chosen by a derivative-free bounded optimiser (NLopt) so that statistics of the model's outputs
+/// (the mean of K realizations with common random numbers, or the one value of a deterministic
+/// sample) meet targets within tolerances. Every evaluation is a whole study run by run_study in
+/// DIR/eval_KKK (journaled, resumable); DIR/calibration.jsonl records each finished evaluation,
+/// so `--resume` replays them bitwise and the deterministic optimiser retraces its path.
+/// After the search: the parameters' uncertainty from replicates (e.g. other packing seeds) and a
+/// finite-difference Jacobian at the optimum. docs/calibration.md.
+
+#include <atomic>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "uq/params.hpp"
+#include "uq/registry.hpp"
+#include "uq/runner.hpp"
+#include "uq/study.hpp"
+
+namespace rdea::uq {
+
+const ParamDecl& calibration_decl();
+const ParamDecl& calibration_parameter_decl();
+const ParamDecl& calibration_target_decl();
+const ParamDecl& calibration_method_decl();
+const ParamDecl& calibration_uncertainty_decl();
+
+/// Resolves /calibration in place (defaults filled in) and checks it against the resolved study:
+/// each pointer names a number of the study outside /calibration, /output, /execution and /sweep,
+/// bounds are ordered (and positive for log scale), the start lies inside them, every target names
+/// a scalar output of the model. Problems go to `diagnostics` with their JSON paths.
+void resolve_calibration(nlohmann::json& resolved, const Registry& registry, const ResolveContext& context,
+                         Diagnostics& diagnostics);
+
+/// One free parameter in the optimiser's unit cube: z ∈ [0, 1] maps linearly or logarithmically
+/// onto [lower, upper].
+struct FreeParameter {
+  std::string pointer;
+  double lower = 0, upper = 1;
+  bool log = false;
+  [[nodiscard]] double value(double z) const;   ///< x(z)
+  [[nodiscard]] double scaled(double x) const;  ///< z(x)
+};
+
+struct Target {
+  std::string output;     ///< scalar output of the model
+  std::string statistic;  ///< mean, std, cov, min, max or p50 of the evaluation's samples
+  double value = 0;       ///< wanted
+  double tolerance = 0;   ///< relative: |y - value| <= tolerance |value|
+  double weight = 1;
+};
+
+struct CalibrationOptions {
+  bool resume = false;
+  const std::atomic<bool>* stop = nullptr;  ///< Ctrl-C: stop after the evaluation in flight
+  ProgressMode progress = ProgressMode::none;  ///< of each evaluation's study run
+};
+
+struct CalibrationResult {
+  std::filesystem::path dir;
+  nlohmann::json summary;  ///< what DIR/calibration.json holds
+  bool converged = false;    ///< every target met at the best evaluation
+  bool interrupted = false;  ///< stopped by options.stop; --resume continues
+};
+
+/// Runs the calibration of a study with a /calibration section (build_study checked it).
+CalibrationResult run_calibration(const Study& study, const Registry& registry, const CalibrationOptions& options);
+
+}  // namespace rdea::uq

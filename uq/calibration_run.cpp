@@ -1,0 +1,535 @@
+#include "uq/calibration_run.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+#include <gsl/gsl_cdf.h>
+#include <nlopt.hpp>
+
+#include "rdea_version.hpp"
+#include "uq/results.hpp"
+
+namespace rdea::uq {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Objective of an evaluation without a value for some target (all its samples failed): far
+/// above any met or nearly met point, finite so that the optimiser's models stay defined.
+constexpr double kFailedObjective = 1e10;
+
+struct Interrupted {};
+
+std::string eval_dir_name(std::size_t k) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "eval_%03zu", k);
+  return buffer;
+}
+
+json nan_to_null(const std::vector<double>& v) {
+  json a = json::array();
+  for (double x : v) a.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+  return a;
+}
+
+std::vector<double> null_to_nan(const json& a) {
+  std::vector<double> v;
+  for (const auto& x : a) v.push_back(x.is_number() ? x.get<double>() : std::nan(""));
+  return v;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void write_all(int fd, const std::string& text, const fs::path& path) {
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0) throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fdatasync(fd) != 0) throw std::runtime_error("cannot sync " + path.string() + ": " + std::strerror(errno));
+}
+
+/// The statistic `name` of one output's summary entry, NaN if absent.
+double statistic_of(const json& entry, const std::string& name) {
+  const json* v = nullptr;
+  if (name == "p50") {
+    if (entry.contains("percentiles") && entry["percentiles"].contains("50")) v = &entry["percentiles"]["50"];
+  } else if (entry.contains(name)) {
+    v = &entry[name];
+  }
+  return v != nullptr && v->is_number() ? v->get<double>() : std::nan("");
+}
+
+}  // namespace
+
+json evaluation_to_json(const EvaluationRecord& r) {
+  return {{"k", r.index}, {"phase", r.phase}, {"z", r.z}, {"x", r.x}, {"changes", r.changes}, {"y", nan_to_null(r.y)},
+          {"objective", r.objective}, {"ok", r.ok}, {"error", r.error}, {"wall_s", r.wall_s}};
+}
+
+EvaluationRecord evaluation_from_json(const json& j) {
+  EvaluationRecord r;
+  r.index = j.at("k").get<std::size_t>();
+  r.phase = j.at("phase").get<std::string>();
+  r.z = j.at("z").get<std::vector<double>>();
+  r.x = j.at("x").get<std::vector<double>>();
+  r.changes = j.at("changes");
+  r.y = null_to_nan(j.at("y"));
+  r.objective = j.at("objective").get<double>();
+  r.ok = j.at("ok").get<bool>();
+  r.error = j.at("error").get<std::string>();
+  r.wall_s = j.at("wall_s").get<double>();
+  return r;
+}
+
+CalibrationJournal::CalibrationJournal(const fs::path& path, const json& header, bool resume,
+                                       std::vector<EvaluationRecord>& previous)
+    : path_(path) {
+  const bool exists = fs::exists(path);
+  if (exists && !resume) {
+    throw OutputDirError("'" + path.parent_path().string() + "' already holds a calibration (calibration.jsonl); pass "
+                         "--resume to continue it, or choose another --out");
+  }
+  std::size_t valid = 0;
+  if (exists) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // no newline: torn by a kill, cut off below
+      json j;
+      try {
+        j = json::parse(line);
+      } catch (const json::exception&) {
+        break;  // damaged: this and what follows are redone
+      }
+      if (first) {
+        if (j != header) {
+          throw OutputDirError("'" + path.parent_path().string() + "' holds a calibration of a different study or "
+                               "calibration; choose another --out (or restore the file it was started with)");
+        }
+        first = false;
+      } else {
+        try {
+          previous.push_back(evaluation_from_json(j));
+        } catch (const json::exception&) {
+          break;
+        }
+      }
+      valid += line.size() + 1;
+    }
+  }
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
+  if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0 || ::lseek(fd_, static_cast<off_t>(valid), SEEK_SET) < 0) {
+    throw std::runtime_error("cannot truncate " + path.string() + ": " + std::strerror(errno));
+  }
+  if (valid == 0) write_all(fd_, header.dump() + "\n", path_);
+}
+
+CalibrationJournal::~CalibrationJournal() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void CalibrationJournal::append(const EvaluationRecord& record) { write_all(fd_, evaluation_to_json(record).dump() + "\n", path_); }
+
+CalibrationRun::CalibrationRun(const Study& study, const Registry& registry, const CalibrationOptions& options)
+    : study_(study), registry_(registry), options_(options) {
+  spec_ = study.resolved.at("calibration");
+  base_ = study.resolved;
+  base_.erase("calibration");
+  dir_ = study.output.dir;
+  for (const auto& p : spec_["parameters"]) {
+    parameters_.push_back({p["pointer"].get<std::string>(), p["lower"].get<double>(), p["upper"].get<double>(),
+                           p["scale"] == "log"});
+  }
+  for (const auto& t : spec_["targets"]) {
+    targets_.push_back({t["output"].get<std::string>(), t["statistic"].get<std::string>(), t["value"].get<double>(),
+                        t["tolerance"].get<double>(), t["weight"].get<double>()});
+  }
+}
+
+double CalibrationRun::objective(const std::vector<double>& y) const {
+  double f = 0;
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    const Target& t = targets_[i];
+    const double e = (y[i] - t.value) / (t.tolerance * std::abs(t.value));
+    f += t.weight * e * e;
+  }
+  return f;
+}
+
+bool CalibrationRun::all_met(const EvaluationRecord& r) const {
+  if (!r.ok) return false;
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    if (!(std::abs(r.y[i] - targets_[i].value) <= targets_[i].tolerance * std::abs(targets_[i].value))) return false;
+  }
+  return true;
+}
+
+EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, const std::string& phase, const json& changes) {
+  EvaluationRecord r;
+  r.index = records_.size();
+  r.phase = phase;
+  r.z = z;
+  r.changes = changes;
+  json doc = base_;
+  for (std::size_t j = 0; j < parameters_.size(); ++j) {
+    r.x.push_back(parameters_[j].value(z[j]));
+    doc[json::json_pointer(parameters_[j].pointer)] = r.x.back();
+  }
+  for (const auto& [pointer, value] : changes.items()) doc[json::json_pointer(pointer)] = value;
+  const fs::path eval_dir = dir_ / eval_dir_name(r.index);
+  doc["output"]["dir"] = eval_dir.string();
+  doc["output"]["figures"] = false;
+  doc["name"] = base_["name"].get<std::string>() + "/" + eval_dir_name(r.index);
+  Study s;
+  try {
+    s = build_study(doc, registry_);
+  } catch (const InputError& e) {
+    std::string what;
+    for (const auto& issue : e.issues()) what += (what.empty() ? "" : "; ") + issue.path + ": " + issue.message;
+    throw InputError("/calibration/parameters", "evaluation " + std::to_string(r.index) +
+                                                    " sets values the study refuses (narrow the bounds): " + what);
+  }
+  RunOptions o;
+  o.resume = fs::exists(eval_dir / "journal.jsonl");  // killed mid-evaluation: its finished samples are kept
+  o.stop = options_.stop;
+  o.progress = options_.progress;
+  const RunResult run = run_study(s, o);
+  if (run.interrupted) throw Interrupted{};
+  r.wall_s = run.wall_s;
+  r.ok = true;
+  const json& outputs = run.summary["outputs"];
+  for (const Target& t : targets_) {
+    const double v = outputs.contains(t.output) ? statistic_of(outputs[t.output], t.statistic) : std::nan("");
+    r.y.push_back(v);
+    if (!std::isfinite(v) && r.ok) {
+      r.ok = false;
+      r.error = "no " + t.statistic + " of '" + t.output + "' (" + std::to_string(run.n_failed) + " of " +
+                std::to_string(run.n_samples) + " samples failed";
+      if (run.summary.contains("failures") && !run.summary["failures"].empty()) {
+        r.error += ": " + run.summary["failures"][0]["error"].get<std::string>();
+      }
+      r.error += ")";
+    }
+  }
+  r.objective = r.ok ? objective(r.y) : kFailedObjective;
+  return r;
+}
+
+const EvaluationRecord& CalibrationRun::evaluate(const std::vector<double>& z, const std::string& phase, const json& changes) {
+  const std::size_t k = records_.size();
+  if (k < previous_.size()) {
+    const EvaluationRecord& p = previous_[k];
+    if (p.phase != phase || !same_bits(p.z, z) || p.changes != changes) {
+      throw std::runtime_error("calibration.jsonl diverges from this run at evaluation " + std::to_string(k) +
+                               " (another rdea version or a changed study file?); choose another --out");
+    }
+    records_.push_back(p);
+    print(records_.back());
+    return records_.back();
+  }
+  if (options_.stop != nullptr && options_.stop->load()) throw Interrupted{};
+  EvaluationRecord r = run_study_at(z, phase, changes);
+  journal_->append(r);
+  records_.push_back(std::move(r));
+  print(records_.back());
+  return records_.back();
+}
+
+void CalibrationRun::print(const EvaluationRecord& r) const {
+  std::ostringstream line;
+  line.precision(5);
+  line << "calibrate: evaluation " << r.index << " (" << r.phase << (r.index < previous_.size() ? ", journaled" : "") << "):";
+  for (std::size_t j = 0; j < parameters_.size(); ++j) line << ' ' << parameters_[j].pointer << " = " << r.x[j];
+  line << " ->";
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    line << ' ' << targets_[i].output << (targets_[i].statistic == "mean" ? "" : "." + targets_[i].statistic) << " = "
+         << r.y[i];
+    if (std::isfinite(r.y[i])) line << " (" << 100.0 * (r.y[i] / targets_[i].value - 1.0) << " %)";
+  }
+  if (!r.ok) line << " FAILED: " << r.error;
+  std::fprintf(stderr, "%s\n", line.str().c_str());
+}
+
+const EvaluationRecord* CalibrationRun::best() const {
+  const EvaluationRecord* b = nullptr;
+  for (const auto& r : records_) {
+    if (r.phase == "search" && (b == nullptr || r.objective < b->objective)) b = &r;
+  }
+  return b;
+}
+
+std::string CalibrationRun::search() {
+  const std::size_t n = parameters_.size();
+  std::vector<double> z(n);
+  for (std::size_t j = 0; j < n; ++j) z[j] = std::clamp(parameters_[j].scaled(spec_["parameters"][j]["start"].get<double>()), 0.0, 1.0);
+  const json& m = spec_["method"];
+  std::string type = m["type"].get<std::string>();
+  if (type == "auto") type = n >= 2 ? "bobyqa" : "cobyla";
+  const nlopt::algorithm algorithm = type == "bobyqa"       ? nlopt::LN_BOBYQA
+                                     : type == "cobyla"     ? nlopt::LN_COBYLA
+                                     : type == "neldermead" ? nlopt::LN_NELDERMEAD
+                                                            : nlopt::LN_SBPLX;
+  nlopt::srand(m["seed"].get<unsigned long>());
+  nlopt::opt opt(algorithm, static_cast<unsigned>(n));
+  opt.set_lower_bounds(std::vector<double>(n, 0.0));
+  opt.set_upper_bounds(std::vector<double>(n, 1.0));
+  opt.set_initial_step(std::vector<double>(n, m["initial_step"].get<double>()));
+  opt.set_xtol_abs(m["xtol"].get<double>());
+  opt.set_maxeval(spec_["max_evaluations"].get<int>());
+  std::string reason;
+  const std::optional<double> max_wall = spec_["max_wall_s"].is_null() ? std::nullopt
+                                                                       : std::optional<double>(spec_["max_wall_s"].get<double>());
+  struct Context {
+    CalibrationRun* self;
+    std::string* reason;
+    std::optional<double> max_wall;
+  } context{this, &reason, max_wall};
+  const auto callback = [](const std::vector<double>& x, std::vector<double>& /*grad*/, void* data) -> double {
+    auto& c = *static_cast<Context*>(data);
+    double spent = 0;
+    for (const auto& r : c.self->records_) spent += r.wall_s;
+    if (c.max_wall && spent >= *c.max_wall) {
+      *c.reason = "wall_time";
+      throw nlopt::forced_stop();
+    }
+    try {
+      const EvaluationRecord& r = c.self->evaluate(x, "search");
+      if (c.self->all_met(r)) {
+        *c.reason = "converged";
+        throw nlopt::forced_stop();
+      }
+      return r.objective;
+    } catch (const Interrupted&) {
+      c.self->interrupted_ = true;
+      *c.reason = "interrupted";
+    } catch (const nlopt::forced_stop&) {
+      throw;
+    } catch (...) {
+      c.self->failure_ = std::current_exception();
+      *c.reason = "error";
+    }
+    throw nlopt::forced_stop();
+  };
+  opt.set_min_objective(callback, &context);
+  double f = 0;
+  try {
+    const nlopt::result result = opt.optimize(z, f);
+    reason = result == nlopt::MAXEVAL_REACHED ? "budget"
+             : result == nlopt::XTOL_REACHED  ? "xtol"
+             : result == nlopt::FTOL_REACHED  ? "ftol"
+                                              : "stopped (NLopt result " + std::to_string(static_cast<int>(result)) + ")";
+  } catch (const nlopt::forced_stop&) {
+    // reason set by the callback
+  } catch (const nlopt::roundoff_limited&) {
+    reason = "roundoff";
+  }
+  if (failure_) std::rethrow_exception(failure_);
+  const EvaluationRecord* b = best();
+  if (b != nullptr && all_met(*b)) reason = "converged";
+  return reason;
+}
+
+json CalibrationRun::uncertainty() {
+  const json& u = spec_["uncertainty"];
+  const EvaluationRecord base = *best();  // a copy: records_ grows below
+  json out = {{"at_evaluation", base.index}};
+  if (!base.ok) {
+    out["error"] = "the best evaluation has no outputs: " + base.error;
+    return out;
+  }
+  const std::size_t n = parameters_.size(), m = targets_.size();
+  // Relative outputs y / |target| make targets of different units comparable.
+  const auto relative = [&](const EvaluationRecord& r) {
+    Eigen::VectorXd v(static_cast<Eigen::Index>(m));
+    for (std::size_t i = 0; i < m; ++i) v(static_cast<Eigen::Index>(i)) = r.y[i] / std::abs(targets_[i].value);
+    return v;
+  };
+  const Eigen::VectorXd y0 = relative(base);
+  Eigen::MatrixXd jac(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
+  const double step = u["jacobian_step"].get<double>();
+  for (std::size_t j = 0; j < n; ++j) {
+    std::vector<double> z = base.z;
+    const double h = z[j] + step <= 1.0 ? step : -step;  // stay inside the bounds
+    z[j] += h;
+    const EvaluationRecord& r = evaluate(z, "jacobian");
+    if (!r.ok) {
+      out["error"] = "the Jacobian evaluation " + std::to_string(r.index) + " failed: " + r.error;
+      return out;
+    }
+    jac.col(static_cast<Eigen::Index>(j)) = (relative(r) - y0) / h;
+  }
+  json jac_json = json::array();
+  for (Eigen::Index i = 0; i < jac.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < jac.cols(); ++j) row.push_back(jac(i, j));
+    jac_json.push_back(row);
+  }
+  out["jacobian"] = jac_json;
+  out["jacobian_note"] = "d(output / |target|) / d(scaled parameter), rows: targets, columns: parameters";
+  std::vector<Eigen::VectorXd> ys{y0};
+  for (const auto& changes : u["replicates"]) {
+    const EvaluationRecord& r = evaluate(base.z, "replicate", changes);
+    if (!r.ok) {
+      out["error"] = "replicate evaluation " + std::to_string(r.index) + " failed: " + r.error;
+      return out;
+    }
+    ys.push_back(relative(r));
+  }
+  const std::size_t dof = ys.size() - 1;
+  out["replicates"] = dof;
+  if (dof == 0) return out;
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m));
+  for (const auto& y : ys) mean += y;
+  mean /= static_cast<double>(ys.size());
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+  for (const auto& y : ys) cov += (y - mean) * (y - mean).transpose();
+  cov /= static_cast<double>(dof);
+  // z* - z_true ≈ J⁺ (y(z*) - E y(z*)): the parameters inherit the outputs' replicate scatter.
+  const Eigen::MatrixXd pinv = jac.completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::MatrixXd cov_z = pinv * cov * pinv.transpose();
+  const double t = gsl_cdf_tdist_Pinv(0.975, static_cast<double>(dof));
+  json outputs = json::array();
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    outputs.push_back({{"output", targets_[i].output}, {"statistic", targets_[i].statistic},
+                       {"replicate_mean", mean(ii) * std::abs(targets_[i].value)},
+                       {"replicate_std", std::sqrt(cov(ii, ii)) * std::abs(targets_[i].value)},
+                       {"replicate_cov", std::sqrt(cov(ii, ii)) / std::abs(mean(ii))}});
+  }
+  out["outputs"] = outputs;
+  json params = json::object();
+  for (std::size_t j = 0; j < n; ++j) {
+    const FreeParameter& p = parameters_[j];
+    const double sz = std::sqrt(std::max(cov_z(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j)), 0.0));
+    const double x = base.x[j];
+    json e = {{"value", x}};
+    if (p.log) {
+      const double su = sz * (std::log(p.upper) - std::log(p.lower));  // std of ln x
+      e["std"] = x * su;
+      e["lower_95"] = x * std::exp(-t * su);
+      e["upper_95"] = x * std::exp(t * su);
+    } else {
+      const double sx = sz * (p.upper - p.lower);
+      e["std"] = sx;
+      e["lower_95"] = x - t * sx;
+      e["upper_95"] = x + t * sx;
+    }
+    params[p.pointer] = e;
+  }
+  out["parameters"] = params;
+  out["interval_note"] = "95 % Student-t interval with " + std::to_string(dof) +
+                         " degrees of freedom from the replicates' output scatter mapped through the "
+                         "pseudo-inverse of the Jacobian (linearised at the optimum)";
+  return out;
+}
+
+json CalibrationRun::calibrated_document(json document) const {
+  const EvaluationRecord* b = best();
+  if (b == nullptr) return document;
+  for (std::size_t j = 0; j < parameters_.size(); ++j) document[json::json_pointer(parameters_[j].pointer)] = b->x[j];
+  return document;
+}
+
+json CalibrationRun::summary(const std::string& status, const json& uncertainty) const {
+  json s = {{"rdea_version", RDEA_VERSION_STRING}, {"status", status}};
+  std::size_t search = 0, jacobian = 0, replicate = 0;
+  double wall = 0;
+  for (const auto& r : records_) {
+    (r.phase == "search" ? search : r.phase == "jacobian" ? jacobian : replicate) += 1;
+    wall += r.wall_s;
+  }
+  s["evaluations"] = {{"search", search}, {"jacobian", jacobian}, {"replicate", replicate}, {"total", records_.size()}};
+  s["evaluation_wall_s"] = wall;
+  const EvaluationRecord* b = best();
+  s["converged"] = b != nullptr && all_met(*b);
+  if (b != nullptr) {
+    json params = json::object();
+    for (std::size_t j = 0; j < parameters_.size(); ++j) params[parameters_[j].pointer] = b->x[j];
+    json targets = json::array();
+    for (std::size_t i = 0; i < targets_.size(); ++i) {
+      const Target& t = targets_[i];
+      const double y = b->y[i];
+      targets.push_back({{"output", t.output}, {"statistic", t.statistic}, {"target", t.value},
+                         {"achieved", std::isfinite(y) ? json(y) : json(nullptr)},
+                         {"relative_error", std::isfinite(y) ? json(y / t.value - 1.0) : json(nullptr)},
+                         {"tolerance", t.tolerance},
+                         {"met", std::isfinite(y) && std::abs(y - t.value) <= t.tolerance * std::abs(t.value)}});
+    }
+    s["best"] = {{"evaluation", b->index}, {"parameters", params}, {"targets", targets}, {"objective", b->objective}};
+  }
+  if (!uncertainty.is_null()) s["uncertainty"] = uncertainty;
+  s["calibrated_study"] = (dir_ / "calibrated_study.json").string();
+  return s;
+}
+
+void CalibrationRun::write_outputs(const json& summary) const {
+  write_summary_json(dir_ / "calibration.json", summary);
+  std::ostringstream csv;
+  csv.precision(17);
+  csv << "evaluation,phase";
+  for (const auto& p : parameters_) csv << ',' << p.pointer;
+  for (const auto& t : targets_) csv << ',' << t.output << '.' << t.statistic;
+  csv << ",objective,ok,wall_s\n";
+  for (const auto& r : records_) {
+    csv << r.index << ',' << r.phase;
+    for (double x : r.x) csv << ',' << x;
+    for (double y : r.y) {
+      csv << ',';
+      if (std::isfinite(y)) csv << y;
+    }
+    csv << ',' << r.objective << ',' << (r.ok ? 1 : 0) << ',' << r.wall_s << '\n';
+  }
+  std::ofstream(dir_ / "evaluations.csv") << csv.str();
+  json calibrated = calibrated_document(base_);
+  calibrated["output"]["dir"] = (dir_ / "calibrated_run").string();
+  calibrated["description"] = "Calibrated by rdea calibrate (" + dir_.string() + "/calibration.json). " +
+                              calibrated.value("description", std::string());
+  write_summary_json(dir_ / "calibrated_study.json", calibrated);
+  for (const auto& file : spec_["write"]) {
+    const fs::path source = file.get<std::string>();
+    json doc = read_study_file(source);
+    fs::create_directories(dir_ / "calibrated");
+    write_summary_json(dir_ / "calibrated" / source.filename(), calibrated_document(doc));
+  }
+}
+
+CalibrationResult CalibrationRun::execute() {
+  fs::create_directories(dir_);
+  const json header = {{"rdea_calibration", 1}, {"study", study_.resolved}};
+  journal_.emplace(dir_ / "calibration.jsonl", header, options_.resume, previous_);
+  const std::string status = search();
+  json unc;
+  if (!interrupted_ && !spec_["uncertainty"].is_null() && best() != nullptr) {
+    try {
+      unc = uncertainty();
+    } catch (const Interrupted&) {
+      interrupted_ = true;
+    }
+  }
+  CalibrationResult result;
+  result.dir = dir_;
+  result.interrupted = interrupted_;
+  result.summary = summary(interrupted_ ? "interrupted" : status, unc);
+  result.converged = result.summary["converged"].get<bool>();
+  write_outputs(result.summary);
+  return result;
+}
+
+}  // namespace rdea::uq

@@ -1,0 +1,90 @@
+#pragma once
+/// The pieces of one calibration run (internal to uq; run_calibration is the interface):
+/// the journal of evaluations, the evaluator that runs or replays a study per evaluation, the
+/// NLopt search, the uncertainty at the optimum and the files written at the end.
+
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "uq/calibration.hpp"
+
+namespace rdea::uq {
+
+/// One finished evaluation, as journaled.
+struct EvaluationRecord {
+  std::size_t index = 0;
+  std::string phase;          ///< search, jacobian or replicate
+  std::vector<double> z;      ///< scaled parameters in [0, 1]
+  std::vector<double> x;      ///< parameter values
+  nlohmann::json changes;     ///< replicate: pointer -> value set besides the parameters
+  std::vector<double> y;      ///< the targets' statistics (NaN where the output had none)
+  double objective = 0;       ///< Σ w (relative error / tolerance)²
+  bool ok = false;            ///< every target statistic was finite
+  std::string error;          ///< why not
+  double wall_s = 0;
+};
+
+/// DIR/calibration.jsonl: a header naming the study, then one JSON line per finished evaluation,
+/// each written with one write() and fdatasync'ed. A torn last line (a kill mid-write) is cut off.
+class CalibrationJournal {
+ public:
+  /// Opens (resume) or creates the journal; `previous` gets the records already there.
+  CalibrationJournal(const std::filesystem::path& path, const nlohmann::json& header, bool resume,
+                     std::vector<EvaluationRecord>& previous);
+  ~CalibrationJournal();
+  CalibrationJournal(const CalibrationJournal&) = delete;
+  CalibrationJournal& operator=(const CalibrationJournal&) = delete;
+  void append(const EvaluationRecord& record);
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+nlohmann::json evaluation_to_json(const EvaluationRecord& r);
+EvaluationRecord evaluation_from_json(const nlohmann::json& j);
+
+class CalibrationRun {
+ public:
+  CalibrationRun(const Study& study, const Registry& registry, const CalibrationOptions& options);
+  CalibrationResult execute();
+
+ private:
+  /// Runs (or replays from the journal) one evaluation at scaled point z.
+  const EvaluationRecord& evaluate(const std::vector<double>& z, const std::string& phase,
+                                   const nlohmann::json& changes = nlohmann::json::object());
+  EvaluationRecord run_study_at(const std::vector<double>& z, const std::string& phase, const nlohmann::json& changes);
+  [[nodiscard]] bool all_met(const EvaluationRecord& r) const;
+  [[nodiscard]] double objective(const std::vector<double>& y) const;
+  /// The NLopt search; returns its stop reason (converged, budget, wall_time, xtol, interrupted, ...).
+  std::string search();
+  /// Jacobian and replicates at the best point; the parameters' standard deviations and intervals.
+  nlohmann::json uncertainty();
+  [[nodiscard]] const EvaluationRecord* best() const;
+  nlohmann::json summary(const std::string& status, const nlohmann::json& uncertainty) const;
+  void write_outputs(const nlohmann::json& summary) const;
+  [[nodiscard]] nlohmann::json calibrated_document(nlohmann::json document) const;
+  void print(const EvaluationRecord& r) const;
+
+  const Study& study_;
+  const Registry& registry_;
+  CalibrationOptions options_;
+  nlohmann::json spec_;      ///< the resolved /calibration
+  nlohmann::json base_;      ///< the resolved study without /calibration
+  std::filesystem::path dir_;
+  std::vector<FreeParameter> parameters_;
+  std::vector<Target> targets_;
+  std::vector<EvaluationRecord> previous_;  ///< from the journal, replayed in order
+  std::vector<EvaluationRecord> records_;   ///< this calibration's evaluations so far
+  std::optional<CalibrationJournal> journal_;
+  bool interrupted_ = false;
+  std::exception_ptr failure_;  ///< an error inside NLopt's callback, rethrown after it returns
+};
+
+}  // namespace rdea::uq
