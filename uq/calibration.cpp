@@ -61,6 +61,11 @@ ParamDecl make_target_decl() {
       "Met when |y - value| <= tolerance |value|; the search stops once every target is met.");
   d.add("weight", ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc(
       "Weight of this target's squared error (in tolerances) in the objective.");
+  d.add("error", ParamType::string).with_unit("").one_of({"auto", "log", "relative"}).with_default("auto").with_doc(
+      "How the miss enters the objective: 'log' — ln(y / value) / tolerance (strengths and moduli follow power "
+      "laws of the micro-parameters, so the objective is nearly quadratic in log-scaled parameters; below "
+      "y = value / 10 it goes on as its tangent there, so any y gives a finite miss); 'relative' — "
+      "(y - value) / (tolerance |value|); 'auto': log for a positive target, else relative.");
   return d;
 }
 

@@ -51,6 +51,7 @@ struct Target {
   double value = 0;       ///< wanted
   double tolerance = 0;   ///< relative: |y - value| <= tolerance |value|
   double weight = 1;
+  bool log_error = false;  ///< the miss is ln(y / value), not (y - value) / |value|
 };
 
 struct CalibrationOptions {

@@ -25,11 +25,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Objective of an evaluation without a value for some target (all its samples failed): far
-/// above any met or nearly met point, finite so that the optimiser's models stay defined.
-constexpr double kFailedObjective = 1e10;
-
 struct Interrupted {};
+
+/// ln(ratio) for ratio ≥ 0.1, continued below by its tangent there (continuous with its slope), so
+/// a value far below its target or of the wrong sign still gives a finite, growing miss.
+double log_miss(double ratio) {
+  constexpr double floor = 0.1;
+  return ratio >= floor ? std::log(ratio) : std::log(floor) + (ratio - floor) / floor;
+}
 
 std::string eval_dir_name(std::size_t k) {
   char buffer[32];
@@ -158,8 +161,10 @@ CalibrationRun::CalibrationRun(const Study& study, const Registry& registry, con
                            p["scale"] == "log"});
   }
   for (const auto& t : spec_["targets"]) {
-    targets_.push_back({t["output"].get<std::string>(), t["statistic"].get<std::string>(), t["value"].get<double>(),
-                        t["tolerance"].get<double>(), t["weight"].get<double>()});
+    const double value = t["value"].get<double>();
+    const bool log_error = t["error"] == "log" || (t["error"] == "auto" && value > 0);
+    targets_.push_back({t["output"].get<std::string>(), t["statistic"].get<std::string>(), value,
+                        t["tolerance"].get<double>(), t["weight"].get<double>(), log_error});
   }
 }
 
@@ -167,10 +172,20 @@ double CalibrationRun::objective(const std::vector<double>& y) const {
   double f = 0;
   for (std::size_t i = 0; i < targets_.size(); ++i) {
     const Target& t = targets_[i];
-    const double e = (y[i] - t.value) / (t.tolerance * std::abs(t.value));
+    const double e = (t.log_error ? log_miss(y[i] / t.value) : (y[i] - t.value) / std::abs(t.value)) / t.tolerance;
     f += t.weight * e * e;
   }
   return f;
+}
+
+double CalibrationRun::failed_objective() const {
+  // Far enough above every point seen that the optimiser steps away, close enough that its
+  // quadratic models stay usable: 10 x the worst objective so far (100 before any).
+  double worst = 10.0;
+  for (const auto& r : records_) {
+    if (r.ok) worst = std::max(worst, r.objective);
+  }
+  return 10.0 * worst;
 }
 
 bool CalibrationRun::all_met(const EvaluationRecord& r) const {
@@ -228,7 +243,7 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
       r.error += ")";
     }
   }
-  r.objective = r.ok ? objective(r.y) : kFailedObjective;
+  r.objective = r.ok ? objective(r.y) : failed_objective();
   return r;
 }
 

@@ -62,6 +62,7 @@ class CalibrationRun {
   EvaluationRecord run_study_at(const std::vector<double>& z, const std::string& phase, const nlohmann::json& changes);
   [[nodiscard]] bool all_met(const EvaluationRecord& r) const;
   [[nodiscard]] double objective(const std::vector<double>& y) const;
+  [[nodiscard]] double failed_objective() const;  ///< of an evaluation without every target value
   /// The NLopt search; returns its stop reason (converged, budget, wall_time, xtol, interrupted, ...).
   std::string search();
   /// Jacobian and replicates at the best point; the parameters' standard deviations and intervals.

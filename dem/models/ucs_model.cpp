@@ -122,8 +122,18 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("Stop once past the peak the stress falls below this fraction of the UCS (0: never; run to max_strain).");
   d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.02).with_doc("Stop at this axial strain at the latest.");
   d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5).with_doc("Spacing of the output strain grid of the curves.");
+  d.add("modulus_method", uq::ParamType::string).with_unit("").one_of({"average", "tangent", "strain"}).with_default("average")
+      .with_doc("How E is read off the curve (ISRM): 'average' — least-squares slope of the rising branch between "
+                "modulus_stress_range × UCS; 'tangent' — slope at tangent_level × UCS (points within ±0.05 UCS of it); "
+                "'strain' — slope from 0 up to modulus_strain (depends on the rock: near the peak of a stiff one).");
+  d.add("modulus_stress_range", uq::ParamType::number_list).with_unit("1").with_default(json::array({0.1, 0.5}))
+      .with_doc("[lower, upper] stress levels as fractions of the UCS for modulus_method 'average' (ISRM: the "
+                "linear part; 10-50 % by default).");
+  d.add("tangent_level", uq::ParamType::number).with_unit("1").above(0.05).below(0.95).with_default(0.5)
+      .with_doc("Stress level / UCS of the tangent modulus (ISRM: 50 %).");
   d.add("modulus_strain", uq::ParamType::number).with_unit("1").above(0).with_default(0.003)
-      .with_doc("E is the least-squares slope of stress against strain up to this strain.");
+      .with_doc("Strain limit of modulus_method 'strain'; also the strain before which the stop rule waits "
+                "(chatter at the first contacts must not end a run).");
   d.add("onset_damage", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(0.002)
       .with_doc("Damage onset: the strain where the broken-bond ratio first reaches this value.");
   d.add("damage_zone_bounds", uq::ParamType::number_list).with_unit("1").optional()
@@ -168,6 +178,12 @@ uq::ComponentInfo UcsModel::info() {
     if (p.at("strain_step").get<double>() * 5 > p.at("modulus_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "strain_step"), "must be at most modulus_strain / 5 (E needs points to fit)");
     }
+    {
+      const auto r = p.at("modulus_stress_range").get<std::vector<double>>();
+      if (r.size() != 2 || !(r[0] >= 0 && r[0] < r[1] && r[1] <= 1)) {
+        diag.error(uq::pointer_append(path, "modulus_stress_range"), "must be [lower, upper] with 0 <= lower < upper <= 1");
+      }
+    }
     if (p.at("damping").get<std::string>() == "local" && p.at("damping_coefficient").get<double>() >= 1) {
       diag.error(uq::pointer_append(path, "damping_coefficient"), "must be below 1 for local damping");
     }
@@ -190,7 +206,7 @@ uq::ComponentInfo UcsModel::info() {
   info.outputs = {
       {"ucs", uq::OutputKind::scalar, "Pa", "uniaxial compressive strength: the peak axial stress"},
       {"strain_at_ucs", uq::OutputKind::scalar, "1", "axial strain at the peak"},
-      {"young_modulus", uq::OutputKind::scalar, "Pa", "least-squares slope of stress vs strain up to modulus_strain"},
+      {"young_modulus", uq::OutputKind::scalar, "Pa", "Young's modulus E by modulus_method (default: ISRM average slope, 10-50 % of UCS)"},
       {"onset_strain", uq::OutputKind::scalar, "1", "strain where the damage ratio first reaches onset_damage"},
       {"initiation_ratio", uq::OutputKind::scalar, "1", "stress at damage onset / UCS (fracture initiation)"},
       {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
@@ -305,6 +321,12 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
   modulus_strain_ = p.at("modulus_strain").get<double>();
+  const std::string method = p.at("modulus_method").get<std::string>();
+  const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
+  const double level = p.at("tangent_level").get<double>();
+  modulus_ = method == "strain"    ? ModulusRule{ModulusRule::Kind::strain, 0.0, 0.0, modulus_strain_}
+             : method == "tangent" ? ModulusRule{ModulusRule::Kind::stress, level - 0.05, level + 0.05, modulus_strain_}
+                                   : ModulusRule{ModulusRule::Kind::stress, range[0], range[1], modulus_strain_};
   onset_damage_ = p.at("onset_damage").get<double>();
   if (!p.at("damage_zone_bounds").is_null()) {
     const auto b = p.at("damage_zone_bounds").get<std::vector<double>>();
@@ -477,18 +499,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
                            "): the time step is probably too large");
   }
 
-  // E: least-squares slope with intercept over the grid points with strain ≤ modulus_strain.
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
-  for (std::size_t k = 0; k < stress.size() && static_cast<double>(k) * strain_step_ <= modulus_strain_ + 1e-15; ++k) {
-    const double x = static_cast<double>(k) * strain_step_;
-    sx += x;
-    sy += stress[k];
-    sxx += x * x;
-    sxy += x * stress[k];
-    m += 1;
-  }
-  if (m < 3) throw std::runtime_error("the sample failed before modulus_strain: too few points to fit E");
-  const double young = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+  const double young = fit_modulus(stress, strain_step_, peak, peak_strain, modulus_);
 
   std::vector<double> zone;
   for (std::size_t i = 0; i < n; ++i) {

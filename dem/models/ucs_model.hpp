@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dem/bonds.hpp"
+#include "dem/models/modulus_fit.hpp"
 #include "dem/packing.hpp"
 #include "dem/simulation.hpp"
 #include "uq/model.hpp"
@@ -54,6 +55,7 @@ class UcsModel final : public uq::Model {
   std::optional<double> time_step_;
   double safety_;
   double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_, ramp_strain_;
+  ModulusRule modulus_;  ///< which points of the curve E is fitted to
   std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
   bool store_alpha_;
   double max_energy_residual_;

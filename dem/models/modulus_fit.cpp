@@ -1,0 +1,39 @@
+#include "dem/models/modulus_fit.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace rdea::dem {
+
+double fit_modulus(const std::vector<double>& stress, double strain_step, double peak, double peak_strain,
+                   const ModulusRule& rule) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+  for (std::size_t k = 0; k < stress.size(); ++k) {
+    const double x = static_cast<double>(k) * strain_step;
+    if (rule.kind == ModulusRule::Kind::strain) {
+      if (x > rule.max_strain + 1e-15) break;
+    } else {
+      if (x > peak_strain + 1e-15) break;  // the rising branch only
+      if (stress[k] < rule.lower * peak || stress[k] > rule.upper * peak) continue;
+    }
+    sx += x;
+    sy += stress[k];
+    sxx += x * x;
+    sxy += x * stress[k];
+    m += 1;
+  }
+  if (m < 3) {
+    throw std::runtime_error(rule.kind == ModulusRule::Kind::strain
+                                 ? "the sample failed before modulus_strain: too few points to fit E"
+                                 : "fewer than 3 points of the curve lie in the stress range of E before the peak: "
+                                   "lower strain_step or widen modulus_stress_range");
+  }
+  const double young = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+  if (!(young > 0)) {
+    throw std::runtime_error("the fitted Young's modulus is not positive (" + std::to_string(young) +
+                             " Pa): the sample is not a bonded solid");
+  }
+  return young;
+}
+
+}  // namespace rdea::dem
