@@ -427,6 +427,11 @@ int run_cli(int argc, char** argv) {
     if (*samples_option) overrides.samples = samples;
     if (*threads_option) overrides.threads = threads;
     if (*out_option || *calibrate_out) overrides.out_dir = out_dir;
+    if (calibrate->parsed() && uq::launched_by_mpi()) {
+      std::fprintf(stderr, "rdea calibrate: runs as one process (each evaluation uses the cores of this machine); "
+                           "start it without mpirun\n");
+      return bad_input;
+    }
     if (run->parsed() && !estimate && uq::launched_by_mpi()) {
       return run_under_mpi(study_path, registry, overrides, resume, progress);
     }

@@ -63,7 +63,8 @@ rdea_add_test_suite(rdea_verification_tests verification
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp
   validation/analytic_convergence_test.cpp
-  validation/ucs_paper_findings_test.cpp)
+  validation/ucs_paper_findings_test.cpp
+  validation/calibration_granite_test.cpp)
 
 # MPI tests launch mpirun themselves; not run under the sanitizers (OpenMPI's own allocations).
 rdea_add_test_suite(rdea_mpi_tests mpi

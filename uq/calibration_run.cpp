@@ -160,6 +160,10 @@ CalibrationRun::CalibrationRun(const Study& study, const Registry& registry, con
     parameters_.push_back({p["pointer"].get<std::string>(), p["lower"].get<double>(), p["upper"].get<double>(),
                            p["scale"] == "log"});
   }
+  for (std::size_t j = 0; j < parameters_.size(); ++j) {
+    start_.push_back(spec_["parameters"][j]["start"].get<double>());
+    start_z_.push_back(std::clamp(parameters_[j].scaled(start_.back()), 0.0, 1.0));
+  }
   for (const auto& t : spec_["targets"]) {
     const double value = t["value"].get<double>();
     const bool log_error = t["error"] == "log" || (t["error"] == "auto" && value > 0);
@@ -204,7 +208,8 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
   r.changes = changes;
   json doc = base_;
   for (std::size_t j = 0; j < parameters_.size(); ++j) {
-    r.x.push_back(parameters_[j].value(z[j]));
+    // At the start exactly the start value (exp(log x) would move it in the last digits).
+    r.x.push_back(z[j] == start_z_[j] ? start_[j] : parameters_[j].value(z[j]));
     doc[json::json_pointer(parameters_[j].pointer)] = r.x.back();
   }
   for (const auto& [pointer, value] : changes.items()) doc[json::json_pointer(pointer)] = value;
@@ -292,8 +297,7 @@ const EvaluationRecord* CalibrationRun::best() const {
 
 std::string CalibrationRun::search() {
   const std::size_t n = parameters_.size();
-  std::vector<double> z(n);
-  for (std::size_t j = 0; j < n; ++j) z[j] = std::clamp(parameters_[j].scaled(spec_["parameters"][j]["start"].get<double>()), 0.0, 1.0);
+  std::vector<double> z = start_z_;
   const json& m = spec_["method"];
   std::string type = m["type"].get<std::string>();
   if (type == "auto") type = n >= 2 ? "bobyqa" : "cobyla";
@@ -517,11 +521,17 @@ void CalibrationRun::write_outputs(const json& summary) const {
   calibrated["description"] = "Calibrated by rdea calibrate (" + dir_.string() + "/calibration.json). " +
                               calibrated.value("description", std::string());
   write_summary_json(dir_ / "calibrated_study.json", calibrated);
+  const EvaluationRecord* b = best();
   for (const auto& file : spec_["write"]) {
+    // Read in file order (ordered_json) so the written study reads like the user's.
     const fs::path source = file.get<std::string>();
-    json doc = read_study_file(source);
+    std::ifstream in(source, std::ios::binary);
+    nlohmann::ordered_json doc = nlohmann::ordered_json::parse(in);
+    for (std::size_t j = 0; b != nullptr && j < parameters_.size(); ++j) {
+      doc[nlohmann::ordered_json::json_pointer(parameters_[j].pointer)] = b->x[j];
+    }
     fs::create_directories(dir_ / "calibrated");
-    write_summary_json(dir_ / "calibrated" / source.filename(), calibrated_document(doc));
+    std::ofstream(dir_ / "calibrated" / source.filename()) << doc.dump(2) << '\n';
   }
 }
 

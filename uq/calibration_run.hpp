@@ -80,6 +80,7 @@ class CalibrationRun {
   nlohmann::json base_;      ///< the resolved study without /calibration
   std::filesystem::path dir_;
   std::vector<FreeParameter> parameters_;
+  std::vector<double> start_, start_z_;  ///< start values and their scaled coordinates
   std::vector<Target> targets_;
   std::vector<EvaluationRecord> previous_;  ///< from the journal, replayed in order
   std::vector<EvaluationRecord> records_;   ///< this calibration's evaluations so far
