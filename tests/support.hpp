@@ -43,9 +43,10 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr together
 };
 
-/// Runs `rdea ARGS` and captures its output and exit code.
-inline CommandResult run_rdea(const std::string& args) {
-  const std::string command = std::string(RDEA_EXE) + " " + args + " 2>&1";
+/// Runs `rdea ARGS` (in directory `cwd` if not empty) and captures its output and exit code.
+inline CommandResult run_rdea_in(const std::filesystem::path& cwd, const std::string& args) {
+  const std::string command =
+      (cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ") + std::string(RDEA_EXE) + " " + args + " 2>&1";
   CommandResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -56,6 +57,9 @@ inline CommandResult run_rdea(const std::string& args) {
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }
+
+/// Runs `rdea ARGS` in the current directory.
+inline CommandResult run_rdea(const std::string& args) { return run_rdea_in({}, args); }
 
 /// Result lines of a journal written so far (start lines are {"s": i}; result lines carry "ok");
 /// a last line without its newline is still being written and does not count. 0 if no journal.

@@ -3,6 +3,7 @@
 #include "tests/support.hpp"
 
 using rdea::test::run_rdea;
+using rdea::test::run_rdea_in;
 
 TEST_CASE("cli: --version, --help and a missing subcommand") {
   const auto version = run_rdea("--version");
@@ -83,12 +84,19 @@ TEST_CASE("cli: report rewrites the figures of a finished study — a directory 
 }
 
 TEST_CASE("cli: every study shipped in studies/ validates") {
-  // Validation builds each model (dem.ucs makes or reads its packing, cached in the test's
-  // working directory: a few seconds on a clean build tree, then reused).
+  // Validation builds each model (dem.ucs makes or reads its packing, cached in the working
+  // directory: a few seconds on a clean build tree, then reused). Shipped studies name other
+  // files relative to the repository root (a calibration's /calibration/write), so they are
+  // validated from a directory that sees the root's studies/ (a link) but keeps the cache apart.
+  const std::filesystem::path root = std::filesystem::path(RDEA_TEST_TMP) / "shipped-studies";
+  std::filesystem::create_directories(root);
+  if (!std::filesystem::exists(root / "studies")) {
+    std::filesystem::create_directory_symlink(std::filesystem::path(RDEA_SOURCE_DIR) / "studies", root / "studies");
+  }
   std::size_t checked = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(std::filesystem::path(RDEA_SOURCE_DIR) / "studies")) {
     if (entry.path().extension() != ".json") continue;
-    const auto result = run_rdea("validate '" + entry.path().string() + "'");
+    const auto result = run_rdea_in(root, "validate '" + entry.path().string() + "'");
     CAPTURE(entry.path().string());
     CAPTURE(result.output);
     CHECK(result.exit_code == 0);
