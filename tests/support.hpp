@@ -2,6 +2,7 @@
 /// Helpers shared by the test suites: temporary directories, running the rdea binary, small
 /// studies of the analytic model.
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -56,6 +58,23 @@ inline CommandResult run_rdea_in(const std::filesystem::path& cwd, const std::st
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+/// Starts `rdea ARGS...` as a child process with its output discarded; returns its pid (-1 if
+/// fork failed). For tests that kill it part way.
+inline pid_t start_rdea(const std::vector<std::string>& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, 1);
+    ::dup2(devnull, 2);
+    std::vector<char*> argv{const_cast<char*>(RDEA_EXE)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(RDEA_EXE, argv.data());
+    ::_exit(127);
+  }
+  return pid;
 }
 
 /// Runs `rdea ARGS` in the current directory.

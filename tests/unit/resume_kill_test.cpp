@@ -18,15 +18,8 @@ namespace {
 /// Starts `rdea run STUDY` as a child process and SIGKILLs it once `finished` samples are in the
 /// journal. Returns how many result lines the journal held at the kill.
 std::size_t run_and_kill(const std::filesystem::path& study, const std::filesystem::path& out, std::size_t finished) {
-  const pid_t pid = ::fork();
+  const pid_t pid = test::start_rdea({"run", study.string(), "--no-figures", "--progress", "none"});
   REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    ::dup2(devnull, 1);
-    ::dup2(devnull, 2);
-    ::execl(RDEA_EXE, RDEA_EXE, "run", study.c_str(), "--no-figures", "--progress", "none", nullptr);
-    ::_exit(127);
-  }
   const auto journal = out / "journal.jsonl";
   CHECK(test::wait_for_results(journal, finished, pid));  // by progress: a busy machine only waits longer
   ::kill(pid, SIGKILL);

@@ -3,7 +3,6 @@
 // calibration killed at any moment resumes to bitwise the uninterrupted result.
 #include <doctest/doctest.h>
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -161,15 +160,8 @@ TEST_CASE("calibration: killed during any evaluation, --resume gives bitwise the
     CAPTURE(k);
     const std::string name = "killed" + std::to_string(k);
     const auto study = make(name);
-    const pid_t pid = ::fork();
+    const pid_t pid = test::start_rdea({"calibrate", study.string(), "--no-figures"});
     REQUIRE(pid >= 0);
-    if (pid == 0) {
-      const int devnull = ::open("/dev/null", O_WRONLY);
-      ::dup2(devnull, 1);
-      ::dup2(devnull, 2);
-      ::execl(RDEA_EXE, RDEA_EXE, "calibrate", study.c_str(), "--no-figures", nullptr);
-      ::_exit(127);
-    }
     const auto journal = dir / name / "calibration.jsonl";
     while (test::still_running(pid)) {  // lines of the journal beyond its header
       std::ifstream in(journal);
