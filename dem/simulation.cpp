@@ -91,6 +91,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   if (opt_.check_interval < 1) opt_.check_interval = 1;
   break_candidates_.resize(static_cast<std::size_t>(threads_));
   for (auto& c : break_candidates_) c.reserve(64);
+  if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_);
   damping_work_.assign(n, 0.0);
   x0_ = p_.x;
   max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());
@@ -595,6 +596,25 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::step() {
+  if (!tuner_) {
+    advance();
+    return;
+  }
+  const int t = tuner_->threads();
+  if (t != threads_) use_threads(t);
+  const auto t0 = std::chrono::steady_clock::now();
+  advance();
+  tuner_->record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Simulation::use_threads(int t) {
+  // Between steps every per-thread list has been consumed: clear them all, so that lists of
+  // threads the next steps do not run stay empty (process_breaks reads every list).
+  threads_ = std::clamp(t, 1, static_cast<int>(break_candidates_.size()));
+  for (auto& c : break_candidates_) c.clear();
+}
+
+void Simulation::advance() {
   if (!(dt_ > 0.0)) throw std::logic_error("Simulation::step: no stiffness limits this scene's step; call set_time_step");
   if (!started_) {
     // Forces of the initial state: no time has passed, so contacts take no shear increment.

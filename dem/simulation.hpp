@@ -4,6 +4,7 @@
 /// docs/theory.md ("DEM engine") has the equations, the step order and the units.
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/particles.hpp"
+#include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
 namespace rdea::dem {
@@ -51,6 +53,9 @@ struct SceneOptions {
   Vec3 gravity = Vec3::Zero();  ///< [m/s²]
   PlatenOptions platens;
   int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
+  /// With threads > 1: switch between them and one thread as measured step times say is faster
+  /// (dem/thread_tuner.hpp: threads sharing their cores with other work can be far slower).
+  bool adapt_threads = false;
   bool log_breaks = true;       ///< keep a BreakEvent per broken bond
   int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
   /// With hi > lo: a particle whose centre leaves this box [m] stops the run (NumericalFailure)
@@ -118,8 +123,10 @@ class Simulation {
   void set_time_step(double dt);
   [[nodiscard]] double time_step() const { return dt_; }
 
-  /// One velocity-Verlet step.
+  /// One velocity-Verlet step (on the threads the tuner picks, with SceneOptions::adapt_threads).
   void step();
+  /// The thread tuner of an adaptive scene, else null.
+  [[nodiscard]] const ThreadTuner* thread_tuner() const { return tuner_ ? &*tuner_ : nullptr; }
   void run(std::size_t steps) {
     for (std::size_t k = 0; k < steps; ++k) step();
   }
@@ -164,6 +171,8 @@ class Simulation {
   void rebuild_neighbours();
   [[nodiscard]] bool needs_rebuild() const;
   void check_finite() const;
+  void advance();  // the step itself
+  void use_threads(int t);
   /// Normal stiffness of a contact between i and j: E π R²/(r_i + r_j) by the contact rules [N/m].
   [[nodiscard]] double contact_stiffness(std::uint32_t i, std::uint32_t j) const;
   /// Elastic energy a contact between i and j would hold at their current overlap [J].
@@ -174,7 +183,8 @@ class Simulation {
   Particles p_;
   BondSet bonds_;
   SceneOptions opt_;
-  int threads_ = 1;
+  int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
+  std::optional<ThreadTuner> tuner_;
   bool fma_ = false;  // bond loops built for AVX2 + FMA (bond_loops.hpp)
   double dt_ = 0.0;
   double critical_dt_ = 0.0;

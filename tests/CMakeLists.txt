@@ -58,7 +58,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/dem_reference_test.cpp
   verification/dem_trouble_test.cpp
   verification/calibration_test.cpp
-  verification/modulus_fit_test.cpp)
+  verification/modulus_fit_test.cpp
+  verification/thread_tuner_test.cpp)
 
 rdea_add_test_suite(rdea_validation_tests validation
   main.cpp

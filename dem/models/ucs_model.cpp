@@ -151,7 +151,9 @@ uq::ComponentInfo UcsModel::info() {
   d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
       .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
                 "cores the runner leaves to the realization (execution.threads 0: more than 1 only when fewer "
-                "realizations than cores are left to run).");
+                "realizations than cores are left to run), each step on those threads or on one, whichever measured "
+                "faster (dem/thread_tuner.hpp: threads that share their cores with other work can be far slower). "
+                "A number ≥ 1: exactly that many.");
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     if (p.at("radius_min").get<double>() > p.at("radius_max").get<double>()) {
       diag.error(uq::pointer_append(path, "radius_max"), "must be >= radius_min");
@@ -392,7 +394,10 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   const std::size_t n_bonds = bonds.size();
   if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
   SceneOptions scene = scene_;
-  if (scene.threads == 0) scene.threads = static_cast<int>(input.threads);
+  if (scene.threads == 0) {  // automatic: the cores the runner leaves, used only while they are faster
+    scene.threads = static_cast<int>(input.threads);
+    scene.adapt_threads = true;
+  }
   scene.platens.strain_rate *= rate_factor;
   scene.platens.ramp_time /= rate_factor;
   Simulation sim(std::move(particles), std::move(bonds), scene);
@@ -585,6 +590,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
   out.diagnostic("threads", static_cast<double>(scene.threads));
+  if (const ThreadTuner* tuner = sim.thread_tuner()) out.diagnostic("multi_thread_share", tuner->multi_share());
   // The realization's own memory: the scene plus its field values and output curves (the packing
   // is shared by all realizations of the study).
   const double series_bytes = 8.0 * static_cast<double>(n) * (store_alpha_ ? 2.0 : 0.0) +

@@ -70,6 +70,11 @@ TEST_CASE("dem.ucs: automatic threads (the cores the runner leaves) give bitwise
   REQUIRE(b.ok);
   CHECK(diagnostic(a, "threads") == 1.0);
   CHECK(diagnostic(b, "threads") == 2.0);
+  // Automatic threads adapt (dem/thread_tuner.hpp): the run switched between 2 threads and 1
+  // (single-thread probes, then 2-thread steps) and must still equal the single-thread run bitwise.
+  const double share = diagnostic(b, "multi_thread_share");
+  CHECK(share > 0.0);
+  CHECK(share < 1.0);
   REQUIRE(a.scalars.size() == b.scalars.size());
   CHECK(std::memcmp(a.scalars.data(), b.scalars.data(), a.scalars.size() * sizeof(double)) == 0);
 }

@@ -1,0 +1,125 @@
+#pragma once
+/// Chooses, while a scene steps, between its T OpenMP threads and one. Threads that share their
+/// cores with other work can run far slower than one thread — each step has several parallel
+/// loops, and a barrier waits for whichever thread the OS has set aside (measured: 2 threads 16×
+/// slower than 1 under a competing load). A step's results are bitwise the same for any thread
+/// count (docs/theory.md, "Determinism"), so the tuner may switch between steps: it times a short
+/// window of single-threaded steps, then one of T threads (cut short as soon as T is clearly
+/// losing), keeps the faster for a while and probes again — at once if T-thread steps grow slower
+/// than a single thread was. Pure logic on measured step times, so
+/// it is tested with made-up times (tests/verification/thread_tuner_test.cpp).
+
+#include <algorithm>
+#include <cstdint>
+
+namespace rdea::dem {
+
+class ThreadTuner {
+ public:
+  /// Steps per probe window, steps between probes after T won, and the cap of that gap after a
+  /// run of losses (it doubles with each loss, so a loaded machine pays less and less for probing).
+  static constexpr int kProbeSteps = 100;
+  static constexpr std::int64_t kRunSteps = 4000, kMaxRunSteps = 128000;
+  /// A T-thread probe is abandoned once its time exceeds this factor × the single-thread time for
+  /// as many steps (after at least kMinProbe steps): T cannot win from there.
+  static constexpr double kGiveUp = 1.2;
+  static constexpr int kMinProbe = 5;
+  /// The first steps of a T-thread probe wake the pool's sleeping threads (or create them) and are
+  /// not timed: counted, they made T lose every probe on a quiet machine (2,000 particles).
+  static constexpr int kWarmup = 2;
+  /// While running on T threads, every kWatchSteps steps are compared with the single-thread time:
+  /// above kWatchLimit × it (well above the spread of step times from neighbour rebuilds and
+  /// bursts of breakage), probe again at once.
+  static constexpr int kWatchSteps = 20;
+  static constexpr double kWatchLimit = 1.5;
+
+  explicit ThreadTuner(int threads) : capacity_(std::max(1, threads)) {}
+
+  /// Threads for the next step.
+  [[nodiscard]] int threads() const { return capacity_ == 1 ? 1 : phase_ == Phase::probe_multi ? capacity_ : current_; }
+
+  /// Reports that the last step, run with threads(), took `seconds`.
+  void record(double seconds) {
+    if (capacity_ == 1) return;
+    if (current_ == capacity_ || phase_ == Phase::probe_multi) ++multi_steps_;
+    ++steps_;
+    switch (phase_) {
+      case Phase::probe_single:
+        sum_ += seconds;
+        if (++count_ == kProbeSteps) {
+          single_ = sum_ / kProbeSteps;
+          start(Phase::probe_multi);
+        }
+        break;
+      case Phase::probe_multi:
+        if (warm_ < kWarmup) {
+          ++warm_;
+          break;
+        }
+        sum_ += seconds;
+        ++count_;
+        if (count_ >= kMinProbe && sum_ > kGiveUp * single_ * count_) {
+          decide(false);
+        } else if (count_ == kProbeSteps) {
+          decide(sum_ / kProbeSteps < single_);
+        }
+        break;
+      case Phase::run:
+        if (--left_ <= 0) {
+          start(Phase::probe_single);
+        } else if (current_ == capacity_) {
+          // Watch the T-thread steps: a job that starts now must not cost the whole gap.
+          sum_ += seconds;
+          if (++count_ == kWatchSteps) {
+            if (sum_ / kWatchSteps > kWatchLimit * single_) {
+              start(Phase::probe_single);
+            } else {
+              sum_ = 0;
+              count_ = 0;
+            }
+          }
+        }
+        break;
+    }
+  }
+
+  [[nodiscard]] int capacity() const { return capacity_; }
+  /// Share of the steps so far run on all threads (a diagnostic).
+  [[nodiscard]] double multi_share() const { return steps_ == 0 ? 0.0 : static_cast<double>(multi_steps_) / static_cast<double>(steps_); }
+  [[nodiscard]] int decisions() const { return decisions_; }
+
+ private:
+  enum class Phase { probe_single, probe_multi, run };
+
+  void start(Phase p) {
+    phase_ = p;
+    sum_ = 0;
+    count_ = 0;
+    warm_ = 0;
+    if (p == Phase::probe_single) current_ = 1;
+  }
+
+  void decide(bool multi_wins) {
+    ++decisions_;
+    current_ = multi_wins ? capacity_ : 1;
+    gap_ = multi_wins ? kRunSteps : std::min(kMaxRunSteps, losses_ == 0 ? kRunSteps : 2 * gap_);
+    losses_ = multi_wins ? 0 : losses_ + 1;
+    left_ = gap_;
+    phase_ = Phase::run;
+    sum_ = 0;
+    count_ = 0;
+  }
+
+  int capacity_;
+  Phase phase_ = Phase::probe_single;
+  int current_ = 1;      ///< threads in the run phase
+  int count_ = 0;        ///< timed steps in the current probe
+  int warm_ = 0;         ///< untimed warm-up steps of a T-thread probe so far
+  double sum_ = 0;       ///< their time [s]
+  double single_ = 0;    ///< mean single-thread step of the last probe [s]
+  std::int64_t left_ = 0, gap_ = kRunSteps;
+  int losses_ = 0, decisions_ = 0;
+  std::int64_t steps_ = 0, multi_steps_ = 0;
+};
+
+}  // namespace rdea::dem
