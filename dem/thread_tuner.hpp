@@ -21,12 +21,13 @@ class ThreadTuner {
   static constexpr int kProbeSteps = 100;
   static constexpr std::int64_t kRunSteps = 4000, kMaxRunSteps = 128000;
   /// A T-thread probe is abandoned once its time exceeds this factor × the single-thread time for
-  /// as many steps (after at least kMinProbe steps): T cannot win from there.
+  /// as many steps (beyond the warm-up budget): T cannot win from there.
   static constexpr double kGiveUp = 1.2;
-  static constexpr int kMinProbe = 5;
-  /// The first steps of a T-thread probe wake the pool's sleeping threads (or create them) and are
-  /// not timed: counted, they made T lose every probe on a quiet machine (2,000 particles).
+  /// The first steps of a T-thread probe wake the pool's sleeping threads (or create them): they
+  /// are not timed for the decision (counted, they made T lose every probe on a quiet machine at
+  /// 2,000 particles), and may together cost up to kWarmBudget single-thread steps.
   static constexpr int kWarmup = 2;
+  static constexpr double kWarmBudget = 10.0;
   /// While running on T threads, every kWatchSteps steps are compared with the single-thread time:
   /// above kWatchLimit × it (well above the spread of step times from neighbour rebuilds and
   /// bursts of breakage), probe again at once.
@@ -52,17 +53,20 @@ class ThreadTuner {
         }
         break;
       case Phase::probe_multi:
+        // Give up as soon as the probe, warm-up included, has cost more than a warm-up budget
+        // plus kGiveUp × the single-thread time of its timed steps: under load one T-thread step
+        // can take a whole time slice (~80 steps' worth), so the probe must stop after one.
+        total_ += seconds;
+        if (total_ > single_ * (kWarmBudget + kGiveUp * count_)) {
+          decide(false);
+          break;
+        }
         if (warm_ < kWarmup) {
           ++warm_;
           break;
         }
         sum_ += seconds;
-        ++count_;
-        if (count_ >= kMinProbe && sum_ > kGiveUp * single_ * count_) {
-          decide(false);
-        } else if (count_ == kProbeSteps) {
-          decide(sum_ / kProbeSteps < single_);
-        }
+        if (++count_ == kProbeSteps) decide(sum_ / kProbeSteps < single_);
         break;
       case Phase::run:
         if (--left_ <= 0) {
@@ -96,6 +100,7 @@ class ThreadTuner {
     sum_ = 0;
     count_ = 0;
     warm_ = 0;
+    total_ = 0;
     if (p == Phase::probe_single) current_ = 1;
   }
 
@@ -115,6 +120,7 @@ class ThreadTuner {
   int current_ = 1;      ///< threads in the run phase
   int count_ = 0;        ///< timed steps in the current probe
   int warm_ = 0;         ///< untimed warm-up steps of a T-thread probe so far
+  double total_ = 0;     ///< all its time, warm-up included [s]
   double sum_ = 0;       ///< their time [s]
   double single_ = 0;    ///< mean single-thread step of the last probe [s]
   std::int64_t left_ = 0, gap_ = kRunSteps;

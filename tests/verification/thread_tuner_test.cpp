@@ -27,9 +27,9 @@ double drive(ThreadTuner& tuner, long steps, const std::function<double(int, lon
 
 }  // namespace
 
-TEST_CASE("thread tuner: within 10 % of the better fixed thread count, from 16x slower to 2x faster") {
+TEST_CASE("thread tuner: within 10 % of the better fixed thread count, from 80x slower to 2x faster") {
   const long steps = 40000;  // a paper-size realization
-  for (const double multi : {0.5, 0.8, 0.95, 1.05, 1.5, 4.0, 16.0}) {  // time of a 2-thread step / 1-thread step
+  for (const double multi : {0.5, 0.8, 0.95, 1.05, 1.5, 4.0, 16.0, 80.0}) {  // time of a 2-thread step / 1-thread step
     CAPTURE(multi);
     ThreadTuner tuner(2);
     const double total = drive(tuner, steps, [&](int t, long) { return t == 1 ? 1.0 : multi; });
@@ -59,7 +59,7 @@ TEST_CASE("thread tuner: follows a competing job that starts and one that ends")
 }
 
 TEST_CASE("thread tuner: the slow first steps of a T-thread probe (waking the pool) do not decide it") {
-  // Each T-thread phase starts with two steps 20x slower (threads asleep); after them T is 2x faster.
+  // Each T-thread phase starts with two steps 4x slower (threads asleep); after them T is 2x faster.
   ThreadTuner tuner(2);
   int previous = 1, since_switch = 0;
   double total = 0;
@@ -67,7 +67,7 @@ TEST_CASE("thread tuner: the slow first steps of a T-thread probe (waking the po
     const int t = tuner.threads();
     since_switch = t == previous ? since_switch + 1 : 0;
     previous = t;
-    const double time = t == 1 ? 1.0 : (since_switch < 2 ? 20.0 : 0.5);
+    const double time = t == 1 ? 1.0 : (since_switch < 2 ? 4.0 : 0.5);
     total += time;
     tuner.record(time);
   }
