@@ -24,7 +24,8 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # Left out here: the bitwise thread-count comparison of a whole dem.ucs realization (160 s under
 # this build; the release run above has it, and the DEM's threaded path runs here and under TSan
 # in the shorter determinism test).
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
+UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"

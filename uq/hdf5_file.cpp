@@ -123,6 +123,12 @@ Hdf5File::~Hdf5File() {
   if (id_ >= 0) H5Fclose(id_);
 }
 
+void Hdf5File::close() {
+  const hid_t id = id_;
+  id_ = -1;  // a failed close cannot be retried: HDF5 has already given the file up
+  if (id >= 0) check_status(H5Fclose(id), "cannot write '" + path_ + "'");
+}
+
 void Hdf5File::create_group(const std::string& path) {
   Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), "property list"), H5Pclose);
   H5Pset_create_intermediate_group(lcpl, 1);

@@ -18,6 +18,10 @@ class Hdf5File {
   Hdf5File(const Hdf5File&) = delete;
   Hdf5File& operator=(const Hdf5File&) = delete;
 
+  /// Writes what HDF5 still holds (metadata, the chunk cache) and closes the file; throws if any
+  /// of it fails, e.g. on a full disk. A writer must call it: the destructor closes silently.
+  void close();
+
   /// Creates a group (and its parents): "/outputs".
   void create_group(const std::string& path);
 

@@ -30,16 +30,23 @@ std::filesystem::path temporary_beside(const std::filesystem::path& path) {
   return path.parent_path() / name;
 }
 
-void fsync_path(const std::filesystem::path& path) {
+/// 0 or the errno of opening or syncing `path` (a disk that fills while the kernel writes back
+/// the file reports it here, ENOSPC or EIO).
+int fsync_path(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  if (fd < 0) return errno;
+  const int failed = ::fsync(fd) != 0 ? errno : 0;
+  ::close(fd);
+  return failed;
 }
 
+/// Renames the finished temporary over `path`, only once its bytes are on disk.
 void commit(const std::filesystem::path& tmp, const std::filesystem::path& path) {
-  fsync_path(tmp);
+  if (const int failed = fsync_path(tmp); failed != 0) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(failed));
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
@@ -144,10 +151,11 @@ json summarize(const std::string& study_name, const std::vector<std::string>& pa
   return summary;
 }
 
-void write_results_h5(const std::filesystem::path& path, const StudyResults& results) {
-  const auto tmp = temporary_beside(path);
+namespace {
+/// The whole of results.h5 written to `file_path`.
+void write_results_file(const std::filesystem::path& file_path, const StudyResults& results) {
   {
-    Hdf5File file(tmp, Hdf5File::Mode::create_truncate);
+    Hdf5File file(file_path, Hdf5File::Mode::create_truncate);
     const std::size_t n = results.records.size();
     file.set_attribute("/", "format", std::string("rdea-results"));
     file.set_attribute("/", "format_version", std::uint64_t{1});
@@ -266,6 +274,19 @@ void write_results_h5(const std::filesystem::path& path, const StudyResults& res
         }
       }
     }
+    file.close();  // metadata is written here: a full disk shows up now, before the rename
+  }
+}
+}  // namespace
+
+void write_results_h5(const std::filesystem::path& path, const StudyResults& results) {
+  const auto tmp = temporary_beside(path);
+  try {
+    write_results_file(tmp, results);
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error("cannot write '" + path.string() + "' (the last complete one is kept): " + e.what());
   }
   commit(tmp, path);
 }

@@ -1,6 +1,12 @@
 #include <doctest/doctest.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
@@ -77,4 +83,72 @@ TEST_CASE("results.h5: curve matrices are chunked per row and compressed, so NaN
   REQUIRE(back.size() == rows * cols);
   CHECK(back[12345] == m[12345]);
   CHECK(std::isnan(back[cols + 7]));
+}
+
+namespace {
+/// Results of n done samples of a scalar and a curve, to fill a few tens of kB of results.h5.
+StudyResults filled_results(std::size_t n, double offset) {
+  StudyResults r;
+  r.study = {{"name", "disk"}, {"seed", 3}};
+  r.seed = 3;
+  r.parameter_names = {"x1"};
+  r.outputs = {{"y", OutputKind::scalar, "Pa", "an output"}, {"curve", OutputKind::series, "Pa", "a curve"}};
+  r.records.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& s = r.records[i];
+    s.index = i;
+    s.status = SampleStatus::done;
+    s.inputs = {0.5 * static_cast<double>(i)};
+    s.scalars = {offset + std::sin(static_cast<double>(i))};
+    s.series = {{offset, std::cos(static_cast<double>(i)), 1.0 / (1.0 + static_cast<double>(i))}};
+    s.evaluations = 1;
+  }
+  r.summary = summarize("disk", r.parameter_names, r.outputs, r.records, {});
+  return r;
+}
+}  // namespace
+
+TEST_CASE("results.h5: a disk that fills at any byte of the write keeps the previous file — never a broken one") {
+  // HDF5 writes metadata when the file is closed: a close that fails must be an error, not a
+  // silent rename of a half-written temporary over the last good results.h5. Each limit runs in a
+  // child (RLIMIT_FSIZE with SIGXFSZ ignored: writes past it fail with EFBIG, as on a full disk).
+  const auto dir = rdea::test::fresh_dir("h5-full-disk");
+  const auto path = dir / "results.h5";
+  const StudyResults before = filled_results(200, 0.0), after = filled_results(200, 7.0);
+  write_results_h5(path, before);
+  const auto size = static_cast<std::size_t>(std::filesystem::file_size(path));
+  std::size_t threw = 0, wrote = 0;
+  for (std::size_t limit = 1024; limit < size + 8192; limit += 997) {
+    write_results_h5(path, before);
+    std::fflush(nullptr);
+    const pid_t pid = ::fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      ::signal(SIGXFSZ, SIG_IGN);
+      const rlimit cap{limit, limit};
+      ::setrlimit(RLIMIT_FSIZE, &cap);
+      int code = 0;
+      try {
+        write_results_h5(path, after);
+      } catch (const std::exception&) {
+        code = 3;
+      }
+      ::_exit(code);  // no exit handlers: HDF5 leaks the file whose close failed
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    REQUIRE(WIFEXITED(status));
+    const int code = WEXITSTATUS(status);
+    CAPTURE(limit);
+    CAPTURE(code);
+    REQUIRE((code == 0 || code == 3));
+    Hdf5File f(path, Hdf5File::Mode::read_only);  // readable whatever happened
+    const auto y = f.read_doubles("/outputs/y");
+    REQUIRE(y.size() == 200);
+    CHECK(y[5] == (code == 0 ? after : before).records[5].scalars[0]);
+    CHECK(f.read_doubles("/series/curve/values").size() == 200 * 3);
+    (code == 0 ? wrote : threw) += 1;
+  }
+  CHECK(threw > 0);
+  CHECK(wrote > 0);
 }
