@@ -530,49 +530,32 @@ void Simulation::set_external_force(std::uint32_t i, const Vec3& force) {
   external_.emplace_back(i, force);
 }
 
+bool Simulation::has_body_forces() const {
+  return opt_.gravity.squaredNorm() > 0.0 || (opt_.damping.type != DampingType::none && opt_.damping.coefficient != 0.0);
+}
+
+BodyForces Simulation::body_force_terms() {
+  return {p_.f.data(), p_.t.data(), p_.v.data(), p_.w.data(), p_.mass.data(), p_.inertia.data(), damping_work_.data(),
+          opt_.gravity, opt_.damping.coefficient, dt_, opt_.damping.type, opt_.rotation, opt_.gravity.squaredNorm() > 0.0};
+}
+
 void Simulation::body_forces() {
-  for (const auto& [i, force] : external_) p_.f[i] += force;
+  if (!has_body_forces()) return;
   const std::size_t n = p_.size();
-  const bool gravity = opt_.gravity.squaredNorm() > 0.0;
-  const DampingType damping = opt_.damping.type;
-  const double nu = opt_.damping.coefficient;
-  if (!gravity && (damping == DampingType::none || nu == 0.0)) return;
-  const Vec3 g = opt_.gravity;
-  const double dt = dt_;
-  const bool rot = opt_.rotation;
+  const BodyForces b = body_force_terms();
   const int T = threads_;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (gravity) p_.f[i] += p_.mass[i] * g;
-    // v is the half-step velocity here; its work over the step is F_d·v dt.
-    if (damping == DampingType::viscous) {
-      const Vec3 fd = (-nu * p_.mass[i]) * p_.v[i];
-      p_.f[i] += fd;
-      double work = -fd.dot(p_.v[i]);
-      if (rot) {
-        const Vec3 td = (-nu * p_.inertia[i]) * p_.w[i];
-        p_.t[i] += td;
-        work -= td.dot(p_.w[i]);
-      }
-      damping_work_[i] += work * dt;
-    } else if (damping == DampingType::local) {
-      double work = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double fd = -nu * std::abs(p_.f[i][a]) * (p_.v[i][a] > 0.0 ? 1.0 : (p_.v[i][a] < 0.0 ? -1.0 : 0.0));
-        p_.f[i][a] += fd;
-        work -= fd * p_.v[i][a];
-        if (rot) {
-          const double td = -nu * std::abs(p_.t[i][a]) * (p_.w[i][a] > 0.0 ? 1.0 : (p_.w[i][a] < 0.0 ? -1.0 : 0.0));
-          p_.t[i][a] += td;
-          work -= td * p_.w[i][a];
-        }
-      }
-      damping_work_[i] += work * dt;
-    }
-  }
+  for (std::size_t i = 0; i < n; ++i) b.apply(i);
 }
 
 void Simulation::compute_forces() {
+  interaction_forces();
+  PhaseClock clock(opt_.profile);
+  body_forces();
+  clock.lap(times_.other);
+}
+
+void Simulation::interaction_forces() {
   PhaseClock clock(opt_.profile);
   if (opt_.rotation) {
     bond_pass<true>();
@@ -591,7 +574,7 @@ void Simulation::compute_forces() {
   }
   clock.lap(times_.contacts);
   if (opt_.platens.enabled) platen_pass();
-  body_forces();
+  for (const auto& [i, force] : external_) p_.f[i] += force;
   clock.lap(times_.other);
 }
 
@@ -631,16 +614,24 @@ void Simulation::advance() {
   const bool rot = opt_.rotation;
   const int T = threads_;
   PhaseClock clock(opt_.profile);
+  // Hoisted pointers: through the members the compiler must reload them after every store.
+  Vec3* const x = p_.x.data();
+  Vec3* const v = p_.v.data();
+  Vec3* const w = p_.w.data();
+  Quat* const q = p_.q.data();
+  const Vec3* const f = p_.f.data();
+  const Vec3* const tq = p_.t.data();
+  const double* const inv_mass = p_.inv_mass.data();
+  const double* const inv_inertia = p_.inv_inertia.data();
   // Kick (half step) and drift.
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t i = 0; i < n; ++i) {
-    p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
-    p_.x[i] += dt * p_.v[i];
+    v[i] += (h * inv_mass[i]) * f[i];
+    x[i] += dt * v[i];
     if (rot) {
-      p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
+      w[i] += (h * inv_inertia[i]) * tq[i];
       // Exact rotation by ω dt for the half-step ω (spheres: no gyroscopic term), renormalised.
-      p_.q[i] = quaternion_from_rotation_vector(dt * p_.w[i]) * p_.q[i];
-      p_.q[i].normalize();
+      q[i] = renormalised(quaternion_from_rotation_vector(dt * w[i]) * q[i]);
     }
   }
   double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
@@ -658,18 +649,22 @@ void Simulation::advance() {
   time_ += dt;
   ++steps_;
   clock.lap(times_.integrate);
-  compute_forces();
+  interaction_forces();
   PhaseClock kick(opt_.profile);
   if (opt_.platens.enabled) {
     // Trapezoidal work of the platen forces over the platen displacement.
     platen_work_ += 0.5 * (fb_old + platen_.force_bottom) * (platen_.z_bottom - zb_old) +
                     0.5 * (ft_old + platen_.force_top) * (zt_old - platen_.z_top);
   }
-  // Second kick.
+  // Gravity and damping (they need only the particle itself) and the second kick in one pass
+  // over the particles: the same operations in the same order as compute_forces then a kick.
+  const bool body = has_body_forces();
+  const BodyForces b = body_force_terms();
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t i = 0; i < n; ++i) {
-    p_.v[i] += (h * p_.inv_mass[i]) * p_.f[i];
-    if (rot) p_.w[i] += (h * p_.inv_inertia[i]) * p_.t[i];
+    if (body) b.apply(i);
+    v[i] += (h * inv_mass[i]) * f[i];
+    if (rot) w[i] += (h * inv_inertia[i]) * tq[i];
   }
   kick.lap(times_.integrate);
   if (steps_ % static_cast<std::uint64_t>(opt_.check_interval) == 0) check_finite();

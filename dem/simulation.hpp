@@ -3,6 +3,7 @@
 /// optional rigid platens, damping and gravity. Only what the options enable is computed.
 /// docs/theory.md ("DEM engine") has the equations, the step order and the units.
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -111,6 +112,53 @@ struct PlatenState {
   [[nodiscard]] double strain() const { return 1.0 - (z_top - z_bottom) / height0; }       ///< axial, shortening + [-]
 };
 
+/// Gravity and viscous or local damping of one particle, which need nothing but that particle:
+/// the step applies them inside its second kick, compute_forces in a loop of their own.
+struct BodyForces {
+  Vec3* f;
+  Vec3* t;
+  const Vec3* v;  ///< half-step velocities: the damping's work over the step is F_d·v dt
+  const Vec3* w;
+  const double* mass;
+  const double* inertia;
+  double* damping_work;
+  Vec3 gravity;
+  double nu;  ///< damping coefficient
+  double dt;
+  DampingType damping;
+  bool rotation;
+  bool has_gravity;
+
+  /// Adds them to particle i, once every other force on it is in f[i] (local damping opposes it).
+  [[gnu::always_inline]] inline void apply(std::size_t i) const {
+    if (has_gravity) f[i] += mass[i] * gravity;
+    if (damping == DampingType::viscous) {
+      const Vec3 fd = (-nu * mass[i]) * v[i];
+      f[i] += fd;
+      double work = -fd.dot(v[i]);
+      if (rotation) {
+        const Vec3 td = (-nu * inertia[i]) * w[i];
+        t[i] += td;
+        work -= td.dot(w[i]);
+      }
+      damping_work[i] += work * dt;
+    } else if (damping == DampingType::local) {
+      double work = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double fd = -nu * std::abs(f[i][a]) * (v[i][a] > 0.0 ? 1.0 : (v[i][a] < 0.0 ? -1.0 : 0.0));
+        f[i][a] += fd;
+        work -= fd * v[i][a];
+        if (rotation) {
+          const double td = -nu * std::abs(t[i][a]) * (w[i][a] > 0.0 ? 1.0 : (w[i][a] < 0.0 ? -1.0 : 0.0));
+          t[i][a] += td;
+          work -= td * w[i][a];
+        }
+      }
+      damping_work[i] += work * dt;
+    }
+  }
+};
+
 class Simulation {
  public:
   Simulation(Particles particles, BondSet bonds, const SceneOptions& options);
@@ -144,6 +192,8 @@ class Simulation {
   [[nodiscard]] std::size_t active_contacts() const;
   [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
   [[nodiscard]] const PlatenState& platens() const { return platen_; }
+  /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
+  void set_strain_rate(double rate) { opt_.platens.strain_rate = rate; }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
   /// Heap memory this scene holds (particles, bonds, contacts, breaks, bookkeeping) [bytes].
@@ -167,7 +217,12 @@ class Simulation {
   void fresh_contacts();
   [[nodiscard]] Contact make_contact(std::uint32_t i, std::uint32_t j) const;
   void platen_pass();
+  /// Bonds, contacts, platens and external forces: everything but gravity and damping.
+  void interaction_forces();
+  /// Gravity and damping of every particle (compute_forces; the step fuses them into its kick).
   void body_forces();
+  [[nodiscard]] bool has_body_forces() const;
+  [[nodiscard]] BodyForces body_force_terms();
   void rebuild_neighbours();
   [[nodiscard]] bool needs_rebuild() const;
   void check_finite() const;

@@ -61,4 +61,14 @@ using Quat = Eigen::Quaterniond;
   return Quat(c, v.x(), v.y(), v.z());
 }
 
+/// q scaled to unit length. For the |q|² = 1 ± 1e-15 that one rotation step leaves, one Newton
+/// step for 1/√(q·q) is exact to round-off (its error is 3/8 δ²) and has none of the square root
+/// and divisions of Quat::normalize, which were a quarter of the integration's time.
+[[gnu::always_inline]] inline Quat renormalised(const Quat& q) {
+  const double n2 = q.squaredNorm();
+  if (std::abs(n2 - 1.0) > 1e-8) return q.normalized();  // set from outside, not by a step
+  const double s = 1.5 - 0.5 * n2;
+  return Quat(s * q.w(), s * q.x(), s * q.y(), s * q.z());
+}
+
 }  // namespace rdea::dem

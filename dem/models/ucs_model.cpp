@@ -114,6 +114,10 @@ uq::ComponentInfo UcsModel::info() {
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0).with_doc("Axial strain rate of the platens.");
   d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.0)
       .with_doc("Axial strain over which the platen speed ramps up from zero.");
+  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
+      .with_doc("Load this many times faster than strain_rate until the first bond breaks, then slow down to "
+                "strain_rate linearly over one elastic wave transit. Until a bond breaks the sample is linear elastic "
+                "and its state depends on the rate only through inertia (docs/accuracy-cost.md 'Loading protocol').");
   d.add("time_step", uq::ParamType::number).with_unit("s").above(0).optional()
       .with_doc("Fixed time step (the paper: 2e-7); refused if above the realization's stability limit. Absent: safety × limit.");
   d.add("time_step_safety", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
@@ -337,6 +341,7 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   store_alpha_ = p.at("store_alpha").get<bool>();
   max_energy_residual_ = p.at("max_energy_residual").get<double>();
   max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
+  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
   // Fragments of a stable run stay near the sample; a particle a sample size beyond its box is an
   // instability, and stops the realization (Simulation::check_finite).
   const Vec3 size = packing_.box.size();
@@ -442,16 +447,25 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   double young_sum = 0.0;
   for (double e : P.young) young_sum += e;
   const double transit = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(n) / density_);
-  const double per_transit = scene_.platens.strain_rate * transit;  // the realization's own rate
+  // The realization's own fastest rate.
+  const double per_transit = elastic_rate_factor_ * scene_.platens.strain_rate * transit;
   if (per_transit > max_strain_per_transit_) {
     std::ostringstream m;
     m.precision(3);
-    m << "the loading is dynamic: strain_rate " << scene_.platens.strain_rate << " /s strains the sample by " << per_transit
+    m << "the loading is dynamic: strain_rate " << scene_.platens.strain_rate << " /s";
+    if (elastic_rate_factor_ > 1.0) m << " × elastic_rate_factor " << elastic_rate_factor_;
+    m << " strains the sample by " << per_transit
       << " during one elastic wave transit (" << transit << " s), above max_strain_per_transit " << max_strain_per_transit_
       << "; lower strain_rate (or raise the limit for a dynamic test)";
     throw std::runtime_error(m.str());
   }
-  out.diagnostic("strain_per_transit", per_transit);
+  out.diagnostic("strain_per_transit", per_transit / elastic_rate_factor_);
+  // Loading protocol: elastic_rate_factor × the rate until the first break, then down to the
+  // rate linearly over one wave transit (a sudden change would launch a stress wave).
+  const double base_rate = scene.platens.strain_rate;
+  const bool fast_start = elastic_rate_factor_ > 1.0;
+  double slow_from = -1.0;  // time of the first break
+  if (fast_start) sim.set_strain_rate(elastic_rate_factor_ * base_rate);
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / scene.platens.strain_rate + 2.0 * ramp_strain_ / scene.platens.strain_rate) /
@@ -466,6 +480,13 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
       peak_strain = strain;
     }
     absorb_breaks();
+    if (fast_start) {
+      if (slow_from < 0.0 && sim.bonds().n_broken > 0) slow_from = sim.time();
+      if (slow_from >= 0.0) {
+        const double left = std::max(0.0, 1.0 - (sim.time() - slow_from) / transit);
+        sim.set_strain_rate(base_rate * (1.0 + (elastic_rate_factor_ - 1.0) * left));
+      }
+    }
     const double dratio = static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds);
     if (onset_strain < 0 && dratio >= onset_damage_) {
       onset_strain = strain;

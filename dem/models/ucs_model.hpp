@@ -60,6 +60,7 @@ class UcsModel final : public uq::Model {
   bool store_alpha_;
   double max_energy_residual_;
   double max_strain_per_transit_;
+  double elastic_rate_factor_;  ///< platen rate × this until the first bond breaks
   std::optional<std::string> vtk_dir_;
   double section_y_;      // mid-plane of the section figures [m]
   double section_half_;   // half-thickness of the section slab [m]

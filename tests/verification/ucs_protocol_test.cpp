@@ -1,0 +1,78 @@
+// dem.ucs loading protocol: elastic_rate_factor loads faster only while the sample is linear
+// elastic (no bond broken yet), so the answer stays that of the constant rate (docs/accuracy-cost.md).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+
+#include "apps/components.hpp"
+#include "tests/support.hpp"
+#include "uq/runner.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+
+namespace {
+
+json protocol_study(const std::filesystem::path& dir, double factor) {
+  return {{"name", "ucs-protocol"},
+          {"seed", 5},
+          {"sampler", {{"type", "mc"}, {"samples", 1}}},
+          {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"store_alpha", false},
+                     {"time_step", 1e-7}, {"elastic_rate_factor", factor}, {"cache_dir", (dir / "cache").string()}}},
+          {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+}
+
+struct Run {
+  uq::Evaluation e;
+  std::vector<std::string> names;
+  double scalar(const std::string& name) const {
+    const auto it = std::find(names.begin(), names.end(), name);
+    REQUIRE(it != names.end());
+    return e.scalars[static_cast<std::size_t>(it - names.begin())];
+  }
+  double diagnostic(const std::string& name) const {
+    for (const auto& [key, value] : e.diagnostics) {
+      if (key == name) return value;
+    }
+    FAIL("no diagnostic " << name);
+    return 0.0;
+  }
+};
+
+Run run(const std::filesystem::path& dir, double factor) {
+  static const auto registry = app::make_registry();
+  uq::Study study = uq::build_study(protocol_study(dir, factor), registry);
+  uq::SampleInput input;
+  input.study_seed = 5;
+  input.threads = 1;
+  return {study.model->evaluate(input), study.model->scalar_names()};
+}
+
+}  // namespace
+
+TEST_CASE("dem.ucs loading protocol: 4x faster until the first break costs fewer steps and keeps E and UCS") {
+  const auto dir = test::fresh_dir("ucs-protocol");
+  const Run slow = run(dir, 1.0), fast = run(dir, 4.0);
+  REQUIRE(slow.e.ok);
+  REQUIRE(fast.e.ok);
+  // The uniform sample breaks its first bond late (about half the peak strain): a quarter of the
+  // elastic steps saves at least a quarter of the run.
+  CHECK(fast.diagnostic("steps") < 0.75 * slow.diagnostic("steps"));
+  // Linear elastic until the first break: E (10-50 % of the UCS, inside the fast phase) differs
+  // only by the inertia of the faster loading (4 /s strains this sample by ~1e-4 per wave
+  // transit against a peak strain of ~7e-3); UCS and its strain within the ±1.5 % a single
+  // realization scatters with any change of round-off (docs/accuracy-cost.md, "DEM time step").
+  CHECK(fast.scalar("young_modulus") == doctest::Approx(slow.scalar("young_modulus")).epsilon(0.005));
+  CHECK(fast.scalar("ucs") == doctest::Approx(slow.scalar("ucs")).epsilon(0.03));
+  CHECK(fast.scalar("strain_at_ucs") == doctest::Approx(slow.scalar("strain_at_ucs")).epsilon(0.03));
+  // The platens are back at strain_rate long before the stop: same per-transit strain reported.
+  CHECK(fast.diagnostic("strain_per_transit") == slow.diagnostic("strain_per_transit"));
+}
+
+TEST_CASE("dem.ucs loading protocol: a factor that makes the loading dynamic is refused with its name") {
+  const auto dir = test::fresh_dir("ucs-protocol-dynamic");
+  const Run r = run(dir, 100.0);
+  CHECK_FALSE(r.e.ok);
+  CHECK(r.e.error.find("elastic_rate_factor 100") != std::string::npos);
+  CHECK(r.e.error.find("max_strain_per_transit") != std::string::npos);
+}
