@@ -370,17 +370,23 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
   run(input, out, kCalibrationSpeedup, &cost);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   uq::CostSample c;
-  c.seconds = cost.setup_s + kCalibrationSpeedup * std::max(0.0, wall - cost.setup_s);
+  const double stepping = std::max(0.0, wall - cost.setup_s);
   c.record_bytes = cost.record_bytes;
   c.largest_series_bytes = cost.largest_series_bytes;
-  c.detail = {{"predicted_steps", kCalibrationSpeedup * static_cast<double>(cost.steps)},
+  // Steps after the first break at kCalibrationSpeedup × the rate, those before it at
+  // cost.elastic_rate × the realization's elastic rate.
+  const double predicted = kCalibrationSpeedup * static_cast<double>(cost.steps - cost.elastic_steps) +
+                           cost.elastic_rate * static_cast<double>(cost.elastic_steps);
+  c.seconds = cost.setup_s + stepping * predicted / static_cast<double>(std::max<std::uint64_t>(cost.steps, 1));
+  c.detail = {{"predicted_steps", predicted},
               {"calibration_steps", static_cast<double>(cost.steps)},
+              {"calibration_elastic_steps", static_cast<double>(cost.elastic_steps)},
               {"calibration_stop_strain", cost.stop_strain},
               {"setup_s", cost.setup_s}};
   c.method = "the sample loaded " + std::to_string(static_cast<int>(kCalibrationSpeedup)) + "x faster (" +
              std::to_string(cost.steps) + " steps to strain " + std::to_string(cost.stop_strain) + " in " +
-             std::to_string(wall).substr(0, 5) + " s), stepping scaled by " +
-             std::to_string(static_cast<int>(kCalibrationSpeedup));
+             std::to_string(wall).substr(0, 5) + " s), stepping scaled to " + std::to_string(static_cast<long>(predicted)) +
+             " steps";
   return c;
 }
 
@@ -462,10 +468,14 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.diagnostic("strain_per_transit", per_transit / elastic_rate_factor_);
   // Loading protocol: elastic_rate_factor × the rate until the first break, then down to the
   // rate linearly over one wave transit (a sudden change would launch a stress wave).
+  // A calibration run (rate_factor > 1) loads its elastic phase at the faster of the two rates,
+  // so it is never more dynamic than either the calibration or the realization itself.
   const double base_rate = scene.platens.strain_rate;
-  const bool fast_start = elastic_rate_factor_ > 1.0;
+  const double elastic_factor = std::max(1.0, elastic_rate_factor_ / rate_factor);
+  const bool fast_start = elastic_factor > 1.0;
   double slow_from = -1.0;  // time of the first break
-  if (fast_start) sim.set_strain_rate(elastic_rate_factor_ * base_rate);
+  std::uint64_t elastic_steps = 0;
+  if (fast_start) sim.set_strain_rate(elastic_factor * base_rate);
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / scene.platens.strain_rate + 2.0 * ramp_strain_ / scene.platens.strain_rate) /
@@ -480,11 +490,12 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
       peak_strain = strain;
     }
     absorb_breaks();
+    if (elastic_steps == 0 && sim.bonds().n_broken > 0) elastic_steps = sim.steps();
     if (fast_start) {
       if (slow_from < 0.0 && sim.bonds().n_broken > 0) slow_from = sim.time();
       if (slow_from >= 0.0) {
         const double left = std::max(0.0, 1.0 - (sim.time() - slow_from) / transit);
-        sim.set_strain_rate(base_rate * (1.0 + (elastic_rate_factor_ - 1.0) * left));
+        sim.set_strain_rate(base_rate * (1.0 + (elastic_factor - 1.0) * left));
       }
     }
     const double dratio = static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds);
@@ -589,6 +600,8 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.set_series("break_mode", std::move(break_mode));
   if (cost != nullptr) {
     cost->steps = sim.steps();
+    cost->elastic_steps = elastic_steps > 0 ? elastic_steps : sim.steps();
+    cost->elastic_rate = elastic_factor * rate_factor / elastic_rate_factor_;
     cost->stop_strain = sim.platens().strain();
     // Scalars and diagnostics stay in memory per realization (about 20 + 25 values); curves go to series.bin.
     cost->record_bytes = 8.0 * 45.0 + uq::kRecordOverheadBytes;
@@ -607,6 +620,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.diagnostic("time_step", sim.time_step());
   out.diagnostic("critical_time_step", sim.critical_time_step());
   out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("elastic_steps", static_cast<double>(elastic_steps > 0 ? elastic_steps : sim.steps()));
   out.diagnostic("bonds", static_cast<double>(n_bonds));
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));

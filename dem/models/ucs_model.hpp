@@ -38,6 +38,8 @@ class UcsModel final : public uq::Model {
   struct RunCost {
     double setup_s = 0.0;       // bonds and scene built [s]
     std::uint64_t steps = 0;
+    std::uint64_t elastic_steps = 0;  // steps before the first bond broke
+    double elastic_rate = 1.0;        // the platen rate then / the full run's (elastic_rate_factor)
     double stop_strain = 0.0;
     double record_bytes = 0.0;  // outputs kept per realization [bytes]
     double largest_series_bytes = 0.0;

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <map>
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
@@ -75,4 +76,29 @@ TEST_CASE("dem.ucs loading protocol: a factor that makes the loading dynamic is 
   CHECK_FALSE(r.e.ok);
   CHECK(r.e.error.find("elastic_rate_factor 100") != std::string::npos);
   CHECK(r.e.error.find("max_strain_per_transit") != std::string::npos);
+}
+
+TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the steps of a fast-start run") {
+  // The calibration loads 5x faster; its elastic phase runs at the faster of 5x and the
+  // realization's elastic_rate_factor, and each phase's steps are scaled by its own rate ratio.
+  static const auto registry = app::make_registry();
+  const auto dir = test::fresh_dir("ucs-protocol-estimate");
+  uq::Study study = uq::build_study(protocol_study(dir, 4.0), registry);
+  uq::SampleInput input;
+  input.study_seed = 5;
+  input.threads = 1;
+  const uq::CostSample c = study.model->calibrate(input);
+  const Run full{study.model->evaluate(input), study.model->scalar_names()};
+  REQUIRE(full.e.ok);
+  std::map<std::string, double> detail(c.detail.begin(), c.detail.end());
+  // Until the first break the strain path is the same: its steps scale exactly with the rate.
+  CHECK(detail.at("calibration_elastic_steps") * 5.0 / 4.0 ==
+        doctest::Approx(full.diagnostic("elastic_steps")).epsilon(0.02));
+  // After it, 5x faster loading runs further past the peak before the stop (inertia: + 9 % of
+  // strain here), so the estimate errs on the long side; this uniform sample breaks its first
+  // bond just before the peak, the worst case for that share (the paper's breaks start at ~45 %
+  // of the peak strain).
+  const double predicted = detail.at("predicted_steps");
+  CHECK(predicted >= 0.95 * full.diagnostic("steps"));
+  CHECK(predicted <= 1.5 * full.diagnostic("steps"));
 }
