@@ -117,7 +117,9 @@ uq::ComponentInfo UcsModel::info() {
   d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
       .with_doc("Load this many times faster than strain_rate until the first bond breaks, then slow down to "
                 "strain_rate linearly over one elastic wave transit. Until a bond breaks the sample is linear elastic "
-                "and its state depends on the rate only through inertia (docs/accuracy-cost.md 'Loading protocol').");
+                "and its state depends on the rate only through inertia, but slowing down launches a wave: where the "
+                "first break falls inside the modulus range (random fields) E comes out ~1 % low at 4 "
+                "(docs/accuracy-cost.md 'Loading protocol').");
   d.add("time_step", uq::ParamType::number).with_unit("s").above(0).optional()
       .with_doc("Fixed time step (the paper: 2e-7); refused if above the realization's stability limit. Absent: safety × limit.");
   d.add("time_step_safety", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
