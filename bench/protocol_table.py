@@ -3,8 +3,8 @@
 numbers (every point the same seeds): per point the mean of each output with its 95 % t
 interval, and the paired difference from the first point (the reference protocol) with its
 95 % t interval — the same realizations differ only by the protocol, so the pairs are sharper
-than either mean. Usage: /usr/bin/python3 bench/protocol_table.py SWEEP_DIR (docs/accuracy-cost.md,
-"Loading protocol").
+than either mean. Usage: /usr/bin/python3 bench/protocol_table.py SWEEP_DIR [POINTER ...] (docs/accuracy-cost.md,
+"Loading protocol"; the pointers name the swept keys of a sweep that has not finished).
 """
 import json
 import os
@@ -29,11 +29,20 @@ def interval(x):
 
 
 sweep = sys.argv[1]
-with open(os.path.join(sweep, "summary.json")) as f:
-    summary = json.load(f)
-pointers = summary["sweep"]["parameters"]
+pointers = sys.argv[2:]  # the swept model keys, for a sweep that has not finished (no summary.json)
+if os.path.exists(os.path.join(sweep, "summary.json")):
+    with open(os.path.join(sweep, "summary.json")) as f:
+        summary = json.load(f)
+    pointers = list(summary["sweep"]["parameters"])
+    listed = summary["sweep"]["points"]
+else:  # the points' own results.h5 (checkpoints of an interrupted sweep): their done samples
+    listed = []
+    for d in sorted(x for x in os.listdir(sweep) if x.startswith("point_")):
+        with h5py.File(os.path.join(sweep, d, "results.h5"), "r") as h:
+            model = json.loads(h.attrs["study"])["model"]
+        listed.append({"dir": d, "values": {p: model.get(p.split("/")[-1]) for p in pointers}})
 points = []
-for point in summary["sweep"]["points"]:
+for point in listed:
     with h5py.File(os.path.join(sweep, point["dir"], "results.h5"), "r") as h:
         done = h["/samples/status"][:] == 1
         data = {name: h["/outputs/" + name][:] for name, *_ in OUTPUTS}
