@@ -23,10 +23,12 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
   rdea_fuzz_study rdea_fuzz_geo rdea_fuzz_results_h5
 # Left out here: the bitwise thread-count comparison of a whole dem.ucs realization (160 s under
 # this build; the release run above has it, and the DEM's threaded path runs here and under TSan
-# in the shorter determinism test).
+# in the shorter determinism test), and the two full realizations of the loading-protocol
+# comparison (220 s here; the release run has it, and the fast-start path runs here in the
+# estimate test of the same file).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 ./scripts/fuzz.sh 15
