@@ -194,6 +194,11 @@ class Simulation {
   [[nodiscard]] const PlatenState& platens() const { return platen_; }
   /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
   void set_strain_rate(double rate) { opt_.platens.strain_rate = rate; }
+  /// Strain rate [1/s] and the time its initial ramp takes [s].
+  void set_strain_rate(double rate, double ramp_time) {
+    opt_.platens.strain_rate = rate;
+    opt_.platens.ramp_time = ramp_time;
+  }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
   /// Heap memory this scene holds (particles, bonds, contacts, breaks, bookkeeping) [bytes].

@@ -375,17 +375,21 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
   const double stepping = std::max(0.0, wall - cost.setup_s);
   c.record_bytes = cost.record_bytes;
   c.largest_series_bytes = cost.largest_series_bytes;
-  // Steps after the first break at kCalibrationSpeedup × the rate, those before it at
+  // Steps after the first break at cost.speedup × the rate, those before it at
   // cost.elastic_rate × the realization's elastic rate.
-  const double predicted = kCalibrationSpeedup * static_cast<double>(cost.steps - cost.elastic_steps) +
+  const double predicted = cost.speedup * static_cast<double>(cost.steps - cost.elastic_steps) +
                            cost.elastic_rate * static_cast<double>(cost.elastic_steps);
   c.seconds = cost.setup_s + stepping * predicted / static_cast<double>(std::max<std::uint64_t>(cost.steps, 1));
   c.detail = {{"predicted_steps", predicted},
               {"calibration_steps", static_cast<double>(cost.steps)},
               {"calibration_elastic_steps", static_cast<double>(cost.elastic_steps)},
+              {"calibration_speedup", cost.speedup},
               {"calibration_stop_strain", cost.stop_strain},
               {"setup_s", cost.setup_s}};
-  c.method = "the sample loaded " + std::to_string(static_cast<int>(kCalibrationSpeedup)) + "x faster (" +
+  std::ostringstream speed;
+  speed.precision(3);
+  speed << cost.speedup;
+  c.method = "the sample loaded " + speed.str() + "x faster (" +
              std::to_string(cost.steps) + " steps to strain " + std::to_string(cost.stop_strain) + " in " +
              std::to_string(wall).substr(0, 5) + " s), stepping scaled to " + std::to_string(static_cast<long>(predicted)) +
              " steps";
@@ -411,8 +415,6 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     scene.threads = static_cast<int>(input.threads);
     scene.adapt_threads = true;
   }
-  scene.platens.strain_rate *= rate_factor;
-  scene.platens.ramp_time /= rate_factor;
   Simulation sim(std::move(particles), std::move(bonds), scene);
   if (time_step_) {
     sim.set_time_step(*time_step_);
@@ -468,20 +470,24 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
     throw std::runtime_error(m.str());
   }
   out.diagnostic("strain_per_transit", per_transit / elastic_rate_factor_);
+  // A calibration run loads rate_factor × faster, but never faster than kCalibrationPerTransit
+  // strain per wave transit: a study that is already at a fast rate is calibrated closer to it.
+  const double speedup =
+      rate_factor > 1.0 ? std::clamp(kCalibrationPerTransit / (per_transit / elastic_rate_factor_), 1.0, rate_factor) : 1.0;
+  const double base_rate = scene_.platens.strain_rate * speedup;
+  sim.set_strain_rate(base_rate, scene_.platens.ramp_time / speedup);
   // Loading protocol: elastic_rate_factor × the rate until the first break, then down to the
   // rate linearly over one wave transit (a sudden change would launch a stress wave).
-  // A calibration run (rate_factor > 1) loads its elastic phase at the faster of the two rates,
-  // so it is never more dynamic than either the calibration or the realization itself.
-  const double base_rate = scene.platens.strain_rate;
-  const double elastic_factor = std::max(1.0, elastic_rate_factor_ / rate_factor);
+  // A calibration run loads its elastic phase at the faster of its own rate and the
+  // realization's elastic rate, so it is never more dynamic than either.
+  const double elastic_factor = std::max(1.0, elastic_rate_factor_ / speedup);
   const bool fast_start = elastic_factor > 1.0;
   double slow_from = -1.0;  // time of the first break
   std::uint64_t elastic_steps = 0;
   if (fast_start) sim.set_strain_rate(elastic_factor * base_rate);
   const double pct = 100.0 / static_cast<double>(n);
   const auto max_steps = static_cast<std::uint64_t>(
-      10.0 * (max_strain_ / scene.platens.strain_rate + 2.0 * ramp_strain_ / scene.platens.strain_rate) /
-      sim.time_step());
+      10.0 * (max_strain_ / base_rate + 2.0 * ramp_strain_ / base_rate) / sim.time_step());
   while (true) {
     sim.step();
     const double strain = sim.platens().strain();
@@ -603,7 +609,8 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   if (cost != nullptr) {
     cost->steps = sim.steps();
     cost->elastic_steps = elastic_steps > 0 ? elastic_steps : sim.steps();
-    cost->elastic_rate = elastic_factor * rate_factor / elastic_rate_factor_;
+    cost->elastic_rate = elastic_factor * speedup / elastic_rate_factor_;
+    cost->speedup = speedup;
     cost->stop_strain = sim.platens().strain();
     // Scalars and diagnostics stay in memory per realization (about 20 + 25 values); curves go to series.bin.
     cost->record_bytes = 8.0 * 45.0 + uq::kRecordOverheadBytes;

@@ -30,6 +30,10 @@ class UcsModel final : public uq::Model {
   /// The realization loaded kCalibrationSpeedup × faster, its stepping time scaled back.
   [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
   static constexpr double kCalibrationSpeedup = 5.0;
+  /// The most strain per elastic wave transit a calibration run loads at (5 × the paper's 1 /s on
+  /// its 31,400-particle sample: 4.9e-4), so that it stays close enough to quasi-static for the
+  /// strain path to scale.
+  static constexpr double kCalibrationPerTransit = 5e-4;
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
@@ -40,6 +44,7 @@ class UcsModel final : public uq::Model {
     std::uint64_t steps = 0;
     std::uint64_t elastic_steps = 0;  // steps before the first bond broke
     double elastic_rate = 1.0;        // the platen rate then / the full run's (elastic_rate_factor)
+    double speedup = 1.0;             // the platen rate after it / the full run's
     double stop_strain = 0.0;
     double record_bytes = 0.0;  // outputs kept per realization [bytes]
     double largest_series_bytes = 0.0;

@@ -102,3 +102,26 @@ TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the ste
   CHECK(predicted >= 0.95 * full.diagnostic("steps"));
   CHECK(predicted <= 1.5 * full.diagnostic("steps"));
 }
+
+TEST_CASE("dem.ucs: a study already loaded fast is calibrated at most 5e-4 strain per wave transit, and still predicted") {
+  // 10 /s on the 600-particle sample strains it by 2.8e-4 per transit: 5x that (1.4e-3) would be
+  // far from quasi-static, so the calibration loads 1.76x faster instead and scales by that.
+  static const auto registry = app::make_registry();
+  const auto dir = test::fresh_dir("ucs-protocol-capped");
+  json s = protocol_study(dir, 1.0);
+  s["model"]["strain_rate"] = 10.0;
+  uq::Study study = uq::build_study(s, registry);
+  uq::SampleInput input;
+  input.study_seed = 5;
+  input.threads = 1;
+  const uq::CostSample c = study.model->calibrate(input);
+  const Run full{study.model->evaluate(input), study.model->scalar_names()};
+  REQUIRE(full.e.ok);
+  std::map<std::string, double> detail(c.detail.begin(), c.detail.end());
+  const double per_transit = full.diagnostic("strain_per_transit");
+  CAPTURE(per_transit);
+  const double expected = std::clamp(5e-4 / per_transit, 1.0, 5.0);
+  CHECK(expected < 5.0);  // the cap binds here
+  CHECK(detail.at("calibration_speedup") == doctest::Approx(expected).epsilon(1e-12));
+  CHECK(detail.at("predicted_steps") == doctest::Approx(full.diagnostic("steps")).epsilon(0.25));
+}
