@@ -3,6 +3,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <optional>
 #include <cstdio>
@@ -490,9 +491,21 @@ int run_cli(int argc, char** argv) {
       return ok;
     }
     if (validate->parsed() && sweep) {
-      std::printf("%s: ok — sweep of %zu design points over %s, each: model '%s', %zu samples\n", study_path.c_str(),
+      // The points' own sample counts: a sweep may set /sampler/samples per point.
+      std::vector<std::string> counts;
+      std::size_t total = 0;
+      for (const auto& point : sweep->points) {
+        counts.push_back(std::to_string(point.samples));
+        total += point.samples;
+      }
+      const bool same = std::all_of(sweep->points.begin(), sweep->points.end(),
+                                    [&](const uq::SweepPoint& p) { return p.samples == sweep->points.front().samples; });
+      const std::string per_point = same && !counts.empty() ? "each " + counts.front() + " samples"
+                                                          : "samples per point " + uq::join(counts) + " (" +
+                                                                std::to_string(total) + " in all)";
+      std::printf("%s: ok — sweep of %zu design points over %s, model '%s', %s\n", study_path.c_str(),
                   sweep->points.size(), uq::join(sweep->pointers).c_str(),
-                  study.resolved["model"]["type"].get<std::string>().c_str(), study.sampler->size());
+                  study.resolved["model"]["type"].get<std::string>().c_str(), per_point.c_str());
       return ok;
     }
     if (validate->parsed()) {

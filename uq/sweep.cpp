@@ -213,8 +213,10 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
     if (independent) point["seed"] = resolved["seed"].get<std::uint64_t>() + k;
     StudyOverrides point_overrides = overrides;
     point_overrides.out_dir.reset();
+    std::size_t samples = 0;
     try {
-      (void)build_study(point, registry, point_overrides);
+      const Study built = build_study(point, registry, point_overrides);
+      samples = built.sampler ? built.sampler->size() : 0;
     } catch (const InputError& e) {
       std::string where = "design point " + std::to_string(k) + " (";
       for (std::size_t j = 0; j < out.pointers.size(); ++j) {
@@ -223,7 +225,7 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
       where += ")";
       for (const auto& issue : e.issues()) diagnostics.error(issue.path, issue.message + " [in " + where + "]");
     }
-    out.points.push_back({combos[k], point});
+    out.points.push_back({combos[k], point, samples});
   }
   diagnostics.throw_if_any();
   return out;

@@ -21,6 +21,7 @@ const ParamDecl& sweep_decl();
 struct SweepPoint {
   std::vector<nlohmann::json> values;  ///< one per swept pointer
   nlohmann::json document;             ///< the study of this point: values set, /sweep removed
+  std::size_t samples = 0;              ///< its sampler's sample count (a sweep may set /sampler)
 };
 
 struct Sweep {

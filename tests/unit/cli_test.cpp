@@ -32,6 +32,23 @@ TEST_CASE("cli: list shows every kind with one-line docs — describe shows para
   CHECK(study.output.find("checkpoint_s") != std::string::npos);
 }
 
+TEST_CASE("cli: validate of a sweep that sets the sample count per point prints each point's count") {
+  // studies/paper.json sweeps /sampler/samples (500 and the uniform sample's 1): validate used to
+  // print the base study's count for every point.
+  const auto dir = rdea::test::fresh_dir("cli-validate-sweep");
+  auto study = rdea::test::linear_study(7, dir / "out");
+  study["sweep"] = {{"design", "zip"}, {"parameters", {{"/sampler/samples", {3, 1}}, {"/model/intercept", {0.0, 1.0}}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const auto mixed = run_rdea("validate '" + (dir / "study.json").string() + "'");
+  CAPTURE(mixed.output);
+  CHECK(mixed.exit_code == 0);
+  CHECK(mixed.output.find("samples per point 3, 1 (4 in all)") != std::string::npos);
+  study["sweep"]["parameters"].erase("/sampler/samples");
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const auto same = run_rdea("validate '" + (dir / "study.json").string() + "'");
+  CHECK(same.output.find("each 7 samples") != std::string::npos);
+}
+
 TEST_CASE("cli: validate accepts a good study and run writes results, summary and exit 0") {
   const auto dir = rdea::test::fresh_dir("cli-run");
   rdea::test::write_text(dir / "study.json", rdea::test::linear_study(50, dir / "out").dump());
