@@ -3,6 +3,7 @@
 /// studies of the analytic model.
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -60,14 +62,22 @@ inline CommandResult run_rdea_in(const std::filesystem::path& cwd, const std::st
   return result;
 }
 
-/// Starts `rdea ARGS...` as a child process with its output discarded; returns its pid (-1 if
-/// fork failed). For tests that kill it part way.
-inline pid_t start_rdea(const std::vector<std::string>& args) {
+/// Starts `rdea ARGS...` as a child process; returns its pid (-1 if fork failed). For tests that
+/// kill it part way. Its stdout and stderr go to `log` (empty: discarded); `file_limit` > 0 caps
+/// the size of any file it writes (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG,
+/// as on a full disk).
+inline pid_t start_rdea(const std::vector<std::string>& args, const std::filesystem::path& log = {},
+                        rlim_t file_limit = 0) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_WRONLY);
-    ::dup2(devnull, 1);
-    ::dup2(devnull, 2);
+    const int fd = log.empty() ? ::open("/dev/null", O_WRONLY) : ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    if (file_limit > 0) {
+      ::signal(SIGXFSZ, SIG_IGN);
+      const rlimit limit{file_limit, file_limit};
+      ::setrlimit(RLIMIT_FSIZE, &limit);
+    }
     std::vector<char*> argv{const_cast<char*>(RDEA_EXE)};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);

@@ -4,9 +4,7 @@
 // the results of an uninterrupted run. docs/reliability.md lists them.
 #include <doctest/doctest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,26 +27,10 @@ struct Child {
   fs::path log;
 };
 
-/// Starts `rdea ARGS...` with stdout and stderr in `log`; `file_limit` > 0 caps the size of any
-/// file it writes (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG, as on a full disk).
+/// Starts `rdea ARGS...` with stdout and stderr in `log` (test::start_rdea; `file_limit`: a full disk).
 Child start(const std::vector<std::string>& args, const fs::path& log, rlim_t file_limit = 0) {
-  Child c{::fork(), log};
+  Child c{test::start_rdea(args, log, file_limit), log};
   REQUIRE(c.pid >= 0);
-  if (c.pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    if (file_limit > 0) {
-      ::signal(SIGXFSZ, SIG_IGN);
-      rlimit limit{file_limit, file_limit};
-      ::setrlimit(RLIMIT_FSIZE, &limit);
-    }
-    std::vector<char*> argv{const_cast<char*>(RDEA_EXE)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(RDEA_EXE, argv.data());
-    ::_exit(127);
-  }
   return c;
 }
 

@@ -40,13 +40,34 @@ struct Run {
   }
 };
 
-Run run(const std::filesystem::path& dir, double factor) {
-  static const auto registry = app::make_registry();
-  uq::Study study = uq::build_study(protocol_study(dir, factor), registry);
+const uq::Registry& registry() {
+  static const auto r = app::make_registry();
+  return r;
+}
+
+uq::SampleInput sample_input() {
   uq::SampleInput input;
   input.study_seed = 5;
   input.threads = 1;
-  return {study.model->evaluate(input), study.model->scalar_names()};
+  return input;
+}
+
+Run run(const std::filesystem::path& dir, double factor) {
+  uq::Study study = uq::build_study(protocol_study(dir, factor), registry());
+  return {study.model->evaluate(sample_input()), study.model->scalar_names()};
+}
+
+/// The estimate's calibration run of study `s` (its detail) and the full realization it predicts.
+struct Estimated {
+  std::map<std::string, double> detail;
+  Run full;
+};
+Estimated estimate_and_run(const json& s) {
+  uq::Study study = uq::build_study(s, registry());
+  const uq::CostSample c = study.model->calibrate(sample_input());
+  Estimated e{{c.detail.begin(), c.detail.end()}, {study.model->evaluate(sample_input()), study.model->scalar_names()}};
+  REQUIRE(e.full.e.ok);
+  return e;
 }
 
 }  // namespace
@@ -81,16 +102,7 @@ TEST_CASE("dem.ucs loading protocol: a factor that makes the loading dynamic is 
 TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the steps of a fast-start run") {
   // The calibration loads 5x faster; its elastic phase runs at the faster of 5x and the
   // realization's elastic_rate_factor, and each phase's steps are scaled by its own rate ratio.
-  static const auto registry = app::make_registry();
-  const auto dir = test::fresh_dir("ucs-protocol-estimate");
-  uq::Study study = uq::build_study(protocol_study(dir, 4.0), registry);
-  uq::SampleInput input;
-  input.study_seed = 5;
-  input.threads = 1;
-  const uq::CostSample c = study.model->calibrate(input);
-  const Run full{study.model->evaluate(input), study.model->scalar_names()};
-  REQUIRE(full.e.ok);
-  std::map<std::string, double> detail(c.detail.begin(), c.detail.end());
+  const auto [detail, full] = estimate_and_run(protocol_study(test::fresh_dir("ucs-protocol-estimate"), 4.0));
   // Until the first break the strain path is the same: its steps scale exactly with the rate.
   CHECK(detail.at("calibration_elastic_steps") * 5.0 / 4.0 ==
         doctest::Approx(full.diagnostic("elastic_steps")).epsilon(0.02));
@@ -106,18 +118,9 @@ TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the ste
 TEST_CASE("dem.ucs: a study already loaded fast is calibrated at most 5e-4 strain per wave transit, and still predicted") {
   // 10 /s on the 600-particle sample strains it by 2.8e-4 per transit: 5x that (1.4e-3) would be
   // far from quasi-static, so the calibration loads 1.76x faster instead and scales by that.
-  static const auto registry = app::make_registry();
-  const auto dir = test::fresh_dir("ucs-protocol-capped");
-  json s = protocol_study(dir, 1.0);
+  json s = protocol_study(test::fresh_dir("ucs-protocol-capped"), 1.0);
   s["model"]["strain_rate"] = 10.0;
-  uq::Study study = uq::build_study(s, registry);
-  uq::SampleInput input;
-  input.study_seed = 5;
-  input.threads = 1;
-  const uq::CostSample c = study.model->calibrate(input);
-  const Run full{study.model->evaluate(input), study.model->scalar_names()};
-  REQUIRE(full.e.ok);
-  std::map<std::string, double> detail(c.detail.begin(), c.detail.end());
+  const auto [detail, full] = estimate_and_run(s);
   const double per_transit = full.diagnostic("strain_per_transit");
   CAPTURE(per_transit);
   const double expected = std::clamp(5e-4 / per_transit, 1.0, 5.0);
