@@ -48,6 +48,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp
   verification/convergence_test.cpp
+  verification/control_variate_test.cpp
+  verification/ucs_parameters_test.cpp
   verification/bond_test.cpp
   verification/dem_dynamics_test.cpp
   verification/contact_test.cpp

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "uq/statistics/control_variate.hpp"
 #include "uq/statistics/percentiles_statistic.hpp"
 
 namespace rdea::uq {
@@ -38,6 +39,20 @@ ParamDecl make_target_decl() {
       "Tolerance on the interval's half-width.");
   d.add("relative", ParamType::boolean).with_unit("").with_default(true).with_doc(
       "Tolerance relative to |estimate| (true) or absolute (false).");
+  d.add("control", ParamType::string).with_unit("").optional().with_doc(
+      "For statistic 'mean': a scalar output whose expectation is known exactly (control_mean); the mean is then the "
+      "control-variate estimate and its interval (the control_variate statistic), often several times narrower.");
+  d.add("control_mean", ParamType::number).with_unit("as the control").optional().with_doc(
+      "The control's exact expectation (with control).");
+  d.check([](const nlohmann::json& v, const std::string& path, const ResolveContext&, Diagnostics& diagnostics) {
+    const bool control = v.contains("control") && !v["control"].is_null();
+    const bool mean = v.contains("control_mean") && !v["control_mean"].is_null();
+    if (control && !mean) diagnostics.error(path + "/control_mean", "required with control");
+    if (mean && !control) diagnostics.error(path + "/control", "control_mean is given without a control output");
+    if (control && v.value("statistic", std::string("mean")) != "mean") {
+      diagnostics.error(path + "/control", "a control variate sharpens statistic 'mean' only");
+    }
+  });
   return d;
 }
 
@@ -60,8 +75,13 @@ ConvergenceSettings convergence_settings(const json& resolved) {
   s.batch = c["batch"].get<std::size_t>();
   s.confidence = c["confidence"].get<double>();
   for (const auto& t : c["targets"]) {
-    s.targets.push_back({t["output"].get<std::string>(), t["statistic"].get<std::string>(), t["level"].get<double>(),
-                         t["half_width"].get<double>(), t["relative"].get<bool>()});
+    ConvergenceTarget target{t["output"].get<std::string>(), t["statistic"].get<std::string>(), t["level"].get<double>(),
+                             t["half_width"].get<double>(), t["relative"].get<bool>(), "", 0.0};
+    if (t.contains("control") && !t["control"].is_null()) {
+      target.control = t["control"].get<std::string>();
+      target.control_mean = t["control_mean"].get<double>();
+    }
+    s.targets.push_back(target);
   }
   return s;
 }
@@ -72,14 +92,24 @@ json check_convergence(const ConvergenceSettings& settings, const std::vector<st
   json targets = json::array();
   bool all = true;
   for (const auto& t : settings.targets) {
-    const auto k = static_cast<std::size_t>(std::find(scalar_outputs.begin(), scalar_outputs.end(), t.output) - scalar_outputs.begin());
-    std::vector<double> v;
-    for (std::size_t i = 0; i < boundary && i < records.size(); ++i) {
-      if (records[i].status == SampleStatus::done) v.push_back(records[i].scalars[k]);
-    }
+    const auto column = [&](const std::string& name) {
+      const auto k = static_cast<std::size_t>(std::find(scalar_outputs.begin(), scalar_outputs.end(), name) -
+                                              scalar_outputs.begin());
+      std::vector<double> v;
+      for (std::size_t i = 0; i < boundary && i < records.size(); ++i) {
+        if (records[i].status == SampleStatus::done) v.push_back(records[i].scalars[k]);
+      }
+      return v;
+    };
+    std::vector<double> v = column(t.output);
     json r = {{"output", t.output}, {"statistic", t.statistic}, {"n_done", v.size()}};
     double estimate = NAN, half = INFINITY;
-    if (v.size() >= 2) {
+    if (!t.control.empty()) {
+      const auto e = control_variate_mean(column(t.control), v, t.control_mean, settings.confidence);
+      estimate = e.estimate;
+      half = e.half_width;
+      r["control"] = t.control;
+    } else if (v.size() >= 2) {
       if (t.statistic == "mean") {
         estimate = gsl_stats_mean(v.data(), 1, v.size());
         const double sd = gsl_stats_sd_m(v.data(), 1, v.size(), estimate);

@@ -19,6 +19,8 @@ struct ConvergenceTarget {
   double level = 50.0;      ///< percentile level [%] for "percentile"
   double half_width = 0.0;  ///< tolerance on the CI half-width
   bool relative = true;     ///< tolerance relative to |estimate|
+  std::string control;      ///< "mean" only: a scalar output with a known expectation (empty: none)
+  double control_mean = 0.0;  ///< its exact expectation
 };
 
 struct ConvergenceSettings {

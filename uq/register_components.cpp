@@ -3,6 +3,7 @@
 #include "uq/distributions/uniform_distribution.hpp"
 #include "uq/gsl_errors.hpp"
 #include "uq/registry.hpp"
+#include "uq/statistics/control_variate.hpp"
 #include "uq/statistics/fit_statistic.hpp"
 #include "uq/statistics/histogram_statistic.hpp"
 #include "uq/statistics/moments_statistic.hpp"
@@ -51,6 +52,12 @@ void register_components(Registry& registry) {
   registry.add_statistic(RegressionStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<RegressionStatistic>(c.params.at("x").get<std::string>(), c.params.at("y").get<std::string>(),
                                                  c.params.at("level").get<double>());
+  });
+  registry.add_statistic(ControlVariateStatistic::info(), [](const BuildContext& c) {
+    return std::make_unique<ControlVariateStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),
+                                                     c.params.at("control").get<std::string>(),
+                                                     c.params.at("control_mean").get<double>(),
+                                                     c.params.at("level").get<double>());
   });
   registry.add_statistic(HistogramStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<HistogramStatistic>(c.params.at("bins").get<std::size_t>(), c.params.at("kde_points").get<std::size_t>());

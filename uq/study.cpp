@@ -552,10 +552,14 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   if (study.model && resolved.contains("convergence")) {  // targets must be scalar outputs
     const auto outputs = study.model->scalar_names();
     for (std::size_t i = 0; i < resolved["convergence"]["targets"].size(); ++i) {
-      const std::string name = resolved["convergence"]["targets"][i]["output"].get<std::string>();
-      if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) {
-        diagnostics.error(pointer_append(pointer_append("/convergence/targets", i), "output"),
-                          "no scalar output named '" + name + "'" + did_you_mean(name, outputs) + "; outputs: " + join(outputs));
+      const json& target = resolved["convergence"]["targets"][i];
+      for (const char* key : {"output", "control"}) {
+        if (!target.contains(key) || target[key].is_null()) continue;
+        const std::string name = target[key].get<std::string>();
+        if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) {
+          diagnostics.error(pointer_append(pointer_append("/convergence/targets", i), key),
+                            "no scalar output named '" + name + "'" + did_you_mean(name, outputs) + "; outputs: " + join(outputs));
+        }
       }
     }
   }

@@ -18,6 +18,13 @@ using nlohmann::json;
 
 namespace {
 
+// Micro-parameters a sample may take from the study's /parameters (from_parameters).
+const std::vector<std::string>& bindable_keys() {
+  static const std::vector<std::string> keys{"young_modulus", "bond_strength", "friction", "tan_phi",
+                                             "poisson", "radius_multiplier", "bending_factor", "density"};
+  return keys;
+}
+
 std::optional<std::string> optional_string(const json& p, const char* key) {
   if (p.at(key).is_null()) return std::nullopt;
   return p.at(key).get<std::string>();
@@ -89,6 +96,10 @@ uq::ComponentInfo UcsModel::info() {
   d.add("poisson", uq::ParamType::number).with_unit("1").above(-1).below(0.5).with_default(0.25).with_doc("Particle Poisson ratio ν: G = E/(2(1+ν)).");
   d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
       .with_doc("tan φ of the bond: tensile strength c/tanφ, bending strength I c/(R tanφ).");
+  d.add("from_parameters", uq::ParamType::object).with_unit("").with_default(json::object())
+      .with_doc("Micro-parameters taken per sample from the study's /parameters: {model key: parameter name}, keys "
+                "among young_modulus, bond_strength, friction, tan_phi, poisson, radius_multiplier, bending_factor, "
+                "density (e.g. a Sobol' study of the micro-parameters). The value replaces the key's own.");
   // Bond conventions (docs/theory.md explains each default)
   d.add("rest_length", uq::ParamType::string).with_unit("").one_of({"initial", "sum_radii"}).with_default("initial")
       .with_doc("Stress-free length of a bond: the initial distance (the paper) or r1 + r2 (ESyS code).");
@@ -180,6 +191,19 @@ uq::ComponentInfo UcsModel::info() {
       }
       if (!used) diag.error("/fields/" + f, "is not used by the model: name it in /model/alpha_field (or young_field, ...)");
     }
+    for (const auto& [key, name] : p.at("from_parameters").items()) {
+      const std::string where = uq::pointer_append(uq::pointer_append(path, "from_parameters"), key);
+      if (std::find(bindable_keys().begin(), bindable_keys().end(), key) == bindable_keys().end()) {
+        diag.error(where, "cannot be taken from a parameter; allowed: " + uq::join(bindable_keys()));
+      } else if (!name.is_string()) {
+        diag.error(where, "must be the name of a parameter (a string)");
+      } else if (std::find(study.parameter_names.begin(), study.parameter_names.end(), name.get<std::string>()) ==
+                 study.parameter_names.end()) {
+        diag.error(where, "no parameter named '" + name.get<std::string>() + "' in /parameters" +
+                              uq::did_you_mean(name.get<std::string>(), study.parameter_names) +
+                              (study.parameter_names.empty() ? "" : "; defined: " + uq::join(study.parameter_names)));
+      }
+    }
     if (p.at("modulus_strain").get<double>() >= p.at("max_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "modulus_strain"), "must be below max_strain");
     }
@@ -222,6 +246,9 @@ uq::ComponentInfo UcsModel::info() {
       {"weak_share_onset", uq::OutputKind::scalar, "1", "share of weak particles among dispersed particles at damage onset"},
       {"weak_share_final", uq::OutputKind::scalar, "1", "share of weak particles among dispersed particles at the end"},
       {"damage_zone_alpha_mean", uq::OutputKind::scalar, "1", "mean alpha of the dispersed particles at the end"},
+      {"alpha_mean", uq::OutputKind::scalar, "1",
+       "mean alpha over the particles (the coefficient scaling E); its expectation is the field marginal's mean exactly, "
+       "so it serves as a control variate (1 for the uniform sample)"},
       {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
       {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / platen work at the end"},
@@ -344,6 +371,11 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   max_energy_residual_ = p.at("max_energy_residual").get<double>();
   max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
   elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
+  const auto& names = context.study.parameter_names;
+  for (const auto& [key, name] : p.at("from_parameters").items()) {
+    const auto at = std::find(names.begin(), names.end(), name.get<std::string>());
+    bindings_.push_back({key, static_cast<std::size_t>(at - names.begin())});
+  }
   // Fragments of a stable run stay near the sample; a particle a sample size beyond its box is an
   // instability, and stops the realization (Simulation::check_finite).
   const Vec3 size = packing_.box.size();
@@ -396,21 +428,48 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
   return c;
 }
 
+UcsModel::Material UcsModel::material(const uq::SampleInput& input) const {
+  Material m{density_, young_, strength_, friction_, bond_};
+  for (const auto& [key, index] : bindings_) {
+    const double v = index < input.parameters.size() ? input.parameters[index] : NAN;
+    const bool ok = key == "poisson" ? (v > -1.0 && v < 0.5) : key == "friction" ? v >= 0.0 : v > 0.0;
+    if (!ok || !std::isfinite(v)) {
+      std::ostringstream e;
+      e.precision(17);
+      e << "/model/from_parameters/" << key << ": the sample's value " << v << " is outside what " << key
+        << " allows (" << (key == "poisson" ? "(-1, 0.5)" : key == "friction" ? ">= 0" : "> 0") << ")";
+      throw std::runtime_error(e.str());
+    }
+    if (key == "young_modulus") m.young = v;
+    else if (key == "bond_strength") m.strength = v;
+    else if (key == "friction") m.friction = v;
+    else if (key == "tan_phi") m.bond.tan_phi = v;
+    else if (key == "poisson") m.bond.poisson = v;
+    else if (key == "radius_multiplier") m.bond.radius_multiplier = v;
+    else if (key == "bending_factor") m.bond.bending_factor = v;
+    else if (key == "density") m.density = v;
+  }
+  return m;
+}
+
 void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_factor, RunCost* cost) const {
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = packing_.centre.size();
-  Particles particles = Particles::spheres(packing_.centre, packing_.radius, density_, young_, strength_, friction_);
+  const Material mat = material(input);
+  Particles particles = Particles::spheres(packing_.centre, packing_.radius, mat.density, mat.young, mat.strength, mat.friction);
   const auto field = [&](const std::optional<std::string>& name) {
     if (!name) return std::vector<double>{};
     const auto v = input.fields->at(*name);
     return std::vector<double>(v.begin(), v.end());
   };
   const std::vector<double> ae = field(young_field_);
-  particles.set_material(ae, field(strength_field_), field(friction_field_), young_, strength_, friction_);
-  BondSet bonds = make_bonds(particles, packing_.bonds, bond_);
+  particles.set_material(ae, field(strength_field_), field(friction_field_), mat.young, mat.strength, mat.friction);
+  BondSet bonds = make_bonds(particles, packing_.bonds, mat.bond);
   const std::size_t n_bonds = bonds.size();
   if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
   SceneOptions scene = scene_;
+  scene.contacts.poisson = mat.bond.poisson;
+  scene.contacts.radius_multiplier = mat.bond.radius_multiplier;
   if (scene.threads == 0) {  // automatic: the cores the runner leaves, used only while they are faster
     scene.threads = static_cast<int>(input.threads);
     scene.adapt_threads = true;
@@ -456,7 +515,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   // crosses it (E of the realization's particles; the bonded sample's wave speed is close to it).
   double young_sum = 0.0;
   for (double e : P.young) young_sum += e;
-  const double transit = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(n) / density_);
+  const double transit = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(n) / mat.density);
   // The realization's own fastest rate.
   const double per_transit = elastic_rate_factor_ * scene_.platens.strain_rate * transit;
   if (per_transit > max_strain_per_transit_) {
@@ -564,6 +623,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.set("weak_share_onset", weak_share_onset);
   out.set("weak_share_final", dispersed_all > 0 ? static_cast<double>(dispersed_weak) / dispersed_all : 0.0);
   out.set("damage_zone_alpha_mean", zone_mean);
+  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
   out.set("fragments", static_cast<double>(frag.count));
   out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
   out.set("energy_residual", residual);

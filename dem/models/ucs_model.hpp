@@ -49,6 +49,13 @@ class UcsModel final : public uq::Model {
     double record_bytes = 0.0;  // outputs kept per realization [bytes]
     double largest_series_bytes = 0.0;
   };
+  /// The micro-parameters of one sample: the model's own, with those of from_parameters taken
+  /// from the sample's /parameters values (a value outside a key's range fails the sample).
+  struct Material {
+    double density, young, strength, friction;
+    BondOptions bond;
+  };
+  [[nodiscard]] Material material(const uq::SampleInput& input) const;
   /// The test with the platens `rate_factor` × faster than strain_rate (1: the realization itself).
   void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;
 
@@ -58,6 +65,7 @@ class UcsModel final : public uq::Model {
   double density_, young_, strength_, friction_;
   std::optional<std::string> young_field_, strength_field_, friction_field_;
   BondOptions bond_;
+  std::vector<std::pair<std::string, std::size_t>> bindings_;  ///< from_parameters: model key, parameter index
   SceneOptions scene_;
   std::optional<double> time_step_;
   double safety_;

@@ -1,0 +1,120 @@
+// dem.ucs micro-parameters taken per sample from the study's /parameters (from_parameters), and
+// the alpha_mean output that serves as a control variate.
+#include <doctest/doctest.h>
+
+#include "apps/components.hpp"
+#include "tests/support.hpp"
+#include "uq/hdf5_file.hpp"
+#include "uq/runner.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+
+namespace {
+
+const uq::Registry& registry() {
+  static const auto r = app::make_registry();
+  return r;
+}
+
+json small_ucs(const std::filesystem::path& dir, const std::string& name) {
+  return {{"name", name},
+          {"seed", 9},
+          {"sampler", {{"type", "mc"}, {"samples", 2}}},
+          {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 4.0}, {"store_alpha", false},
+                     {"cache_dir", (dir / "cache").string()}}},
+          {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+}
+
+std::vector<double> column(const std::filesystem::path& h5, const std::string& path) {
+  return uq::Hdf5File(h5, uq::Hdf5File::Mode::read_only).read_doubles(path);
+}
+
+uq::RunResult run(const json& j) {
+  uq::Study study = uq::build_study(j, registry());
+  return uq::run_study(study, uq::RunOptions::quiet());
+}
+
+}  // namespace
+
+TEST_CASE("dem.ucs from_parameters: each sample runs with its parameter values, bitwise as if they were the model's own") {
+  const auto dir = test::fresh_dir("ucs-parameters");
+  json bound = small_ucs(dir, "bound");
+  bound["parameters"] = {{"c", {{"type", "uniform"}, {"lower", 10e6}, {"upper", 16e6}}},
+                         {"t", {{"type", "uniform"}, {"lower", 0.4}, {"upper", 0.8}}},
+                         {"lam", {{"type", "uniform"}, {"lower", 0.8}, {"upper", 1.2}}}};
+  bound["model"]["from_parameters"] = {{"bond_strength", "c"}, {"tan_phi", "t"}, {"radius_multiplier", "lam"}};
+  const auto b = run(bound);
+  REQUIRE(b.n_done == 2);
+  const auto h5 = dir / "bound" / "results.h5";
+  for (std::size_t k = 0; k < 2; ++k) {
+    json fixed = small_ucs(dir, "fixed" + std::to_string(k));
+    fixed["sampler"]["samples"] = 1;
+    fixed["model"]["bond_strength"] = column(h5, "/inputs/c")[k];
+    fixed["model"]["tan_phi"] = column(h5, "/inputs/t")[k];
+    fixed["model"]["radius_multiplier"] = column(h5, "/inputs/lam")[k];
+    const auto f = run(fixed);
+    REQUIRE(f.n_done == 1);
+    const auto h = dir / ("fixed" + std::to_string(k)) / "results.h5";
+    for (const std::string out : {"ucs", "young_modulus", "strain_at_ucs"}) {
+      CHECK(column(h, "/outputs/" + out)[0] == column(h5, "/outputs/" + out)[k]);  // bitwise
+    }
+  }
+  // Different bond strengths give different strengths: the binding is used.
+  CHECK(column(h5, "/outputs/ucs")[0] != column(h5, "/outputs/ucs")[1]);
+}
+
+TEST_CASE("dem.ucs from_parameters: a key that cannot vary, or an unknown parameter, is an input error at its path") {
+  const auto dir = test::fresh_dir("ucs-parameters-bad");
+  json s = small_ucs(dir, "bad");
+  s["parameters"] = {{"c", {{"type", "uniform"}, {"lower", 10e6}, {"upper", 16e6}}}};
+  s["model"]["from_parameters"] = {{"particles", "c"}, {"bond_strength", "cc"}};
+  try {
+    uq::build_study(s, registry());
+    FAIL("expected an InputError");
+  } catch (const uq::InputError& e) {
+    REQUIRE(e.issues().size() == 2);
+    CHECK(e.issues()[0].path == "/model/from_parameters/bond_strength");
+    CHECK(e.issues()[0].message.find("no parameter named 'cc' in /parameters (did you mean 'c'?)") != std::string::npos);
+    CHECK(e.issues()[1].path == "/model/from_parameters/particles");
+    CHECK(e.issues()[1].message.find("cannot be taken from a parameter; allowed: young_modulus") != std::string::npos);
+  }
+}
+
+TEST_CASE("dem.ucs from_parameters: a sample value outside the key's range fails that sample and says why") {
+  const auto dir = test::fresh_dir("ucs-parameters-range");
+  json s = small_ucs(dir, "range");
+  s["sampler"]["samples"] = 1;
+  s["parameters"] = {{"nu", {{"type", "uniform"}, {"lower", 0.6}, {"upper", 0.7}}}};
+  s["model"]["from_parameters"] = {{"poisson", "nu"}};
+  const auto r = run(s);
+  CHECK(r.n_done == 0);
+  CHECK(r.n_failed == 1);
+  CHECK(r.summary.dump().find("/model/from_parameters/poisson: the sample's value 0.6") != std::string::npos);
+}
+
+TEST_CASE("dem.ucs alpha_mean is the particles' mean alpha (1 without a field)") {
+  const auto dir = test::fresh_dir("ucs-alpha-mean");
+  json s = small_ucs(dir, "field");
+  s["model"]["store_alpha"] = true;
+  s["model"]["alpha_field"] = "alpha";
+  s["fields"] = {{"alpha",
+                  {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.005}}},
+                   {"marginal", {{"type", "beta"}, {"a", 1.86}, {"b", 3.78}, {"mean", 1.0}, {"cov", 0.3}}}}}};
+  REQUIRE(run(s).n_done == 2);
+  const auto h = dir / "field" / "results.h5";
+  const auto alpha = column(h, "/series/alpha/values");  // 2 rows of one value per particle
+  const auto mean = column(h, "/outputs/alpha_mean");
+  REQUIRE(alpha.size() % 2 == 0);
+  const std::size_t n = alpha.size() / 2;
+  for (std::size_t k = 0; k < 2; ++k) {
+    double sum = 0;
+    for (std::size_t i = 0; i < n; ++i) sum += alpha[k * n + i];
+    CHECK(mean[k] == doctest::Approx(sum / static_cast<double>(n)).epsilon(1e-13));
+    CHECK(mean[k] != 1.0);
+  }
+  json u = small_ucs(dir, "uniform");
+  u["sampler"]["samples"] = 1;
+  REQUIRE(run(u).n_done == 1);
+  CHECK(column(dir / "uniform" / "results.h5", "/outputs/alpha_mean")[0] == 1.0);
+}
