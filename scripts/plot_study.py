@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_ucs  # noqa: E402  (the paper's figures of dem.ucs studies, scripts/plot_ucs.py)
+import plot_sensitivity  # noqa: E402  (COV x theta sweeps and Sobol' indices, scripts/plot_sensitivity.py)
 
 
 def save(fig, out, name):
@@ -119,7 +120,10 @@ def main(directory):
             written += sweep_figures(f, out)
             summary = json.loads(f.attrs["summary"])
             # Design points that are dem.ucs studies also get the paper's figures (fig2 ... fig8).
-            if plot_ucs.is_ucs_sweep(summary, directory):
+            if plot_sensitivity.is_field_sweep(summary):
+                # A COV x theta sweep (studies/sensitivity_field.json): its own figures, not the paper's per point.
+                written += plot_sensitivity.field_figures(directory, summary, out)
+            elif plot_ucs.is_ucs_sweep(summary, directory):
                 written += plot_ucs.figures_for_sweep(directory, summary, out)
             print(f"figures: {len(written)} files in {out}")
             return
@@ -177,6 +181,10 @@ def main(directory):
             written.append(save(fig, out, f"{series}"))
     if model.get("type") == "dem.ucs":
         written += plot_ucs.figures_for_study(directory, out)
+    with open(os.path.join(directory, "summary.json")) as f:
+        study_summary = json.load(f)
+    if plot_sensitivity.has_sobol(study_summary):
+        written += plot_sensitivity.main(directory)
     print(f"figures: {len(written)} files in {out}")
 
 
