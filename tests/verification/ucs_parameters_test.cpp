@@ -118,3 +118,48 @@ TEST_CASE("dem.ucs alpha_mean is the particles' mean alpha (1 without a field)")
   REQUIRE(run(u).n_done == 1);
   CHECK(column(dir / "uniform" / "results.h5", "/outputs/alpha_mean")[0] == 1.0);
 }
+
+TEST_CASE("sensitivity studies write their figures: a COV x theta sweep and a Sobol' study of micro-parameters") {
+  if (!std::filesystem::exists("/usr/bin/python3")) return;  // figures need Debian's python3-matplotlib
+  const auto dir = test::fresh_dir("sensitivity-figures");
+  json beta = {{"type", "beta"}, {"a", 1.86}, {"b", 3.78}, {"mean", 1.0}, {"cov", 0.1}};
+  json beta2 = beta;
+  beta2["cov"] = 0.3;
+  json field = small_ucs(dir, "field");
+  field["sampler"]["samples"] = 4;
+  field["fields"] = {{"alpha", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.005}}}, {"marginal", beta}}}};
+  field["model"]["alpha_field"] = "alpha";
+  field["statistics"] = json::array({{{"type", "percentiles"}, {"levels", {5, 50, 95}}},
+                                     {{"type", "control_variate"}, {"outputs", {"ucs", "young_modulus", "strain_at_ucs"}},
+                                      {"control", "alpha_mean"}, {"control_mean", 1.0}}});
+  field["sweep"] = {{"design", "zip"},
+                    {"parameters",
+                     {{"/fields/alpha/marginal", {{{"type", "constant"}, {"value", 1.0}}, beta, beta, beta2, beta2}},
+                      {"/fields/alpha/kernel/theta", {0.01, 0.0, 10.0, 0.0, 10.0}},
+                      {"/sampler/samples", {1, 4, 4, 4, 4}}}}};
+  field["output"]["figures"] = true;
+  test::write_text(dir / "field.json", field.dump());
+  const auto f = test::run_rdea("run '" + (dir / "field.json").string() + "' --progress none");
+  CAPTURE(f.output);
+  REQUIRE(f.exit_code == 0);
+  for (const char* png : {"sensitivity_mean_ratio", "sensitivity_cov", "sensitivity_ucs_percentiles", "sensitivity_heatmaps"}) {
+    CHECK(std::filesystem::exists(dir / "field" / "figures" / (std::string(png) + ".png")));
+  }
+  const std::string tables = test::read_text(dir / "field" / "figures" / "sensitivity_tables.md");
+  CHECK(tables.find("| 0.3 | 10 m | 4 |") != std::string::npos);
+  CHECK(tables.find("## Common random numbers") != std::string::npos);
+
+  json micro = small_ucs(dir, "micro");
+  micro["parameters"] = {{"c", {{"type", "uniform"}, {"lower", 10e6}, {"upper", 16e6}}},
+                         {"E", {{"type", "uniform"}, {"lower", 2.5e9}, {"upper", 3.5e9}}}};
+  micro["model"]["from_parameters"] = {{"bond_strength", "c"}, {"young_modulus", "E"}};
+  micro["sampler"] = {{"type", "saltelli"}, {"base_samples", 4}, {"base", "mc"}};
+  micro["statistics"] = json::array({{{"type", "sobol_indices"}, {"bootstrap", 20}}});
+  micro["output"]["figures"] = true;
+  test::write_text(dir / "micro.json", micro.dump());
+  const auto m = test::run_rdea("run '" + (dir / "micro.json").string() + "' --progress none");
+  CAPTURE(m.output);
+  REQUIRE(m.exit_code == 0);
+  CHECK(std::filesystem::exists(dir / "micro" / "figures" / "sensitivity_sobol.png"));
+  CHECK(test::read_text(dir / "micro" / "figures" / "sensitivity_tables.md").find("| c |") != std::string::npos);
+}
