@@ -92,3 +92,26 @@ TEST_CASE("sobol_indices without the saltelli sampler is an input error at its p
     CHECK(e.issues()[0].message.find("needs the 'saltelli' sampler") != std::string::npos);
   }
 }
+
+TEST_CASE("Sobol' indices do not change when a constant is added to the output (a modulus in Pa: mean >> spread)") {
+  // The indices of y and y + c are the same by definition. The estimators must see it too: the
+  // variance in two passes and f_B centred in the first-order sum (uncentred, a shift by 1e9 × the
+  // spread moves S by O(c²/N) in its variance, and the one-pass variance loses every digit).
+  const std::size_t n = 64, d = 2;
+  std::vector<double> y((d + 2) * n), shifted(y.size());
+  std::uint64_t state = 7;
+  const auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) * 0x1.0p-53;
+  };
+  for (double& v : y) v = next();
+  const double c = 1e9;
+  for (std::size_t k = 0; k < y.size(); ++k) shifted[k] = y[k] + c;
+  uq::SobolIndicesStatistic stat(n, {"a", "b"}, 0, 0.95, 1);
+  const json r = stat.compute_samples(y)["sobol_indices"], s = stat.compute_samples(shifted)["sobol_indices"];
+  for (const char* p : {"a", "b"}) {
+    for (const char* kind : {"first_order", "total"}) {
+      CHECK(s[kind][p]["estimate"].get<double>() == doctest::Approx(r[kind][p]["estimate"].get<double>()).epsilon(1e-5));
+    }
+  }
+}

@@ -41,22 +41,21 @@ struct Indices {
 
 /// Estimates on the given rows (indices into the base matrices).
 Indices estimate(std::span<const double> y, std::size_t n, std::size_t d, const std::vector<std::size_t>& rows) {
-  double sum = 0.0, sum2 = 0.0;
-  for (const std::size_t r : rows) {
-    for (const double v : {y[r], y[n + r]}) {
-      sum += v;
-      sum2 += v * v;
-    }
-  }
+  double sum = 0.0;
+  for (const std::size_t r : rows) sum += y[r] + y[n + r];
   const double m = static_cast<double>(2 * rows.size());
   const double mean = sum / m;
-  const double var = sum2 / m - mean * mean;
+  double var = 0.0;  // two passes: an output whose mean dwarfs its spread (a modulus in Pa) must not cancel
+  for (const std::size_t r : rows) var += (y[r] - mean) * (y[r] - mean) + (y[n + r] - mean) * (y[n + r] - mean);
+  var /= m;
   Indices out{std::vector<double>(d), std::vector<double>(d)};
   for (std::size_t i = 0; i < d; ++i) {
     double s1 = 0.0, st = 0.0;
     for (const std::size_t r : rows) {
       const double fa = y[r], fb = y[n + r], fab = y[(2 + i) * n + r];
-      s1 += fb * (fab - fa);
+      // Saltelli (2010) with f_B centred: E[f_AB − f_A] = 0, so subtracting the mean changes the
+      // estimate by O(1/N) only, and removes the mean² term from its variance.
+      s1 += (fb - mean) * (fab - fa);
       st += (fa - fab) * (fa - fab);
     }
     const double k = static_cast<double>(rows.size());
