@@ -298,6 +298,15 @@ def write_field_tables(out, field, uniform, covs, thetas, u_ucs, u_e, estimate, 
             f"({e_ci[0] / 1e9:.4f}–{e_ci[1] / 1e9:.4f}) | {o['young_modulus']['cov']:.4f} | {100 * s:.3f} | "
             f"{o['alpha_mean']['cov']:.4f} | {theory:.4f} |" if gain is not None else
             f"| {r['cov']:g} | {theta} | {r['n']} | {ucs / 1e6:.3f} | | | {ucs / u_ucs:.3f} | {o['ucs']['cov']:.4f} | | | | | | |")
+    lines += ["", "## Young's modulus and strain at UCS: spread per point", "",
+              "| COV | θ [mm] | n | E 5 / 50 / 95 % [GPa] | COV(E) | strain at UCS 5 / 50 / 95 % [%] | COV(strain at UCS) |",
+              "|---|---|---|---|---|---|---|"]
+    for r in sorted(field, key=lambda r: (r["cov"], r["theta"])):
+        e, st = r["outputs"]["young_modulus"], r["outputs"]["strain_at_ucs"]
+        pe, ps = e["percentiles"], st["percentiles"]
+        theta = "0" if r["theta"] == 0 else ("10 m" if r["theta"] >= 1 else f"{r['theta'] * 1000:g}")
+        lines.append(f"| {r['cov']:g} | {theta} | {r['n']} | {pe['5'] / 1e9:.4f} / {pe['50'] / 1e9:.4f} / {pe['95'] / 1e9:.4f} | "
+                     f"{e['cov']:.4f} | {100 * ps['5']:.3f} / {100 * ps['50']:.3f} / {100 * ps['95']:.3f} | {st['cov']:.4f} |")
     # Common random numbers: neighbouring points share realization k's germ.
     lines += ["", "## Common random numbers: differences between neighbouring points", "",
               "| from | to | n pairs | corr | Δ mean UCS [MPa] | paired 95 % ± | unpaired 95 % ± | sharper by |",
