@@ -32,7 +32,7 @@ TEST_CASE("control variate: y exactly linear in the control gives its mean exact
   CHECK(e.plain_mean == doctest::Approx(3.0 + 2.0 * 0.44).epsilon(1e-14));
 }
 
-TEST_CASE("control variate: a control that does not vary gives the plain mean and its t interval; NaN pairs are left out") {
+TEST_CASE("control variate: a control that does not vary gives the plain mean and its t interval, and NaN pairs are left out") {
   const std::vector<double> x{1.0, 1.0, NAN, 1.0, 1.0};
   const std::vector<double> y{1.0, 2.0, 100.0, 3.0, 4.0};
   const auto e = uq::control_variate_mean(x, y, 1.0, 0.95);
