@@ -258,6 +258,7 @@ const ParamDecl& field_correlation_decl() {
 json parse_json_text(std::string_view text, const std::string& source_name) {
   // Tracks the path being parsed to report duplicate keys, which nlohmann-json (like most
   // parsers) resolves silently by keeping the last one.
+  struct TooDeep {};
   struct Frame {
     bool array = false;
     std::size_t next_index = 0;
@@ -277,6 +278,8 @@ json parse_json_text(std::string_view text, const std::string& source_name) {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:
         begin_element();
+        // Bounded here, while parsing: copying or printing a value nested 10^5 deep overflows the stack.
+        if (frames.size() >= kMaxJsonDepth) throw TooDeep{};
         frames.push_back(Frame{event == json::parse_event_t::array_start, 0, {}, {}});
         break;
       case json::parse_event_t::key: {
@@ -323,6 +326,11 @@ json parse_json_text(std::string_view text, const std::string& source_name) {
       msg << "\n    " << source_line << "\n    " << std::string(column > 0 ? column - 1 : 0, ' ') << "^";
     }
     throw InputError("", msg.str());
+  } catch (const TooDeep&) {
+    std::string path;
+    for (std::size_t i = 0; i < frames.size() && i < 4; ++i) path = pointer_append(path, token(frames[i]));
+    throw InputError(path, "JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                               " levels (a study needs fewer than 10); the value starting here is refused");
   } catch (const json::out_of_range& e) {
     // A number too large for a double (1e999): the callback has seen its key, so name the path.
     throw InputError(current_path(), "must be a finite number; got a value beyond the range of a double (" +
@@ -333,6 +341,17 @@ json parse_json_text(std::string_view text, const std::string& source_name) {
 }
 
 json read_study_file(const std::filesystem::path& path) {
+  // A study is a small text file: a device, pipe or directory (/dev/zero) would be read forever.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw InputError("", "'" + path.string() + "' is not a regular file; a study is a JSON file");
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxStudyBytes) {
+    throw InputError("", "study file '" + path.string() + "' has " + std::to_string(size) + " bytes; at most " +
+                             std::to_string(kMaxStudyBytes) + " (16 MiB) are read");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("", "cannot read study file '" + path.string() + "'");
   std::ostringstream text;

@@ -63,6 +63,11 @@ const ParamDecl& field_correlation_decl();
 
 /// Parses JSON text. A syntax error becomes an InputError naming line and column with the
 /// offending line; duplicate keys (which JSON parsers silently resolve) are reported too.
+/// Bounds on what a study file may be: larger or deeper input is refused with an InputError
+/// before it is built (it would exhaust memory or the stack).
+inline constexpr std::size_t kMaxStudyBytes = 16u << 20;
+inline constexpr std::size_t kMaxJsonDepth = 64;
+
 nlohmann::json parse_json_text(std::string_view text, const std::string& source_name);
 
 /// Reads and parses a study file (InputError if it cannot be read or parsed).

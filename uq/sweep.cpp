@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 
 #include <gsl/gsl_qrng.h>
 
@@ -188,6 +189,21 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
       combos.push_back(c);
     }
   } else {
+    // Bounded before anything is built: each point is a whole study in memory (1000 × 1000 values
+    // once took 3.5 GB and minutes before failing).
+    double points = 1.0;
+    std::string shape;
+    for (const auto& v : values) {
+      points *= static_cast<double>(v.size());
+      shape += (shape.empty() ? "" : " × ") + std::to_string(v.size());
+    }
+    if (points > static_cast<double>(kMaxSweepPoints)) {
+      std::ostringstream m;
+      m.precision(6);
+      m << "a factorial design of " << shape << " = " << points << " design points is too large (at most "
+        << kMaxSweepPoints << "): sweep fewer values, or use design 'sobol' with 'points'";
+      throw InputError("/sweep/parameters", m.str());
+    }
     combos.push_back({});
     for (const auto& v : values) {
       std::vector<std::vector<json>> next;

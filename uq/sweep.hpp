@@ -18,6 +18,9 @@ namespace rdea::uq {
 
 const ParamDecl& sweep_decl();
 
+/// The most design points a sweep may have (the sobol design's `points` has the same bound).
+inline constexpr std::size_t kMaxSweepPoints = 100000;
+
 struct SweepPoint {
   std::vector<nlohmann::json> values;  ///< one per swept pointer
   nlohmann::json document;             ///< the study of this point: values set, /sweep removed

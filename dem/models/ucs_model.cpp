@@ -18,6 +18,9 @@ using nlohmann::json;
 
 namespace {
 
+// The most points of an output curve (max_strain / strain_step): five curves of 8-byte values each.
+constexpr double kMaxCurvePoints = 1e6;
+
 // Micro-parameters a sample may take from the study's /parameters (from_parameters).
 const std::vector<std::string>& bindable_keys() {
   static const std::vector<std::string> keys{"young_modulus", "bond_strength", "friction", "tan_phi",
@@ -206,6 +209,12 @@ uq::ComponentInfo UcsModel::info() {
     }
     if (p.at("modulus_strain").get<double>() >= p.at("max_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "modulus_strain"), "must be below max_strain");
+    }
+    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > kMaxCurvePoints) {
+      diag.error(uq::pointer_append(path, "strain_step"),
+                 "gives " + std::to_string(p.at("max_strain").get<double>() / p.at("strain_step").get<double>()) +
+                     " curve points up to max_strain; at most " + std::to_string(static_cast<long>(kMaxCurvePoints)) +
+                     " (each curve is held in memory): raise strain_step or lower max_strain");
     }
     if (p.at("strain_step").get<double>() * 5 > p.at("modulus_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "strain_step"), "must be at most modulus_strain / 5 (E needs points to fit)");

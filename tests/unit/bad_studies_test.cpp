@@ -80,3 +80,42 @@ TEST_CASE("the shipped studies are valid") {
     CHECK_NOTHROW(rdea::uq::load_study(entry.path(), registry));
   }
 }
+
+TEST_CASE("input limits: 10^5-deep JSON, /dev/zero, a 17 MiB file and a 1000 x 1000 factorial sweep exit 2 with the limit named") {
+  const auto dir = rdea::test::fresh_dir("input-limits");
+  const auto validate = [](const std::filesystem::path& file) {
+    return rdea::test::run_rdea("validate '" + file.string() + "'");
+  };
+  // Nested 100,000 deep inside a value rdea copies and prints: this crashed with a stack overflow.
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  rdea::test::write_text(dir / "deep.json",
+                         R"({"name": "deep", "seed": 1, "sampler": {"type": "mc", "samples": 1}, "model": {"type": )"
+                         R"("analytic.linear", "coefficients": {}, "intercept": )" + deep + "}}");
+  const auto d = validate(dir / "deep.json");
+  CAPTURE(d.output);
+  CHECK(d.exit_code == 2);
+  CHECK(d.output.find("/model/intercept/0/0: JSON nested deeper than 64 levels") != std::string::npos);
+  const auto r = rdea::test::run_rdea("run '" + (dir / "deep.json").string() + "' --progress none");
+  CHECK(r.exit_code == 2);
+
+  const auto zero = validate("/dev/zero");  // read forever before
+  CHECK(zero.exit_code == 2);
+  CHECK(zero.output.find("'/dev/zero' is not a regular file") != std::string::npos);
+
+  rdea::test::write_text(dir / "big.json", "{\"name\": \"" + std::string(17u << 20, 'x') + "\"}");
+  const auto big = validate(dir / "big.json");
+  CHECK(big.exit_code == 2);
+  CHECK(big.output.find("at most 16777216 (16 MiB) are read") != std::string::npos);
+
+  // 10^6 design points: this took 3.5 GB and minutes before failing.
+  nlohmann::json study = rdea::test::linear_study(2, dir / "out");
+  std::vector<double> a(1000), b(1000);
+  for (std::size_t i = 0; i < 1000; ++i) a[i] = b[i] = static_cast<double>(i);
+  study["sweep"] = {{"parameters", {{"/model/intercept", a}, {"/model/coefficients/x1", b}}}};
+  rdea::test::write_text(dir / "sweep.json", study.dump());
+  const auto s = validate(dir / "sweep.json");
+  CAPTURE(s.output);
+  CHECK(s.exit_code == 2);
+  CHECK(s.output.find("/sweep/parameters: a factorial design of 1000 × 1000 = 1e+06 design points is too large (at most 100000)") !=
+        std::string::npos);
+}
