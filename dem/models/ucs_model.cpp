@@ -210,11 +210,12 @@ uq::ComponentInfo UcsModel::info() {
     if (p.at("modulus_strain").get<double>() >= p.at("max_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "modulus_strain"), "must be below max_strain");
     }
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > kMaxCurvePoints) {
-      diag.error(uq::pointer_append(path, "strain_step"),
-                 "gives " + std::to_string(p.at("max_strain").get<double>() / p.at("strain_step").get<double>()) +
-                     " curve points up to max_strain; at most " + std::to_string(static_cast<long>(kMaxCurvePoints)) +
-                     " (each curve is held in memory): raise strain_step or lower max_strain");
+    if (const double points = p.at("max_strain").get<double>() / p.at("strain_step").get<double>(); points > kMaxCurvePoints) {
+      std::ostringstream m;
+      m.precision(3);
+      m << "gives " << points << " curve points up to max_strain; at most " << static_cast<long>(kMaxCurvePoints)
+        << " (each curve is held in memory): raise strain_step or lower max_strain";
+      diag.error(uq::pointer_append(path, "strain_step"), m.str());
     }
     if (p.at("strain_step").get<double>() * 5 > p.at("modulus_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "strain_step"), "must be at most modulus_strain / 5 (E needs points to fit)");
