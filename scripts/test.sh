@@ -25,10 +25,13 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # this build; the release run above has it, and the DEM's threaded path runs here and under TSan
 # in the shorter determinism test), and the two full realizations of the loading-protocol
 # comparison (220 s here; the release run has it, and the fast-start path runs here in the
-# estimate test of the same file).
+# estimate test of the same file). Also left out: the sensitivity-figures test (17 + 16 small
+# realizations and the Python figures: >600 s under this build; its C++ paths — control
+# variates, from_parameters — run here in their own fast tests) and the two whole-study
+# from_parameters / alpha_mean comparisons (60-80 s each here; the release run has them).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 ./scripts/fuzz.sh 15
