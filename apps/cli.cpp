@@ -500,10 +500,10 @@ int run_cli(int argc, char** argv) {
       }
       const bool same = std::all_of(sweep->points.begin(), sweep->points.end(),
                                     [&](const uq::SweepPoint& p) { return p.samples == sweep->points.front().samples; });
-      const std::string per_point = same && !counts.empty()
-                                        ? "each " + counts.front() + (counts.front() == "1" ? " sample" : " samples")
-                                                          : "samples per point " + uq::join(counts) + " (" +
-                                                                std::to_string(total) + " in all)";
+      const std::string per_point =
+          same && !counts.empty()
+              ? "each " + counts.front() + (counts.front() == "1" ? " sample" : " samples")
+              : "samples per point " + uq::join(counts) + " (" + std::to_string(total) + " in all)";
       std::printf("%s: ok — sweep of %zu design points over %s, model '%s', %s\n", study_path.c_str(),
                   sweep->points.size(), uq::join(sweep->pointers).c_str(),
                   study.resolved["model"]["type"].get<std::string>().c_str(), per_point.c_str());

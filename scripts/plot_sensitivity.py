@@ -260,6 +260,11 @@ def field_figures(directory, summary, out):
     return files
 
 
+def theta_label(theta):
+    """θ in mm for a table; 0 is independent particle values, ≥ 1 m one α per realization."""
+    return "0" if theta == 0 else (f"{theta:g} m" if theta >= 1 else f"{theta * 1000:g}")
+
+
 def paired(a, b):
     """Mean difference b − a over common realization indices: paired and unpaired 95 % half-widths."""
     keys = sorted(set(a) & set(b))
@@ -290,7 +295,7 @@ def write_field_tables(out, field, uniform, covs, thetas, u_ucs, u_e, estimate, 
         theory = (r["cov"] * math.sqrt(averaging_gamma(xyz, r["theta"] if r["theta"] < 1 else 1e3))
                   if xyz is not None else float("nan"))
         p = o["ucs"]["percentiles"]
-        theta = "0" if r["theta"] == 0 else ("10 m" if r["theta"] >= 1 else f"{r['theta'] * 1000:g}")
+        theta = theta_label(r["theta"])
         lines.append(
             f"| {r['cov']:g} | {theta} | {r['n']} | {ucs / 1e6:.3f} ({ucs_ci[0] / 1e6:.3f}–{ucs_ci[1] / 1e6:.3f}) | "
             f"{plain[0] / 1e6:.3f}–{plain[1] / 1e6:.3f} | {gain:.1f} | {ucs / u_ucs:.3f} | {o['ucs']['cov']:.4f} | "
@@ -304,7 +309,7 @@ def write_field_tables(out, field, uniform, covs, thetas, u_ucs, u_e, estimate, 
     for r in sorted(field, key=lambda r: (r["cov"], r["theta"])):
         e, st = r["outputs"]["young_modulus"], r["outputs"]["strain_at_ucs"]
         pe, ps = e["percentiles"], st["percentiles"]
-        theta = "0" if r["theta"] == 0 else ("10 m" if r["theta"] >= 1 else f"{r['theta'] * 1000:g}")
+        theta = theta_label(r["theta"])
         lines.append(f"| {r['cov']:g} | {theta} | {r['n']} | {pe['5'] / 1e9:.4f} / {pe['50'] / 1e9:.4f} / {pe['95'] / 1e9:.4f} | "
                      f"{e['cov']:.4f} | {100 * ps['5']:.3f} / {100 * ps['50']:.3f} / {100 * ps['95']:.3f} | {st['cov']:.4f} |")
     # Common random numbers: neighbouring points share realization k's germ.
@@ -319,22 +324,20 @@ def write_field_tables(out, field, uniform, covs, thetas, u_ucs, u_e, estimate, 
             cache[r["dir"]] = read_h5_outputs(r["dir"], ["ucs"])["ucs"]
         return cache[r["dir"]]
 
-    for c in covs:
+    def pair_row(key_a, key_b, label_from, label_to):
+        if key_a in by_key and key_b in by_key:
+            res = paired(ucs_of(by_key[key_a]), ucs_of(by_key[key_b]))
+            if res:
+                d, hp, hu, n, rho = res
+                lines.append(f"| {label_from} | {label_to} | {n} | {rho:.2f} | {d / 1e6:+.3f} | "
+                             f"{hp / 1e6:.3f} | {hu / 1e6:.3f} | {hu / hp:.1f} × |")
+
+    for c in covs:  # neighbouring θ at one COV, then neighbouring COV at one θ
         for a, b in zip(thetas, thetas[1:]):
-            if (c, a) in by_key and (c, b) in by_key:
-                res = paired(ucs_of(by_key[(c, a)]), ucs_of(by_key[(c, b)]))
-                if res:
-                    d, hp, hu, n, rho = res
-                    lines.append(f"| COV {c:g}, θ {a * 1000:g} | θ {b * 1000:g} | {n} | {rho:.2f} | {d / 1e6:+.3f} | "
-                                 f"{hp / 1e6:.3f} | {hu / 1e6:.3f} | {hu / hp:.1f} × |")
+            pair_row((c, a), (c, b), f"COV {c:g}, θ {a * 1000:g}", f"θ {b * 1000:g}")
     for t in thetas:
         for a, b in zip(covs, covs[1:]):
-            if (a, t) in by_key and (b, t) in by_key:
-                res = paired(ucs_of(by_key[(a, t)]), ucs_of(by_key[(b, t)]))
-                if res:
-                    d, hp, hu, n, rho = res
-                    lines.append(f"| θ {t * 1000:g}, COV {a:g} | COV {b:g} | {n} | {rho:.2f} | {d / 1e6:+.3f} | "
-                                 f"{hp / 1e6:.3f} | {hu / 1e6:.3f} | {hu / hp:.1f} × |")
+            pair_row((a, t), (b, t), f"θ {t * 1000:g}, COV {a:g}", f"COV {b:g}")
     with open(os.path.join(out, "sensitivity_tables.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
