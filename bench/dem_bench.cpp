@@ -1,6 +1,7 @@
 // DEM step cost on a bonded box under platen loading, split by phase, intact and after failure
 // starts, with 1 and 2 threads. Prints a markdown table (docs/accuracy-cost.md).
 // Run: build/release/bench/rdea_dem_bench [--particles 5000,31400] [--threads 1,2] [--steps 200] [--reps 5]
+//        [--damping viscous|local|none] [--damping-coefficient 0.01 (viscous, 1/s) | 0.05 (local)]
 
 #include <algorithm>
 #include <chrono>
@@ -38,13 +39,14 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads) {
+Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads,
+                      const rdea::dem::DampingOptions& damping) {
   auto particles = rdea::dem::Particles::spheres(packing.centre, packing.radius, 2650.0, 3.1e9, strength, 0.577);
   rdea::dem::BondOptions bond;
   bond.tan_phi = 0.5;  // the dem.ucs default
   auto bonds = rdea::dem::make_bonds(particles, packing.bonds, bond);
   rdea::dem::SceneOptions o;
-  o.damping = {rdea::dem::DampingType::viscous, 0.01};
+  o.damping = damping;
   o.platens.enabled = true;
   o.platens.strain_rate = strain_rate;
   o.threads = threads;
@@ -94,6 +96,8 @@ int main(int argc, char** argv) {
   int steps = 200;
   int reps = 5;
   std::string cache = "cache/packings";
+  rdea::dem::DampingOptions damping{rdea::dem::DampingType::viscous, 0.01};
+  double coefficient = -1.0;
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string key = argv[a];
     if (key == "--particles") sizes = parse_list(argv[a + 1]);
@@ -101,10 +105,17 @@ int main(int argc, char** argv) {
     else if (key == "--steps") steps = std::atoi(argv[a + 1]);
     else if (key == "--reps") reps = std::atoi(argv[a + 1]);
     else if (key == "--cache") cache = argv[a + 1];
+    else if (key == "--damping") damping.type = rdea::dem::parse_damping(argv[a + 1]);
+    else if (key == "--damping-coefficient") coefficient = std::atof(argv[a + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
     }
+  }
+  if (coefficient >= 0.0) {
+    damping.coefficient = coefficient;
+  } else {
+    damping.coefficient = damping.type == rdea::dem::DampingType::local ? 0.05 : 0.01;
   }
   std::printf("| particles | phase | threads | intact bonds | contacts | ms/step | ns/bond update (bond phase) | "
               "10^6 particle-steps/s | bonds ms | neighbours ms | contacts ms | integrate+other ms |\n");
@@ -117,14 +128,14 @@ int main(int argc, char** argv) {
     rdea::dem::reorder_for_locality(packing);
     for (long threads : thread_counts) {
       {
-        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads));
+        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads), damping);
         sim.run(50);  // warm-up: first forces, first neighbour list
         row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
       {
         // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
         // near the peak of a UCS test; contacts are active and bonds keep breaking.
-        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads));
+        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping);
         while (sim.bonds().n_broken < sim.bonds().size() / 20 && sim.platens().strain() < 0.05) sim.run(50);
         row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }

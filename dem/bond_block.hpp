@@ -23,29 +23,36 @@ struct BondBlock {
   double exact[W];  // 1: compute this bond with the scalar kernel (a double, so the whole block is one vector width)
 };
 
-/// Bonds k0 .. k0 + W − 1 (lanes past l.end repeat the last bond and are ignored).
+/// Bonds k0 .. k0 + W − 1 of pack k0 / kBondPack (k0 a multiple of W; lanes past the last bond
+/// repeat it and are ignored).
 template <std::size_t W>
 [[gnu::always_inline]] inline void bond_block(const BondLoop& l, std::size_t k0, BondBlock<W>& o) {
+  static_assert(kBondPack % W == 0, "a block lies inside one pack");
+  const BondPack& P = l.packs[k0 / kBondPack];
+  const std::size_t o0 = k0 % kBondPack;
   alignas(64) double dx[W], dy[W], dz[W];
   alignas(64) double aw[W], ax[W], ay[W], az[W];  // q_i
   alignas(64) double bw[W], bx[W], by[W], bz[W];  // q_j
-  alignas(64) double rest[W], kn[W], ks[W], kb[W], kt[W], ifn[W], ifs[W], imb[W], imt[W], rx[W], ry[W], rz[W];
-  for (std::size_t w = 0; w < W; ++w) {  // gather (scalar loads)
-    const std::size_t k = k0 + w < l.end ? k0 + w : l.end - 1;
-    const BondConstants& c = l.bonds[k];
-    const Vec3& xi = l.x[c.i];
-    const Vec3& xj = l.x[c.j];
+  for (std::size_t w = 0; w < W; ++w) {  // gather the two ends (scalar loads)
+    const Vec3& xi = l.x[P.i[o0 + w]];
+    const Vec3& xj = l.x[P.j[o0 + w]];
     dx[w] = xj.x() - xi.x();
     dy[w] = xj.y() - xi.y();
     dz[w] = xj.z() - xi.z();
-    const Quat& qi = l.q[c.i];
-    const Quat& qj = l.q[c.j];
+    const Quat& qi = l.q[P.i[o0 + w]];
+    const Quat& qj = l.q[P.j[o0 + w]];
     aw[w] = qi.w(); ax[w] = qi.x(); ay[w] = qi.y(); az[w] = qi.z();
     bw[w] = qj.w(); bx[w] = qj.x(); by[w] = qj.y(); bz[w] = qj.z();
-    rest[w] = c.rest; kn[w] = c.kn; ks[w] = c.ks; kb[w] = c.kb; kt[w] = c.kt;
-    ifn[w] = c.inv_fn_max; ifs[w] = c.inv_fs_max; imb[w] = c.inv_mb_max; imt[w] = c.inv_mt_max;
-    rx[w] = c.ref.x(); ry[w] = c.ref.y(); rz[w] = c.ref.z();
   }
+  const double* const rest = P.rest + o0;
+  const double* const kn = P.kn + o0;
+  const double* const rad = P.radius + o0;
+  const double* const e = P.kn_per_strength + o0;
+  const double* const rx = P.ref_x + o0;
+  const double* const ry = P.ref_y + o0;
+  const double* const rz = P.ref_z + o0;
+  const double g = l.law.shear_ratio, bq = l.law.bend_quarter, tphi = l.law.tan_phi;
+  const double bend_bound = 4.0 * bq * tphi;  // f_b tanφ
 #pragma omp simd
   for (std::size_t w = 0; w < W; ++w) {
     const double dist = std::sqrt(dx[w] * dx[w] + dy[w] * dy[w] + dz[w] * dz[w]);
@@ -80,27 +87,32 @@ template <std::size_t W>
     const double thx = f * px, thy = f * py, thz = f * pz;
     const double twist = thx * nx + thy * ny + thz * nz;
     const double bnx = thx - twist * nx, bny = thy - twist * ny, bnz = thz - twist * nz;
-    // Forces and moments.
+    // Forces and moments (k_s, k_b, k_t from k_n, R̄ and BondLaw: bonds.hpp BondPack).
     const double fn = kn[w] * dn;
-    const double fsx = -ks[w] * sx, fsy = -ks[w] * sy, fsz = -ks[w] * sz;  // shear force on j
+    const double ks = g * kn[w];
+    const double r2kn = kn[w] * rad[w] * rad[w];
+    const double kb = bq * r2kn, kt = 0.5 * g * r2kn;
+    const double fsx = -ks * sx, fsy = -ks * sy, fsz = -ks * sz;  // shear force on j
     o.fx[w] = fn * nx - fsx;
     o.fy[w] = fn * ny - fsy;
     o.fz[w] = fn * nz - fsz;
     const double h = -0.5 * dist;
     const double msx = h * (ny * fsz - nz * fsy), msy = h * (nz * fsx - nx * fsz), msz = h * (nx * fsy - ny * fsx);
-    const double mtw = kt[w] * twist;
-    const double mbx = kb[w] * bnx + mtw * nx, mby = kb[w] * bny + mtw * ny, mbz = kb[w] * bnz + mtw * nz;
+    const double mtw = kt * twist;
+    const double mbx = kb * bnx + mtw * nx, mby = kb * bny + mtw * ny, mbz = kb * bnz + mtw * nz;
     o.tix[w] = msx + mbx;
     o.tiy[w] = msy + mby;
     o.tiz[w] = msz + mbz;
     o.tjx[w] = msx - mbx;
     o.tjy[w] = msy - mby;
     o.tjz[w] = msz - mbz;
-    // L1 bound of the criterion (|v|₂ ≤ |v|₁); NaN fails both comparisons and flags the lane.
-    const double bound = fn * ifn[w] + ks[w] * (std::abs(sx) + std::abs(sy) + std::abs(sz)) * ifs[w] +
-                         kb[w] * (std::abs(bnx) + std::abs(bny) + std::abs(bnz)) * imb[w] +
-                         kt[w] * std::abs(twist) * imt[w];
-    o.exact[w] = (bound < 1.0 && s2 < 0.0025) ? 0.0 : 1.0;
+    // L1 bound of the criterion (|v|₂ ≤ |v|₁), its four terms over e = k_n/(A c); NaN fails both
+    // comparisons and flags the lane. The margin covers the rounding of this bound against the
+    // scalar kernel's exact criterion, which decides every flagged lane.
+    const double bound =
+        e[w] * (tphi * dn + g * (std::abs(sx) + std::abs(sy) + std::abs(sz)) +
+                rad[w] * (bend_bound * (std::abs(bnx) + std::abs(bny) + std::abs(bnz)) + g * std::abs(twist)));
+    o.exact[w] = (bound < 1.0 - 1e-9 && s2 < 0.0025) ? 0.0 : 1.0;
   }
 }
 

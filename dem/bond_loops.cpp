@@ -61,14 +61,16 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
   BondBlock<W> o;
   for (std::size_t k0 = l.begin; k0 < l.end; k0 += W) {
     block_kernel(l, k0, o);
+    const BondPack& P = l.packs[k0 / kBondPack];
+    const std::size_t o0 = k0 % kBondPack;
     const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
     for (std::size_t w = 0; w < lanes; ++w) {
       const std::size_t k = k0 + w;
       if (l.broken[k] != 0U) continue;
-      const BondConstants& c = l.bonds[k];
+      const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
       Vec3 fi, tI, tJ;
       if (o.exact[w] != 0.0) {
-        const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], fi, tI, tJ);
+        const double crit = kernel(l.bonds[k], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
         if (!(crit < 1.0)) {
           l.candidates->push_back(static_cast<std::uint32_t>(k));
           continue;
@@ -79,10 +81,10 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
         tJ = {o.tjx[w], o.tjy[w], o.tjz[w]};
       }
       if constexpr (Scatter) {
-        f[c.i] += fi;
-        f[c.j] -= fi;
-        t[c.i] += tI;
-        t[c.j] += tJ;
+        f[i] += fi;
+        f[j] -= fi;
+        t[i] += tI;
+        t[j] += tJ;
       } else {
         force[k] = fi;
         ti[k] = tI;

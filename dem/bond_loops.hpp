@@ -17,10 +17,12 @@ namespace rdea::dem {
 
 /// Thread ranges start at multiples of this many bonds (a multiple of every SIMD block width), so
 /// every bond has the same lane with any thread count.
-inline constexpr std::size_t kBondBlock = 8;
+inline constexpr std::size_t kBondBlock = kBondPack;
 
 struct BondLoop {
-  const BondConstants* bonds;
+  const BondConstants* bonds;  ///< the scalar kernel's record (flagged lanes, no rotation)
+  const BondPack* packs;       ///< the SIMD kernel's (bonds.hpp)
+  BondLaw law;
   const std::uint8_t* broken;
   const Vec3* x;
   const Quat* q;

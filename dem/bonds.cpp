@@ -13,6 +13,29 @@ std::string pair_name(std::uint32_t a, std::uint32_t b) {
   return "bond (" + std::to_string(a) + ", " + std::to_string(b) + ")";
 }
 
+std::vector<BondPack> pack_bonds(const std::vector<BondConstants>& constants, const std::vector<double>& radii,
+                                 const std::vector<double>& strengths) {
+  const std::size_t m = constants.size();
+  std::vector<BondPack> packs((m + kBondPack - 1) / kBondPack);
+  for (std::size_t p = 0; p < packs.size(); ++p) {
+    BondPack& b = packs[p];
+    for (std::size_t w = 0; w < kBondPack; ++w) {
+      const std::size_t k = std::min(p * kBondPack + w, m - 1);  // the tail repeats the last bond
+      const BondConstants& c = constants[k];
+      b.i[w] = c.i;
+      b.j[w] = c.j;
+      b.rest[w] = c.rest;
+      b.kn[w] = c.kn;
+      b.radius[w] = radii[k];
+      b.kn_per_strength[w] = strengths[k];
+      b.ref_x[w] = c.ref.x();
+      b.ref_y[w] = c.ref.y();
+      b.ref_z[w] = c.ref.z();
+    }
+  }
+  return packs;
+}
+
 }  // namespace
 
 RestLength parse_rest_length(const std::string& name) {
@@ -88,6 +111,9 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
 
   BondSet set;
   set.constants.reserve(sorted.size());
+  std::vector<double> radii, strengths;  // R̄ and k_n/(A c) per bond, for the packs
+  radii.reserve(sorted.size());
+  strengths.reserve(sorted.size());
   const double pi = std::numbers::pi;
   for (auto [i, j] : sorted) {
     const Vec3 d = particles.x[j] - particles.x[i];
@@ -134,8 +160,12 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
     qm.normalize();
     b.ref = qm.conjugate() * (d / L);
     set.constants.push_back(b);
+    radii.push_back(R);
+    strengths.push_back(b.kn / (A * c));
   }
   const std::size_t m = set.constants.size();
+  set.law = {1.0 / (2.0 * (1.0 + options.poisson)), 0.25 * options.bending_factor, options.tan_phi};
+  set.packs = pack_bonds(set.constants, radii, strengths);
   set.broken.assign(m, 0);
   set.force.assign(m, Vec3::Zero());
   set.torque_i.assign(m, Vec3::Zero());

@@ -4,6 +4,7 @@
 /// docs/theory.md ("Parallel bond") gives every formula and the reason for each default.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,8 +49,8 @@ struct BondOptions {
   PairRule strength_rule = PairRule::mean;   ///< c of the bond from c₁, c₂
 };
 
-/// Per-bond constants, derived once from the particles (one cache line and a half per bond;
-/// the force loop reads them in order).
+/// Per-bond constants, derived once from the particles (one cache line and a half per bond):
+/// the scalar kernel's record; the SIMD loop reads the smaller BondPack.
 struct BondConstants {
   std::uint32_t i, j;  ///< particle indices, i < j
   double rest;         ///< rest length of the normal spring [m]
@@ -62,6 +63,33 @@ struct BondConstants {
   double inv_mb_max;   ///< 1/M_b,max, M_b,max = I c / (R̄ tanφ) [1/(N·m)]
   double inv_mt_max;   ///< 1/M_t,max, M_t,max = J c / R̄ [1/(N·m)]
   Vec3 ref;            ///< bond direction in the pair's mid frame at creation (unit)
+};
+
+/// The bond-wide ratios of the force law (BondOptions), with which the SIMD kernel derives k_s,
+/// k_b, k_t and the strength bound from k_n, R̄ and k_n/(A c) per bond (BondPack).
+struct BondLaw {
+  double shear_ratio = 0.4;    ///< G/E = 1/(2(1+ν)): k_s = ratio·k_n, k_t = ratio·k_n R̄²/2
+  double bend_quarter = 0.125; ///< bending factor/4: k_b = factor·E I/L = (factor/4) k_n R̄²
+  double tan_phi = 1.0;
+};
+
+/// Bonds per BondPack: the SIMD block width of the AVX2 kernel and the granule of thread ranges.
+inline constexpr std::size_t kBondPack = 8;
+
+/// What the SIMD force loop reads of kBondPack consecutive bonds, one array per quantity (vector
+/// loads instead of a gather from BondConstants) and 64 bytes per bond instead of 104: the loop
+/// streams every bond's constants each step, so their size is memory traffic. The other
+/// constants follow from these and BondLaw (docs/theory.md "Parallel bond"):
+/// k_s = (G/E)k_n, k_b = (f_b/4)k_n R̄², k_t = (G/E)k_n R̄²/2, and the criterion's terms are
+/// e·tanφ·δ_n, e·(G/E)|δ_s|, e·f_b·tanφ·R̄|θ_b|, e·(G/E)·R̄|θ_t| with e = k_n/(A c) [1/m].
+/// Lanes past the last bond repeat it (they are computed and ignored).
+struct alignas(64) BondPack {
+  std::uint32_t i[kBondPack], j[kBondPack];
+  double rest[kBondPack];          ///< [m]
+  double kn[kBondPack];            ///< [N/m]
+  double radius[kBondPack];        ///< R̄ [m]
+  double kn_per_strength[kBondPack];  ///< e = k_n/(A c) = 1/(F_s,max/k_n) [1/m]
+  double ref_x[kBondPack], ref_y[kBondPack], ref_z[kBondPack];
 };
 
 /// One broken bond, logged when it breaks.
@@ -77,6 +105,8 @@ struct BreakEvent {
 /// the particle → bond-end lists used to gather them in a fixed order.
 struct BondSet {
   std::vector<BondConstants> constants;
+  std::vector<BondPack> packs;  ///< the same bonds for the SIMD loop, kBondPack per pack
+  BondLaw law;
   std::vector<std::uint8_t> broken;
   std::size_t n_broken = 0;
   // Per-bond results of the last force pass: force on i (j gets −force), torques on i and j.

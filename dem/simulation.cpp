@@ -81,6 +81,9 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   if (bonds_.end_start.size() != n + 1) {
     throw std::invalid_argument("the bond set was built for another particle count");
   }
+  if (bonds_.packs.size() != (bonds_.size() + kBondPack - 1) / kBondPack) {
+    throw std::invalid_argument("the bond set has no SIMD packs for its bonds (build it with make_bonds)");
+  }
   if (opt_.damping.type == DampingType::viscous && !(opt_.damping.coefficient >= 0.0)) {
     throw std::invalid_argument("viscous damping coefficient must be >= 0 [1/s]");
   }
@@ -311,6 +314,7 @@ template <bool Rotation>
 void Simulation::bond_pass() {
   const std::size_t m = bonds_.size();
   const BondConstants* const bc = bonds_.constants.data();
+  const BondPack* const bp = bonds_.packs.data();
   const std::uint8_t* const broken = bonds_.broken.data();
   const Vec3* const x = p_.x.data();
   const Quat* const q = p_.q.data();
@@ -328,7 +332,7 @@ void Simulation::bond_pass() {
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
     break_candidates_[0].clear();
-    scatter_bond_forces<Rotation>({bc, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, fma_);
+    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, fma_);
     process_breaks<Rotation>();
     return;
   }
@@ -346,7 +350,7 @@ void Simulation::bond_pass() {
     const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    store_bond_forces<Rotation>({bc, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);
+    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);
   }
   process_breaks<Rotation>();
   // Gather per particle, bond ends in ascending order.
@@ -700,7 +704,7 @@ std::size_t heap_bytes(const V&... v) {
 std::size_t Simulation::memory_bytes() const {
   std::size_t b = heap_bytes(p_.x, p_.v, p_.q, p_.w, p_.f, p_.t, p_.radius, p_.mass, p_.inv_mass, p_.inertia,
                              p_.inv_inertia, p_.young, p_.bond_strength, p_.friction, p_.alpha);
-  b += heap_bytes(bonds_.constants, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
+  b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
                   bonds_.end_bond);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_end_start_, contact_end_, x_at_build_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,

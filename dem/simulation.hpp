@@ -143,17 +143,19 @@ struct BodyForces {
       }
       damping_work[i] += work * dt;
     } else if (damping == DampingType::local) {
+      // sign(v) from two comparisons as masks (Eigen arrays, no branch): the signs of a resting
+      // sample's velocities are random, and branches on them doubled the step's integration
+      // (docs/accuracy-cost.md "Damping"). Same values as a sign function with sign(0) = 0.
+      const auto damp = [this](const Vec3& load, const Vec3& velocity, double& work) {
+        const Eigen::Array3d l = load.array(), u = velocity.array();
+        const Eigen::Array3d sg = (u > 0.0).cast<double>() - (u < 0.0).cast<double>();
+        const Eigen::Array3d d = (-nu) * l.abs() * sg;
+        work -= (d * u).sum();
+        return Vec3((l + d).matrix());
+      };
       double work = 0.0;
-      for (int a = 0; a < 3; ++a) {
-        const double fd = -nu * std::abs(f[i][a]) * (v[i][a] > 0.0 ? 1.0 : (v[i][a] < 0.0 ? -1.0 : 0.0));
-        f[i][a] += fd;
-        work -= fd * v[i][a];
-        if (rotation) {
-          const double td = -nu * std::abs(t[i][a]) * (w[i][a] > 0.0 ? 1.0 : (w[i][a] < 0.0 ? -1.0 : 0.0));
-          t[i][a] += td;
-          work -= td * w[i][a];
-        }
-      }
+      f[i] = damp(f[i], v[i], work);
+      if (rotation) t[i] = damp(t[i], w[i], work);
       damping_work[i] += work * dt;
     }
   }

@@ -321,8 +321,8 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
 
   std::vector<std::uint8_t> broken(bonds.size(), 0);
   std::vector<std::uint32_t> candidates;
-  const rdea::dem::BondLoop loop{bonds.constants.data(), broken.data(), p.x.data(), p.q.data(), 0, bonds.size(),
-                                 &candidates};
+  const rdea::dem::BondLoop loop{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
+                                 p.q.data(), 0, bonds.size(), &candidates};
   const auto check = [&](auto& block, std::size_t width) {
     for (std::size_t k0 = 0; k0 < bonds.size(); k0 += width) {
       rdea::dem::bond_block(loop, k0, block);
