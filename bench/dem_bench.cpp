@@ -2,6 +2,10 @@
 // starts, with 1 and 2 threads. Prints a markdown table (docs/accuracy-cost.md).
 // Run: build/release/bench/rdea_dem_bench [--particles 5000,31400] [--threads 1,2] [--steps 200] [--reps 5]
 //        [--damping viscous|local|none] [--damping-coefficient 0.01 (viscous, 1/s) | 0.05 (local)]
+//        [--geo FILE.geo [--geo-scale 1e-3]] [--esys]
+// --geo times a GenGeo/ESyS packing (coordinates × geo-scale: 1e-3 for ESyS' mm) instead of the
+// generated ones; --esys takes ESyS-Particle's conventions for the side-by-side comparison
+// (../shared/peers/esys: rest length r1 + r2, tan phi 1, local damping 0.01).
 
 #include <algorithm>
 #include <chrono>
@@ -40,10 +44,14 @@ double median(std::vector<double> v) {
 }
 
 Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads,
-                      const rdea::dem::DampingOptions& damping) {
+                      const rdea::dem::DampingOptions& damping, bool esys) {
   auto particles = rdea::dem::Particles::spheres(packing.centre, packing.radius, 2650.0, 3.1e9, strength, 0.577);
   rdea::dem::BondOptions bond;
   bond.tan_phi = 0.5;  // the dem.ucs default
+  if (esys) {
+    bond.tan_phi = 1.0;
+    bond.rest_length = rdea::dem::RestLength::sum_radii;
+  }
   auto bonds = rdea::dem::make_bonds(particles, packing.bonds, bond);
   rdea::dem::SceneOptions o;
   o.damping = damping;
@@ -98,8 +106,20 @@ int main(int argc, char** argv) {
   std::string cache = "cache/packings";
   rdea::dem::DampingOptions damping{rdea::dem::DampingType::viscous, 0.01};
   double coefficient = -1.0;
-  for (int a = 1; a + 1 < argc; a += 2) {
+  std::string geo;
+  double geo_scale = 1e-3;
+  bool esys = false;
+  for (int a = 1; a < argc; a += 2) {
     const std::string key = argv[a];
+    if (key == "--esys") {
+      esys = true;
+      --a;
+      continue;
+    }
+    if (a + 1 >= argc) {
+      std::fprintf(stderr, "option %s needs a value\n", key.c_str());
+      return 2;
+    }
     if (key == "--particles") sizes = parse_list(argv[a + 1]);
     else if (key == "--threads") thread_counts = parse_list(argv[a + 1]);
     else if (key == "--steps") steps = std::atoi(argv[a + 1]);
@@ -107,11 +127,18 @@ int main(int argc, char** argv) {
     else if (key == "--cache") cache = argv[a + 1];
     else if (key == "--damping") damping.type = rdea::dem::parse_damping(argv[a + 1]);
     else if (key == "--damping-coefficient") coefficient = std::atof(argv[a + 1]);
+    else if (key == "--geo") geo = argv[a + 1];
+    else if (key == "--geo-scale") geo_scale = std::atof(argv[a + 1]);
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
     }
   }
+  if (esys && coefficient < 0.0) {
+    damping.type = rdea::dem::DampingType::local;
+    coefficient = 0.01;
+  }
+  if (!geo.empty()) sizes = {0};
   if (coefficient >= 0.0) {
     damping.coefficient = coefficient;
   } else {
@@ -121,21 +148,30 @@ int main(int argc, char** argv) {
               "10^6 particle-steps/s | bonds ms | neighbours ms | contacts ms | integrate+other ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (long n : sizes) {
-    rdea::dem::PackingSpec spec;
-    spec.particles = static_cast<std::size_t>(n);
-    spec.porosity = 0.42;  // the dem.ucs default
-    auto packing = rdea::dem::load_or_generate(spec, cache);
+    rdea::dem::Packing packing;
+    if (geo.empty()) {
+      rdea::dem::PackingSpec spec;
+      spec.particles = static_cast<std::size_t>(n);
+      spec.porosity = 0.42;  // the dem.ucs default
+      packing = rdea::dem::load_or_generate(spec, cache);
+    } else {
+      packing = rdea::dem::read_geo(geo);
+      for (auto& c : packing.centre) c *= geo_scale;
+      for (auto& r : packing.radius) r *= geo_scale;
+      packing.box.lo *= geo_scale;
+      packing.box.hi *= geo_scale;
+    }
     rdea::dem::reorder_for_locality(packing);
     for (long threads : thread_counts) {
       {
-        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads), damping);
+        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads), damping, esys);
         sim.run(50);  // warm-up: first forces, first neighbour list
         row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
       {
         // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
         // near the peak of a UCS test; contacts are active and bonds keep breaking.
-        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping);
+        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping, esys);
         while (sim.bonds().n_broken < sim.bonds().size() / 20 && sim.platens().strain() < 0.05) sim.run(50);
         row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }

@@ -18,6 +18,7 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
         "disable friction or contacts");
   }
   if (!(options.relative > 0.0)) throw std::invalid_argument("reference integration: relative tolerance must be > 0");
+  sim.finish_kick();  // the state at the end of the last Verlet step
   Particles& p = sim.p_;
   const std::size_t n = p.size();
   per_ = o.rotation ? 13 : 6;

@@ -173,6 +173,7 @@ double Simulation::compute_critical_dt() const {
 }
 
 void Simulation::set_time_step(double dt) {
+  finish_kick();  // the pending half kick belongs to the old step
   if (!(dt > 0.0) || !std::isfinite(dt)) {
     throw std::invalid_argument("time step must be finite and > 0; got " + std::to_string(dt));
   }
@@ -538,7 +539,7 @@ bool Simulation::has_body_forces() const {
   return opt_.gravity.squaredNorm() > 0.0 || (opt_.damping.type != DampingType::none && opt_.damping.coefficient != 0.0);
 }
 
-BodyForces Simulation::body_force_terms() {
+BodyForces Simulation::body_force_terms() const {
   return {p_.f.data(), p_.t.data(), p_.v.data(), p_.w.data(), p_.mass.data(), p_.inertia.data(), damping_work_.data(),
           opt_.gravity, opt_.damping.coefficient, dt_, opt_.damping.type, opt_.rotation, opt_.gravity.squaredNorm() > 0.0};
 }
@@ -553,6 +554,7 @@ void Simulation::body_forces() {
 }
 
 void Simulation::compute_forces() {
+  finish_kick();
   interaction_forces();
   PhaseClock clock(opt_.profile);
   body_forces();
@@ -627,15 +629,32 @@ void Simulation::advance() {
   const Vec3* const tq = p_.t.data();
   const double* const inv_mass = p_.inv_mass.data();
   const double* const inv_inertia = p_.inv_inertia.data();
-  // Kick (half step) and drift.
-#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    v[i] += (h * inv_mass[i]) * f[i];
-    x[i] += dt * v[i];
+  // The last step's pending gravity, damping and second half kick (finish_kick), then this
+  // step's kick (half step) and drift, in one pass: the same operations in the same order per
+  // particle as two passes, with one read of the arrays fewer. The rotations come in a loop of
+  // their own (no test per particle); body forces are applied in the first, before either kick.
+  const bool pending = kick_pending_;
+  const bool body = pending && has_body_forces();
+  const BodyForces b = body_force_terms();
+  kick_pending_ = false;
+#pragma omp parallel num_threads(T) if (T > 1)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::size_t i = 0; i < n; ++i) {
+      if (body) b.apply(i);
+      if (pending) v[i] += (h * inv_mass[i]) * f[i];
+      v[i] += (h * inv_mass[i]) * f[i];
+      x[i] += dt * v[i];
+    }
     if (rot) {
-      w[i] += (h * inv_inertia[i]) * tq[i];
-      // Exact rotation by ω dt for the half-step ω (spheres: no gyroscopic term), renormalised.
-      q[i] = renormalised(quaternion_from_rotation_vector(dt * w[i]) * q[i]);
+      // The same static schedule as above, so each thread's particles had their body forces.
+#pragma omp for schedule(static)
+      for (std::size_t i = 0; i < n; ++i) {
+        if (pending) w[i] += (h * inv_inertia[i]) * tq[i];
+        w[i] += (h * inv_inertia[i]) * tq[i];
+        // Exact rotation by ω dt for the half-step ω (spheres: no gyroscopic term), renormalised.
+        q[i] = renormalised(quaternion_from_rotation_vector(dt * w[i]) * q[i]);
+      }
     }
   }
   double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
@@ -660,8 +679,30 @@ void Simulation::advance() {
     platen_work_ += 0.5 * (fb_old + platen_.force_bottom) * (platen_.z_bottom - zb_old) +
                     0.5 * (ft_old + platen_.force_top) * (zt_old - platen_.z_top);
   }
+  // Gravity, damping and the second kick wait for the next step's first pass (or a reader).
+  kick_pending_ = true;
+  kick.lap(times_.integrate);
+  if (steps_ % static_cast<std::uint64_t>(opt_.check_interval) == 0) {
+    finish_kick();
+    check_finite();
+  }
+}
+
+void Simulation::finish_kick() const {
+  if (!kick_pending_) return;
+  kick_pending_ = false;
   // Gravity and damping (they need only the particle itself) and the second kick in one pass
   // over the particles: the same operations in the same order as compute_forces then a kick.
+  const std::size_t n = p_.size();
+  const double h = 0.5 * dt_;
+  const bool rot = opt_.rotation;
+  const int T = threads_;
+  Vec3* const v = p_.v.data();
+  Vec3* const w = p_.w.data();
+  const Vec3* const f = p_.f.data();
+  const Vec3* const tq = p_.t.data();
+  const double* const inv_mass = p_.inv_mass.data();
+  const double* const inv_inertia = p_.inv_inertia.data();
   const bool body = has_body_forces();
   const BodyForces b = body_force_terms();
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
@@ -670,8 +711,6 @@ void Simulation::advance() {
     v[i] += (h * inv_mass[i]) * f[i];
     if (rot) w[i] += (h * inv_inertia[i]) * tq[i];
   }
-  kick.lap(times_.integrate);
-  if (steps_ % static_cast<std::uint64_t>(opt_.check_interval) == 0) check_finite();
 }
 
 void Simulation::check_finite() const {
@@ -719,6 +758,7 @@ double Simulation::stored_and_kinetic() const {
 }
 
 EnergyReport Simulation::energy() const {
+  finish_kick();
   EnergyReport e;
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i) {

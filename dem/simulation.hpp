@@ -185,9 +185,16 @@ class Simulation {
 
   [[nodiscard]] double time() const { return time_; }
   [[nodiscard]] std::uint64_t steps() const { return steps_; }
-  [[nodiscard]] const Particles& particles() const { return p_; }
+  /// The particles at the end of the last step (completes its second half kick if pending).
+  [[nodiscard]] const Particles& particles() const {
+    finish_kick();
+    return p_;
+  }
   /// Direct access for setting up a scene (velocities, displacements); call compute_forces after.
-  Particles& particles() { return p_; }
+  Particles& particles() {
+    finish_kick();
+    return p_;
+  }
   [[nodiscard]] const BondSet& bonds() const { return bonds_; }
   /// The Verlet list of contact candidates (excluding pairs whose bond broke since the last build).
   [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
@@ -229,11 +236,14 @@ class Simulation {
   /// Gravity and damping of every particle (compute_forces; the step fuses them into its kick).
   void body_forces();
   [[nodiscard]] bool has_body_forces() const;
-  [[nodiscard]] BodyForces body_force_terms();
+  [[nodiscard]] BodyForces body_force_terms() const;
   void rebuild_neighbours();
   [[nodiscard]] bool needs_rebuild() const;
   void check_finite() const;
   void advance();  // the step itself
+  /// Gravity, damping and the second half kick of the last step, if still pending (the next
+  /// step fuses them into its first kick; readers of velocities call this first).
+  void finish_kick() const;
   void use_threads(int t);
   /// Normal stiffness of a contact between i and j: E π R²/(r_i + r_j) by the contact rules [N/m].
   [[nodiscard]] double contact_stiffness(std::uint32_t i, std::uint32_t j) const;
@@ -242,7 +252,9 @@ class Simulation {
   [[nodiscard]] double stored_and_kinetic() const;
   double compute_critical_dt() const;
 
-  Particles p_;
+  // Mutable: const readers complete a pending half kick (finish_kick), the state at the step's end.
+  mutable Particles p_;
+  mutable bool kick_pending_ = false;
   BondSet bonds_;
   SceneOptions opt_;
   int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
@@ -281,7 +293,7 @@ class Simulation {
   std::vector<double> wall_k_;  // particle–platen normal stiffness π E r [N/m]
 
   // Energy bookkeeping
-  std::vector<double> damping_work_;  // per particle [J]
+  mutable std::vector<double> damping_work_;  // per particle [J]
   std::vector<Vec3> x0_;              // positions at construction (gravity potential)
   std::vector<std::pair<std::uint32_t, Vec3>> external_;  // constant loads
   double initial_energy_ = 0.0;
