@@ -50,8 +50,10 @@ using Quat = Eigen::Quaterniond;
   double c;
   double s_over_h;  // sin(h)/h
   if (h2 < 1e-4) {
-    c = 1.0 - h2 * (0.5 - h2 * (1.0 / 24.0 - h2 / 720.0));
-    s_over_h = 1.0 - h2 * (1.0 / 6.0 - h2 * (1.0 / 120.0 - h2 / 5040.0));
+    // Products with the reciprocals, not divisions (which the compiler must keep: a division
+    // in the step's integration loop: 6 % of the integration, bench/ab_dem_bench.sh).
+    c = 1.0 - h2 * (0.5 - h2 * (1.0 / 24.0 - h2 * (1.0 / 720.0)));
+    s_over_h = 1.0 - h2 * (1.0 / 6.0 - h2 * (1.0 / 120.0 - h2 * (1.0 / 5040.0)));
   } else {
     const double h = std::sqrt(h2);
     c = std::cos(h);
