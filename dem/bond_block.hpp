@@ -12,7 +12,84 @@
 
 #include "dem/bond_loops.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace rdea::dem {
+
+/// The two ends of W bonds, per lane: x_j − x_i and both orientations.
+template <std::size_t W>
+struct BondEnds {
+  alignas(64) double dx[W], dy[W], dz[W];
+  alignas(64) double aw[W], ax[W], ay[W], az[W];  // q_i
+  alignas(64) double bw[W], bx[W], by[W], bz[W];  // q_j
+};
+
+/// Scalar gather of lanes o0 .. o0 + W − 1 of pack P.
+template <std::size_t W>
+[[gnu::always_inline]] inline void gather_ends(const BondLoop& l, const BondPack& P, std::size_t o0, BondEnds<W>& e) {
+  for (std::size_t w = 0; w < W; ++w) {
+    const Vec3& xi = l.x[P.i[o0 + w]];
+    const Vec3& xj = l.x[P.j[o0 + w]];
+    e.dx[w] = xj.x() - xi.x();
+    e.dy[w] = xj.y() - xi.y();
+    e.dz[w] = xj.z() - xi.z();
+    const Quat& qi = l.q[P.i[o0 + w]];
+    const Quat& qj = l.q[P.j[o0 + w]];
+    e.aw[w] = qi.w(); e.ax[w] = qi.x(); e.ay[w] = qi.y(); e.az[w] = qi.z();
+    e.bw[w] = qj.w(); e.bx[w] = qj.x(); e.by[w] = qj.y(); e.bz[w] = qj.z();
+  }
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define RDEA_DEM_AVX2_GATHER 1
+// The AVX2 gather (bond_loops.cpp's AVX2 build): 4 lanes by 256-bit row loads and a 4 × 4
+// transpose in registers instead of 56 scalar loads and stores — the same values as the scalar
+// gather, so the same results to the last bit.
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3,
+                                                                     __m256d& c0, __m256d& c1, __m256d& c2,
+                                                                     __m256d& c3) {
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // r0[0] r1[0] r0[2] r1[2]
+  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // r0[1] r1[1] r0[3] r1[3]
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
+  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
+  c0 = _mm256_permute2f128_pd(t0, t2, 0x20);  // r0[0] r1[0] r2[0] r3[0]
+  c1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c2 = _mm256_permute2f128_pd(t0, t2, 0x31);
+  c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+// x is 3 doubles: a masked load reads x, y, z and no byte past them (the last particle's too).
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline __m256d row_x(const Vec3& x) {
+  return _mm256_maskload_pd(x.data(), _mm256_set_epi64x(0, -1, -1, -1));
+}
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline __m256d row_q(const Quat& q) {
+  return _mm256_loadu_pd(q.coeffs().data());  // x y z w
+}
+/// Lanes w .. w + 3 of e from lanes o0 + w .. o0 + w + 3 of pack P.
+template <std::size_t W>
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void gather4_avx2(const BondLoop& l, const BondPack& P,
+                                                                       std::size_t o0, std::size_t w, BondEnds<W>& e) {
+  const std::uint32_t* const I = P.i + o0 + w;
+  const std::uint32_t* const J = P.j + o0 + w;
+  __m256d ix, iy, iz, iw, jx, jy, jz, jw;
+  transpose4(row_x(l.x[I[0]]), row_x(l.x[I[1]]), row_x(l.x[I[2]]), row_x(l.x[I[3]]), ix, iy, iz, iw);
+  transpose4(row_x(l.x[J[0]]), row_x(l.x[J[1]]), row_x(l.x[J[2]]), row_x(l.x[J[3]]), jx, jy, jz, jw);
+  _mm256_store_pd(e.dx + w, _mm256_sub_pd(jx, ix));
+  _mm256_store_pd(e.dy + w, _mm256_sub_pd(jy, iy));
+  _mm256_store_pd(e.dz + w, _mm256_sub_pd(jz, iz));
+  transpose4(row_q(l.q[I[0]]), row_q(l.q[I[1]]), row_q(l.q[I[2]]), row_q(l.q[I[3]]), ix, iy, iz, iw);
+  _mm256_store_pd(e.ax + w, ix);
+  _mm256_store_pd(e.ay + w, iy);
+  _mm256_store_pd(e.az + w, iz);
+  _mm256_store_pd(e.aw + w, iw);
+  transpose4(row_q(l.q[J[0]]), row_q(l.q[J[1]]), row_q(l.q[J[2]]), row_q(l.q[J[3]]), jx, jy, jz, jw);
+  _mm256_store_pd(e.bx + w, jx);
+  _mm256_store_pd(e.by + w, jy);
+  _mm256_store_pd(e.bz + w, jz);
+  _mm256_store_pd(e.bw + w, jw);
+}
+#endif
 
 template <std::size_t W>
 struct BondBlock {
@@ -24,26 +101,16 @@ struct BondBlock {
 };
 
 /// Bonds k0 .. k0 + W − 1 of pack k0 / kBondPack (k0 a multiple of W; lanes past the last bond
-/// repeat it and are ignored).
+/// repeat it and are ignored), their ends gathered into e.
 template <std::size_t W>
-[[gnu::always_inline]] inline void bond_block(const BondLoop& l, std::size_t k0, BondBlock<W>& o) {
+[[gnu::always_inline]] inline void bond_block_ends(const BondLoop& l, std::size_t k0, const BondEnds<W>& ends,
+                                                   BondBlock<W>& o) {
   static_assert(kBondPack % W == 0, "a block lies inside one pack");
   const BondPack& P = l.packs[k0 / kBondPack];
   const std::size_t o0 = k0 % kBondPack;
-  alignas(64) double dx[W], dy[W], dz[W];
-  alignas(64) double aw[W], ax[W], ay[W], az[W];  // q_i
-  alignas(64) double bw[W], bx[W], by[W], bz[W];  // q_j
-  for (std::size_t w = 0; w < W; ++w) {  // gather the two ends (scalar loads)
-    const Vec3& xi = l.x[P.i[o0 + w]];
-    const Vec3& xj = l.x[P.j[o0 + w]];
-    dx[w] = xj.x() - xi.x();
-    dy[w] = xj.y() - xi.y();
-    dz[w] = xj.z() - xi.z();
-    const Quat& qi = l.q[P.i[o0 + w]];
-    const Quat& qj = l.q[P.j[o0 + w]];
-    aw[w] = qi.w(); ax[w] = qi.x(); ay[w] = qi.y(); az[w] = qi.z();
-    bw[w] = qj.w(); bx[w] = qj.x(); by[w] = qj.y(); bz[w] = qj.z();
-  }
+  const double *dx = ends.dx, *dy = ends.dy, *dz = ends.dz;
+  const double *aw = ends.aw, *ax = ends.ax, *ay = ends.ay, *az = ends.az;
+  const double *bw = ends.bw, *bx = ends.bx, *by = ends.by, *bz = ends.bz;
   const double* const rest = P.rest + o0;
   const double* const kn = P.kn + o0;
   const double* const rad = P.radius + o0;
@@ -114,6 +181,14 @@ template <std::size_t W>
                 rad[w] * (bend_bound * (std::abs(bnx) + std::abs(bny) + std::abs(bnz)) + g * std::abs(twist)));
     o.exact[w] = (bound < 1.0 - 1e-9 && s2 < 0.0025) ? 0.0 : 1.0;
   }
+}
+
+/// The same with the scalar gather.
+template <std::size_t W>
+[[gnu::always_inline]] inline void bond_block(const BondLoop& l, std::size_t k0, BondBlock<W>& o) {
+  BondEnds<W> e;
+  gather_ends<W>(l, l.packs[k0 / kBondPack], k0 % kBondPack, e);
+  bond_block_ends<W>(l, k0, e, o);
 }
 
 }  // namespace rdea::dem

@@ -131,7 +131,10 @@ template <bool Rotation>
 }
 [[gnu::target("avx2,fma"), gnu::noinline]] void block_fma(const BondLoop& l, std::size_t k0,
                                                           BondBlock<kFmaBlock>& o) {
-  bond_block<kFmaBlock>(l, k0, o);
+  BondEnds<kFmaBlock> e;
+  const BondPack& P = l.packs[k0 / kBondPack];
+  for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(l, P, k0 % kBondPack, w, e);
+  bond_block_ends<kFmaBlock>(l, k0, e, o);
 }
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
