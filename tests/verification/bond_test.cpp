@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "dem/bond_block.hpp"
@@ -293,6 +294,14 @@ TEST_CASE("bond: a deformed pair rotated rigidly gives the rotated forces — sw
   CHECK(sw.criterion == doctest::Approx(base.criterion).epsilon(1e-12));
 }
 
+#ifdef RDEA_DEM_AVX2_GATHER
+[[gnu::target("avx2,fma")]] static void gather_avx2(const rdea::dem::BondLoop& l, const rdea::dem::BondPack& P,
+                                           rdea::dem::BondEnds<8>& e) {
+  rdea::dem::gather4_avx2(l, P, 0, 0, e);
+  rdea::dem::gather4_avx2(l, P, 0, 4, e);
+}
+#endif
+
 TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotations and near-breaking bonds are flagged") {
   // A chain of 13 bonded particles (12 bonds: one block of 8 and a partial one of 4), each
   // displaced and rotated at random by amounts far below breaking, then one bond rotated by 10°
@@ -349,4 +358,17 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
   rdea::dem::BondBlock<8> eight;
   check(four, 4);
   check(eight, 8);
+#ifdef RDEA_DEM_AVX2_GATHER
+  // The AVX2 build's gather (row loads and a transpose) reads exactly what the scalar one does,
+  // including the last particle's x (bond 11 ends on it: the masked load reads no byte past it).
+  if (rdea::dem::bond_loops_fma()) {
+    for (std::size_t pk = 0; pk < bonds.packs.size(); ++pk) {
+      rdea::dem::BondEnds<8> scalar, avx2;
+      rdea::dem::gather_ends<8>(loop, bonds.packs[pk], 0, scalar);
+      gather_avx2(loop, bonds.packs[pk], avx2);
+      CAPTURE(pk);
+      CHECK(std::memcmp(&scalar, &avx2, sizeof scalar) == 0);
+    }
+  }
+#endif
 }
