@@ -5,7 +5,9 @@
 /// vector always uses its series. A lane whose relative rotation is outside the series' range
 /// (θ ≥ 5.7°) or whose L1 bound of the breakage criterion reaches 1 is flagged `exact`: the loop
 /// then computes that bond with the scalar kernel, which decides breakage exactly. Same formulas
-/// as bond_force<true>; docs/theory.md ("Parallel bond").
+/// as bond_force<true>, on the constants of a BondPack (bonds.hpp); docs/theory.md ("Parallel
+/// bond"). The ends' x and q are gathered first (scalar, or by row loads and a transpose in the
+/// AVX2 build), then the lanes are computed.
 
 #include <cmath>
 #include <cstddef>
@@ -101,7 +103,7 @@ struct BondBlock {
 };
 
 /// Bonds k0 .. k0 + W − 1 of pack k0 / kBondPack (k0 a multiple of W; lanes past the last bond
-/// repeat it and are ignored), their ends gathered into e.
+/// repeat it and are ignored), their ends already gathered into `ends`.
 template <std::size_t W>
 [[gnu::always_inline]] inline void bond_block_ends(const BondLoop& l, std::size_t k0, const BondEnds<W>& ends,
                                                    BondBlock<W>& o) {
