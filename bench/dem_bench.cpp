@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
     damping.type = rdea::dem::DampingType::local;
     coefficient = 0.01;
   }
-  if (!geo.empty()) sizes = {0};
+  if (!geo.empty()) sizes = {0};  // one pass of the loop below, on the file's packing
   if (coefficient >= 0.0) {
     damping.coefficient = coefficient;
   } else {

@@ -13,8 +13,7 @@ std::string pair_name(std::uint32_t a, std::uint32_t b) {
   return "bond (" + std::to_string(a) + ", " + std::to_string(b) + ")";
 }
 
-std::vector<BondPack> pack_bonds(const std::vector<BondConstants>& constants, const std::vector<double>& radii,
-                                 const std::vector<double>& strengths) {
+std::vector<BondPack> pack_bonds(const std::vector<BondConstants>& constants, const std::vector<double>& radii) {
   const std::size_t m = constants.size();
   std::vector<BondPack> packs((m + kBondPack - 1) / kBondPack);
   for (std::size_t p = 0; p < packs.size(); ++p) {
@@ -27,7 +26,7 @@ std::vector<BondPack> pack_bonds(const std::vector<BondConstants>& constants, co
       b.rest[w] = c.rest;
       b.kn[w] = c.kn;
       b.radius[w] = radii[k];
-      b.kn_per_strength[w] = strengths[k];
+      b.kn_per_strength[w] = c.kn * c.inv_fs_max;  // k_n/(A c)
       b.ref_x[w] = c.ref.x();
       b.ref_y[w] = c.ref.y();
       b.ref_z[w] = c.ref.z();
@@ -111,9 +110,8 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
 
   BondSet set;
   set.constants.reserve(sorted.size());
-  std::vector<double> radii, strengths;  // R̄ and k_n/(A c) per bond, for the packs
+  std::vector<double> radii;  // R̄ per bond, for the packs (BondConstants holds only its products)
   radii.reserve(sorted.size());
-  strengths.reserve(sorted.size());
   const double pi = std::numbers::pi;
   for (auto [i, j] : sorted) {
     const Vec3 d = particles.x[j] - particles.x[i];
@@ -161,11 +159,10 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
     b.ref = qm.conjugate() * (d / L);
     set.constants.push_back(b);
     radii.push_back(R);
-    strengths.push_back(b.kn / (A * c));
   }
   const std::size_t m = set.constants.size();
   set.law = {1.0 / (2.0 * (1.0 + options.poisson)), 0.25 * options.bending_factor, options.tan_phi};
-  set.packs = pack_bonds(set.constants, radii, strengths);
+  set.packs = pack_bonds(set.constants, radii);
   set.broken.assign(m, 0);
   set.force.assign(m, Vec3::Zero());
   set.torque_i.assign(m, Vec3::Zero());
