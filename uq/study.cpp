@@ -472,6 +472,15 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   }
   if (resolved.contains("sweep") && !resolved["sweep"].is_null()) {
     resolved["sweep"] = sweep_decl().resolve(resolved["sweep"], "/sweep", context, diagnostics, {});
+    // A sweep that sets the count per point would silently win over --samples (the point's value
+    // is applied after the override): say so instead of running another number of samples.
+    const json& swept = resolved["sweep"];
+    if (overrides.samples && swept.is_object() && swept.contains("parameters") && swept["parameters"].is_object() &&
+        swept["parameters"].contains("/sampler/samples")) {
+      diagnostics.error(pointer_append("/sweep/parameters", "/sampler/samples"),
+                        "--samples given, but the sweep sets /sampler/samples per design point; edit that list "
+                        "instead (or run without --samples)");
+    }
   } else {
     resolved.erase("sweep");
   }

@@ -72,6 +72,19 @@ TEST_CASE("command-line overrides are validated like the file: --samples 0 is re
   CHECK_FALSE(std::filesystem::exists(dir / "out"));
 }
 
+TEST_CASE("--samples on a study whose sweep sets the count per point is an error, not silently ignored") {
+  const auto dir = rdea::test::fresh_dir("override_sweep");
+  auto study = rdea::test::linear_study(10, dir / "out");
+  study["sweep"] = {{"design", "zip"}, {"parameters", {{"/sampler/samples", {4, 1}}, {"/model/intercept", {0.5, 1.0}}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const auto result = rdea::test::run_rdea("run '" + (dir / "study.json").string() + "' --samples 2");
+  CHECK(result.exit_code == 2);
+  CHECK(result.output.find("/sweep/parameters/~1sampler~1samples: --samples given, but the sweep sets") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out"));
+  // Without --samples the same study is valid.
+  CHECK(rdea::test::run_rdea("validate '" + (dir / "study.json").string() + "'").exit_code == 0);
+}
+
 TEST_CASE("the shipped studies are valid") {
   const auto registry = rdea::app::make_registry();
   for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(RDEA_SOURCE_DIR) / "studies")) {
