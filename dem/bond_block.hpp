@@ -13,10 +13,7 @@
 #include <cstddef>
 
 #include "dem/bond_loops.hpp"
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
+#include "dem/simd_avx2.hpp"
 
 namespace rdea::dem {
 
@@ -44,23 +41,12 @@ template <std::size_t W>
   }
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#ifdef RDEA_DEM_AVX2
 #define RDEA_DEM_AVX2_GATHER 1
+using avx2::transpose4;
 // The AVX2 gather (bond_loops.cpp's AVX2 build): 4 lanes by 256-bit row loads and a 4 × 4
 // transpose in registers instead of 56 scalar loads and stores — the same values as the scalar
 // gather, so the same results to the last bit.
-[[gnu::target("avx2,fma"), gnu::always_inline]] inline void transpose4(__m256d r0, __m256d r1, __m256d r2, __m256d r3,
-                                                                     __m256d& c0, __m256d& c1, __m256d& c2,
-                                                                     __m256d& c3) {
-  const __m256d t0 = _mm256_unpacklo_pd(r0, r1);  // r0[0] r1[0] r0[2] r1[2]
-  const __m256d t1 = _mm256_unpackhi_pd(r0, r1);  // r0[1] r1[1] r0[3] r1[3]
-  const __m256d t2 = _mm256_unpacklo_pd(r2, r3);
-  const __m256d t3 = _mm256_unpackhi_pd(r2, r3);
-  c0 = _mm256_permute2f128_pd(t0, t2, 0x20);  // r0[0] r1[0] r2[0] r3[0]
-  c1 = _mm256_permute2f128_pd(t1, t3, 0x20);
-  c2 = _mm256_permute2f128_pd(t0, t2, 0x31);
-  c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
 // x is 3 doubles: a masked load reads x, y, z and no byte past them (the last particle's too).
 [[gnu::target("avx2,fma"), gnu::always_inline]] inline __m256d row_x(const Vec3& x) {
   return _mm256_maskload_pd(x.data(), _mm256_set_epi64x(0, -1, -1, -1));

@@ -10,6 +10,7 @@
 #include "dem/bond_kernels.hpp"
 #include "dem/bond_loops.hpp"
 #include "dem/cell_list.hpp"
+#include "dem/integration.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -617,46 +618,21 @@ void Simulation::advance() {
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
   const double dt = dt_;
-  const bool rot = opt_.rotation;
   const int T = threads_;
   PhaseClock clock(opt_.profile);
-  // Hoisted pointers: through the members the compiler must reload them after every store.
-  Vec3* const x = p_.x.data();
-  Vec3* const v = p_.v.data();
-  Vec3* const w = p_.w.data();
-  Quat* const q = p_.q.data();
-  const Vec3* const f = p_.f.data();
-  const Vec3* const tq = p_.t.data();
-  const double* const inv_mass = p_.inv_mass.data();
-  const double* const inv_inertia = p_.inv_inertia.data();
   // The last step's pending gravity, damping and second half kick (finish_kick), then this
-  // step's kick (half step) and drift, in one pass: the same operations in the same order per
-  // particle as two passes, with one read of the arrays fewer. The rotations come in a loop of
-  // their own (no test per particle); body forces are applied in the first, before either kick.
+  // step's kick (half step), drift and rotation, in one pass over the particles: the same
+  // operations in the same order per particle as separate passes (integration.hpp).
   const bool pending = kick_pending_;
-  const bool body = pending && has_body_forces();
-  const BodyForces b = body_force_terms();
   kick_pending_ = false;
-#pragma omp parallel num_threads(T) if (T > 1)
-  {
-#pragma omp for schedule(static) nowait
-    for (std::size_t i = 0; i < n; ++i) {
-      if (body) b.apply(i);
-      if (pending) v[i] += (h * inv_mass[i]) * f[i];
-      v[i] += (h * inv_mass[i]) * f[i];
-      x[i] += dt * v[i];
-    }
-    if (rot) {
-      // The same static schedule as above, so each thread's particles had their body forces.
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        if (pending) w[i] += (h * inv_inertia[i]) * tq[i];
-        w[i] += (h * inv_inertia[i]) * tq[i];
-        // Exact rotation by ω dt for the half-step ω (spheres: no gyroscopic term), renormalised.
-        q[i] = renormalised(quaternion_from_rotation_vector(dt * w[i]) * q[i]);
-      }
-    }
-  }
+  const ParticlePass pass{p_.x.data(), p_.v.data(), p_.w.data(), p_.q.data(), p_.f.data(), p_.t.data(),
+                          p_.inv_mass.data(), p_.inv_inertia.data(), body_force_terms(), h, dt_, pending,
+                          pending && has_body_forces(), opt_.rotation};
+  const bool simd = particle_pass_avx2();
+  constexpr std::size_t G = 256;  // particles per call: a multiple of the SIMD width
+  const std::size_t groups = (n + G - 1) / G;
+#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
+  for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), simd);
   double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
   if (opt_.platens.enabled) {
     fb_old = platen_.force_bottom;

@@ -52,6 +52,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/ucs_parameters_test.cpp
   verification/bond_test.cpp
   verification/dem_dynamics_test.cpp
+  verification/integration_test.cpp
   verification/contact_test.cpp
   verification/packing_test.cpp
   verification/dem_scene_test.cpp
