@@ -29,11 +29,13 @@ class UcsModel final : public uq::Model {
   [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
   /// The realization loaded kCalibrationSpeedup × faster, its stepping time scaled back.
   [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
-  static constexpr double kCalibrationSpeedup = 5.0;
-  /// The most strain per elastic wave transit a calibration run loads at (5 × the paper's 1 /s on
-  /// its 31,400-particle sample: 4.9e-4), so that it stays close enough to quasi-static for the
-  /// strain path to scale.
-  static constexpr double kCalibrationPerTransit = 5e-4;
+  /// 2.5: the faster loading carries the sample further past the peak before the stop, so the
+  /// prediction errs long (paper.json's first realization: 5 × gave +28 % steps, 2.5 × +9.5 %).
+  static constexpr double kCalibrationSpeedup = 2.5;
+  /// The most strain per elastic wave transit a calibration run loads at (2.5 × the paper's 1 /s
+  /// on its 31,400-particle sample: 2.5e-4), so that it stays close enough to quasi-static for
+  /// the strain path to scale.
+  static constexpr double kCalibrationPerTransit = 2.5e-4;
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;

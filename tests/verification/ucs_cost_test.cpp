@@ -32,7 +32,7 @@ double diagnostic(const uq::Evaluation& e, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("dem.ucs calibration: the 5x faster loading predicts the full run's steps") {
+TEST_CASE("dem.ucs calibration: the faster loading predicts the full run's steps") {
   static const auto registry = app::make_registry();
   const auto dir = test::fresh_dir("ucs-cost");
   uq::Study study = uq::build_study(small_ucs(dir), registry);

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "apps/components.hpp"
+#include "dem/models/ucs_model.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
 
@@ -100,13 +101,14 @@ TEST_CASE("dem.ucs loading protocol: a factor that makes the loading dynamic is 
 }
 
 TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the steps of a fast-start run") {
-  // The calibration loads 5x faster; its elastic phase runs at the faster of 5x and the
+  // The calibration loads k = kCalibrationSpeedup (2.5) x faster; its elastic phase runs at the faster of k and the
   // realization's elastic_rate_factor, and each phase's steps are scaled by its own rate ratio.
   const auto [detail, full] = estimate_and_run(protocol_study(test::fresh_dir("ucs-protocol-estimate"), 4.0));
   // Until the first break the strain path is the same: its steps scale exactly with the rate.
-  CHECK(detail.at("calibration_elastic_steps") * 5.0 / 4.0 ==
+  constexpr double k = rdea::dem::UcsModel::kCalibrationSpeedup;
+  CHECK(detail.at("calibration_elastic_steps") * std::max(k, 4.0) / 4.0 ==
         doctest::Approx(full.diagnostic("elastic_steps")).epsilon(0.02));
-  // After it, 5x faster loading runs further past the peak before the stop (inertia: + 9 % of
+  // After it, faster loading runs further past the peak before the stop (inertia: + 9 % of
   // strain here), so the estimate errs on the long side; this uniform sample breaks its first
   // bond just before the peak, the worst case for that share (the paper's breaks start at ~45 %
   // of the peak strain).
@@ -115,16 +117,18 @@ TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the ste
   CHECK(predicted <= 1.5 * full.diagnostic("steps"));
 }
 
-TEST_CASE("dem.ucs: a study already loaded fast is calibrated at most 5e-4 strain per wave transit, and still predicted") {
-  // 10 /s on the 600-particle sample strains it by 2.8e-4 per transit: 5x that (1.4e-3) would be
-  // far from quasi-static, so the calibration loads 1.76x faster instead and scales by that.
+TEST_CASE("dem.ucs: a study already loaded fast is calibrated at most kCalibrationPerTransit strain per wave transit, and still predicted") {
+  // 4 /s on the 600-particle sample strains it by 1.1e-4 per transit: 2.5x that (2.8e-4) would be
+  // past the cap (2.5e-4), so the calibration loads ~2.2x faster instead and scales by that.
   json s = protocol_study(test::fresh_dir("ucs-protocol-capped"), 1.0);
-  s["model"]["strain_rate"] = 10.0;
+  s["model"]["strain_rate"] = 4.0;
   const auto [detail, full] = estimate_and_run(s);
   const double per_transit = full.diagnostic("strain_per_transit");
   CAPTURE(per_transit);
-  const double expected = std::clamp(5e-4 / per_transit, 1.0, 5.0);
-  CHECK(expected < 5.0);  // the cap binds here
+  constexpr double k = rdea::dem::UcsModel::kCalibrationSpeedup;
+  const double expected = std::clamp(rdea::dem::UcsModel::kCalibrationPerTransit / per_transit, 1.0, k);
+  CHECK(expected < k);    // the cap binds here
+  CHECK(expected > 1.5);  // and still calibrates faster than the run
   CHECK(detail.at("calibration_speedup") == doctest::Approx(expected).epsilon(1e-12));
   CHECK(detail.at("predicted_steps") == doctest::Approx(full.diagnostic("steps")).epsilon(0.25));
 }
