@@ -1,6 +1,6 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp bond_loops.cpp integration.cpp simulation.cpp reference_integrator.cpp packing.cpp locality.cpp vtk.cpp
+  SOURCES particles.cpp bonds.cpp bond_loops.cpp integration.cpp cpu_idle.cpp simulation.cpp reference_integrator.cpp packing.cpp locality.cpp vtk.cpp
           models/ucs_model.cpp models/modulus_fit.cpp register_components.cpp
   DEPS rdea::uq rdea::ode Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.

@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <functional>
 
+#include "dem/cpu_idle.hpp"
 #include "dem/thread_tuner.hpp"
 
+using rdea::dem::CpuTimes;
 using rdea::dem::ThreadTuner;
 
 namespace {
@@ -82,4 +84,92 @@ TEST_CASE("thread tuner: one thread is never tuned") {
     one.record(1.0);
   }
   CHECK(one.decisions() == 0);
+}
+
+namespace {
+
+/// Made-up CPU times of a 2-CPU machine: `idle` idle CPUs on average, 100 ticks per second of
+/// the simulated clock `now`.
+struct FakeCpus {
+  double now = 0, idle = 1.0;
+  rdea::dem::IdleProbe probe() {
+    return [this]() -> std::optional<CpuTimes> { return CpuTimes{100 * idle * now, 200 * now, 2}; };
+  }
+};
+
+double drive_clocked(ThreadTuner& tuner, FakeCpus& cpus, long steps, const std::function<double(int, long)>& step_time) {
+  double total = 0;
+  for (long s = 0; s < steps; ++s) {
+    const double t = step_time(tuner.threads(), s);
+    total += t;
+    cpus.now += t;
+    tuner.record(t);
+  }
+  return total;
+}
+
+}  // namespace
+
+TEST_CASE("thread tuner: with the CPUs busy with other work, no T-thread probe is run at all") {
+  // Under load a T-thread step can take a whole time slice; the idle check skips those probes.
+  FakeCpus cpus;
+  cpus.idle = 0.05;
+  ThreadTuner tuner(2, cpus.probe());
+  const long steps = 200000;
+  const double total = drive_clocked(tuner, cpus, steps, [](int t, long) { return t == 1 ? 1e-3 : 80e-3; });
+  CHECK(tuner.multi_share() == 0.0);
+  CHECK(tuner.skipped_probes() > 0);
+  CHECK(total == doctest::Approx(steps * 1e-3).epsilon(1e-9));
+}
+
+TEST_CASE("thread tuner: idle CPUs let it probe and keep T threads when they are faster") {
+  FakeCpus cpus;
+  ThreadTuner tuner(2, cpus.probe());
+  const long steps = 40000;
+  const double total = drive_clocked(tuner, cpus, steps, [](int t, long) { return t == 1 ? 1e-3 : 0.5e-3; });
+  CHECK(tuner.skipped_probes() == 0);
+  CHECK(tuner.multi_share() > 0.9);
+  CHECK(total <= 1.10 * steps * 0.5e-3);
+}
+
+TEST_CASE("thread tuner: a single-thread window shorter than the CPU ticks is extended until they tell") {
+  // 20 microsecond steps: 100 of them are 2 ms, a fifth of a 10 ms tick. The window grows (100,
+  // 200, 400, ... steps) until it spans kIdleTicks ticks per CPU, then the busy CPUs are seen.
+  FakeCpus cpus;
+  cpus.idle = 0.0;
+  ThreadTuner tuner(2, cpus.probe());
+  long single = 0;
+  while (tuner.decisions() == 0) {
+    REQUIRE(tuner.threads() == 1);
+    cpus.now += 20e-6;
+    tuner.record(20e-6);
+    ++single;
+  }
+  CHECK(tuner.skipped_probes() == 1);
+  CHECK(static_cast<double>(single) * 20e-6 * 100 >= ThreadTuner::kIdleTicks);  // ticks per CPU in the window
+  CHECK(single <= ThreadTuner::kMaxProbeSteps);
+}
+
+TEST_CASE("thread tuner: this machine's CPU times are read for the CPUs the process may use") {
+#if defined(__linux__)
+  const auto a = rdea::dem::allowed_cpu_times();
+  REQUIRE(a.has_value());
+  CHECK(a->cpus >= 1);
+  CHECK(a->idle >= 0.0);
+  CHECK(a->idle <= a->total);
+  // Busy for a while: the total grows, and by at least the ticks this thread was running (≥ 1).
+  volatile double x = 0;
+  std::optional<CpuTimes> b;
+  for (int round = 0; round < 1000; ++round) {
+    for (int k = 0; k < 1000000; ++k) x = x + 1e-9 * k;
+    b = rdea::dem::allowed_cpu_times();
+    REQUIRE(b.has_value());
+    if (b->total - a->total >= 2 * a->cpus) break;
+  }
+  CHECK(b->cpus == a->cpus);
+  CHECK(b->total - a->total >= 2 * a->cpus);
+  CHECK(b->idle - a->idle <= b->total - a->total);
+#else
+  CHECK_FALSE(rdea::dem::allowed_cpu_times().has_value());
+#endif
 }
