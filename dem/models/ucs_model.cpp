@@ -704,7 +704,10 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
   out.diagnostic("threads", static_cast<double>(scene.threads));
-  if (const ThreadTuner* tuner = sim.thread_tuner()) out.diagnostic("multi_thread_share", tuner->multi_share());
+  if (const ThreadTuner* tuner = sim.thread_tuner()) {
+    out.diagnostic("multi_thread_share", tuner->multi_share());
+    out.diagnostic("thread_probes_skipped", tuner->skipped_probes());
+  }
   // The realization's own memory: the scene plus its field values and output curves (the packing
   // is shared by all realizations of the study).
   const double series_bytes = 8.0 * static_cast<double>(n) * (store_alpha_ ? 2.0 : 0.0) +
