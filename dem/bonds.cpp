@@ -71,10 +71,7 @@ double combine(PairRule rule, double a, double b) {
 
 bool BondSet::bonded(std::uint32_t a, std::uint32_t b) const {
   for (std::uint32_t e = end_start[a]; e < end_start[a + 1]; ++e) {
-    const std::uint32_t bond = end_bond[e] >> 1U;
-    if (broken[bond] != 0U) continue;
-    const BondConstants& c = constants[bond];
-    if (c.i == b || c.j == b) return true;
+    if (end_partner[e] == b && broken[end_bond[e] >> 1U] == 0U) return true;
   }
   return false;
 }
@@ -175,10 +172,14 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
   }
   for (std::size_t p = 0; p < n; ++p) set.end_start[p + 1] += set.end_start[p];
   set.end_bond.resize(2 * m);
+  set.end_partner.resize(2 * m);
   std::vector<std::uint32_t> fill(set.end_start.begin(), set.end_start.end() - 1);
   for (std::uint32_t k = 0; k < m; ++k) {
-    set.end_bond[fill[set.constants[k].i]++] = 2 * k;
-    set.end_bond[fill[set.constants[k].j]++] = 2 * k + 1;
+    const std::uint32_t i = set.constants[k].i, j = set.constants[k].j;
+    set.end_partner[fill[i]] = j;
+    set.end_bond[fill[i]++] = 2 * k;
+    set.end_partner[fill[j]] = i;
+    set.end_bond[fill[j]++] = 2 * k + 1;
   }
   return set;
 }

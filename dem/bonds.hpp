@@ -114,6 +114,9 @@ struct BondSet {
   // Bond ends of particle p: end_bond[end_start[p] .. end_start[p+1]), entry = 2·bond + side
   // (side 0: the bond's i, side 1: its j); ascending, so the gather order is fixed.
   std::vector<std::uint32_t> end_start, end_bond;
+  /// The particle at the other end of each entry of end_bond: bonded() reads 4 bytes per end
+  /// instead of a 104-byte record (the neighbour rebuild asks it for every close pair).
+  std::vector<std::uint32_t> end_partner;
 
   [[nodiscard]] std::size_t size() const { return constants.size(); }
   [[nodiscard]] std::size_t intact() const { return constants.size() - n_broken; }

@@ -721,7 +721,7 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t b = heap_bytes(p_.x, p_.v, p_.q, p_.w, p_.f, p_.t, p_.radius, p_.mass, p_.inv_mass, p_.inertia,
                              p_.inv_inertia, p_.young, p_.bond_strength, p_.friction, p_.alpha);
   b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
-                  bonds_.end_bond);
+                  bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_end_start_, contact_end_, x_at_build_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
                   external_);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <set>
 
 #include "dem/bond_block.hpp"
 #include "dem/bond_kernels.hpp"
@@ -219,6 +220,33 @@ TEST_CASE("bond: breaks exactly when the criterion reaches 1, in each mode and c
       CHECK(sim.bonds().n_broken == (s > 1 ? 1U : 0U));
     }
   }
+}
+
+TEST_CASE("bond set: bonded(a, b) is true for both orders of an intact bond's ends, false otherwise and once broken") {
+  const double r = 0.75e-3;
+  std::vector<Vec3> x;
+  for (int k = 0; k < 5; ++k) x.emplace_back(2 * r * k, 0, 0);
+  auto p = spheres(x, {r, r, r, r, r});
+  auto bonds = rdea::dem::make_bonds(p, {{0, 1}, {2, 1}, {2, 3}, {4, 3}, {0, 2}}, {});
+  const std::set<std::pair<std::uint32_t, std::uint32_t>> pairs = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {0, 2}};
+  auto check = [&](const std::set<std::pair<std::uint32_t, std::uint32_t>>& intact) {
+    for (std::uint32_t a = 0; a < 5; ++a) {
+      for (std::uint32_t b = 0; b < 5; ++b) {
+        CAPTURE(a);
+        CAPTURE(b);
+        CHECK(bonds.bonded(a, b) == (intact.count({std::min(a, b), std::max(a, b)}) == 1));
+      }
+    }
+  };
+  check(pairs);
+  for (std::size_t k = 0; k < bonds.size(); ++k) {  // break the bond (2, 1), wherever make_bonds put it
+    if (std::min(bonds.constants[k].i, bonds.constants[k].j) == 1 && std::max(bonds.constants[k].i, bonds.constants[k].j) == 2) {
+      bonds.broken[k] = 1;
+    }
+  }
+  auto left = pairs;
+  left.erase({1, 2});
+  check(left);
 }
 
 TEST_CASE("bond: rigid motions give no force, at any angle about any axis") {
