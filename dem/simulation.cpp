@@ -200,15 +200,82 @@ std::size_t Simulation::active_contacts() const {
   return count;
 }
 
-bool Simulation::needs_rebuild() const {
+bool Simulation::find_movers() {
+  movers_.clear();
   const double limit = 0.5 * skin_ - wall_travel_;
-  if (limit <= 0.0) return true;
-  const double limit2 = limit * limit;
   const std::size_t n = p_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if ((p_.x[i] - x_at_build_[i]).squaredNorm() > limit2) return true;
+  if (limit <= 0.0) {
+    for (std::uint32_t i = 0; i < n; ++i) movers_.push_back(i);
+    return n > 0;
   }
-  return false;
+  const double limit2 = limit * limit;
+  const std::size_t most = static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers));
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if ((p_.x[i] - x_at_build_[i]).squaredNorm() > limit2) {
+      movers_.push_back(i);
+      if (movers_.size() > most) return true;  // a rebuild anyway: no need to find them all
+    }
+  }
+  return !movers_.empty();
+}
+
+void Simulation::update_neighbours() {
+  if (!find_movers()) return;
+  if (movers_.size() > static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers))) {
+    rebuild_neighbours();
+  } else {
+    partial_update();
+  }
+}
+
+void Simulation::partial_update() {
+  // Each mover p gets every pair within r_p + r_q + 1.5 skin that the lists lack. Valid until p
+  // moves half a skin from here or q half a skin from its own reference: q may have moved half a
+  // skin since then already and may move another half toward p before it triggers, and p half
+  // a skin (docs/theory.md "Neighbour lists"). Brute force over the particles: a few movers × n
+  // distance checks, against a cell-list rebuild that costs ~100 × more.
+  ++partial_updates_;
+  const std::size_t n = p_.size();
+  const Vec3* const x = p_.x.data();
+  const double* const r = p_.radius.data();
+  const auto by_key = [](const Contact& a, const Contact& b) { return a.key() < b.key(); };
+  const auto listed = [&](const std::vector<Contact>& list, const Contact& c) {
+    return std::binary_search(list.begin(), list.end(), c, by_key);
+  };
+  std::vector<Contact> added;
+  for (const std::uint32_t p : movers_) {
+    if (opt_.contacts.enabled) {
+      for (std::uint32_t q = 0; q < n; ++q) {
+        const double reach = r[p] + r[q] + 1.5 * skin_;
+        if (q == p || (x[q] - x[p]).squaredNorm() >= reach * reach) continue;
+        const std::uint32_t i = std::min(p, q), j = std::max(p, q);
+        if (bonds_.bonded(i, j)) continue;
+        Contact c{};
+        c.i = i;
+        c.j = j;
+        const auto same = [&](const Contact& o) { return o.key() == c.key(); };
+        if (listed(contacts_, c) || std::any_of(fresh_.begin(), fresh_.end(), same) ||
+            std::any_of(added.begin(), added.end(), same)) {
+          continue;
+        }
+        added.push_back(make_contact(i, j));
+      }
+    }
+    // A mover may now be anywhere relative to the platens: it joins both lists (being listed is
+    // always safe: the platen pass checks the overlap).
+    if (opt_.platens.enabled) {
+      for (auto* near : {&near_bottom_, &near_top_}) {
+        if (std::find(near->begin(), near->end(), p) == near->end()) near->push_back(p);
+      }
+    }
+    x_at_build_[p] = x[p];
+  }
+  if (added.empty()) return;
+  std::sort(added.begin(), added.end(), by_key);
+  contacts_next_.clear();
+  std::merge(contacts_.begin(), contacts_.end(), added.begin(), added.end(), std::back_inserter(contacts_next_), by_key);
+  contacts_.swap(contacts_next_);
+  index_contacts();
 }
 
 void Simulation::rebuild_neighbours() {
@@ -269,6 +336,11 @@ void Simulation::rebuild_neighbours() {
   }
   for (; o < contacts_.size(); ++o) retired_friction_ += contacts_[o].dissipated;
   contacts_.swap(contacts_next_);
+  index_contacts();
+}
+
+void Simulation::index_contacts() {
+  const std::size_t n = p_.size();
   const std::size_t m = contacts_.size();
   contact_force_.resize(m);
   contact_torque_i_.resize(m);
@@ -571,7 +643,7 @@ void Simulation::interaction_forces() {
     bond_pass<false>();
   }
   clock.lap(times_.bonds);
-  if ((opt_.contacts.enabled || opt_.platens.enabled) && needs_rebuild()) rebuild_neighbours();
+  if (opt_.contacts.enabled || opt_.platens.enabled) update_neighbours();
   clock.lap(times_.neighbours);
   if (opt_.contacts.enabled) {
     if (opt_.rotation) {
@@ -723,7 +795,7 @@ std::size_t Simulation::memory_bytes() const {
   b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
                   bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
-                  contact_end_start_, contact_end_, x_at_build_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
+                  contact_end_start_, contact_end_, x_at_build_, movers_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
                   external_);
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;

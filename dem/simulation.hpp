@@ -35,6 +35,10 @@ struct ContactOptions {
   bool friction = true;        ///< shear spring with Coulomb limit; off: normal spring only
   bool rotate_history = true;  ///< turn the stored shear force into the current tangent plane
   double skin = 0.3;           ///< Verlet skin as a fraction of the smallest radius [-]
+  /// When at most this many particles broke the Verlet criterion, only their pairs are searched
+  /// again (a loose particle rattling at m/s would otherwise force a full rebuild every ~100
+  /// steps); 0: always rebuild. The lists stay complete either way (docs/theory.md).
+  int partial_movers = 8;
   double poisson = 0.25;       ///< ν of the particles for the contact shear stiffness [-]
   BondRadius radius = BondRadius::half_distance;  ///< contact radius rule, as for bonds (L = r₁ + r₂)
   double radius_multiplier = 1.0;
@@ -210,6 +214,8 @@ class Simulation {
   }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
+  /// Verlet-list updates for a few fast particles instead of a rebuild (partial_movers).
+  [[nodiscard]] std::uint64_t neighbour_partial_updates() const { return partial_updates_; }
   /// Heap memory this scene holds (particles, bonds, contacts, breaks, bookkeeping) [bytes].
   [[nodiscard]] std::size_t memory_bytes() const;
   [[nodiscard]] const PhaseTimes& phase_times() const { return times_; }
@@ -238,7 +244,14 @@ class Simulation {
   [[nodiscard]] bool has_body_forces() const;
   [[nodiscard]] BodyForces body_force_terms() const;
   void rebuild_neighbours();
-  [[nodiscard]] bool needs_rebuild() const;
+  /// The Verlet criterion: particles that moved more than half the skin (less the platen travel)
+  /// since their last update, into movers_; true when there are any.
+  [[nodiscard]] bool find_movers();
+  /// Updates the lists for a few movers only (partial_update), else rebuilds them.
+  void update_neighbours();
+  void partial_update();
+  /// Contact → particle end lists and per-contact buffers for the current contacts_.
+  void index_contacts();
   void check_finite() const;
   void advance();  // the step itself
   /// Gravity, damping and the second half kick of the last step, if still pending (the next
@@ -280,7 +293,8 @@ class Simulation {
   std::vector<Vec3> x_at_build_;
   double skin_ = 0.0;
   double retired_friction_ = 0.0;
-  std::uint64_t rebuilds_ = 0;
+  std::uint64_t rebuilds_ = 0, partial_updates_ = 0;
+  std::vector<std::uint32_t> movers_;
   double max_radius_ = 0.0;
 
   // Platens

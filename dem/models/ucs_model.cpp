@@ -703,6 +703,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   out.diagnostic("bonds", static_cast<double>(n_bonds));
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
+  out.diagnostic("neighbour_partial_updates", static_cast<double>(sim.neighbour_partial_updates()));
   out.diagnostic("threads", static_cast<double>(scene.threads));
   if (const ThreadTuner* tuner = sim.thread_tuner()) {
     out.diagnostic("multi_thread_share", tuner->multi_share());

@@ -107,6 +107,69 @@ TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1 and 2 thr
   CHECK(one.platens().stress() == two.platens().stress());
 }
 
+TEST_CASE("neighbour lists: updating only a few fast particles' pairs gives bitwise the state of full rebuilds") {
+  // Two scenes with a particle that breaks the Verlet criterion every few dozen steps: (a) one
+  // flying at 5 m/s into a row of resting spheres, each 1.2 skins from the next (so no pair is
+  // listed before the flyer or a struck sphere comes close); (b) an unbonded packing squeezed
+  // between platens at 100 /s, one particle rattling at 5 m/s through it. With partial updates
+  // only the movers' pairs are searched again; with partial_movers 0 the whole list is rebuilt.
+  // Both lists hold every touching pair, sorted by key: the same force sums in the same order.
+  const auto compare = [](auto make) {
+    auto partial = make(8);
+    auto full = make(0);
+    std::size_t touched = 0;
+    for (int k = 0; k < 80; ++k) {
+      partial.run(50);
+      full.run(50);
+      touched = std::max(touched, partial.active_contacts());
+    }
+    CHECK(partial.neighbour_partial_updates() > 5);
+    CHECK(partial.neighbour_rebuilds() < full.neighbour_rebuilds());
+    CHECK(full.neighbour_partial_updates() == 0);
+    CHECK(touched > 0);
+    const auto& a = partial.particles();
+    const auto& b = full.particles();
+    CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
+  };
+  SUBCASE("a row struck by a flyer") {
+    const double r = 1e-3, gap = 1.2 * 0.3 * r;  // skin 0.3 r
+    std::vector<Vec3> x{Vec3(-2 * r - gap, 0, 0)};
+    for (int k = 0; k < 8; ++k) x.emplace_back(k * (2 * r + gap), 0.05 * r * k, 0);
+    compare([&](int partial) {
+      auto p = spheres(x, std::vector<double>(x.size(), r));
+      auto bonds = rdea::dem::make_bonds(p, {}, {});
+      rdea::dem::SceneOptions o;
+      o.contacts.partial_movers = partial;
+      rdea::dem::Simulation sim(std::move(p), std::move(bonds), o);
+      sim.set_time_step(2e-7);  // no bond, no platen: nothing bounds the step; 0.1 of the contact's limit
+      sim.particles().v[0] = Vec3(5.0, 0.0, 0.0);
+      return sim;
+    });
+  }
+  SUBCASE("a rattler in a squeezed packing") {
+    const auto packing = small_packing();
+    compare([&](int partial) {
+      auto p = spheres(packing.centre, packing.radius);
+      auto bonds = rdea::dem::make_bonds(p, {}, {});
+      rdea::dem::SceneOptions o;
+      o.contacts.partial_movers = partial;
+      o.platens.enabled = true;
+      o.platens.strain_rate = 100.0;
+      rdea::dem::Simulation sim(std::move(p), std::move(bonds), o);
+      sim.set_time_step(0.5 * sim.critical_time_step());
+      auto& q = sim.particles();
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        const double s = static_cast<double>(i);
+        q.v[i] = 0.02 * Vec3(std::sin(s), std::cos(2.0 * s), std::sin(3.0 * s));
+      }
+      q.v[200] = Vec3(0.3, 0.2, 5.0);
+      return sim;
+    });
+  }
+}
+
 TEST_CASE("energy balance: platen work equals stored + kinetic + dissipated energy through failure") {
   const auto packing = small_packing();
   auto sim = ucs_scene(packing, 1);
