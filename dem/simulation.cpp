@@ -221,9 +221,16 @@ bool Simulation::find_movers() {
 
 void Simulation::update_neighbours() {
   if (!find_movers()) return;
-  if (movers_.size() > static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers))) {
+  // A partial update scans all particles per mover; a rebuild costs ~100 such scans (~50
+  // candidate pairs per particle, the bonded checks, the sort). Past that many mover scans since
+  // the last rebuild (the platen-side particles cross the criterion one by one as the platens
+  // travel), rebuild: that also starts the platen travel from zero.
+  constexpr std::size_t kScansPerRebuild = 64;
+  if (movers_.size() > static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers)) ||
+      mover_scans_ + movers_.size() > kScansPerRebuild) {
     rebuild_neighbours();
   } else {
+    mover_scans_ += movers_.size();
     partial_update();
   }
 }
@@ -280,6 +287,7 @@ void Simulation::partial_update() {
 
 void Simulation::rebuild_neighbours() {
   ++rebuilds_;
+  mover_scans_ = 0;
   const std::size_t n = p_.size();
   x_at_build_ = p_.x;
   wall_travel_ = 0.0;
