@@ -28,10 +28,14 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # estimate test of the same file). Also left out: the sensitivity-figures test (17 + 16 small
 # realizations and the Python figures: >600 s under this build; its C++ paths — control
 # variates, from_parameters — run here in their own fast tests) and the two whole-study
-# from_parameters / alpha_mean comparisons (60-80 s each here; the release run has them).
+# from_parameters / alpha_mean comparisons (60-80 s each here; the release run has them). And
+# (stop 24, to keep CI under 25 min on 2 cores) the three next-heaviest, each with a lighter twin
+# here: the reference integrator's UCS loading (71 s; its pair, cluster and refusal tests run
+# here), the 100,000-point field hard case (58 s; the other hard cases run here) and the
+# 600-particle calibration-estimate test (85 s; the fast-start estimate test runs here).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
 ./scripts/fuzz.sh 15
