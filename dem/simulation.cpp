@@ -239,7 +239,7 @@ void Simulation::partial_update() {
   // Each mover p gets every pair within r_p + r_q + 1.5 skin that the lists lack. Valid until p
   // moves half a skin from here or q half a skin from its own reference: q may have moved half a
   // skin since then already and may move another half toward p before it triggers, and p half
-  // a skin (docs/theory.md "Neighbour lists"). Brute force over the particles: a few movers × n
+  // a skin (docs/theory.md "Neighbour search"). Brute force over the particles: a few movers × n
   // distance checks, against a cell-list rebuild that costs ~100 × more.
   ++partial_updates_;
   const std::size_t n = p_.size();
@@ -249,7 +249,8 @@ void Simulation::partial_update() {
   const auto listed = [&](const std::vector<Contact>& list, const Contact& c) {
     return std::binary_search(list.begin(), list.end(), c, by_key);
   };
-  std::vector<Contact> added;
+  std::vector<Contact>& added = contacts_added_;
+  added.clear();
   for (const std::uint32_t p : movers_) {
     if (opt_.contacts.enabled) {
       for (std::uint32_t q = 0; q < n; ++q) {
@@ -803,7 +804,7 @@ std::size_t Simulation::memory_bytes() const {
   b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
                   bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
-                  contact_end_start_, contact_end_, x_at_build_, movers_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
+                  contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
                   external_);
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;

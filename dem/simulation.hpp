@@ -295,6 +295,7 @@ class Simulation {
   double retired_friction_ = 0.0;
   std::uint64_t rebuilds_ = 0, partial_updates_ = 0;
   std::vector<std::uint32_t> movers_;
+  std::vector<Contact> contacts_added_;  // partial_update's new pairs (a member: no allocation per update)
   std::size_t mover_scans_ = 0;  // movers updated partially since the last rebuild
   double max_radius_ = 0.0;
 
