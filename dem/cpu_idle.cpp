@@ -1,5 +1,7 @@
 #include "dem/cpu_idle.hpp"
 
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -37,6 +39,12 @@ std::optional<CpuTimes> allowed_cpu_times() {
 #else
   return std::nullopt;
 #endif
+}
+
+IdleProbe tuner_idle_probe() {
+  const char* off = std::getenv("RDEA_DEM_NO_IDLE_CHECK");
+  if (off != nullptr && std::strcmp(off, "") != 0 && std::strcmp(off, "0") != 0) return {};
+  return allowed_cpu_times;
 }
 
 }  // namespace rdea::dem

@@ -13,4 +13,9 @@ namespace rdea::dem {
 /// nothing where it cannot be read (another OS, no /proc).
 std::optional<CpuTimes> allowed_cpu_times();
 
+/// The thread tuner's probe of the CPUs: allowed_cpu_times, or none (every T-thread probe runs,
+/// as before the check) when RDEA_DEM_NO_IDLE_CHECK is set to anything but "" or "0" — for tests
+/// that must see the tuner switch on a loaded machine. Read at each scene's construction.
+IdleProbe tuner_idle_probe();
+
 }  // namespace rdea::dem

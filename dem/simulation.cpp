@@ -96,7 +96,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   if (opt_.check_interval < 1) opt_.check_interval = 1;
   break_candidates_.resize(static_cast<std::size_t>(threads_));
   for (auto& c : break_candidates_) c.reserve(64);
-  if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_, allowed_cpu_times);
+  if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_, tuner_idle_probe());
   damping_work_.assign(n, 0.0);
   x0_ = p_.x;
   max_radius_ = *std::max_element(p_.radius.begin(), p_.radius.end());

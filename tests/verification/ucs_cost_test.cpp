@@ -2,6 +2,7 @@
 // automatic threads inside a realization leave its results unchanged.
 #include <doctest/doctest.h>
 
+#include <cstdlib>
 #include <cstring>
 
 #include "apps/components.hpp"
@@ -64,8 +65,12 @@ TEST_CASE("dem.ucs: automatic threads (the cores the runner leaves) give bitwise
   one.study_seed = two.study_seed = 3;
   one.threads = 1;
   two.threads = 2;
+  // The tuner must switch even when the machine is loaded (ctest -j, CI): without this its idle
+  // check would rightly keep one thread and the switch would not be tested.
+  setenv("RDEA_DEM_NO_IDLE_CHECK", "1", 1);
   const uq::Evaluation a = study.model->evaluate(one);
   const uq::Evaluation b = study.model->evaluate(two);
+  unsetenv("RDEA_DEM_NO_IDLE_CHECK");
   REQUIRE(a.ok);
   REQUIRE(b.ok);
   CHECK(diagnostic(a, "threads") == 1.0);
