@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
 
 #include "dem/bond_block.hpp"
+#include "dem/env_flag.hpp"
 
 namespace rdea::dem {
 
@@ -159,8 +158,7 @@ template <bool Rotation>
 bool bond_loops_fma() {
 #ifdef RDEA_DEM_FMA_BUILD
   static const bool on = [] {
-    const char* off = std::getenv("RDEA_DEM_NO_FMA");
-    if (off != nullptr && std::strcmp(off, "") != 0 && std::strcmp(off, "0") != 0) return false;
+    if (env_flag("RDEA_DEM_NO_FMA")) return false;
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   }();

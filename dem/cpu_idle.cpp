@@ -1,7 +1,7 @@
 #include "dem/cpu_idle.hpp"
 
-#include <cstdlib>
-#include <cstring>
+#include "dem/env_flag.hpp"
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -42,8 +42,7 @@ std::optional<CpuTimes> allowed_cpu_times() {
 }
 
 IdleProbe tuner_idle_probe() {
-  const char* off = std::getenv("RDEA_DEM_NO_IDLE_CHECK");
-  if (off != nullptr && std::strcmp(off, "") != 0 && std::strcmp(off, "0") != 0) return {};
+  if (env_flag("RDEA_DEM_NO_IDLE_CHECK")) return {};
   return allowed_cpu_times;
 }
 

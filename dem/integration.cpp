@@ -1,8 +1,6 @@
 #include "dem/integration.hpp"
 
-#include <cstdlib>
-#include <cstring>
-
+#include "dem/env_flag.hpp"
 #include "dem/simd_avx2.hpp"
 
 namespace rdea::dem {
@@ -109,14 +107,13 @@ struct Lanes {
 /// rotate() on 4 particles; false (nothing stored) when a lane needs the per-particle path:
 /// |ω dt|/2 outside the series (quaternion_from_rotation_vector) or |q|² off 1 by > 1e-8.
 [[gnu::target("avx2"), gnu::always_inline]] inline bool rotate_avx2(const ParticlePass& p, std::size_t i, const V3& t,
-                                                                   const Lanes& c) {
+                                                                   V3 w, const Lanes& c) {
   const __m256d s = mul(c.h, _mm256_loadu_pd(p.inv_inertia + i));
-  V3 w = avx2::load3(p.w + i);
   if (p.pending) w = plus(w, scale(s, t));
   w = plus(w, scale(s, t));
   const V3 phi = scale(c.dt, w);
   const __m256d h2 = mul(set(0.25), dot(phi, phi));
-  if (_mm256_movemask_pd(_mm256_cmp_pd(h2, set(1e-4), _CMP_LT_OQ)) != 0xF) return false;
+  if (_mm256_movemask_pd(_mm256_cmp_pd(h2, set(kRotationSeriesH2), _CMP_LT_OQ)) != 0xF) return false;
   const __m256d cs = sub(c.one, mul(h2, sub(set(0.5), mul(h2, sub(set(1.0 / 24.0), mul(h2, set(1.0 / 720.0)))))));
   const __m256d sh = sub(c.one, mul(h2, sub(set(1.0 / 6.0), mul(h2, sub(set(1.0 / 120.0), mul(h2, set(1.0 / 5040.0)))))));
   const V3 u = scale(mul(set(0.5), sh), phi);
@@ -124,7 +121,7 @@ struct Lanes {
   // |r|² as Eigen sums a 4-vector: (x² + z²) + (y² + w²).
   const __m256d n2 = add(add(mul(r.x, r.x), mul(r.z, r.z)), add(mul(r.y, r.y), mul(r.w, r.w)));
   const __m256d off = _mm256_andnot_pd(c.sign, sub(n2, c.one));
-  if (_mm256_movemask_pd(_mm256_cmp_pd(off, set(1e-8), _CMP_NLE_UQ)) != 0) return false;
+  if (_mm256_movemask_pd(_mm256_cmp_pd(off, set(kRenormaliseLimit), _CMP_NLE_UQ)) != 0) return false;
   const __m256d k = sub(set(1.5), mul(set(0.5), n2));
   avx2::store3(p.w + i, w);
   avx2::store4(p.q + i, {mul(k, r.x), mul(k, r.y), mul(k, r.z), mul(k, r.w)});
@@ -134,10 +131,13 @@ struct Lanes {
 /// translate() and rotate() on particles i .. i + 3.
 [[gnu::target("avx2")]] void group_avx2(const ParticlePass& p, std::size_t i, const Lanes& c) {
   V3 f = avx2::load3(p.f + i), v = avx2::load3(p.v + i);
-  V3 t{};  // torques exist only with rotations (BodyForces::rotation is the scene's)
-  if (p.rotation) t = avx2::load3(p.t + i);
+  V3 t{}, w{};  // torques and ω exist only with rotations (BodyForces::rotation is the scene's)
+  if (p.rotation) {
+    t = avx2::load3(p.t + i);
+    w = avx2::load3(p.w + i);
+  }
   if (p.body_on) {
-    body_avx2(p.body, i, f, t, v, p.rotation ? avx2::load3(p.w + i) : V3{}, c);
+    body_avx2(p.body, i, f, t, v, w, c);
     avx2::store3(p.f + i, f);
     if (p.rotation) avx2::store3(p.t + i, t);
   }
@@ -146,7 +146,7 @@ struct Lanes {
   v = plus(v, scale(s, f));
   avx2::store3(p.v + i, v);
   avx2::store3(p.x + i, plus(avx2::load3(p.x + i), scale(c.dt, v)));
-  if (p.rotation && !rotate_avx2(p, i, t, c)) {
+  if (p.rotation && !rotate_avx2(p, i, t, w, c)) {
     for (std::size_t k = i; k < i + 4; ++k) rotate(p, k);
   }
 }
@@ -164,8 +164,7 @@ struct Lanes {
 bool particle_pass_avx2() {
 #ifdef RDEA_DEM_AVX2
   static const bool on = [] {
-    const char* off = std::getenv("RDEA_DEM_NO_AVX2");
-    if (off != nullptr && std::strcmp(off, "") != 0 && std::strcmp(off, "0") != 0) return false;
+    if (env_flag("RDEA_DEM_NO_AVX2")) return false;
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0;
   }();

@@ -77,7 +77,7 @@ std::string at(std::size_t i, const Vec3& x) {
 }  // namespace
 
 Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& options)
-    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), fma_(bond_loops_fma()) {
+    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), fma_(bond_loops_fma()), avx2_(particle_pass_avx2()) {
   const std::size_t n = p_.size();
   if (n == 0) throw std::invalid_argument("a DEM scene needs at least one particle");
   if (bonds_.end_start.size() != n + 1) {
@@ -209,7 +209,7 @@ bool Simulation::find_movers() {
     return n > 0;
   }
   const double limit2 = limit * limit;
-  const std::size_t most = static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers));
+  const std::size_t most = partial_limit();
   for (std::uint32_t i = 0; i < n; ++i) {
     if ((p_.x[i] - x_at_build_[i]).squaredNorm() > limit2) {
       movers_.push_back(i);
@@ -226,8 +226,7 @@ void Simulation::update_neighbours() {
   // the last rebuild (the platen-side particles cross the criterion one by one as the platens
   // travel), rebuild: that also starts the platen travel from zero.
   constexpr std::size_t kScansPerRebuild = 64;
-  if (movers_.size() > static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers)) ||
-      mover_scans_ + movers_.size() > kScansPerRebuild) {
+  if (movers_.size() > partial_limit() || mover_scans_ + movers_.size() > kScansPerRebuild) {
     rebuild_neighbours();
   } else {
     mover_scans_ += movers_.size();
@@ -710,11 +709,10 @@ void Simulation::advance() {
   const ParticlePass pass{p_.x.data(), p_.v.data(), p_.w.data(), p_.q.data(), p_.f.data(), p_.t.data(),
                           p_.inv_mass.data(), p_.inv_inertia.data(), body_force_terms(), h, dt_, pending,
                           pending && has_body_forces(), opt_.rotation};
-  const bool simd = particle_pass_avx2();
   constexpr std::size_t G = 256;  // particles per call: a multiple of the SIMD width
   const std::size_t groups = (n + G - 1) / G;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), simd);
+  for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), avx2_);
   double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
   if (opt_.platens.enabled) {
     fb_old = platen_.force_bottom;

@@ -3,6 +3,7 @@
 /// optional rigid platens, damping and gravity. Only what the options enable is computed.
 /// docs/theory.md ("DEM engine") has the equations, the step order and the units.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <optional>
@@ -249,6 +250,9 @@ class Simulation {
   [[nodiscard]] bool find_movers();
   /// Updates the lists for a few movers only (partial_update), else rebuilds them.
   void update_neighbours();
+  [[nodiscard]] std::size_t partial_limit() const {
+    return static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers));
+  }
   void partial_update();
   /// Contact → particle end lists and per-contact buffers for the current contacts_.
   void index_contacts();
@@ -272,7 +276,8 @@ class Simulation {
   SceneOptions opt_;
   int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
   std::optional<ThreadTuner> tuner_;
-  bool fma_ = false;  // bond loops built for AVX2 + FMA (bond_loops.hpp)
+  bool fma_ = false;   // bond loops built for AVX2 + FMA (bond_loops.hpp)
+  bool avx2_ = false;  // the particle pass in AVX2 (integration.hpp)
   double dt_ = 0.0;
   double critical_dt_ = 0.0;
   double time_ = 0.0;

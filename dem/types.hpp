@@ -43,13 +43,19 @@ using Quat = Eigen::Quaterniond;
   return (2.0 * std::atan2(s, w) / s) * v;
 }
 
+/// (|φ|/2)² below which quaternion_from_rotation_vector uses its series (|φ| < 0.02), and the
+/// |q|² − 1 beyond which renormalised() normalises exactly: the AVX2 particle pass
+/// (integration.cpp) takes the same branches.
+inline constexpr double kRotationSeriesH2 = 1e-4;
+inline constexpr double kRenormaliseLimit = 1e-8;
+
 /// The unit quaternion of a rotation by the rotation vector phi: (cos(|φ|/2), sin(|φ|/2) φ̂).
 /// Series for |φ| < 0.02 (the per-step rotation of any DEM particle is far smaller).
 [[gnu::always_inline]] inline Quat quaternion_from_rotation_vector(const Vec3& phi) {
   const double h2 = 0.25 * phi.squaredNorm();  // (|φ|/2)²
   double c;
   double s_over_h;  // sin(h)/h
-  if (h2 < 1e-4) {
+  if (h2 < kRotationSeriesH2) {
     // Products with the reciprocals, not divisions (which the compiler must keep: a division
     // in the step's integration loop: 6 % of the integration, bench/ab_dem_bench.sh).
     c = 1.0 - h2 * (0.5 - h2 * (1.0 / 24.0 - h2 * (1.0 / 720.0)));
@@ -68,7 +74,7 @@ using Quat = Eigen::Quaterniond;
 /// and divisions of Quat::normalize, which were a quarter of the integration's time.
 [[gnu::always_inline]] inline Quat renormalised(const Quat& q) {
   const double n2 = q.squaredNorm();
-  if (std::abs(n2 - 1.0) > 1e-8) return q.normalized();  // set from outside, not by a step
+  if (std::abs(n2 - 1.0) > kRenormaliseLimit) return q.normalized();  // set from outside, not by a step
   const double s = 1.5 - 0.5 * n2;
   return Quat(s * q.w(), s * q.x(), s * q.y(), s * q.z());
 }
