@@ -1,7 +1,8 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp bond_loops.cpp integration.cpp cpu_idle.cpp simulation.cpp reference_integrator.cpp packing.cpp locality.cpp vtk.cpp
-          models/ucs_model.cpp models/modulus_fit.cpp register_components.cpp
+  SOURCES particles.cpp bonds.cpp bond_loops.cpp integration.cpp cpu_idle.cpp platens.cpp simulation.cpp reference_integrator.cpp
+          packing.cpp locality.cpp vtk.cpp specimen.cpp experiment.cpp platen_loading.cpp break_log.cpp
+          models/ucs_model.cpp models/ucs_recorder.cpp models/modulus_fit.cpp register_components.cpp
   DEPS rdea::uq rdea::ode Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.
 # Contraction into fused multiply-adds only happens where the ISA has them: the AVX2 + FMA build

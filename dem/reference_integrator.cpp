@@ -24,10 +24,10 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
   per_ = o.rotation ? 13 : 6;
   work_index_ = n * per_;
   if (o.platens.enabled) {
-    const double s = platen_travel(sim.time_);
-    zb0_ = sim.platen_.z_bottom - s;
-    zt0_ = sim.platen_.z_top + s;
-    travel_at_build_ = s - sim.wall_travel_;
+    const double s = sim.platens_.travel(sim.time_);
+    zb0_ = sim.platens_.state().z_bottom - s;
+    zt0_ = sim.platens_.state().z_top + s;
+    travel_at_build_ = s - sim.platens_.travel_since_list();
   }
   if (!sim.started_) {
     // As the production step: the initial state's forces and energy, before any time passes.
@@ -43,7 +43,7 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
   const double tau = std::isfinite(sim.critical_dt_) ? 0.5 * sim.critical_dt_ : 1.0;
   double k_max = 0.0;
   for (const BondConstants& b : sim.bonds_.constants) k_max = std::max(k_max, b.kn);
-  for (double k : sim.wall_k_) k_max = std::max(k_max, k);
+  if (o.platens.enabled) k_max = std::max(k_max, sim.platens_.max_stiffness());
   const double rel = options.relative;
   for (std::size_t i = 0; i < n; ++i) {
     double* s = y.data() + i * per_;
@@ -66,7 +66,7 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
       }
     }
   }
-  y[work_index_] = sim.platen_work_;
+  y[work_index_] = sim.platens_.work();
   absolute[work_index_] = rel * std::max(k_max * r_min * r_min, std::numeric_limits<double>::min());
 
   ode::ExplicitOptions eo;
@@ -79,16 +79,6 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
 }
 
 ReferenceIntegrator::~ReferenceIntegrator() = default;
-
-double ReferenceIntegrator::platen_travel(double t) const {
-  // Each platen moves at ½ ε̇ H₀ · min(1, t / ramp): the production step's midpoint speed
-  // integrates this exactly except over the step that contains the end of the ramp.
-  const PlatenOptions& po = sim_.opt_.platens;
-  const double v = 0.5 * po.strain_rate * sim_.platen_.height0;
-  const double ramp = po.ramp_time;
-  if (ramp > 0.0 && t < ramp) return v * t * t / (2.0 * ramp);
-  return v * (t - 0.5 * ramp);
-}
 
 void ReferenceIntegrator::load(std::span<const double> y, double t) {
   Particles& p = sim_.p_;
@@ -105,10 +95,10 @@ void ReferenceIntegrator::load(std::span<const double> y, double t) {
     }
   }
   if (sim_.opt_.platens.enabled) {
-    const double s = platen_travel(t);
-    sim_.platen_.z_bottom = zb0_ + s;
-    sim_.platen_.z_top = zt0_ - s;
-    sim_.wall_travel_ = std::abs(s - travel_at_build_);
+    // The production step's midpoint speed integrates the same travel exactly except over the
+    // step that contains the end of the ramp.
+    const double s = sim_.platens_.travel(t);
+    sim_.platens_.place(zb0_, zt0_, s, std::abs(s - travel_at_build_));
   }
   sim_.time_ = t;
 }
@@ -124,7 +114,7 @@ void ReferenceIntegrator::derivative(double t, std::span<const double> y, std::s
     throw;
   }
   sim_.smooth_only_ = false;
-  if (sim_.rebuilds_ != rebuilds) travel_at_build_ = sim_.opt_.platens.enabled ? platen_travel(t) : 0.0;
+  if (sim_.rebuilds_ != rebuilds) travel_at_build_ = sim_.opt_.platens.enabled ? sim_.platens_.travel(t) : 0.0;
   const Particles& p = sim_.p_;
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
@@ -149,9 +139,7 @@ void ReferenceIntegrator::derivative(double t, std::span<const double> y, std::s
   }
   double power = 0.0;
   if (sim_.opt_.platens.enabled) {
-    const PlatenOptions& po = sim_.opt_.platens;
-    const double speed = 0.5 * po.strain_rate * sim_.platen_.height0 * (po.ramp_time > 0.0 ? std::min(1.0, t / po.ramp_time) : 1.0);
-    power = (sim_.platen_.force_bottom + sim_.platen_.force_top) * speed;
+    power = (sim_.platens_.state().force_bottom + sim_.platens_.state().force_top) * sim_.platens_.speed(t);
   }
   dy[work_index_] = power;
 }
@@ -168,7 +156,7 @@ void ReferenceIntegrator::advance(double t) {
   sim_.smooth_only_ = true;
   sim_.compute_forces();
   sim_.smooth_only_ = false;
-  sim_.platen_work_ = y[work_index_];
+  sim_.platens_.set_work(y[work_index_]);
   drift_ = 0.0;
   if (per_ == 13) {
     for (std::size_t i = 0; i < sim_.p_.size(); ++i) {

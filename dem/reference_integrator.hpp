@@ -42,7 +42,6 @@ class ReferenceIntegrator {
  private:
   void load(std::span<const double> y, double t);   // state vector → scene
   void derivative(double t, std::span<const double> y, std::span<double> dy);
-  [[nodiscard]] double platen_travel(double t) const;  // each platen's travel since t = 0 [m]
 
   Simulation& sim_;
   std::size_t per_ = 0;         // state components per particle: 6, or 13 with rotation

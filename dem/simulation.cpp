@@ -103,26 +103,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   const double min_radius = *std::min_element(p_.radius.begin(), p_.radius.end());
   skin_ = opt_.contacts.skin * min_radius;
 
-  if (opt_.platens.enabled) {
-    if (!(opt_.platens.strain_rate > 0.0)) throw std::invalid_argument("platen strain rate must be > 0");
-    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-    Vec3 hi = -lo;
-    for (std::size_t i = 0; i < n; ++i) {
-      lo = lo.cwiseMin(p_.x[i] - Vec3::Constant(p_.radius[i]));
-      hi = hi.cwiseMax(p_.x[i] + Vec3::Constant(p_.radius[i]));
-    }
-    // Platens start touching the lowest and the highest particle.
-    platen_.z_bottom = lo.z();
-    platen_.z_top = hi.z();
-    platen_.height0 = hi.z() - lo.z();
-    platen_.area = (hi.x() - lo.x()) * (hi.y() - lo.y());
-    wall_k_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      // A rigid wall is the mirror image of the particle: the whole spring is the particle's half.
-      const double R = opt_.contacts.radius_multiplier * p_.radius[i];
-      wall_k_[i] = p_.young[i] * std::numbers::pi * R * R / p_.radius[i];
-    }
-  }
+  if (opt_.platens.enabled) platens_ = Platens(p_, opt_.platens, opt_.contacts.radius_multiplier);
   if (opt_.contacts.enabled || opt_.platens.enabled) rebuild_neighbours();
   critical_dt_ = compute_critical_dt();
   // A scene without any stiffness (free particles) has no limit; its step must be set.
@@ -167,7 +148,7 @@ double Simulation::compute_critical_dt() const {
   double lambda = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     double t = row_t[i];
-    if (opt_.platens.enabled) t += wall_k_[i] / p_.mass[i];
+    if (opt_.platens.enabled) t += platens_.stiffness(i) / p_.mass[i];
     lambda = std::max({lambda, t, row_r[i]});
   }
   if (!(lambda > 0.0)) return std::numeric_limits<double>::infinity();
@@ -202,7 +183,7 @@ std::size_t Simulation::active_contacts() const {
 
 bool Simulation::find_movers() {
   movers_.clear();
-  const double limit = 0.5 * skin_ - wall_travel_;
+  const double limit = 0.5 * skin_ - platens_.travel_since_list();
   const std::size_t n = p_.size();
   if (limit <= 0.0) {
     for (std::uint32_t i = 0; i < n; ++i) movers_.push_back(i);
@@ -270,11 +251,7 @@ void Simulation::partial_update() {
     }
     // A mover may now be anywhere relative to the platens: it joins both lists (being listed is
     // always safe: the platen pass checks the overlap).
-    if (opt_.platens.enabled) {
-      for (auto* near : {&near_bottom_, &near_top_}) {
-        if (std::find(near->begin(), near->end(), p) == near->end()) near->push_back(p);
-      }
-    }
+    if (opt_.platens.enabled) platens_.list_near_both(p);
     x_at_build_[p] = x[p];
   }
   if (added.empty()) return;
@@ -288,17 +265,8 @@ void Simulation::partial_update() {
 void Simulation::rebuild_neighbours() {
   ++rebuilds_;
   mover_scans_ = 0;
-  const std::size_t n = p_.size();
   x_at_build_ = p_.x;
-  wall_travel_ = 0.0;
-  if (opt_.platens.enabled) {
-    near_bottom_.clear();
-    near_top_.clear();
-    for (std::uint32_t i = 0; i < n; ++i) {
-      if (p_.x[i].z() - p_.radius[i] - skin_ < platen_.z_bottom) near_bottom_.push_back(i);
-      if (p_.x[i].z() + p_.radius[i] + skin_ > platen_.z_top) near_top_.push_back(i);
-    }
-  }
+  if (opt_.platens.enabled) platens_.list_near(p_, skin_);
   if (!opt_.contacts.enabled) return;
 
   Box box{Vec3::Constant(std::numeric_limits<double>::infinity()),
@@ -580,32 +548,6 @@ void Simulation::fresh_contacts() {
   }
 }
 
-void Simulation::platen_pass() {
-  // Frictionless rigid platens normal to z; serial over the (surface) particles near them.
-  double fb = 0.0, ft = 0.0, e = 0.0;
-  for (std::uint32_t i : near_bottom_) {
-    const double overlap = platen_.z_bottom - (p_.x[i].z() - p_.radius[i]);
-    if (overlap > 0.0) {
-      const double force = wall_k_[i] * overlap;
-      p_.f[i].z() += force;
-      fb += force;
-      e += 0.5 * force * overlap;
-    }
-  }
-  for (std::uint32_t i : near_top_) {
-    const double overlap = p_.x[i].z() + p_.radius[i] - platen_.z_top;
-    if (overlap > 0.0) {
-      const double force = wall_k_[i] * overlap;
-      p_.f[i].z() -= force;
-      ft += force;
-      e += 0.5 * force * overlap;
-    }
-  }
-  platen_.force_bottom = fb;
-  platen_.force_top = ft;
-  wall_energy_ = e;
-}
-
 void Simulation::set_external_force(std::uint32_t i, const Vec3& force) {
   if (i >= p_.size()) throw std::invalid_argument("external force on particle " + std::to_string(i) + ": no such particle");
   for (auto& [k, f] : external_) {
@@ -661,7 +603,7 @@ void Simulation::interaction_forces() {
     }
   }
   clock.lap(times_.contacts);
-  if (opt_.platens.enabled) platen_pass();
+  if (opt_.platens.enabled) platens_.apply(p_);
   for (const auto& [i, force] : external_) p_.f[i] += force;
   clock.lap(times_.other);
 }
@@ -713,28 +655,13 @@ void Simulation::advance() {
   const std::size_t groups = (n + G - 1) / G;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), avx2_);
-  double fb_old = 0.0, ft_old = 0.0, zb_old = 0.0, zt_old = 0.0;
-  if (opt_.platens.enabled) {
-    fb_old = platen_.force_bottom;
-    ft_old = platen_.force_top;
-    zb_old = platen_.z_bottom;
-    zt_old = platen_.z_top;
-    const double ramp = opt_.platens.ramp_time > 0.0 ? std::min(1.0, (time_ + h) / opt_.platens.ramp_time) : 1.0;
-    platen_speed_ = 0.5 * opt_.platens.strain_rate * platen_.height0 * ramp;
-    platen_.z_bottom += platen_speed_ * dt;
-    platen_.z_top -= platen_speed_ * dt;
-    wall_travel_ += platen_speed_ * dt;
-  }
+  if (opt_.platens.enabled) platens_.move(time_ + h, dt);
   time_ += dt;
   ++steps_;
   clock.lap(times_.integrate);
   interaction_forces();
   PhaseClock kick(opt_.profile);
-  if (opt_.platens.enabled) {
-    // Trapezoidal work of the platen forces over the platen displacement.
-    platen_work_ += 0.5 * (fb_old + platen_.force_bottom) * (platen_.z_bottom - zb_old) +
-                    0.5 * (ft_old + platen_.force_top) * (zt_old - platen_.z_top);
-  }
+  if (opt_.platens.enabled) platens_.add_work();
   // Gravity, damping and the second kick wait for the next step's first pass (or a reader).
   kick_pending_ = true;
   kick.lap(times_.integrate);
@@ -802,8 +729,8 @@ std::size_t Simulation::memory_bytes() const {
   b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
                   bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
-                  contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, near_bottom_, near_top_, wall_k_, damping_work_, x0_,
-                  external_);
+                  contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
+  b += platens_.memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;
 }
@@ -837,9 +764,9 @@ EnergyReport Simulation::energy() const {
       e.friction += c.dissipated;
     }
   }
-  e.contacts += wall_energy_;
+  e.contacts += platens_.energy();
   e.broken = broken_energy_;
-  e.platen_work = platen_work_;
+  e.platen_work = platens_.work();
   const double now = e.kinetic + e.bonds + e.contacts + e.gravity;
   e.residual = now + e.damping + e.friction + e.broken - initial_energy_ - e.platen_work;
   const double scale = std::max({std::abs(e.platen_work), std::abs(initial_energy_), std::abs(now),

@@ -14,6 +14,7 @@
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/particles.hpp"
+#include "dem/platens.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
@@ -44,12 +45,6 @@ struct ContactOptions {
   BondRadius radius = BondRadius::half_distance;  ///< contact radius rule, as for bonds (L = r₁ + r₂)
   double radius_multiplier = 1.0;
   PairRule stiffness_rule = PairRule::mean;  ///< E of the contact from E₁, E₂
-};
-
-struct PlatenOptions {
-  bool enabled = false;
-  double strain_rate = 1.0;  ///< axial strain rate ε̇ [1/s]; each platen moves at ½ ε̇ H₀
-  double ramp_time = 0.0;    ///< platen speed ramps linearly from 0 over this time [s]
 };
 
 struct SceneOptions {
@@ -105,16 +100,6 @@ struct EnergyReport {
   double platen_work = 0.0;   ///< work done by the platens on the particles [J]
   double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen work [J]
   double relative_residual = 0.0;  ///< |residual| / max(platen work, initial energy, stored + kinetic)
-};
-
-struct PlatenState {
-  double z_bottom = 0.0, z_top = 0.0;  ///< platen positions [m]
-  double height0 = 0.0;                ///< initial separation H₀ [m]
-  double area = 0.0;                   ///< loaded cross-section of the sample [m²]
-  double force_bottom = 0.0;           ///< force of the bottom platen on the particles, +z [N]
-  double force_top = 0.0;              ///< force of the top platen on the particles, −z positive [N]
-  [[nodiscard]] double stress() const { return 0.5 * (force_bottom + force_top) / area; }  ///< axial, compression + [Pa]
-  [[nodiscard]] double strain() const { return 1.0 - (z_top - z_bottom) / height0; }       ///< axial, shortening + [-]
 };
 
 /// Gravity and viscous or local damping of one particle, which need nothing but that particle:
@@ -205,13 +190,18 @@ class Simulation {
   [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
   [[nodiscard]] std::size_t active_contacts() const;
   [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
-  [[nodiscard]] const PlatenState& platens() const { return platen_; }
+  [[nodiscard]] const PlatenState& platens() const { return platens_.state(); }
+  [[nodiscard]] const SceneOptions& options() const { return opt_; }
   /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
-  void set_strain_rate(double rate) { opt_.platens.strain_rate = rate; }
+  void set_strain_rate(double rate) {
+    opt_.platens.strain_rate = rate;
+    platens_.set_rate(rate);
+  }
   /// Strain rate [1/s] and the time its initial ramp takes [s].
   void set_strain_rate(double rate, double ramp_time) {
     opt_.platens.strain_rate = rate;
     opt_.platens.ramp_time = ramp_time;
+    platens_.set_rate(rate, ramp_time);
   }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
@@ -237,7 +227,6 @@ class Simulation {
   template <bool Rotation, bool Friction>
   void fresh_contacts();
   [[nodiscard]] Contact make_contact(std::uint32_t i, std::uint32_t j) const;
-  void platen_pass();
   /// Bonds, contacts, platens and external forces: everything but gravity and damping.
   void interaction_forces();
   /// Gravity and damping of every particle (compute_forces; the step fuses them into its kick).
@@ -304,14 +293,7 @@ class Simulation {
   std::size_t mover_scans_ = 0;  // movers updated partially since the last rebuild
   double max_radius_ = 0.0;
 
-  // Platens
-  PlatenState platen_;
-  double platen_speed_ = 0.0;   // current speed of each platen [m/s]
-  double wall_travel_ = 0.0;    // platen travel since the last neighbour build [m]
-  double platen_work_ = 0.0;
-  double wall_energy_ = 0.0;    // elastic energy of particle–platen contacts at the last pass
-  std::vector<std::uint32_t> near_bottom_, near_top_;
-  std::vector<double> wall_k_;  // particle–platen normal stiffness π E r [N/m]
+  Platens platens_;  // with opt_.platens.enabled
 
   // Energy bookkeeping
   mutable std::vector<double> damping_work_;  // per particle [J]

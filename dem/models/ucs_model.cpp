@@ -9,6 +9,9 @@
 #include <sstream>
 
 #include "dem/locality.hpp"
+#include "dem/models/ucs_recorder.hpp"
+#include "dem/platen_loading.hpp"
+#include "dem/specimen.hpp"
 #include "dem/vtk.hpp"
 #include "uq/statistics/families.hpp"
 
@@ -31,33 +34,6 @@ const std::vector<std::string>& bindable_keys() {
 std::optional<std::string> optional_string(const json& p, const char* key) {
   if (p.at(key).is_null()) return std::nullopt;
   return p.at(key).get<std::string>();
-}
-
-// Union–find over intact bonds: the bond-connected fragments.
-struct Fragments {
-  std::size_t count = 0;
-  std::size_t largest = 0;
-};
-Fragments fragments(std::size_t n, const BondSet& bonds) {
-  std::vector<std::uint32_t> parent(n);
-  std::iota(parent.begin(), parent.end(), 0U);
-  const auto find = [&](std::uint32_t a) {
-    while (parent[a] != a) a = parent[a] = parent[parent[a]];
-    return a;
-  };
-  for (std::size_t k = 0; k < bonds.size(); ++k) {
-    if (bonds.broken[k] != 0U) continue;
-    const std::uint32_t a = find(bonds.constants[k].i), b = find(bonds.constants[k].j);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-  std::vector<std::size_t> size(n, 0);
-  Fragments f;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t r = find(i);
-    if (size[r]++ == 0) ++f.count;
-    f.largest = std::max(f.largest, size[r]);
-  }
-  return f;
 }
 
 }  // namespace
@@ -438,7 +414,7 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
   return c;
 }
 
-UcsModel::Material UcsModel::material(const uq::SampleInput& input) const {
+Material UcsModel::material(const uq::SampleInput& input) const {
   Material m{density_, young_, strength_, friction_, bond_};
   for (const auto& [key, index] : bindings_) {
     const double v = index < input.parameters.size() ? input.parameters[index] : NAN;
@@ -463,258 +439,80 @@ UcsModel::Material UcsModel::material(const uq::SampleInput& input) const {
 }
 
 void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_factor, RunCost* cost) const {
+  // The experiment seam (dem/experiment.hpp): the specimen, the platen loading, the recorder.
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t n = packing_.centre.size();
   const Material mat = material(input);
-  Particles particles = Particles::spheres(packing_.centre, packing_.radius, mat.density, mat.young, mat.strength, mat.friction);
   const auto field = [&](const std::optional<std::string>& name) {
     if (!name) return std::vector<double>{};
     const auto v = input.fields->at(*name);
     return std::vector<double>(v.begin(), v.end());
   };
-  const std::vector<double> ae = field(young_field_);
-  particles.set_material(ae, field(strength_field_), field(friction_field_), mat.young, mat.strength, mat.friction);
-  BondSet bonds = make_bonds(particles, packing_.bonds, mat.bond);
-  const std::size_t n_bonds = bonds.size();
-  if (n_bonds == 0) throw std::runtime_error("the packing has no bonds: nothing holds the sample together");
-  SceneOptions scene = scene_;
-  scene.contacts.poisson = mat.bond.poisson;
-  scene.contacts.radius_multiplier = mat.bond.radius_multiplier;
-  if (scene.threads == 0) {  // automatic: the cores the runner leaves, used only while they are faster
-    scene.threads = static_cast<int>(input.threads);
-    scene.adapt_threads = true;
-  }
-  Simulation sim(std::move(particles), std::move(bonds), scene);
-  if (time_step_) {
-    sim.set_time_step(*time_step_);
-  } else {
-    sim.set_time_step(safety_ * sim.critical_time_step());
-  }
+  Simulation sim = make_specimen(packing_, mat, {field(young_field_), field(strength_field_), field(friction_field_)},
+                                 scene_, input.threads, time_step_, safety_);
   if (cost != nullptr) cost->setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Particles& P = sim.particles();
-  std::vector<std::uint8_t> dispersed(n, 0);
-  std::size_t n_weak = 0;
-  for (double a : P.alpha) n_weak += a <= 1.0 ? 1 : 0;
-  std::size_t dispersed_weak = 0, dispersed_strong = 0, events_seen = 0;
-  std::vector<double> break_strain, break_x, break_y, break_z, break_mode;
-  const auto absorb_breaks = [&] {
-    const auto& ev = sim.breaks();
-    for (; events_seen < ev.size(); ++events_seen) {
-      const BreakEvent& e = ev[events_seen];
-      break_strain.push_back(sim.platens().strain());
-      break_x.push_back(e.position.x());
-      break_y.push_back(e.position.y());
-      break_z.push_back(e.position.z());
-      break_mode.push_back(static_cast<double>(std::max_element(e.terms.begin(), e.terms.end()) - e.terms.begin()));
-      const BondConstants& c = sim.bonds().constants[e.bond];
-      for (std::uint32_t q : {c.i, c.j}) {
-        if (dispersed[q] != 0U) continue;
-        dispersed[q] = 1;
-        (P.alpha[q] <= 1.0 ? dispersed_weak : dispersed_strong) += 1;
-      }
-    }
-  };
 
-  std::vector<double> stress{0.0}, damage{0.0}, weak_pct{0.0}, strong_pct{0.0};
-  double peak = 0.0, peak_strain = 0.0;
-  double onset_strain = -1.0, onset_stress = 0.0, weak_share_onset = 0.0;
-  double prev_strain = 0.0, prev_stress = 0.0;
-  std::size_t recorded = 1;
-  bool stopping = false;
-  // Quasi-static loading: the platens may strain the sample only a little while an elastic wave
-  // crosses it (E of the realization's particles; the bonded sample's wave speed is close to it).
-  double young_sum = 0.0;
-  for (double e : P.young) young_sum += e;
-  const double transit = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(n) / mat.density);
-  // The realization's own fastest rate.
-  const double per_transit = elastic_rate_factor_ * scene_.platens.strain_rate * transit;
-  if (per_transit > max_strain_per_transit_) {
-    std::ostringstream m;
-    m.precision(3);
-    m << "the loading is dynamic: strain_rate " << scene_.platens.strain_rate << " /s";
-    if (elastic_rate_factor_ > 1.0) m << " × elastic_rate_factor " << elastic_rate_factor_;
-    m << " strains the sample by " << per_transit
-      << " during one elastic wave transit (" << transit << " s), above max_strain_per_transit " << max_strain_per_transit_
-      << "; lower strain_rate (or raise the limit for a dynamic test)";
-    throw std::runtime_error(m.str());
-  }
-  out.diagnostic("strain_per_transit", per_transit / elastic_rate_factor_);
-  // A calibration run loads rate_factor × faster, but never faster than kCalibrationPerTransit
-  // strain per wave transit: a study that is already at a fast rate is calibrated closer to it.
-  const double speedup =
-      rate_factor > 1.0 ? std::clamp(kCalibrationPerTransit / (per_transit / elastic_rate_factor_), 1.0, rate_factor) : 1.0;
-  const double base_rate = scene_.platens.strain_rate * speedup;
-  sim.set_strain_rate(base_rate, scene_.platens.ramp_time / speedup);
-  // Loading protocol: elastic_rate_factor × the rate until the first break, then down to the
-  // rate linearly over one wave transit (a sudden change would launch a stress wave).
-  // A calibration run loads its elastic phase at the faster of its own rate and the
-  // realization's elastic rate, so it is never more dynamic than either.
-  const double elastic_factor = std::max(1.0, elastic_rate_factor_ / speedup);
-  const bool fast_start = elastic_factor > 1.0;
-  double slow_from = -1.0;  // time of the first break
-  std::uint64_t elastic_steps = 0;
-  if (fast_start) sim.set_strain_rate(elastic_factor * base_rate);
-  const double pct = 100.0 / static_cast<double>(n);
+  PlatenLoadingSpec loading;
+  loading.strain_rate = scene_.platens.strain_rate;
+  loading.ramp_time = scene_.platens.ramp_time;
+  loading.elastic_rate_factor = elastic_rate_factor_;
+  loading.max_strain_per_transit = max_strain_per_transit_;
+  loading.rate_factor = rate_factor;
+  loading.calibration_per_transit = kCalibrationPerTransit;
+  PlatenLoading protocol(sim, loading, mat.density);
+  out.diagnostic("strain_per_transit", protocol.strain_per_transit());
+  UcsRecorder recorder(P.alpha, sim.bonds().size(), {strain_step_, modulus_strain_, stop_fraction_, max_strain_, onset_damage_});
+  const double base_rate = protocol.base_rate();
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / base_rate + 2.0 * ramp_strain_ / base_rate) / sim.time_step());
-  while (true) {
-    sim.step();
-    const double strain = sim.platens().strain();
-    const double s = sim.platens().stress();
-    if (!std::isfinite(s)) throw NumericalFailure("the platen stress became non-finite at strain " + std::to_string(strain));
-    if (s > peak) {
-      peak = s;
-      peak_strain = strain;
-    }
-    absorb_breaks();
-    if (elastic_steps == 0 && sim.bonds().n_broken > 0) elastic_steps = sim.steps();
-    if (fast_start) {
-      if (slow_from < 0.0 && sim.bonds().n_broken > 0) slow_from = sim.time();
-      if (slow_from >= 0.0) {
-        const double left = std::max(0.0, 1.0 - (sim.time() - slow_from) / transit);
-        sim.set_strain_rate(base_rate * (1.0 + (elastic_factor - 1.0) * left));
-      }
-    }
-    const double dratio = static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds);
-    if (onset_strain < 0 && dratio >= onset_damage_) {
-      onset_strain = strain;
-      onset_stress = s;
-      weak_share_onset = static_cast<double>(dispersed_weak) / static_cast<double>(dispersed_weak + dispersed_strong);
-    }
-    // Record every grid strain crossed in this step (stress interpolated linearly).
-    while (static_cast<double>(stress.size()) * strain_step_ <= strain) {
-      const double e = static_cast<double>(stress.size()) * strain_step_;
-      const double w = strain > prev_strain ? (e - prev_strain) / (strain - prev_strain) : 1.0;
-      stress.push_back(prev_stress + w * (s - prev_stress));
-      damage.push_back(dratio);
-      weak_pct.push_back(pct * static_cast<double>(dispersed_weak));
-      strong_pct.push_back(pct * static_cast<double>(dispersed_strong));
-    }
-    const bool on_grid = stress.size() > recorded;
-    recorded = stress.size();
-    prev_strain = strain;
-    prev_stress = s;
-    // Stop once past the peak the stress has fallen far enough, at the next grid strain so
-    // the curves end where the final state is.
-    // (Not before modulus_strain: stress chatter at the first contacts must not end a run.)
-    stopping = stopping ||
-               (stop_fraction_ > 0 && strain > modulus_strain_ && strain > peak_strain && s < stop_fraction_ * peak) ||
-               strain >= max_strain_;
-    if (stopping && on_grid) break;
-    if (sim.steps() > max_steps) {
-      throw NumericalFailure("the platens did not reach max_strain within " + std::to_string(max_steps) + " steps");
-    }
-  }
-  const EnergyReport energy = sim.energy();
-  const double residual = std::abs(energy.residual) / std::max(energy.platen_work, 1e-300);
-  if (!(residual <= max_energy_residual_)) {
-    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
-                           " of the platen work (max_energy_residual " + std::to_string(max_energy_residual_) +
-                           "): the time step is probably too large");
-  }
+  run_test(sim, protocol, recorder, max_steps, "max_strain");
+  const double residual = checked_energy_residual(sim, max_energy_residual_);
 
-  const double young = fit_modulus(stress, strain_step_, peak, peak_strain, modulus_);
-
-  std::vector<double> zone;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (dispersed[i] != 0U) zone.push_back(P.alpha[i]);
-  }
-  const double zone_mean = zone.empty() ? 0.0 : std::accumulate(zone.begin(), zone.end(), 0.0) / static_cast<double>(zone.size());
-  const Fragments frag = fragments(n, sim.bonds());
-  const double dispersed_all = static_cast<double>(dispersed_weak + dispersed_strong);
-
-  out.set("ucs", peak);
-  out.set("strain_at_ucs", peak_strain);
-  out.set("young_modulus", young);
-  out.set("onset_strain", onset_strain >= 0 ? onset_strain : sim.platens().strain());
-  out.set("initiation_ratio", onset_strain >= 0 ? onset_stress / peak : 1.0);
-  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(n_bonds));
-  out.set("weak_share_all", static_cast<double>(n_weak) / static_cast<double>(n));
-  out.set("weak_share_onset", weak_share_onset);
-  out.set("weak_share_final", dispersed_all > 0 ? static_cast<double>(dispersed_weak) / dispersed_all : 0.0);
-  out.set("damage_zone_alpha_mean", zone_mean);
-  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
-  out.set("fragments", static_cast<double>(frag.count));
-  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
-  out.set("energy_residual", residual);
-  out.set("stop_strain", sim.platens().strain());
-  if (beta_bounds_) {
-    std::string why;
-    const auto fit = zone.size() >= 3 ? uq::fit_family("beta", zone, beta_bounds_, why) : nullptr;
-    if (!fit) {
-      throw std::runtime_error("Beta fit of the damage zone's alpha failed" +
-                               (zone.size() < 3 ? std::string(": fewer than 3 dispersed particles") : ": " + why));
-    }
-    const json params = fit->parameters();
-    out.set("damage_zone_beta_a", params.at("a").get<double>());
-    out.set("damage_zone_beta_b", params.at("b").get<double>());
-  }
-  const double longest = std::max({static_cast<double>(stress.size()), static_cast<double>(break_x.size()),
-                                   store_alpha_ ? static_cast<double>(n) : 0.0});
-  out.set_series("stress", std::move(stress));
-  out.set_series("damage", std::move(damage));
-  out.set_series("dispersed_weak_pct", std::move(weak_pct));
-  out.set_series("dispersed_strong_pct", std::move(strong_pct));
-  if (store_alpha_) {
-    out.set_series("alpha", P.alpha);
-    out.set_series("damage_zone_alpha", std::move(zone));
-  }
-  std::vector<double> sx_, sz_, sa_, sd_;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(packing_.centre[i].y() - section_y_) >= section_half_) continue;
-    sx_.push_back(packing_.centre[i].x());
-    sz_.push_back(packing_.centre[i].z());
-    sa_.push_back(P.alpha[i]);
-    sd_.push_back(dispersed[i] != 0U ? 1.0 : 0.0);
-  }
-  out.set_series("section_x", std::move(sx_));
-  out.set_series("section_z", std::move(sz_));
-  out.set_series("section_alpha", std::move(sa_));
-  out.set_series("section_dispersed", std::move(sd_));
-  out.set_series("break_strain", std::move(break_strain));
-  out.set_series("break_x", std::move(break_x));
-  out.set_series("break_y", std::move(break_y));
-  out.set_series("break_z", std::move(break_z));
-  out.set_series("break_mode", std::move(break_mode));
   if (cost != nullptr) {
     cost->steps = sim.steps();
-    cost->elastic_steps = elastic_steps > 0 ? elastic_steps : sim.steps();
-    cost->elastic_rate = elastic_factor * speedup / elastic_rate_factor_;
-    cost->speedup = speedup;
+    cost->elastic_steps = protocol.elastic_steps() > 0 ? protocol.elastic_steps() : sim.steps();
+    cost->elastic_rate = protocol.elastic_factor() * protocol.speedup() / elastic_rate_factor_;
+    cost->speedup = protocol.speedup();
     cost->stop_strain = sim.platens().strain();
     // Scalars and diagnostics stay in memory per realization (about 20 + 25 values); curves go to series.bin.
     cost->record_bytes = 8.0 * 45.0 + uq::kRecordOverheadBytes;
-    cost->largest_series_bytes = 8.0 * longest;
+    cost->largest_series_bytes = 8.0 * static_cast<double>(recorder.longest_series(store_alpha_));
   }
+  const std::size_t n = P.size();
+  const std::size_t n_broken = sim.bonds().n_broken;
   if (vtk_dir_ && rate_factor == 1.0) {
     std::filesystem::create_directories(*vtk_dir_);
     const std::string stem = *vtk_dir_ + "/sample_" + std::to_string(input.index);
     std::vector<double> flag(n);
-    for (std::size_t i = 0; i < n; ++i) flag[i] = dispersed[i] != 0U ? 1.0 : 0.0;
+    for (std::size_t i = 0; i < n; ++i) flag[i] = recorder.breaks().dispersed()[i] != 0U ? 1.0 : 0.0;
     write_particles_vtu(stem + "_particles.vtu", P, {{"dispersed", flag}});
     write_bonds_vtu(stem + "_broken_bonds.vtu", P, sim.bonds(), true);
   }
+  recorder.write(sim, packing_.centre, residual, {modulus_, beta_bounds_, store_alpha_, section_y_, section_half_}, out);
+  write_diagnostics(sim, protocol.elastic_steps(), out);
+  // The realization's own memory: the scene plus its field values and output curves (the packing
+  // is shared by all realizations of the study).
+  const double series_bytes = 8.0 * static_cast<double>(n) * (store_alpha_ ? 2.0 : 0.0) + 8.0 * 5.0 * static_cast<double>(n_broken);
+  out.diagnostic("memory_mb", (static_cast<double>(sim.memory_bytes()) +
+                               8.0 * static_cast<double>(n) * 3.0 + series_bytes) / (1024.0 * 1024.0));
+}
+
+void UcsModel::write_diagnostics(const Simulation& sim, std::uint64_t elastic_steps, uq::Outputs& out) const {
   out.diagnostic("packing_porosity", packing_porosity_);
   out.diagnostic("packing_coordination", packing_.mean_coordination());
   out.diagnostic("time_step", sim.time_step());
   out.diagnostic("critical_time_step", sim.critical_time_step());
   out.diagnostic("steps", static_cast<double>(sim.steps()));
   out.diagnostic("elastic_steps", static_cast<double>(elastic_steps > 0 ? elastic_steps : sim.steps()));
-  out.diagnostic("bonds", static_cast<double>(n_bonds));
+  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
   out.diagnostic("contacts_final", static_cast<double>(sim.active_contacts()));
   out.diagnostic("neighbour_rebuilds", static_cast<double>(sim.neighbour_rebuilds()));
   out.diagnostic("neighbour_partial_updates", static_cast<double>(sim.neighbour_partial_updates()));
-  out.diagnostic("threads", static_cast<double>(scene.threads));
+  out.diagnostic("threads", static_cast<double>(sim.options().threads));
   if (const ThreadTuner* tuner = sim.thread_tuner()) {
     out.diagnostic("multi_thread_share", tuner->multi_share());
     out.diagnostic("thread_probes_skipped", tuner->skipped_probes());
   }
-  // The realization's own memory: the scene plus its field values and output curves (the packing
-  // is shared by all realizations of the study).
-  const double series_bytes = 8.0 * static_cast<double>(n) * (store_alpha_ ? 2.0 : 0.0) +
-                              8.0 * 5.0 * static_cast<double>(sim.bonds().n_broken);
-  out.diagnostic("memory_mb", (static_cast<double>(sim.memory_bytes()) +
-                               8.0 * static_cast<double>(n) * 3.0 + series_bytes) / (1024.0 * 1024.0));
 }
 
 }  // namespace rdea::dem

@@ -8,6 +8,7 @@
 #include "dem/models/modulus_fit.hpp"
 #include "dem/packing.hpp"
 #include "dem/simulation.hpp"
+#include "dem/specimen.hpp"
 #include "uq/model.hpp"
 #include "uq/registry.hpp"
 
@@ -53,13 +54,10 @@ class UcsModel final : public uq::Model {
   };
   /// The micro-parameters of one sample: the model's own, with those of from_parameters taken
   /// from the sample's /parameters values (a value outside a key's range fails the sample).
-  struct Material {
-    double density, young, strength, friction;
-    BondOptions bond;
-  };
   [[nodiscard]] Material material(const uq::SampleInput& input) const;
   /// The test with the platens `rate_factor` × faster than strain_rate (1: the realization itself).
   void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;
+  void write_diagnostics(const Simulation& sim, std::uint64_t elastic_steps, uq::Outputs& out) const;
 
   Packing packing_;
   std::vector<uq::Point3> points_;

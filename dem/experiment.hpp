@@ -1,0 +1,39 @@
+#pragma once
+/// The seam every DEM laboratory test is built on (docs/ARCHITECTURE.md "The experiment seam"):
+/// - a scene: the specimen (particles with their material and fields, bonds; specimen.hpp) and
+///   the scene options (platens, contacts, damping) in a Simulation;
+/// - a loading protocol that drives the scene between steps (platen rates, servo walls);
+/// - a recorder that observes every step, says when the test is over and writes the outputs.
+/// run_test() is the one stepping loop; a new experiment writes its own protocol and recorder.
+
+#include <cstdint>
+#include <string>
+
+#include "dem/simulation.hpp"
+
+namespace rdea::dem {
+
+class LoadingProtocol {
+ public:
+  virtual ~LoadingProtocol() = default;
+  /// After each step: sets the loading of the next one.
+  virtual void after_step(Simulation& sim) = 0;
+};
+
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  /// Observes the state after a step; true when the test is over.
+  virtual bool observe(const Simulation& sim) = 0;
+};
+
+/// Steps `sim` until the recorder ends the test: step, protocol, record, in that order. More than
+/// `max_steps` steps is a NumericalFailure naming `goal` (what the loading failed to reach).
+void run_test(Simulation& sim, LoadingProtocol& protocol, Recorder& recorder, std::uint64_t max_steps,
+              const std::string& goal);
+
+/// |energy balance residual| / platen work at the end of a test; above `max_residual` a
+/// NumericalFailure (the time step is probably too large).
+double checked_energy_residual(const Simulation& sim, double max_residual);
+
+}  // namespace rdea::dem

@@ -1,0 +1,63 @@
+#pragma once
+/// dem.ucs's recorder (dem/experiment.hpp): the axial stress, damage and dispersed-particle curves
+/// on a strain grid, the peak, the damage onset and the break log. It ends the test once past the
+/// peak the stress has fallen below stop_fraction × UCS (at the next grid strain, so the curves
+/// end where the final state is) or at max_strain, and then writes every output dem.ucs declares
+/// (docs/theory.md "UCS test").
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "dem/break_log.hpp"
+#include "dem/experiment.hpp"
+#include "dem/models/modulus_fit.hpp"
+#include "uq/model.hpp"
+
+namespace rdea::dem {
+
+struct UcsRecording {
+  double strain_step = 5e-5;     ///< spacing of the output grid [-]
+  double modulus_strain = 3e-3;  ///< no stop before this strain (first-contact chatter) [-]
+  double stop_fraction = 0.6;    ///< stop below this × UCS past the peak; 0: at max_strain [-]
+  double max_strain = 0.02;      ///< stop here at the latest [-]
+  double onset_damage = 2e-3;    ///< damage ratio that defines the onset [-]
+};
+
+/// What the outputs need beyond the recording.
+struct UcsOutputOptions {
+  ModulusRule modulus;
+  std::optional<std::pair<double, double>> beta_bounds;  ///< known α range of the damage-zone Beta fit
+  bool store_alpha = true;
+  double section_y = 0.0, section_half = 0.0;  ///< the mid-plane slab |y − section_y| < section_half [m]
+};
+
+class UcsRecorder final : public Recorder {
+ public:
+  /// `alpha`: the scene's field coefficients (they must outlive the recorder).
+  UcsRecorder(const std::vector<double>& alpha, std::size_t bonds, const UcsRecording& spec);
+  bool observe(const Simulation& sim) override;
+
+  /// Writes dem.ucs's outputs for the finished test: `centres` are the particles' initial
+  /// positions (the section slab), `residual` the energy residual.
+  void write(const Simulation& sim, const std::vector<Vec3>& centres, double residual, const UcsOutputOptions& o,
+             uq::Outputs& out);
+  [[nodiscard]] const BreakLog& breaks() const { return log_; }
+  /// Values the longest output series holds.
+  [[nodiscard]] std::size_t longest_series(bool store_alpha) const;
+
+ private:
+  const std::vector<double>& alpha_;
+  UcsRecording spec_;
+  double n_bonds_;
+  double pct_;  // 100 / particles
+  BreakLog log_;
+  std::vector<double> stress_{0.0}, damage_{0.0}, weak_pct_{0.0}, strong_pct_{0.0};
+  double peak_ = 0.0, peak_strain_ = 0.0;
+  double onset_strain_ = -1.0, onset_stress_ = 0.0, weak_share_onset_ = 0.0;
+  double prev_strain_ = 0.0, prev_stress_ = 0.0;
+  std::size_t recorded_ = 1;
+  bool stopping_ = false;
+};
+
+}  // namespace rdea::dem

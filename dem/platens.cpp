@@ -1,0 +1,102 @@
+#include "dem/platens.hpp"
+
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+namespace rdea::dem {
+
+Platens::Platens(const Particles& p, const PlatenOptions& options, double radius_multiplier) : opt_(options) {
+  if (!(opt_.strain_rate > 0.0)) throw std::invalid_argument("platen strain rate must be > 0");
+  const std::size_t n = p.size();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(p.x[i] - Vec3::Constant(p.radius[i]));
+    hi = hi.cwiseMax(p.x[i] + Vec3::Constant(p.radius[i]));
+  }
+  s_.z_bottom = lo.z();
+  s_.z_top = hi.z();
+  s_.height0 = hi.z() - lo.z();
+  s_.area = (hi.x() - lo.x()) * (hi.y() - lo.y());
+  k_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double R = radius_multiplier * p.radius[i];
+    k_[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
+  }
+}
+
+double Platens::travel(double t) const {
+  // The integral of speed(): quadratic during the ramp, linear after it.
+  const double v = 0.5 * opt_.strain_rate * s_.height0;
+  const double ramp = opt_.ramp_time;
+  if (ramp > 0.0 && t < ramp) return v * t * t / (2.0 * ramp);
+  return v * (t - 0.5 * ramp);
+}
+
+void Platens::move(double t_mid, double dt) {
+  fb_old_ = s_.force_bottom;
+  ft_old_ = s_.force_top;
+  zb_old_ = s_.z_bottom;
+  zt_old_ = s_.z_top;
+  const double v = speed(t_mid);
+  s_.z_bottom += v * dt;
+  s_.z_top -= v * dt;
+  travel_since_list_ += v * dt;
+}
+
+void Platens::apply(Particles& p) {
+  // Serial over the (surface) particles near the platens.
+  double fb = 0.0, ft = 0.0, e = 0.0;
+  for (std::uint32_t i : near_bottom_) {
+    const double overlap = s_.z_bottom - (p.x[i].z() - p.radius[i]);
+    if (overlap > 0.0) {
+      const double force = k_[i] * overlap;
+      p.f[i].z() += force;
+      fb += force;
+      e += 0.5 * force * overlap;
+    }
+  }
+  for (std::uint32_t i : near_top_) {
+    const double overlap = p.x[i].z() + p.radius[i] - s_.z_top;
+    if (overlap > 0.0) {
+      const double force = k_[i] * overlap;
+      p.f[i].z() -= force;
+      ft += force;
+      e += 0.5 * force * overlap;
+    }
+  }
+  s_.force_bottom = fb;
+  s_.force_top = ft;
+  energy_ = e;
+}
+
+void Platens::list_near(const Particles& p, double skin) {
+  travel_since_list_ = 0.0;
+  near_bottom_.clear();
+  near_top_.clear();
+  const auto n = static_cast<std::uint32_t>(p.size());
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (p.x[i].z() - p.radius[i] - skin < s_.z_bottom) near_bottom_.push_back(i);
+    if (p.x[i].z() + p.radius[i] + skin > s_.z_top) near_top_.push_back(i);
+  }
+}
+
+void Platens::list_near_both(std::uint32_t i) {
+  for (auto* near : {&near_bottom_, &near_top_}) {
+    if (std::find(near->begin(), near->end(), i) == near->end()) near->push_back(i);
+  }
+}
+
+double Platens::max_stiffness() const {
+  double k_max = 0.0;
+  for (double k : k_) k_max = std::max(k_max, k);
+  return k_max;
+}
+
+std::size_t Platens::memory_bytes() const {
+  return near_bottom_.capacity() * sizeof(std::uint32_t) + near_top_.capacity() * sizeof(std::uint32_t) +
+         k_.capacity() * sizeof(double);
+}
+
+}  // namespace rdea::dem
