@@ -8,7 +8,7 @@
 #include "dem/models/modulus_fit.hpp"
 #include "dem/packing.hpp"
 #include "dem/simulation.hpp"
-#include "dem/specimen.hpp"
+#include "dem/models/specimen_params.hpp"
 #include "uq/model.hpp"
 #include "uq/registry.hpp"
 
@@ -52,9 +52,6 @@ class UcsModel final : public uq::Model {
     double record_bytes = 0.0;  // outputs kept per realization [bytes]
     double largest_series_bytes = 0.0;
   };
-  /// The micro-parameters of one sample: the model's own, with those of from_parameters taken
-  /// from the sample's /parameters values (a value outside a key's range fails the sample).
-  [[nodiscard]] Material material(const uq::SampleInput& input) const;
   /// The test with the platens `rate_factor` × faster than strain_rate (1: the realization itself).
   void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;
   void write_diagnostics(const Simulation& sim, std::uint64_t elastic_steps, uq::Outputs& out) const;
@@ -62,21 +59,14 @@ class UcsModel final : public uq::Model {
   Packing packing_;
   std::vector<uq::Point3> points_;
   double packing_porosity_ = 0.0;  // of the packing's box (a .geo file's bounding box)
-  double density_, young_, strength_, friction_;
-  std::optional<std::string> young_field_, strength_field_, friction_field_;
-  BondOptions bond_;
-  std::vector<std::pair<std::string, std::size_t>> bindings_;  ///< from_parameters: model key, parameter index
-  SceneOptions scene_;
-  std::optional<double> time_step_;
-  double safety_;
+  SpecimenConfig config_;  ///< material, fields, bond conventions, contacts, damping, time step
+  SceneOptions scene_;     ///< config_'s, with the platens
   double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_, ramp_strain_;
   ModulusRule modulus_;  ///< which points of the curve E is fitted to
   std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
   bool store_alpha_;
-  double max_energy_residual_;
   double max_strain_per_transit_;
   double elastic_rate_factor_;  ///< platen rate × this until the first bond breaks
-  std::optional<std::string> vtk_dir_;
   double section_y_;      // mid-plane of the section figures [m]
   double section_half_;   // half-thickness of the section slab [m]
 };

@@ -1,0 +1,262 @@
+#include "dem/models/specimen_params.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "dem/locality.hpp"
+
+namespace rdea::dem {
+
+using nlohmann::json;
+
+namespace {
+
+// Micro-parameters a sample may take from the study's /parameters (from_parameters).
+const std::vector<std::string>& bindable_keys() {
+  static const std::vector<std::string> keys{"young_modulus", "bond_strength", "friction", "tan_phi",
+                                             "poisson", "radius_multiplier", "bending_factor", "density"};
+  return keys;
+}
+
+std::optional<std::string> optional_string(const json& p, const char* key) {
+  if (p.at(key).is_null()) return std::nullopt;
+  return p.at(key).get<std::string>();
+}
+
+}  // namespace
+
+void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, bool with_aspect) {
+  d.add("particles", uq::ParamType::integer).with_unit("1").at_least(2).at_most(2e6).with_default(4000)
+      .with_doc(particles_doc);
+  d.add("radius_min", uq::ParamType::number).with_unit("m").above(0).with_default(0.75e-3).with_doc("Smallest particle radius.");
+  d.add("radius_max", uq::ParamType::number).with_unit("m").above(0).with_default(1.5e-3).with_doc("Largest particle radius (radii uniform in between).");
+  if (with_aspect) {
+    d.add("aspect", uq::ParamType::number).with_unit("1").above(0).with_default(2.0).with_doc("Sample height / width (square cross-section).");
+  }
+  d.add("porosity", uq::ParamType::number).with_unit("1").at_least(kMinPorosity).below(kMaxPorosity).with_default(0.42)
+      .with_doc("Target porosity of the generated packing's box.");
+  d.add("packing_seed", uq::ParamType::integer).with_unit("1").at_least(0).with_default(1)
+      .with_doc("Seed of the packing (the same for every realization: only the fields vary).");
+  d.add("bond_gap", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.05)
+      .with_doc("Neighbours closer than bond_gap × min(r1, r2) of touching are bonded.");
+  d.add("packing_file", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Read this ESyS-Particle/GenGeo .geo packing (its connections are the bonds) instead of generating one.");
+  d.add("cache_dir", uq::ParamType::string).with_unit("").with_default("cache/packings")
+      .with_doc("Where generated packings are kept, keyed by their parameters, and reused.");
+}
+
+void declare_material_params(uq::ParamDecl& d) {
+  // Material
+  d.add("density", uq::ParamType::number).with_unit("kg/m^3").above(0).with_default(2650.0).with_doc("Particle density.");
+  d.add("young_modulus", uq::ParamType::number).with_unit("Pa").above(0).with_default(3.1e9).with_doc("Mean particle Young's modulus E.");
+  d.add("bond_strength", uq::ParamType::number).with_unit("Pa").above(0).with_default(13e6).with_doc("Mean bond strength (cohesion) c.");
+  d.add("friction", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.577).with_doc("Mean friction coefficient μ.");
+  d.add("alpha_field", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Field of the material coefficient α scaling E, c and μ (the paper). Absent: α = 1, the uniform sample.");
+  d.add("young_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling E (overrides alpha_field for E).");
+  d.add("strength_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling c.");
+  d.add("friction_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling μ.");
+  d.add("poisson", uq::ParamType::number).with_unit("1").above(-1).below(0.5).with_default(0.25).with_doc("Particle Poisson ratio ν: G = E/(2(1+ν)).");
+  d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
+      .with_doc("tan φ of the bond: tensile strength c/tanφ, bending strength I c/(R tanφ).");
+  d.add("from_parameters", uq::ParamType::object).with_unit("").with_default(json::object())
+      .with_doc("Micro-parameters taken per sample from the study's /parameters: {model key: parameter name}, keys "
+                "among young_modulus, bond_strength, friction, tan_phi, poisson, radius_multiplier, bending_factor, "
+                "density (e.g. a Sobol' study of the micro-parameters). The value replaces the key's own.");
+  // Bond conventions (docs/theory.md explains each default)
+  d.add("rest_length", uq::ParamType::string).with_unit("").one_of({"initial", "sum_radii"}).with_default("initial")
+      .with_doc("Stress-free length of a bond: the initial distance (the paper) or r1 + r2 (ESyS code).");
+  d.add("bond_radius", uq::ParamType::string).with_unit("").one_of({"half_distance", "mean_radius", "min_radius"})
+      .with_default("half_distance").with_doc("Bond radius R: L/2 (ESyS default), (r1+r2)/2 or min(r1, r2).");
+  d.add("radius_multiplier", uq::ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc("Factor on the bond radius.");
+  d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
+      .with_doc("M_b = factor × k_b θ_b: 0.5 as ESyS, 1 for the Euler-Bernoulli beam.");
+  d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+      .with_default("harmonic").with_doc("How a bond or contact takes E from its two particles (harmonic: half-bonds in series).");
+  d.add("strength_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+      .with_default("min").with_doc("How a bond takes c from its two particles (min: the weaker end fails).");
+  // Contacts and damping
+  d.add("contact_friction", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Coulomb friction at contacts (off: normal springs only).");
+  d.add("rotate_shear_history", uq::ParamType::boolean).with_unit("").with_default(true)
+      .with_doc("Turn stored contact shear forces into the current tangent plane (off: ESyS's default).");
+  d.add("rotation", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Particle rotations (off: translations only).");
+  d.add("damping", uq::ParamType::string).with_unit("").one_of({"none", "viscous", "local"}).with_default("viscous")
+      .with_doc("viscous: F = -ν m v (ESyS LinDamping); local: Cundall's non-viscous damping.");
+  d.add("damping_coefficient", uq::ParamType::number).with_unit("1/s or 1").at_least(0).with_default(0.01)
+      .with_doc("ν [1/s] for viscous (the paper: 0.01), λ in [0, 1) for local.");
+}
+
+void declare_time_step_params(uq::ParamDecl& d) {
+  d.add("time_step", uq::ParamType::number).with_unit("s").above(0).optional()
+      .with_doc("Fixed time step (the paper: 2e-7); refused if above the realization's stability limit. Absent: safety × limit.");
+  d.add("time_step_safety", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.5)
+      .with_doc("Automatic step as a fraction of the stability limit (contacts that form later add stiffness).");
+}
+
+void declare_energy_param(uq::ParamDecl& d) {
+  d.add("max_energy_residual", uq::ParamType::number).with_unit("1").above(0).with_default(0.05)
+      .with_doc("A realization whose energy balance residual exceeds this fraction of the platen work fails (numerically unsound).");
+}
+
+void declare_output_and_thread_params(uq::ParamDecl& d) {
+  d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
+      .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu.");
+  d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
+      .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
+                "cores the runner leaves to the realization (execution.threads 0: more than 1 only when fewer "
+                "realizations than cores are left to run), each step on those threads or on one, whichever measured "
+                "faster (dem/thread_tuner.hpp: threads that share their cores with other work can be far slower). "
+                "A number ≥ 1: exactly that many.");
+}
+
+void check_specimen_params(const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+  if (p.at("radius_min").get<double>() > p.at("radius_max").get<double>()) {
+    diag.error(uq::pointer_append(path, "radius_max"), "must be >= radius_min");
+  }
+  for (const char* key : {"alpha_field", "young_field", "strength_field", "friction_field"}) {
+    if (p.at(key).is_null()) continue;
+    const auto name = p.at(key).get<std::string>();
+    if (std::find(study.field_names.begin(), study.field_names.end(), name) == study.field_names.end()) {
+      diag.error(uq::pointer_append(path, key), "names field '" + name + "', which /fields does not define" +
+                                                    uq::did_you_mean(name, study.field_names) +
+                                                    (study.field_names.empty() ? "" : "; defined: " + uq::join(study.field_names)));
+    }
+  }
+  for (const auto& f : study.field_names) {
+    bool used = false;
+    for (const char* key : {"alpha_field", "young_field", "strength_field", "friction_field"}) {
+      used = used || (!p.at(key).is_null() && p.at(key).get<std::string>() == f);
+    }
+    if (!used) diag.error("/fields/" + f, "is not used by the model: name it in /model/alpha_field (or young_field, ...)");
+  }
+  for (const auto& [key, name] : p.at("from_parameters").items()) {
+    const std::string where = uq::pointer_append(uq::pointer_append(path, "from_parameters"), key);
+    if (std::find(bindable_keys().begin(), bindable_keys().end(), key) == bindable_keys().end()) {
+      diag.error(where, "cannot be taken from a parameter; allowed: " + uq::join(bindable_keys()));
+    } else if (!name.is_string()) {
+      diag.error(where, "must be the name of a parameter (a string)");
+    } else if (std::find(study.parameter_names.begin(), study.parameter_names.end(), name.get<std::string>()) ==
+               study.parameter_names.end()) {
+      diag.error(where, "no parameter named '" + name.get<std::string>() + "' in /parameters" +
+                            uq::did_you_mean(name.get<std::string>(), study.parameter_names) +
+                            (study.parameter_names.empty() ? "" : "; defined: " + uq::join(study.parameter_names)));
+    }
+  }
+  if (p.at("damping").get<std::string>() == "local" && p.at("damping_coefficient").get<double>() >= 1) {
+    diag.error(uq::pointer_append(path, "damping_coefficient"), "must be below 1 for local damping");
+  }
+  if (!p.at("packing_file").is_null()) {
+    // Found at validation, before any output is created (`rdea validate` reports it too).
+    const std::string file = p.at("packing_file").get<std::string>();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      diag.error(uq::pointer_append(path, "packing_file"),
+                 "no such file '" + file + "' (relative paths are from the working directory)");
+    }
+  }
+}
+
+Packing make_packing(const json& p, double aspect) {
+  Packing packing;
+  if (!p.at("packing_file").is_null()) {
+    packing = read_geo(p.at("packing_file").get<std::string>());
+    check_overlaps(packing, 0.5, p.at("packing_file").get<std::string>());
+    if (packing.bonds.empty()) {
+      packing.bonds = find_neighbour_pairs(packing, p.at("bond_gap").get<double>());
+    }
+  } else {
+    PackingSpec spec;
+    spec.particles = p.at("particles").get<std::size_t>();
+    spec.r_min = p.at("radius_min").get<double>();
+    spec.r_max = p.at("radius_max").get<double>();
+    spec.aspect = aspect;
+    spec.porosity = p.at("porosity").get<double>();
+    spec.seed = p.at("packing_seed").get<std::uint64_t>();
+    spec.bond_gap = p.at("bond_gap").get<double>();
+    packing = load_or_generate(spec, p.at("cache_dir").get<std::string>());
+  }
+  reorder_for_locality(packing);
+  return packing;
+}
+
+SpecimenConfig::SpecimenConfig(const uq::BuildContext& context) {
+  const json& p = context.params;
+  material_.density = p.at("density").get<double>();
+  material_.young = p.at("young_modulus").get<double>();
+  material_.strength = p.at("bond_strength").get<double>();
+  material_.friction = p.at("friction").get<double>();
+  const auto alpha = optional_string(p, "alpha_field");
+  young_field_ = p.at("young_field").is_null() ? alpha : optional_string(p, "young_field");
+  strength_field_ = p.at("strength_field").is_null() ? alpha : optional_string(p, "strength_field");
+  friction_field_ = p.at("friction_field").is_null() ? alpha : optional_string(p, "friction_field");
+  BondOptions& bond = material_.bond;
+  bond.poisson = p.at("poisson").get<double>();
+  bond.tan_phi = p.at("tan_phi").get<double>();
+  bond.rest_length = parse_rest_length(p.at("rest_length").get<std::string>());
+  bond.radius = parse_bond_radius(p.at("bond_radius").get<std::string>());
+  bond.radius_multiplier = p.at("radius_multiplier").get<double>();
+  bond.bending_factor = p.at("bending_factor").get<double>();
+  bond.stiffness_rule = parse_pair_rule(p.at("stiffness_rule").get<std::string>());
+  bond.strength_rule = parse_pair_rule(p.at("strength_rule").get<std::string>());
+  scene.rotation = p.at("rotation").get<bool>();
+  scene.contacts.enabled = true;
+  scene.contacts.friction = p.at("contact_friction").get<bool>();
+  scene.contacts.rotate_history = p.at("rotate_shear_history").get<bool>();
+  scene.contacts.poisson = bond.poisson;
+  scene.contacts.radius = bond.radius == BondRadius::min_radius ? BondRadius::min_radius : BondRadius::half_distance;
+  scene.contacts.radius_multiplier = bond.radius_multiplier;
+  scene.contacts.stiffness_rule = bond.stiffness_rule;
+  scene.damping.type = parse_damping(p.at("damping").get<std::string>());
+  scene.damping.coefficient = p.at("damping_coefficient").get<double>();
+  scene.threads = p.at("threads").get<int>();
+  if (!p.at("time_step").is_null()) time_step = p.at("time_step").get<double>();
+  time_step_safety = p.at("time_step_safety").get<double>();
+  max_energy_residual = p.at("max_energy_residual").get<double>();
+  if (!p.at("vtk_dir").is_null()) vtk_dir = p.at("vtk_dir").get<std::string>();
+  const auto& names = context.study.parameter_names;
+  for (const auto& [key, name] : p.at("from_parameters").items()) {
+    const auto at = std::find(names.begin(), names.end(), name.get<std::string>());
+    bindings_.push_back({key, static_cast<std::size_t>(at - names.begin())});
+  }
+}
+
+Material SpecimenConfig::material(const uq::SampleInput& input) const {
+  Material m = material_;
+  for (const auto& [key, index] : bindings_) {
+    const double v = index < input.parameters.size() ? input.parameters[index] : NAN;
+    const bool ok = key == "poisson" ? (v > -1.0 && v < 0.5) : key == "friction" ? v >= 0.0 : v > 0.0;
+    if (!ok || !std::isfinite(v)) {
+      std::ostringstream e;
+      e.precision(17);
+      e << "/model/from_parameters/" << key << ": the sample's value " << v << " is outside what " << key
+        << " allows (" << (key == "poisson" ? "(-1, 0.5)" : key == "friction" ? ">= 0" : "> 0") << ")";
+      throw std::runtime_error(e.str());
+    }
+    if (key == "young_modulus") m.young = v;
+    else if (key == "bond_strength") m.strength = v;
+    else if (key == "friction") m.friction = v;
+    else if (key == "tan_phi") m.bond.tan_phi = v;
+    else if (key == "poisson") m.bond.poisson = v;
+    else if (key == "radius_multiplier") m.bond.radius_multiplier = v;
+    else if (key == "bending_factor") m.bond.bending_factor = v;
+    else if (key == "density") m.density = v;
+  }
+  return m;
+}
+
+MaterialFields SpecimenConfig::fields(const uq::SampleInput& input) const {
+  const auto field = [&](const std::optional<std::string>& name) {
+    if (!name) return std::vector<double>{};
+    const auto v = input.fields->at(*name);
+    return std::vector<double>(v.begin(), v.end());
+  };
+  return {field(young_field_), field(strength_field_), field(friction_field_)};
+}
+
+Simulation SpecimenConfig::specimen(const Packing& packing, const uq::SampleInput& input, const SceneOptions& s) const {
+  return make_specimen(packing, material(input), fields(input), s, input.threads, time_step, time_step_safety);
+}
+
+}  // namespace rdea::dem
