@@ -15,7 +15,7 @@ PlatenLoading::PlatenLoading(Simulation& sim, const PlatenLoadingSpec& spec, dou
   for (double e : P.young) young_sum += e;
   transit_ = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(P.size()) / density);
   const double erf = spec.elastic_rate_factor;
-  const double per_transit = erf * spec.strain_rate * transit_;  // the realization's own fastest rate
+  const double per_transit = erf * std::abs(spec.strain_rate) * transit_;  // the realization's own fastest rate
   if (per_transit > spec.max_strain_per_transit) {
     std::ostringstream m;
     m.precision(3);

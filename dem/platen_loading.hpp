@@ -11,7 +11,7 @@
 namespace rdea::dem {
 
 struct PlatenLoadingSpec {
-  double strain_rate = 1.0;              ///< axial strain rate of the test [1/s]
+  double strain_rate = 1.0;              ///< axial strain rate of the test [1/s] (negative: extension)
   double ramp_time = 0.0;                ///< the platen speed ramps up over this time [s]
   double elastic_rate_factor = 1.0;      ///< rate × this until the first bond breaks [-]
   double max_strain_per_transit = 1e-3;  ///< the most strain per elastic wave transit [-]

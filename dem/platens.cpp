@@ -1,5 +1,6 @@
 #include "dem/platens.hpp"
 
+#include <cmath>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -7,7 +8,9 @@
 namespace rdea::dem {
 
 Platens::Platens(const Particles& p, const PlatenOptions& options, double radius_multiplier) : opt_(options) {
-  if (!(opt_.strain_rate > 0.0)) throw std::invalid_argument("platen strain rate must be > 0");
+  if (!std::isfinite(opt_.strain_rate) || opt_.strain_rate == 0.0) {
+    throw std::invalid_argument("platen strain rate must be finite and non-zero (negative: the platens move apart)");
+  }
   const std::size_t n = p.size();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi = -lo;
@@ -23,6 +26,22 @@ Platens::Platens(const Particles& p, const PlatenOptions& options, double radius
   for (std::size_t i = 0; i < n; ++i) {
     const double R = radius_multiplier * p.radius[i];
     k_[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
+  }
+  if (opt_.glue_band > 0.0) {
+    is_glued_.assign(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double gap_bottom = p.x[i].z() - p.radius[i] - s_.z_bottom;
+      const double gap_top = s_.z_top - p.x[i].z() - p.radius[i];
+      if (gap_bottom <= opt_.glue_band) {
+        glued_bottom_.push_back(i);
+        rest_bottom_.push_back(gap_bottom);
+        is_glued_[i] = 1;
+      } else if (gap_top <= opt_.glue_band) {
+        glued_top_.push_back(i);
+        rest_top_.push_back(gap_top);
+        is_glued_[i] = 1;
+      }
+    }
   }
 }
 
@@ -42,7 +61,7 @@ void Platens::move(double t_mid, double dt) {
   const double v = speed(t_mid);
   s_.z_bottom += v * dt;
   s_.z_top -= v * dt;
-  travel_since_list_ += v * dt;
+  travel_since_list_ += std::abs(v) * dt;  // the Verlet criterion's margin: either way
 }
 
 void Platens::apply(Particles& p) {
@@ -66,6 +85,22 @@ void Platens::apply(Particles& p) {
       e += 0.5 * force * overlap;
     }
   }
+  // Glued particles: a spring from their initial gap, in tension as in compression.
+  const auto glued = [&](const std::vector<std::uint32_t>& set, const std::vector<double>& rest, double sign,
+                         double z_platen) {
+    double total = 0.0;
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const std::uint32_t i = set[k];
+      const double closing = rest[k] - (sign * (p.x[i].z() - z_platen) - p.radius[i]);
+      const double force = opt_.glue_stiffness * k_[i] * closing;
+      p.f[i].z() += sign * force;
+      total += force;
+      e += 0.5 * force * closing;
+    }
+    return total;
+  };
+  fb += glued(glued_bottom_, rest_bottom_, 1.0, s_.z_bottom);
+  ft += glued(glued_top_, rest_top_, -1.0, s_.z_top);
   s_.force_bottom = fb;
   s_.force_top = ft;
   energy_ = e;
@@ -77,12 +112,14 @@ void Platens::list_near(const Particles& p, double skin) {
   near_top_.clear();
   const auto n = static_cast<std::uint32_t>(p.size());
   for (std::uint32_t i = 0; i < n; ++i) {
+    if (!is_glued_.empty() && is_glued_[i] != 0U) continue;
     if (p.x[i].z() - p.radius[i] - skin < s_.z_bottom) near_bottom_.push_back(i);
     if (p.x[i].z() + p.radius[i] + skin > s_.z_top) near_top_.push_back(i);
   }
 }
 
 void Platens::list_near_both(std::uint32_t i) {
+  if (!is_glued_.empty() && is_glued_[i] != 0U) return;
   for (auto* near : {&near_bottom_, &near_top_}) {
     if (std::find(near->begin(), near->end(), i) == near->end()) near->push_back(i);
   }
@@ -95,8 +132,9 @@ double Platens::max_stiffness() const {
 }
 
 std::size_t Platens::memory_bytes() const {
-  return near_bottom_.capacity() * sizeof(std::uint32_t) + near_top_.capacity() * sizeof(std::uint32_t) +
-         k_.capacity() * sizeof(double);
+  return (near_bottom_.capacity() + near_top_.capacity() + glued_bottom_.capacity() + glued_top_.capacity()) *
+             sizeof(std::uint32_t) +
+         (k_.capacity() + rest_bottom_.capacity() + rest_top_.capacity()) * sizeof(double) + is_glued_.capacity();
 }
 
 }  // namespace rdea::dem

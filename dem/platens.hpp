@@ -15,8 +15,15 @@ namespace rdea::dem {
 
 struct PlatenOptions {
   bool enabled = false;
-  double strain_rate = 1.0;  ///< axial strain rate ε̇ [1/s]; each platen moves at ½ ε̇ H₀
+  double strain_rate = 1.0;  ///< axial strain rate ε̇ [1/s]; each platen moves at ½ ε̇ H₀ (negative: apart)
   double ramp_time = 0.0;    ///< platen speed ramps linearly from 0 over this time [s]
+  /// Particles whose surface lies within this of a platen at the start are glued to it [m]: their
+  /// platen spring is stress-free at their initial gap and pulls as well as pushes, so the load
+  /// spreads over the whole glued layer (loading jaws; bonded end caps). 0: contact only.
+  double glue_band = 0.0;
+  /// A glued particle's spring is this × its platen contact stiffness: below 1 a compliant layer
+  /// between the rigid platen and the particles (a loading strip) that spreads the load evenly.
+  double glue_stiffness = 1.0;
 };
 
 struct PlatenState {
@@ -76,9 +83,11 @@ class Platens {
   /// Lists the particles within `skin` of either platen and restarts the travel since listing.
   void list_near(const Particles& p, double skin);
   /// Lists particle i near both platens (a particle that moved far: being listed is always safe,
-  /// apply() checks the overlap).
+  /// apply() checks the overlap). Glued particles are never listed.
   void list_near_both(std::uint32_t i);
-  /// Platen travel since the last list_near [m]: the Verlet criterion subtracts it from its skin.
+  /// Particles glued to the bottom and the top platen (PlatenOptions::glue_band).
+  [[nodiscard]] std::size_t glued() const { return glued_bottom_.size() + glued_top_.size(); }
+  /// Platen travel since the last list_near, either way [m]: the Verlet criterion subtracts it from its skin.
   [[nodiscard]] double travel_since_list() const { return travel_since_list_; }
 
   /// Particle i's normal stiffness against a platen [N/m].
@@ -100,6 +109,10 @@ class Platens {
   double fb_old_ = 0.0, ft_old_ = 0.0, zb_old_ = 0.0, zt_old_ = 0.0;  // before the last move
   std::vector<std::uint32_t> near_bottom_, near_top_;
   std::vector<double> k_;  // particle–platen normal stiffness [N/m]
+  // Glued particles and the gap (particle surface to platen) at which their spring is stress-free.
+  std::vector<std::uint32_t> glued_bottom_, glued_top_;
+  std::vector<double> rest_bottom_, rest_top_;
+  std::vector<std::uint8_t> is_glued_;
 };
 
 }  // namespace rdea::dem

@@ -1,11 +1,13 @@
 #include "dem/register_components.hpp"
 
+#include "dem/models/tension_model.hpp"
 #include "dem/models/ucs_model.hpp"
 
 namespace rdea::dem {
 
 void register_components(uq::Registry& registry) {
   registry.add_model(UcsModel::info(), [](const uq::BuildContext& c) { return std::make_unique<UcsModel>(c); });
+  registry.add_model(TensionModel::info(), [](const uq::BuildContext& c) { return std::make_unique<TensionModel>(c); });
 }
 
 }  // namespace rdea::dem

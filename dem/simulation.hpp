@@ -192,6 +192,8 @@ class Simulation {
   [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
   [[nodiscard]] const PlatenState& platens() const { return platens_.state(); }
   [[nodiscard]] const SceneOptions& options() const { return opt_; }
+  /// Particles glued to the platens (PlatenOptions::glue_band).
+  [[nodiscard]] std::size_t glued_particles() const { return platens_.glued(); }
   /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
   void set_strain_rate(double rate) {
     opt_.platens.strain_rate = rate;

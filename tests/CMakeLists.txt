@@ -46,6 +46,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/ucs_cost_test.cpp
   verification/ucs_protocol_test.cpp
   verification/experiment_seam_test.cpp
+  verification/tension_test.cpp
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp
   verification/convergence_test.cpp

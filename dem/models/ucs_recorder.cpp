@@ -14,8 +14,8 @@ UcsRecorder::UcsRecorder(const std::vector<double>& alpha, std::size_t bonds, co
       log_(alpha) {}
 
 bool UcsRecorder::observe(const Simulation& sim) {
-  const double strain = sim.platens().strain();
-  const double s = sim.platens().stress();
+  const double strain = spec_.sign * sim.platens().strain();
+  const double s = spec_.sign * sim.platens().stress();
   if (!std::isfinite(s)) throw NumericalFailure("the platen stress became non-finite at strain " + std::to_string(strain));
   if (s > peak_) {
     peak_ = s;

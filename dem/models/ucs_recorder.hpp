@@ -22,6 +22,7 @@ struct UcsRecording {
   double stop_fraction = 0.6;    ///< stop below this × UCS past the peak; 0: at max_strain [-]
   double max_strain = 0.02;      ///< stop here at the latest [-]
   double onset_damage = 2e-3;    ///< damage ratio that defines the onset [-]
+  double sign = 1.0;             ///< −1 for a tension test: strain and stress recorded extension / tension positive
 };
 
 /// What the outputs need beyond the recording.
@@ -43,6 +44,11 @@ class UcsRecorder final : public Recorder {
   void write(const Simulation& sim, const std::vector<Vec3>& centres, double residual, const UcsOutputOptions& o,
              uq::Outputs& out);
   [[nodiscard]] const BreakLog& breaks() const { return log_; }
+  [[nodiscard]] BreakLog& breaks() { return log_; }
+  [[nodiscard]] double peak() const { return peak_; }
+  [[nodiscard]] double peak_strain() const { return peak_strain_; }
+  [[nodiscard]] const std::vector<double>& stress() const { return stress_; }
+  [[nodiscard]] const std::vector<double>& damage() const { return damage_; }
   /// Values the longest output series holds.
   [[nodiscard]] std::size_t longest_series(bool store_alpha) const;
 

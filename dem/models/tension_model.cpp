@@ -1,0 +1,146 @@
+#include "dem/models/tension_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "dem/models/ucs_recorder.hpp"
+#include "dem/platen_loading.hpp"
+
+namespace rdea::dem {
+
+using nlohmann::json;
+
+uq::ComponentInfo TensionModel::info() {
+  uq::ComponentInfo info;
+  info.kind = uq::Kind::model;
+  info.name = "dem.tension";
+  info.summary =
+      "Direct tension of a bonded sphere packing through end platens glued to its end layers, with random-field "
+      "micro-properties: tensile strength, strain at it and Young's modulus in tension.";
+  auto& d = info.params;
+  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
+  d.add("grip_band", uq::ParamType::number).with_unit("1").above(0).with_default(1.0)
+      .with_doc("Particles whose surface lies within grip_band x the largest radius of an end face are glued to its "
+                "platen (the bonded end caps the sample is pulled by).");
+  declare_material_params(d);
+  d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
+      .with_doc("Axial extension rate of the platens.");
+  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
+      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
+                "elastic wave transit (as dem.ucs).");
+  declare_time_step_params(d);
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.3)
+      .with_doc("Stop once past the peak the tensile stress falls below this fraction of the peak (0: run to max_strain).");
+  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.01)
+      .with_doc("Stop at this axial extension at the latest.");
+  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
+      .with_doc("Spacing of the output grid of axial extension.");
+  d.add("modulus_stress_range", uq::ParamType::number_list).with_unit("1").with_default(json::array({0.1, 0.5}))
+      .with_doc("[lower, upper] tensile stress levels as fractions of the tensile strength between which E is the "
+                "least-squares slope of the rising branch.");
+  declare_energy_param(d);
+  d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
+      .with_doc("A realization whose platens extend the sample by more than this during one elastic wave transit fails: "
+                "its loading is dynamic.");
+  declare_output_and_thread_params(d);
+  d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+    check_specimen_params(p, path, study, diag);
+    const auto r = p.at("modulus_stress_range").get<std::vector<double>>();
+    if (r.size() != 2 || !(r[0] >= 0 && r[0] < r[1] && r[1] <= 1)) {
+      diag.error(uq::pointer_append(path, "modulus_stress_range"), "must be [lower, upper] with 0 <= lower < upper <= 1");
+    }
+    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
+      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
+    }
+  });
+  info.outputs = {
+      {"tensile_strength", uq::OutputKind::scalar, "Pa", "the peak tensile stress: platen force / the sample's cross-section"},
+      {"strain_at_peak", uq::OutputKind::scalar, "1", "axial extension at the peak"},
+      {"young_modulus", uq::OutputKind::scalar, "Pa", "slope of the rising branch between modulus_stress_range x the peak"},
+      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
+      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
+      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
+      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
+      {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / |platen work| at the end"},
+      {"stop_strain", uq::OutputKind::scalar, "1", "axial extension when the run stopped"},
+      {"stress", uq::OutputKind::series, "Pa", "tensile stress at extensions 0, strain_step, 2 strain_step, ... up to the stop"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+      {"break_strain", uq::OutputKind::series, "1", "axial extension at which each bond broke, in breaking order"},
+      {"break_x", uq::OutputKind::series, "m", "x of each broken bond's midpoint"},
+      {"break_y", uq::OutputKind::series, "m", "y of each broken bond's midpoint"},
+      {"break_z", uq::OutputKind::series, "m", "z of each broken bond's midpoint"},
+      {"break_mode", uq::OutputKind::series, "1", "largest term of each break: 0 tension, 1 shear, 2 bending, 3 twisting"},
+  };
+  return info;
+}
+
+TensionModel::TensionModel(const uq::BuildContext& context)
+    : uq::Model(info().outputs),
+      packing_(make_packing(context.params, context.params.at("aspect").get<double>())),
+      config_(context) {
+  const json& p = context.params;
+  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
+  scene_ = config_.scene;
+  scene_.platens.enabled = true;
+  scene_.platens.strain_rate = -p.at("strain_rate").get<double>();
+  scene_.platens.glue_band =
+      p.at("grip_band").get<double>() * *std::max_element(packing_.radius.begin(), packing_.radius.end());
+  const Vec3 size = packing_.box.size();
+  scene_.domain_lo = packing_.box.lo - size;
+  scene_.domain_hi = packing_.box.hi + size;
+  const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
+  modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
+  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
+  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
+  stop_fraction_ = p.at("stop_fraction").get<double>();
+  max_strain_ = p.at("max_strain").get<double>();
+  strain_step_ = p.at("strain_step").get<double>();
+}
+
+void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
+  Simulation sim = config_.specimen(packing_, input, scene_);
+  PlatenLoadingSpec loading;
+  loading.strain_rate = scene_.platens.strain_rate;
+  loading.elastic_rate_factor = elastic_rate_factor_;
+  loading.max_strain_per_transit = max_strain_per_transit_;
+  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  const Particles& P = sim.particles();
+  // The UCS recorder with extension and tension positive; its stop rule waits 10 grid steps.
+  UcsRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3, -1.0});
+  const auto max_steps = static_cast<std::uint64_t>(10.0 * max_strain_ / std::abs(protocol.base_rate()) / sim.time_step());
+  run_test(sim, protocol, rec, max_steps, "max_strain");
+  const EnergyReport e = sim.energy();  // the platens' work is negative in extension: compare magnitudes
+  const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work), 1e-300);
+  if (!(residual <= config_.max_energy_residual)) {
+    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
+                           " of the platen work (max_energy_residual): the time step is probably too large");
+  }
+  const std::size_t n = P.size();
+  const Fragments frag = fragments(n, sim.bonds());
+  out.set("tensile_strength", rec.peak());
+  out.set("strain_at_peak", rec.peak_strain());
+  out.set("young_modulus", fit_modulus(rec.stress(), strain_step_, rec.peak(), rec.peak_strain(), modulus_));
+  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
+  out.set("fragments", static_cast<double>(frag.count));
+  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
+  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
+  out.set("energy_residual", residual);
+  out.set("stop_strain", -sim.platens().strain());
+  out.set_series("stress", rec.stress());
+  out.set_series("damage", rec.damage());
+  BreakLog& log = rec.breaks();
+  out.set_series("break_strain", std::move(log.at));
+  out.set_series("break_x", std::move(log.x));
+  out.set_series("break_y", std::move(log.y));
+  out.set_series("break_z", std::move(log.z));
+  out.set_series("break_mode", std::move(log.mode));
+  out.diagnostic("glued_particles", static_cast<double>(sim.glued_particles()));
+  out.diagnostic("strain_per_transit", protocol.strain_per_transit());
+  out.diagnostic("time_step", sim.time_step());
+  out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
+  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,148 @@
+// dem.tension and the glued platens it pulls by (PlatenOptions::glue_band): a chain of bonded
+// particles breaks at the bond's tensile strength, a prism is as stiff pulled as pushed, and the
+// model runs from a study.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "apps/components.hpp"
+#include "dem/experiment.hpp"
+#include "dem/locality.hpp"
+#include "dem/platen_loading.hpp"
+#include "dem/specimen.hpp"
+#include "tests/dem_support.hpp"
+#include "tests/support.hpp"
+#include "uq/hdf5_file.hpp"
+#include "uq/runner.hpp"
+
+using namespace rdea;
+using dem::Vec3;
+using nlohmann::json;
+
+namespace {
+
+dem::SceneOptions glued_platens(double strain_rate, double band) {
+  dem::SceneOptions scene;
+  scene.contacts.enabled = false;
+  scene.platens.enabled = true;
+  scene.platens.strain_rate = strain_rate;
+  scene.platens.glue_band = band;
+  return scene;
+}
+
+// Steps until |strain| reaches `target` (no recording beyond the platens' own state).
+class UntilStrain final : public dem::Recorder {
+ public:
+  explicit UntilStrain(double target) : target_(target) {}
+  bool observe(const dem::Simulation& sim) override { return std::abs(sim.platens().strain()) >= target_; }
+
+ private:
+  double target_;
+};
+
+// The largest tensile platen force until the first bond breaks, where it stops.
+class UntilFirstBreak final : public dem::Recorder {
+ public:
+  bool observe(const dem::Simulation& sim) override {
+    if (sim.bonds().n_broken > 0) return true;
+    peak = std::max(peak, -0.5 * (sim.platens().force_bottom + sim.platens().force_top));
+    return false;
+  }
+  double peak = 0.0;
+};
+
+class NoProtocol final : public dem::LoadingProtocol {
+ public:
+  void after_step(dem::Simulation&) override {}
+};
+
+}  // namespace
+
+TEST_CASE("dem.tension: a bonded chain pulled by glued end platens breaks at the bond's tensile strength pi r^2 c / tan phi") {
+  // Five touching particles on z: four bonds of radius R = L/2 = r (ESyS' default), pure tension.
+  const double r = 1e-3;
+  dem::Packing chain;
+  for (std::uint32_t i = 0; i < 5; ++i) {
+    chain.centre.emplace_back(0, 0, 2 * r * i);
+    chain.radius.push_back(r);
+    if (i > 0) chain.bonds.push_back({i - 1, i});
+  }
+  for (const double tan_phi : {0.5, 1.0}) {
+    dem::Material mat{test::kDensity, test::kYoung, test::kStrength, test::kFriction, {}};
+    mat.bond.tan_phi = tan_phi;
+    // Only the end particles lie within half a radius of a platen: they are the grips.
+    dem::Simulation sim = dem::make_specimen(chain, mat, {}, glued_platens(-1.0, 0.5 * r), 1, std::nullopt, 0.5);
+    REQUIRE(sim.glued_particles() == 2);
+    dem::PlatenLoading loading(sim, {-1.0, 0.0, 1.0, 1e-3, 1.0, 2.5e-4}, mat.density);
+    UntilFirstBreak rec;
+    dem::run_test(sim, loading, rec, 100'000'000, "the first break");
+    const double strength = std::numbers::pi * r * r * test::kStrength / tan_phi;  // F_n,max [N]
+    INFO("tan phi ", tan_phi);
+    REQUIRE(sim.bonds().n_broken >= 1);  // the two end bonds of the symmetric chain may go in one step
+    // Quasi-static (1e-6 strain per wave transit): the platens pull with the bond's strength when it
+    // breaks, to within the force added in one step (~1e-4 of it).
+    CHECK(rec.peak == doctest::Approx(strength).epsilon(1e-3));
+    CHECK(sim.breaks().front().terms[0] == doctest::Approx(1.0).epsilon(1e-3));  // in tension alone
+    CHECK(sim.breaks().front().terms[1] == 0.0);
+    CHECK(sim.breaks().front().terms[2] == 0.0);
+  }
+}
+
+TEST_CASE("glued platens: a bonded prism is as stiff pulled as pushed at small strain (a linear network)") {
+  dem::PackingSpec spec;
+  spec.particles = 400;
+  spec.porosity = 0.45;
+  spec.seed = 3;
+  dem::Packing packing = dem::generate_packing(spec);
+  dem::reorder_for_locality(packing);
+  const double band = 1.5e-3;
+  double stiffness[2] = {0, 0};
+  int k = 0;
+  for (const double rate : {5.0, -5.0}) {
+    dem::Material mat{test::kDensity, test::kYoung, test::kStrength, test::kFriction, {}};
+    dem::SceneOptions scene = glued_platens(rate, band);
+    scene.platens.ramp_time = 2e-5;  // a gentle start: no stress wave to compare
+    dem::Simulation sim = dem::make_specimen(packing, mat, {}, scene, 1, std::nullopt, 0.5);
+    NoProtocol none;
+    UntilStrain until(2e-4);
+    dem::run_test(sim, none, until, 10'000'000, "the target strain");
+    REQUIRE(sim.bonds().n_broken == 0);
+    stiffness[k++] = sim.platens().stress() / sim.platens().strain();
+  }
+  CHECK(stiffness[0] > 0.0);
+  CHECK(stiffness[1] == doctest::Approx(stiffness[0]).epsilon(2e-3));  // geometric nonlinearity: O(strain)
+}
+
+TEST_CASE("dem.tension: a study runs, pulled apart it is weaker than crushed, and bad input names its path") {
+  const auto dir = test::fresh_dir("dem-tension");
+  const auto study = [&](const std::string& type, const std::string& name) {
+    return json{{"name", name},
+                {"seed", 5},
+                {"sampler", {{"type", "mc"}, {"samples", 1}}},
+                {"model", {{"type", type}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 4.0},
+                           {"cache_dir", (dir / "cache").string()}}},
+                {"execution", {{"threads", 1}}},
+                {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+  };
+  static const auto registry = app::make_registry();
+  const auto run = [&](const json& j) {
+    uq::Study s = uq::build_study(j, registry);
+    return uq::run_study(s, uq::RunOptions::quiet());
+  };
+  REQUIRE(run(study("dem.tension", "tension")).n_done == 1);
+  REQUIRE(run(study("dem.ucs", "ucs")).n_done == 1);
+  const auto read = [&](const std::string& name, const std::string& path) {
+    return uq::Hdf5File(dir / name / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles(path)[0];
+  };
+  const double sigma_t = read("tension", "/outputs/tensile_strength");
+  const double ucs = read("ucs", "/outputs/ucs");
+  CHECK(sigma_t > 0.0);
+  CHECK(sigma_t < ucs);
+  CHECK(read("tension", "/outputs/energy_residual") < 0.01);
+  CHECK(read("tension", "/outputs/damage_ratio") > 0.0);
+  CHECK(read("tension", "/outputs/stop_strain") >= read("tension", "/outputs/strain_at_peak"));
+  json bad = study("dem.tension", "bad");
+  bad["model"]["strain_rate"] = -1.0;
+  CHECK_THROWS_WITH_AS(uq::build_study(bad, registry), doctest::Contains("/model/strain_rate"), std::exception);
+}
