@@ -21,9 +21,6 @@ struct PlatenOptions {
   /// platen spring is stress-free at their initial gap and pulls as well as pushes, so the load
   /// spreads over the whole glued layer (loading jaws; bonded end caps). 0: contact only.
   double glue_band = 0.0;
-  /// A glued particle's spring is this × its platen contact stiffness: below 1 a compliant layer
-  /// between the rigid platen and the particles (a loading strip) that spreads the load evenly.
-  double glue_stiffness = 1.0;
 };
 
 struct PlatenState {
