@@ -26,6 +26,10 @@ uq::ComponentInfo TensionModel::info() {
   declare_material_params(d);
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
       .with_doc("Axial extension rate of the platens.");
+  d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(2e-4)
+      .with_doc("Extension over which the platen speed ramps up from zero. Glued ends take the whole sample from the "
+                "first step: a sudden start rings its axial mode (about 1.5 % of the stress on the paper's sample at "
+                "1 /s); a ramp over a few of its periods does not.");
   d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
       .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
                 "elastic wave transit (as dem.ucs).");
@@ -84,6 +88,9 @@ TensionModel::TensionModel(const uq::BuildContext& context)
   scene_ = config_.scene;
   scene_.platens.enabled = true;
   scene_.platens.strain_rate = -p.at("strain_rate").get<double>();
+  const double ramp_strain = p.at("ramp_strain").get<double>();
+  scene_.platens.ramp_time = ramp_strain > 0 ? 2.0 * ramp_strain / p.at("strain_rate").get<double>() : 0.0;
+  ramp_strain_ = ramp_strain;
   scene_.platens.glue_band =
       p.at("grip_band").get<double>() * *std::max_element(packing_.radius.begin(), packing_.radius.end());
   const Vec3 size = packing_.box.size();
@@ -102,13 +109,15 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   Simulation sim = config_.specimen(packing_, input, scene_);
   PlatenLoadingSpec loading;
   loading.strain_rate = scene_.platens.strain_rate;
+  loading.ramp_time = scene_.platens.ramp_time;
   loading.elastic_rate_factor = elastic_rate_factor_;
   loading.max_strain_per_transit = max_strain_per_transit_;
   PlatenLoading protocol(sim, loading, config_.material(input).density);
   const Particles& P = sim.particles();
   // The UCS recorder with extension and tension positive; its stop rule waits 10 grid steps.
   UcsRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3, -1.0});
-  const auto max_steps = static_cast<std::uint64_t>(10.0 * max_strain_ / std::abs(protocol.base_rate()) / sim.time_step());
+  const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) /
+                                                    std::abs(protocol.base_rate()) / sim.time_step());
   run_test(sim, protocol, rec, max_steps, "max_strain");
   const EnergyReport e = sim.energy();  // the platens' work is negative in extension: compare magnitudes
   const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work), 1e-300);

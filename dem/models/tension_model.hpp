@@ -32,7 +32,7 @@ class TensionModel final : public uq::Model {
   SceneOptions scene_;  ///< config_'s, with the glued platens moving apart
   ModulusRule modulus_;
   double elastic_rate_factor_, max_strain_per_transit_;
-  double stop_fraction_, max_strain_, strain_step_;
+  double stop_fraction_, max_strain_, strain_step_, ramp_strain_;
 };
 
 }  // namespace rdea::dem
