@@ -158,7 +158,9 @@ TEST_CASE("experiment seam: dem.ucs gives the outputs of the code before the sea
       {"/diagnostics/steps", {5095, 5595}},
       {"/diagnostics/elastic_steps", {4253, 4145}},
   };
-  for (const auto& [path, values] : expected) {
+  for (const auto& entry : expected) {
+    const std::string& path = entry.first;  // not a structured binding: INFO captures it
+    const auto& values = entry.second;
     const auto got = h.read_doubles(path);
     REQUIRE(got.size() == 2);
     for (std::size_t k = 0; k < 2; ++k) {
