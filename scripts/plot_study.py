@@ -110,6 +110,41 @@ def sweep_figures(f, out):
     return files
 
 
+def tension_figures(f, model, done, out, name):
+    """dem.tension: stress against extension for every realization with the 5th, 50th and 95th
+    percentile of the tensile strength drawn bold, and the broken bonds of the median realization
+    in the x-z plane coloured by the extension at which they broke (the fracture pattern)."""
+    step = model.get("strain_step", 1e-5)
+    stress, lengths = f["series/stress/values"][()], f["series/stress/length"][()]
+    strength = f["outputs/tensile_strength"][()]
+    rows = np.flatnonzero(done)
+    if rows.size == 0:
+        return []
+    order = rows[np.argsort(strength[rows])]
+    marked = {q: order[min(len(order) - 1, int(round(q / 100 * (len(order) - 1))))] for q in (5, 50, 95)}
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.5))
+    for i in rows[:200]:
+        ax[0].plot(np.arange(lengths[i]) * step * 100, stress[i, : lengths[i]] / 1e6, "-", color="0.7", lw=0.6)
+    for q, i in marked.items():
+        ax[0].plot(np.arange(lengths[i]) * step * 100, stress[i, : lengths[i]] / 1e6, "-", lw=1.6,
+                   label=f"{q}th percentile of strength: {strength[i] / 1e6:.2f} MPa")
+    ax[0].set_xlabel("axial extension [%]")
+    ax[0].set_ylabel("tensile stress [MPa]")
+    ax[0].set_title(f"{name}: {int(done.sum())} realizations")
+    ax[0].legend(fontsize=8)
+    i = marked[50]
+    n = int(f["series/break_x/length"][i])
+    bx, bz = f["series/break_x/values"][i, :n], f["series/break_z/values"][i, :n]
+    be = f["series/break_strain/values"][i, :n]
+    sc = ax[1].scatter(bx * 1e3, bz * 1e3, c=be * 100, s=6, cmap="viridis")
+    ax[1].set_aspect("equal")
+    ax[1].set_xlabel("x [mm]")
+    ax[1].set_ylabel("z [mm]")
+    ax[1].set_title(f"broken bonds of the median realization ({n})")
+    fig.colorbar(sc, ax=ax[1], label="extension at the break [%]")
+    return [save(fig, out, "tension_curves_and_fracture")]
+
+
 def main(directory):
     path = os.path.join(directory, "results.h5")
     out = os.path.join(directory, "figures")
@@ -125,6 +160,10 @@ def main(directory):
                 written += plot_sensitivity.field_figures(directory, summary, out)
             elif plot_ucs.is_ucs_sweep(summary, directory):
                 written += plot_ucs.figures_for_sweep(directory, summary, out)
+            else:
+                # Any other sweep (dem.tension's field and uniform points, ...): each point's own figures.
+                for point in summary["sweep"]["points"]:
+                    main(os.path.join(directory, point["dir"]))
             print(f"figures: {len(written)} files in {out}")
             return
         study = json.loads(f.attrs["study"])
@@ -165,8 +204,10 @@ def main(directory):
         if model.get("type") == "fields.probe" and model.get("series", True):
             written += field_slices(f, model, done, out, name)
 
+        if model.get("type") == "dem.tension":
+            written += tension_figures(f, model, done, out, name)
         for series in f["series"]:
-            if model.get("type") in ("fields.probe", "dem.ucs"):
+            if model.get("type") in ("fields.probe", "dem.ucs", "dem.tension"):
                 continue  # drawn as slices above, or by plot_ucs below (curves against strain, sections)
             values = f["series"][series]["values"][()]
             lengths = f["series"][series]["length"][()]

@@ -62,6 +62,9 @@ uq::ComponentInfo TensionModel::info() {
       {"tensile_strength", uq::OutputKind::scalar, "Pa", "the peak tensile stress: platen force / the sample's cross-section"},
       {"strain_at_peak", uq::OutputKind::scalar, "1", "axial extension at the peak"},
       {"young_modulus", uq::OutputKind::scalar, "Pa", "slope of the rising branch between modulus_stress_range x the peak"},
+      {"end_break_share", uq::OutputKind::scalar, "1",
+       "share of the broken bonds within 15 % of the sample's height of an end face: near 1 the sample failed at a "
+       "grip, and tensile_strength is the end zone's, not the bulk's"},
       {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
       {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
       {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
@@ -130,6 +133,11 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   out.set("tensile_strength", rec.peak());
   out.set("strain_at_peak", rec.peak_strain());
   out.set("young_modulus", fit_modulus(rec.stress(), strain_step_, rec.peak(), rec.peak_strain(), modulus_));
+  const BreakLog& broken = rec.breaks();
+  const double lo = packing_.box.lo.z(), height = packing_.box.size().z();
+  std::size_t at_ends = 0;
+  for (double z : broken.z) at_ends += (z - lo < 0.15 * height || lo + height - z < 0.15 * height) ? 1 : 0;
+  out.set("end_break_share", broken.z.empty() ? 0.0 : static_cast<double>(at_ends) / static_cast<double>(broken.z.size()));
   out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
   out.set("fragments", static_cast<double>(frag.count));
   out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));

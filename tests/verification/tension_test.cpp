@@ -141,6 +141,9 @@ TEST_CASE("dem.tension: a study runs, pulled apart it is weaker than crushed, an
   CHECK(sigma_t < ucs);
   CHECK(read("tension", "/outputs/energy_residual") < 0.01);
   CHECK(read("tension", "/outputs/damage_ratio") > 0.0);
+  const double ends = read("tension", "/outputs/end_break_share");
+  CHECK(ends >= 0.0);
+  CHECK(ends <= 1.0);
   CHECK(read("tension", "/outputs/stop_strain") >= read("tension", "/outputs/strain_at_peak"));
   json bad = study("dem.tension", "bad");
   bad["model"]["strain_rate"] = -1.0;
