@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
+#include <stdexcept>
 
 #include "dem/models/ucs_recorder.hpp"
 #include "dem/platen_loading.hpp"
@@ -20,6 +22,12 @@ uq::ComponentInfo TensionModel::info() {
       "micro-properties: tensile strength, strain at it and Young's modulus in tension.";
   auto& d = info.params;
   declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
+  d.add("end_trim", uq::ParamType::number).with_unit("1").at_least(0).with_default(4.0)
+      .with_doc("Cut away the particles within end_trim x the largest radius of the packing's top and bottom faces "
+                "before gluing: the layers a generated packing has next to its box walls are looser (coordination "
+                "4.7-4.9 within 2.5 diameters of the faces against 5.9 inside, paper-size packing), and a sample "
+                "pulled through them broke there (7 of 8 paper-size realizations untrimmed, 1 of 4 at 4). 0: the "
+                "dem.ucs prism itself.");
   d.add("grip_band", uq::ParamType::number).with_unit("1").above(0).with_default(1.0)
       .with_doc("Particles whose surface lies within grip_band x the largest radius of an end face are glued to its "
                 "platen (the bonded end caps the sample is pulled by).");
@@ -82,9 +90,33 @@ uq::ComponentInfo TensionModel::info() {
   return info;
 }
 
+Packing trim_ends(const Packing& packing, double trim) {
+  if (trim <= 0.0) return packing;
+  const double r_max = *std::max_element(packing.radius.begin(), packing.radius.end());
+  const double lo = packing.box.lo.z() + trim * r_max, hi = packing.box.hi.z() - trim * r_max;
+  Packing cut;
+  std::vector<std::int64_t> index(packing.centre.size(), -1);
+  for (std::size_t i = 0; i < packing.centre.size(); ++i) {
+    const double z = packing.centre[i].z(), r = packing.radius[i];
+    if (z - r < lo || z + r > hi) continue;
+    index[i] = static_cast<std::int64_t>(cut.centre.size());
+    cut.centre.push_back(packing.centre[i]);
+    cut.radius.push_back(r);
+  }
+  for (const auto& [i, j] : packing.bonds) {
+    if (index[i] >= 0 && index[j] >= 0) cut.bonds.push_back({static_cast<std::uint32_t>(index[i]), static_cast<std::uint32_t>(index[j])});
+  }
+  if (cut.centre.size() < 2) throw std::runtime_error("end_trim leaves fewer than 2 particles of the packing");
+  cut.box = packing.box;
+  cut.box.lo.z() = lo;
+  cut.box.hi.z() = hi;
+  return cut;
+}
+
 TensionModel::TensionModel(const uq::BuildContext& context)
     : uq::Model(info().outputs),
-      packing_(make_packing(context.params, context.params.at("aspect").get<double>())),
+      packing_(trim_ends(make_packing(context.params, context.params.at("aspect").get<double>()),
+                         context.params.at("end_trim").get<double>())),
       config_(context) {
   const json& p = context.params;
   for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});

@@ -35,4 +35,8 @@ class TensionModel final : public uq::Model {
   double stop_fraction_, max_strain_, strain_step_, ramp_strain_;
 };
 
+/// The particles of `packing` lying wholly between trim × the largest radius below its box's top
+/// face and above its bottom face, with the bonds among them; the box shrunk to match.
+Packing trim_ends(const Packing& packing, double trim);
+
 }  // namespace rdea::dem
