@@ -26,7 +26,7 @@ uq::ComponentInfo TensionModel::info() {
       .with_doc("Cut away the particles within end_trim x the largest radius of the packing's top and bottom faces "
                 "before gluing: the layers a generated packing has next to its box walls are looser (coordination "
                 "4.7-4.9 within 2.5 diameters of the faces against 5.9 inside, paper-size packing), and a sample "
-                "pulled through them broke there (7 of 8 paper-size realizations untrimmed, 1 of 4 at 4). 0: the "
+                "pulled through them broke there (7 of 8 paper-size realizations untrimmed, 1 of 8 at 4). 0: the "
                 "dem.ucs prism itself.");
   d.add("grip_band", uq::ParamType::number).with_unit("1").above(0).with_default(1.0)
       .with_doc("Particles whose surface lies within grip_band x the largest radius of an end face are glued to its "
