@@ -30,10 +30,21 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void on_interrupt(int) { g_stop.store(true); }
+static_assert(std::atomic<bool>::is_always_lock_free, "the interrupt handler needs a lock-free flag");
 
-/// First Ctrl-C: finish the samples in flight, write the results, exit 130. A second one kills
-/// (SA_RESETHAND restores the default action); nothing finished is lost either way.
+extern "C" void on_interrupt(int) {
+  // Only async-signal-safe calls here: a lock-free exchange and write(2). A paper-size sample runs
+  // for minutes, so say at once what the first Ctrl-C does.
+  static constexpr char kMessage[] =
+      "\nrdea: stopping after the samples in flight (every finished sample is kept; --resume continues); "
+      "Ctrl-C again to stop now\n";
+  if (!g_stop.exchange(true)) {
+    [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  }
+}
+
+/// First Ctrl-C: say so, finish the samples in flight, write the results, exit 130. A second one
+/// kills (SA_RESETHAND restores the default action); nothing finished is lost either way.
 void install_interrupt_handler() {
   struct sigaction action {};
   action.sa_handler = on_interrupt;

@@ -83,6 +83,36 @@ std::vector<std::string> run_args(const fs::path& study, bool resume) {
 
 }  // namespace
 
+TEST_CASE("faults: the first Ctrl-C says it stops after the samples in flight, keeps every finished one, exits 130; --resume completes") {
+  const auto dir = test::fresh_dir("faults-sigint");
+  const std::size_t n = 400;
+  const auto reference = write_study(dir, "reference", n, 0.002);
+  REQUIRE(finish(start(run_args(reference, false), dir / "reference.log")) == 0);
+  const auto expected = outputs_of(dir / "reference");
+  bool tried = false;
+  for (int attempt = 0; !tried && attempt < 5; ++attempt) {
+    const std::string name = "stopped" + std::to_string(attempt);
+    const auto study = write_study(dir, name, n, 0.002);
+    const Child child = start(run_args(study, false), dir / (name + ".log"));
+    const bool progressed = test::wait_for_results(dir / name / "journal.jsonl", 10, child.pid);
+    ::kill(child.pid, SIGINT);
+    const int code = finish(child);
+    if (!progressed || code == 0) continue;  // it had finished before the signal: not a trial
+    tried = true;
+    const std::string log = test::read_text(dir / (name + ".log"));
+    INFO(log);
+    CHECK(code == 130);
+    CHECK(log.find("stopping after the samples in flight") != std::string::npos);
+    CHECK(log.find("Ctrl-C again to stop now") != std::string::npos);
+    const std::size_t kept = test::journal_results(dir / name / "journal.jsonl");
+    CHECK(kept >= 10);
+    CHECK(kept < n);
+    REQUIRE(finish(start(run_args(study, true), dir / (name + "-resume.log"))) == 0);
+    CHECK(same_bits(outputs_of(dir / name), expected));
+  }
+  CHECK(tried);
+}
+
 TEST_CASE("faults: 20 SIGKILLs at random moments, each followed by --resume, give the uninterrupted results") {
   // Kill moments drawn over the whole run by progress, not by the clock (seed fixed): after k
   // finished samples, k uniform in [0, 0.9 n] (k = 0: right after the start, often before the
