@@ -272,6 +272,21 @@ RunResult run_study(Study& study, const RunOptions& options) {
                            "stratifies its normals by the sample count (" + old_sampler["samples"].dump() +
                            " before), so every realization would change");
     }
+    // Fewer samples than the journal has finished would drop finished work from results.h5 without
+    // a word (`--resume --samples 10` on 50 done, or a plain --resume after an extension).
+    std::size_t beyond = 0, highest = 0;
+    for (const auto& r : previous->records) {
+      if (r.index >= n && r.status != SampleStatus::pending) {
+        ++beyond;
+        highest = std::max(highest, r.index + 1);
+      }
+    }
+    if (beyond > 0) {
+      throw OutputDirError("cannot resume with " + std::to_string(n) + " samples: the journal in '" + dir.string() +
+                           "' holds " + std::to_string(beyond) + " finished samples beyond them (up to sample " +
+                           std::to_string(highest) + "); resume with --samples " + std::to_string(highest) +
+                           " or more to keep them, or choose another --out");
+    }
   } else if (fs::exists(dir / "results.h5")) {
     throw OutputDirError("'" + dir.string() + "' already holds results.h5 but no journal; choose another --out");
   }

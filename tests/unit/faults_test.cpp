@@ -83,7 +83,7 @@ std::vector<std::string> run_args(const fs::path& study, bool resume) {
 
 }  // namespace
 
-TEST_CASE("faults: the first Ctrl-C says it stops after the samples in flight, keeps every finished one, exits 130; --resume completes") {
+TEST_CASE("faults: the first Ctrl-C says it stops after the samples in flight, keeps every finished one and exits 130, and --resume completes") {
   const auto dir = test::fresh_dir("faults-sigint");
   const std::size_t n = 400;
   const auto reference = write_study(dir, "reference", n, 0.002);

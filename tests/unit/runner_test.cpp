@@ -140,6 +140,24 @@ TEST_CASE("runner: a Monte Carlo study extended on resume keeps its samples and 
   CHECK(bitwise_equal(outputs_of(dir / "small", "y"), outputs_of(dir / "large", "y")));
 }
 
+TEST_CASE("runner: resuming with fewer samples than are finished is refused and says how many to keep") {
+  // `--resume --samples 10` on a finished 50, and a plain --resume (the file's 20) after an
+  // extension to 50, used to drop the finished samples beyond the count from results.h5 silently.
+  const auto dir = test::fresh_dir("resume-shrink");
+  run(test::linear_study(50, dir / "out"));
+  uq::RunOptions options;
+  options.resume = true;
+  CHECK_THROWS_WITH_AS(run(test::linear_study(10, dir / "out"), options),
+                       doctest::Contains("holds 40 finished samples beyond them (up to sample 50); resume with --samples 50"),
+                       uq::OutputDirError);
+  run(test::linear_study(20, dir / "grown"));
+  run(test::linear_study(50, dir / "grown"), options);  // extended
+  CHECK_THROWS_WITH_AS(run(test::linear_study(20, dir / "grown"), options), doctest::Contains("--samples 50"),
+                       uq::OutputDirError);
+  CHECK(run(test::linear_study(50, dir / "grown"), options).evaluated == 0);
+  CHECK(outputs_of(dir / "grown", "y").size() == 50);  // nothing was dropped by the refusals
+}
+
 TEST_CASE("runner: series outputs are stored per sample") {
   const auto dir = test::fresh_dir("series");
   run(test::linear_study(4, dir / "out"));
