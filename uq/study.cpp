@@ -484,6 +484,22 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   } else {
     resolved.erase("sweep");
   }
+  if (resolved.contains("name") && resolved["name"].is_string()) {
+    // The name is the default output directory out/NAME: it must stay inside out/ (sweep points and
+    // calibration evaluations are NAME/point_K, so '/' between parts is allowed).
+    const std::string name = resolved["name"].get<std::string>();
+    bool escapes = name.empty() || name.front() == '/';
+    for (std::size_t at = 0; at <= name.size() && !escapes;) {
+      const std::size_t end = std::min(name.find('/', at), name.size());
+      const std::string part = name.substr(at, end - at);
+      escapes = part == ".." || part == "." || part.empty();
+      at = end + 1;
+    }
+    if (escapes) {
+      diagnostics.error("/name", "'" + name + "' is not a relative path inside out/ (it names the default output "
+                                 "directory out/NAME): no leading '/', no empty, '.' or '..' parts");
+    }
+  }
   if (resolved.contains("output")) {
     json output = output_decl().resolve(resolved["output"], "/output", context, diagnostics, {});
     if (output.contains("dir") && output["dir"].is_null() && resolved.contains("name")) {
