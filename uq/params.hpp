@@ -36,6 +36,7 @@ struct ResolveContext {
   std::vector<std::string> parameter_names;  ///< keys of the study's /parameters
   std::vector<std::string> field_names;      ///< keys of the study's /fields
   nlohmann::json sampler;                    ///< the resolved /sampler (for statistics tied to a design)
+  std::string output_dir;                    ///< the resolved /output/dir when components are built (empty before)
 };
 
 /// One declared parameter. Built fluently: `decl.add("a", ParamType::number).unit("Pa")...`.

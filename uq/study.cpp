@@ -532,6 +532,9 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   for (const auto& [key, value] : resolved["parameters"].items()) context.parameter_names.push_back(key);
   for (const auto& [key, value] : resolved["fields"].items()) context.field_names.push_back(key);
   context.sampler = resolved["sampler"];
+  if (resolved.contains("output") && resolved["output"].contains("dir") && resolved["output"]["dir"].is_string()) {
+    context.output_dir = resolved["output"]["dir"].get<std::string>();
+  }
 
   // Factories may still reject a combination only they can judge; collect those too.
   auto build = [&](const std::string& path, auto&& make) {

@@ -102,7 +102,8 @@ void declare_energy_param(uq::ParamDecl& d) {
 
 void declare_output_and_thread_params(uq::ParamDecl& d) {
   d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
-      .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu.");
+      .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu. "
+                "A relative path is inside the study's output directory (each design point of a sweep has its own).");
   d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
       .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
                 "cores the runner leaves to the realization (execution.threads 0: more than 1 only when fewer "
@@ -214,7 +215,12 @@ SpecimenConfig::SpecimenConfig(const uq::BuildContext& context) {
   if (!p.at("time_step").is_null()) time_step = p.at("time_step").get<double>();
   time_step_safety = p.at("time_step_safety").get<double>();
   max_energy_residual = p.at("max_energy_residual").get<double>();
-  if (!p.at("vtk_dir").is_null()) vtk_dir = p.at("vtk_dir").get<std::string>();
+  if (!p.at("vtk_dir").is_null()) {
+    // Relative to the study's output directory, so that the design points of a sweep keep their own.
+    const std::filesystem::path vtk = p.at("vtk_dir").get<std::string>();
+    const std::string& out = context.study.output_dir;
+    vtk_dir = (vtk.is_relative() && !out.empty() ? std::filesystem::path(out) / vtk : vtk).string();
+  }
   const auto& names = context.study.parameter_names;
   for (const auto& [key, name] : p.at("from_parameters").items()) {
     const auto at = std::find(names.begin(), names.end(), name.get<std::string>());

@@ -6,6 +6,7 @@
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/runner.hpp"
+#include "uq/sweep.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -162,4 +163,22 @@ TEST_CASE("sensitivity studies write their figures: a COV x theta sweep and a So
   REQUIRE(m.exit_code == 0);
   CHECK(std::filesystem::exists(dir / "micro" / "figures" / "sensitivity_sobol.png"));
   CHECK(test::read_text(dir / "micro" / "figures" / "sensitivity_tables.md").find("| c |") != std::string::npos);
+}
+
+TEST_CASE("dem.ucs vtk_dir: a relative path is inside the output directory, so each sweep point keeps its own files") {
+  const auto dir = test::fresh_dir("ucs-vtk-sweep");
+  json s = small_ucs(dir, "swept");
+  s["sampler"]["samples"] = 1;
+  s["model"]["vtk_dir"] = "vtk";
+  s["sweep"] = {{"design", "zip"}, {"parameters", {{"/model/bond_strength", {13e6, 15e6}}}}};
+  const uq::Study base = uq::build_study(s, registry());
+  const uq::Sweep sweep = uq::expand_sweep(base.resolved, registry(), {});
+  REQUIRE(sweep.points.size() == 2);
+  const auto swept = uq::run_sweep(sweep, registry(), uq::RunOptions::quiet());
+  REQUIRE(swept.points.size() == 2);
+  const auto file = [&](int k) { return dir / "swept" / ("point_00" + std::to_string(k)) / "vtk" / "sample_0_particles.vtu"; };
+  REQUIRE(std::filesystem::exists(file(0)));
+  REQUIRE(std::filesystem::exists(file(1)));
+  CHECK(test::read_text(file(0)) != test::read_text(file(1)));  // the two points' own final states
+  CHECK_FALSE(std::filesystem::exists("vtk/sample_0_particles.vtu"));  // nothing in the working directory
 }
