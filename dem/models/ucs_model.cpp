@@ -65,7 +65,9 @@ uq::ComponentInfo UcsModel::info() {
   d.add("onset_damage", uq::ParamType::number).with_unit("1").above(0).below(1).with_default(0.002)
       .with_doc("Damage onset: the strain where the broken-bond ratio first reaches this value.");
   d.add("damage_zone_bounds", uq::ParamType::number_list).with_unit("1").optional()
-      .with_doc("[lower, upper] of α for a 2-parameter Beta fit of the damage zone's α (absent: no fit outputs).");
+      .with_doc("[lower, upper] of α for a 2-parameter Beta fit of the damage zone's α (absent: no fit outputs). "
+                "A value on a bound or less than 1e-3 of the width outside it widens that bound to 1e-3 beyond it "
+                "(bounds written with few digits); farther out the realization fails with the reason.");
   d.add("store_alpha", uq::ParamType::boolean).with_unit("").with_default(true)
       .with_doc("Store α of every particle and of the damage zone per realization (series).");
   declare_energy_param(d);

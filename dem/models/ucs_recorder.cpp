@@ -50,6 +50,15 @@ bool UcsRecorder::observe(const Simulation& sim) {
   return stopping_ && on_grid;
 }
 
+std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::pair<double, double> bounds) {
+  if (zone.empty()) return bounds;
+  const double tol = kBetaBoundsTolerance * (bounds.second - bounds.first);
+  const auto [lo, hi] = std::minmax_element(zone.begin(), zone.end());
+  if (*lo <= bounds.first && *lo > bounds.first - tol) bounds.first = *lo - tol;
+  if (*hi >= bounds.second && *hi < bounds.second + tol) bounds.second = *hi + tol;
+  return bounds;
+}
+
 std::size_t UcsRecorder::longest_series(bool store_alpha) const {
   return std::max({stress_.size(), log_.x.size(), store_alpha ? alpha_.size() : std::size_t{0}});
 }
@@ -87,7 +96,7 @@ void UcsRecorder::write(const Simulation& sim, const std::vector<Vec3>& centres,
   out.set("stop_strain", sim.platens().strain());
   if (o.beta_bounds) {
     std::string why;
-    const auto fit = zone.size() >= 3 ? uq::fit_family("beta", zone, o.beta_bounds, why) : nullptr;
+    const auto fit = zone.size() >= 3 ? uq::fit_family("beta", zone, beta_fit_bounds(zone, *o.beta_bounds), why) : nullptr;
     if (!fit) {
       throw std::runtime_error("Beta fit of the damage zone's alpha failed" +
                                (zone.size() < 3 ? std::string(": fewer than 3 dispersed particles") : ": " + why));

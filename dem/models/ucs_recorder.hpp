@@ -33,6 +33,17 @@ struct UcsOutputOptions {
   double section_y = 0.0, section_half = 0.0;  ///< the mid-plane slab |y − section_y| < section_half [m]
 };
 
+/// How far outside damage_zone_bounds (× their width) a damage-zone α may lie and still be fitted:
+/// bounds written with a few digits (the paper's Beta support [0.45773, 2.10203] as [0.458, 2.102])
+/// leave the field's rarest values just outside, and one such particle failed a paper-size
+/// realization after 67 s of loading.
+inline constexpr double kBetaBoundsTolerance = 1e-3;
+
+/// The bounds of the damage zone's Beta fit: `bounds`, each moved out to tol beyond the extreme
+/// value when one lies on it or less than tol = kBetaBoundsTolerance × width outside it; farther
+/// out, the bounds stay and the fit fails with its reason.
+std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::pair<double, double> bounds);
+
 class UcsRecorder final : public Recorder {
  public:
   /// `alpha`: the scene's field coefficients (they must outlive the recorder).

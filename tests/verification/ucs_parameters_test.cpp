@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "apps/components.hpp"
+#include "dem/models/ucs_recorder.hpp"
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/runner.hpp"
@@ -181,4 +182,32 @@ TEST_CASE("dem.ucs vtk_dir: a relative path is inside the output directory, so e
   REQUIRE(std::filesystem::exists(file(1)));
   CHECK(test::read_text(file(0)) != test::read_text(file(1)));  // the two points' own final states
   CHECK_FALSE(std::filesystem::exists("vtk/sample_0_particles.vtu"));  // nothing in the working directory
+}
+
+TEST_CASE("dem.ucs damage_zone_bounds: an alpha just outside rounded bounds is fitted, one well outside fails the fit with its reason") {
+  // The paper's Beta support [0.45773, 2.10203] written as [0.458, 2.102] left the field's rarest
+  // values outside, and one such particle failed a 67-s paper-size realization.
+  const auto dir = test::fresh_dir("ucs-beta-bounds");
+  const auto study = [&](const std::string& name, double lower) {
+    json s = small_ucs(dir, name);
+    s["sampler"]["samples"] = 1;
+    s["model"]["store_alpha"] = true;
+    s["model"]["alpha_field"] = "alpha";
+    s["model"]["damage_zone_bounds"] = {lower, 2.102};
+    s["fields"] = {{"alpha",
+                    {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.005}}},
+                     {"marginal", {{"type", "beta"}, {"a", 1.86}, {"b", 3.78}, {"mean", 1.0}, {"cov", 0.3}}}}}};
+    return s;
+  };
+  REQUIRE(run(study("first", 0.3)).n_done == 1);
+  const auto zone = column(dir / "first" / "results.h5", "/series/damage_zone_alpha/values");
+  double lowest = 1e300;
+  const auto n = static_cast<std::size_t>(column(dir / "first" / "results.h5", "/series/damage_zone_alpha/length")[0]);
+  for (std::size_t i = 0; i < n; ++i) lowest = std::min(lowest, zone[i]);
+  const double tol = dem::kBetaBoundsTolerance * (2.102 - 0.3);
+  const auto near = run(study("near", lowest + 0.5 * tol));  // the lowest value lies 0.5 tol outside
+  CHECK(near.n_done == 1);
+  const auto far = run(study("far", lowest + 3 * tol));
+  CHECK(far.n_failed == 1);
+  CHECK(far.summary.dump().find("values outside the given Beta bounds") != std::string::npos);
 }
