@@ -106,7 +106,11 @@ Packing trim_ends(const Packing& packing, double trim) {
   for (const auto& [i, j] : packing.bonds) {
     if (index[i] >= 0 && index[j] >= 0) cut.bonds.push_back({static_cast<std::uint32_t>(index[i]), static_cast<std::uint32_t>(index[j])});
   }
-  if (cut.centre.size() < 2) throw std::runtime_error("end_trim leaves fewer than 2 particles of the packing");
+  if (cut.centre.size() < 2 || cut.bonds.empty()) {
+    throw std::runtime_error("/model/end_trim: cutting " + std::to_string(trim) + " x the largest radius off both ends leaves " +
+                             std::to_string(cut.centre.size()) + " particles and " + std::to_string(cut.bonds.size()) +
+                             " bonds; lower end_trim or use more particles");
+  }
   cut.box = packing.box;
   cut.box.lo.z() = lo;
   cut.box.hi.z() = hi;
