@@ -81,12 +81,8 @@ uq::ComponentInfo TensionModel::info() {
       {"stop_strain", uq::OutputKind::scalar, "1", "axial extension when the run stopped"},
       {"stress", uq::OutputKind::series, "Pa", "tensile stress at extensions 0, strain_step, 2 strain_step, ... up to the stop"},
       {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
-      {"break_strain", uq::OutputKind::series, "1", "axial extension at which each bond broke, in breaking order"},
-      {"break_x", uq::OutputKind::series, "m", "x of each broken bond's midpoint"},
-      {"break_y", uq::OutputKind::series, "m", "y of each broken bond's midpoint"},
-      {"break_z", uq::OutputKind::series, "m", "z of each broken bond's midpoint"},
-      {"break_mode", uq::OutputKind::series, "1", "largest term of each break: 0 tension, 1 shear, 2 bending, 3 twisting"},
   };
+  for (auto& spec : break_log_outputs("axial extension")) info.outputs.push_back(std::move(spec));
   return info;
 }
 
@@ -182,12 +178,7 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   out.set("stop_strain", -sim.platens().strain());
   out.set_series("stress", rec.stress());
   out.set_series("damage", rec.damage());
-  BreakLog& log = rec.breaks();
-  out.set_series("break_strain", std::move(log.at));
-  out.set_series("break_x", std::move(log.x));
-  out.set_series("break_y", std::move(log.y));
-  out.set_series("break_z", std::move(log.z));
-  out.set_series("break_mode", std::move(log.mode));
+  write_break_log(rec.breaks(), out);
   out.diagnostic("glued_particles", static_cast<double>(sim.glued_particles()));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   out.diagnostic("time_step", sim.time_step());

@@ -134,12 +134,8 @@ uq::ComponentInfo UcsModel::info() {
       {"section_z", uq::OutputKind::series, "m", "z of the slab particles"},
       {"section_alpha", uq::OutputKind::series, "1", "alpha of the slab particles"},
       {"section_dispersed", uq::OutputKind::series, "1", "1 where a slab particle lost a bond by the end"},
-      {"break_strain", uq::OutputKind::series, "1", "axial strain at which each bond broke, in breaking order"},
-      {"break_x", uq::OutputKind::series, "m", "x of each broken bond's midpoint"},
-      {"break_y", uq::OutputKind::series, "m", "y of each broken bond's midpoint"},
-      {"break_z", uq::OutputKind::series, "m", "z of each broken bond's midpoint"},
-      {"break_mode", uq::OutputKind::series, "1", "largest term of each break: 0 tension, 1 shear, 2 bending, 3 twisting"},
   };
+  for (auto& spec : break_log_outputs("axial strain")) info.outputs.push_back(std::move(spec));
   return info;
 }
 

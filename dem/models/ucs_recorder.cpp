@@ -125,11 +125,25 @@ void UcsRecorder::write(const Simulation& sim, const std::vector<Vec3>& centres,
   out.set_series("section_z", std::move(sz));
   out.set_series("section_alpha", std::move(sa));
   out.set_series("section_dispersed", std::move(sd));
-  out.set_series("break_strain", std::move(log_.at));
-  out.set_series("break_x", std::move(log_.x));
-  out.set_series("break_y", std::move(log_.y));
-  out.set_series("break_z", std::move(log_.z));
-  out.set_series("break_mode", std::move(log_.mode));
+  write_break_log(log_, out);
+}
+
+std::vector<uq::OutputSpec> break_log_outputs(const std::string& load) {
+  return {
+      {"break_strain", uq::OutputKind::series, "1", load + " at which each bond broke, in breaking order"},
+      {"break_x", uq::OutputKind::series, "m", "x of each broken bond's midpoint"},
+      {"break_y", uq::OutputKind::series, "m", "y of each broken bond's midpoint"},
+      {"break_z", uq::OutputKind::series, "m", "z of each broken bond's midpoint"},
+      {"break_mode", uq::OutputKind::series, "1", "largest term of each break: 0 tension, 1 shear, 2 bending, 3 twisting"},
+  };
+}
+
+void write_break_log(BreakLog& log, uq::Outputs& out) {
+  out.set_series("break_strain", std::move(log.at));
+  out.set_series("break_x", std::move(log.x));
+  out.set_series("break_y", std::move(log.y));
+  out.set_series("break_z", std::move(log.z));
+  out.set_series("break_mode", std::move(log.mode));
 }
 
 }  // namespace rdea::dem

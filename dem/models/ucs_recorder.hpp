@@ -6,6 +6,7 @@
 /// (docs/theory.md "UCS test").
 
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -43,6 +44,11 @@ inline constexpr double kBetaBoundsTolerance = 1e-3;
 /// value when one lies on it or less than tol = kBetaBoundsTolerance × width outside it; farther
 /// out, the bounds stay and the fit fails with its reason.
 std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::pair<double, double> bounds);
+
+/// The break log's series outputs (break_strain, break_x/y/z, break_mode) of a test whose load
+/// measure is `load` (e.g. "axial strain"), and the log moved into them.
+std::vector<uq::OutputSpec> break_log_outputs(const std::string& load);
+void write_break_log(BreakLog& log, uq::Outputs& out);
 
 class UcsRecorder final : public Recorder {
  public:
