@@ -66,13 +66,14 @@ void Platens::move(double t_mid, double dt) {
 
 void Platens::apply(Particles& p) {
   // Serial over the (surface) particles near the platens.
-  double fb = 0.0, ft = 0.0, e = 0.0;
+  double fb = 0.0, ft = 0.0, e = 0.0, kb = 0.0, kt = 0.0;
   for (std::uint32_t i : near_bottom_) {
     const double overlap = s_.z_bottom - (p.x[i].z() - p.radius[i]);
     if (overlap > 0.0) {
       const double force = k_[i] * overlap;
       p.f[i].z() += force;
       fb += force;
+      kb += k_[i];
       e += 0.5 * force * overlap;
     }
   }
@@ -82,6 +83,7 @@ void Platens::apply(Particles& p) {
       const double force = k_[i] * overlap;
       p.f[i].z() -= force;
       ft += force;
+      kt += k_[i];
       e += 0.5 * force * overlap;
     }
   }
@@ -103,6 +105,8 @@ void Platens::apply(Particles& p) {
   ft += glued(glued_top_, rest_top_, -1.0, s_.z_top);
   s_.force_bottom = fb;
   s_.force_top = ft;
+  s_.stiffness_bottom = kb;
+  s_.stiffness_top = kt;
   energy_ = e;
 }
 

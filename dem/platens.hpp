@@ -29,6 +29,9 @@ struct PlatenState {
   double area = 0.0;                   ///< loaded cross-section of the sample [m²]
   double force_bottom = 0.0;           ///< force of the bottom platen on the particles, +z [N]
   double force_top = 0.0;              ///< force of the top platen on the particles, −z positive [N]
+  /// Σ of the normal stiffness of the particles touching the bottom and the top platen at the last
+  /// force pass (a servo's gain) [N/m].
+  double stiffness_bottom = 0.0, stiffness_top = 0.0;
   [[nodiscard]] double stress() const { return 0.5 * (force_bottom + force_top) / area; }  ///< axial, compression + [Pa]
   [[nodiscard]] double strain() const { return 1.0 - (z_top - z_bottom) / height0; }       ///< axial, shortening + [-]
 };

@@ -17,6 +17,10 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
         "reference integration: frictional contacts are not supported (their shear force is built up step by step); "
         "disable friction or contacts");
   }
+  if (o.side_walls) {
+    throw std::invalid_argument(
+        "reference integration: side walls are not supported (a servo sets their speed step by step)");
+  }
   if (!(options.relative > 0.0)) throw std::invalid_argument("reference integration: relative tolerance must be > 0");
   sim.finish_kick();  // the state at the end of the last Verlet step
   Particles& p = sim.p_;

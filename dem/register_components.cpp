@@ -1,6 +1,7 @@
 #include "dem/register_components.hpp"
 
 #include "dem/models/tension_model.hpp"
+#include "dem/models/triaxial_model.hpp"
 #include "dem/models/ucs_model.hpp"
 
 namespace rdea::dem {
@@ -8,6 +9,7 @@ namespace rdea::dem {
 void register_components(uq::Registry& registry) {
   registry.add_model(UcsModel::info(), [](const uq::BuildContext& c) { return std::make_unique<UcsModel>(c); });
   registry.add_model(TensionModel::info(), [](const uq::BuildContext& c) { return std::make_unique<TensionModel>(c); });
+  registry.add_model(TriaxialModel::info(), [](const uq::BuildContext& c) { return std::make_unique<TriaxialModel>(c); });
 }
 
 }  // namespace rdea::dem

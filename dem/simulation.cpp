@@ -104,7 +104,8 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   skin_ = opt_.contacts.skin * min_radius;
 
   if (opt_.platens.enabled) platens_ = Platens(p_, opt_.platens, opt_.contacts.radius_multiplier);
-  if (opt_.contacts.enabled || opt_.platens.enabled) rebuild_neighbours();
+  if (opt_.side_walls) walls_ = SideWalls(p_, opt_.contacts.radius_multiplier);
+  if (has_neighbour_lists()) rebuild_neighbours();
   critical_dt_ = compute_critical_dt();
   // A scene without any stiffness (free particles) has no limit; its step must be set.
   dt_ = std::isfinite(critical_dt_) ? 0.5 * critical_dt_ : 0.0;
@@ -145,10 +146,13 @@ double Simulation::compute_critical_dt() const {
     add_rows(c.i, c.j, ktt, shear * arm, shear * li * arm);
     add_rows(c.j, c.i, ktt, shear * arm, shear * lj * arm);
   }
+  // A particle's platen and wall springs act along z, x and y: their block diag(k_x, k_y, k_z)
+  // has norm max(k) = the one spring π E R²/r they all share, whatever it touches.
+  const bool boundary = opt_.platens.enabled || opt_.side_walls;
   double lambda = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     double t = row_t[i];
-    if (opt_.platens.enabled) t += platens_.stiffness(i) / p_.mass[i];
+    if (boundary) t += (opt_.platens.enabled ? platens_.stiffness(i) : walls_.stiffness(i)) / p_.mass[i];
     lambda = std::max({lambda, t, row_r[i]});
   }
   if (!(lambda > 0.0)) return std::numeric_limits<double>::infinity();
@@ -183,7 +187,7 @@ std::size_t Simulation::active_contacts() const {
 
 bool Simulation::find_movers() {
   movers_.clear();
-  const double limit = 0.5 * skin_ - platens_.travel_since_list();
+  const double limit = 0.5 * skin_ - std::max(platens_.travel_since_list(), walls_.travel_since_list());
   const std::size_t n = p_.size();
   if (limit <= 0.0) {
     for (std::uint32_t i = 0; i < n; ++i) movers_.push_back(i);
@@ -252,6 +256,7 @@ void Simulation::partial_update() {
     // A mover may now be anywhere relative to the platens: it joins both lists (being listed is
     // always safe: the platen pass checks the overlap).
     if (opt_.platens.enabled) platens_.list_near_both(p);
+    if (opt_.side_walls) walls_.list_near_all(p);
     x_at_build_[p] = x[p];
   }
   if (added.empty()) return;
@@ -267,6 +272,7 @@ void Simulation::rebuild_neighbours() {
   mover_scans_ = 0;
   x_at_build_ = p_.x;
   if (opt_.platens.enabled) platens_.list_near(p_, skin_);
+  if (opt_.side_walls) walls_.list_near(p_, skin_);
   if (!opt_.contacts.enabled) return;
 
   Box box{Vec3::Constant(std::numeric_limits<double>::infinity()),
@@ -593,7 +599,7 @@ void Simulation::interaction_forces() {
     bond_pass<false>();
   }
   clock.lap(times_.bonds);
-  if (opt_.contacts.enabled || opt_.platens.enabled) update_neighbours();
+  if (has_neighbour_lists()) update_neighbours();
   clock.lap(times_.neighbours);
   if (opt_.contacts.enabled) {
     if (opt_.rotation) {
@@ -604,6 +610,7 @@ void Simulation::interaction_forces() {
   }
   clock.lap(times_.contacts);
   if (opt_.platens.enabled) platens_.apply(p_);
+  if (opt_.side_walls) walls_.apply(p_);
   for (const auto& [i, force] : external_) p_.f[i] += force;
   clock.lap(times_.other);
 }
@@ -656,12 +663,14 @@ void Simulation::advance() {
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), avx2_);
   if (opt_.platens.enabled) platens_.move(time_ + h, dt);
+  if (opt_.side_walls) walls_.move(dt);
   time_ += dt;
   ++steps_;
   clock.lap(times_.integrate);
   interaction_forces();
   PhaseClock kick(opt_.profile);
   if (opt_.platens.enabled) platens_.add_work();
+  if (opt_.side_walls) walls_.add_work();
   // Gravity, damping and the second kick wait for the next step's first pass (or a reader).
   kick_pending_ = true;
   kick.lap(times_.integrate);
@@ -730,7 +739,7 @@ std::size_t Simulation::memory_bytes() const {
                   bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
-  b += platens_.memory_bytes();
+  b += platens_.memory_bytes() + walls_.memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;
 }
@@ -764,12 +773,13 @@ EnergyReport Simulation::energy() const {
       e.friction += c.dissipated;
     }
   }
-  e.contacts += platens_.energy();
+  e.contacts += platens_.energy() + walls_.energy();
   e.broken = broken_energy_;
   e.platen_work = platens_.work();
+  e.wall_work = walls_.work();
   const double now = e.kinetic + e.bonds + e.contacts + e.gravity;
-  e.residual = now + e.damping + e.friction + e.broken - initial_energy_ - e.platen_work;
-  const double scale = std::max({std::abs(e.platen_work), std::abs(initial_energy_), std::abs(now),
+  e.residual = now + e.damping + e.friction + e.broken - initial_energy_ - e.platen_work - e.wall_work;
+  const double scale = std::max({std::abs(e.platen_work) + std::abs(e.wall_work), std::abs(initial_energy_), std::abs(now),
                                  std::numeric_limits<double>::min()});
   e.relative_residual = std::abs(e.residual) / scale;
   return e;

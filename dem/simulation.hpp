@@ -15,6 +15,7 @@
 #include "dem/contact_kernels.hpp"
 #include "dem/particles.hpp"
 #include "dem/platens.hpp"
+#include "dem/side_walls.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
@@ -53,6 +54,8 @@ struct SceneOptions {
   DampingOptions damping;
   Vec3 gravity = Vec3::Zero();  ///< [m/s²]
   PlatenOptions platens;
+  /// Four frictionless walls normal to x and y whose speeds a protocol sets (side_walls.hpp).
+  bool side_walls = false;
   int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
   /// With threads > 1: switch between them and one thread as measured step times say is faster
   /// (dem/thread_tuner.hpp: threads sharing their cores with other work can be far slower).
@@ -98,7 +101,8 @@ struct EnergyReport {
   double friction = 0.0;      ///< dissipated by contact slip (and shear released at separation) [J]
   double broken = 0.0;        ///< elastic energy released by bond breakage [J]
   double platen_work = 0.0;   ///< work done by the platens on the particles [J]
-  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen work [J]
+  double wall_work = 0.0;     ///< work done by the side walls on the particles [J]
+  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen and wall work [J]
   double relative_residual = 0.0;  ///< |residual| / max(platen work, initial energy, stored + kinetic)
 };
 
@@ -205,6 +209,10 @@ class Simulation {
     opt_.platens.ramp_time = ramp_time;
     platens_.set_rate(rate, ramp_time);
   }
+  /// The side walls (SceneOptions::side_walls).
+  [[nodiscard]] const SideWallState& side_walls() const { return walls_.state(); }
+  /// Side wall k moves inward at `speed` from the next step on [m/s] (a servo).
+  void set_wall_speed(int k, double speed) { walls_.set_speed(k, speed); }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
   /// Verlet-list updates for a few fast particles instead of a rebuild (partial_movers).
@@ -236,6 +244,10 @@ class Simulation {
   [[nodiscard]] bool has_body_forces() const;
   [[nodiscard]] BodyForces body_force_terms() const;
   void rebuild_neighbours();
+  /// Contacts, platens or walls need the Verlet lists (and their updates).
+  [[nodiscard]] bool has_neighbour_lists() const {
+    return opt_.contacts.enabled || opt_.platens.enabled || opt_.side_walls;
+  }
   /// The Verlet criterion: particles that moved more than half the skin (less the platen travel)
   /// since their last update, into movers_; true when there are any.
   [[nodiscard]] bool find_movers();
@@ -296,6 +308,7 @@ class Simulation {
   double max_radius_ = 0.0;
 
   Platens platens_;  // with opt_.platens.enabled
+  SideWalls walls_;  // with opt_.side_walls
 
   // Energy bookkeeping
   mutable std::vector<double> damping_work_;  // per particle [J]

@@ -4,7 +4,8 @@
 Usage: /usr/bin/python3 scripts/plot_study.py DIR
 Writes DIR/figures/: a histogram with a normal fit for each scalar output, every sample's curve
 for each series output, and a scatter of each output against each uncertain parameter; for a sweep,
-each output's mean and COV against the first swept parameter. dem.ucs studies (plain, or the design
+each output's mean and COV against the first swept parameter (dem.triaxial sweeps: also the curves at
+each confining stress and the strength envelope, scripts/plot_triaxial.py). dem.ucs studies (plain, or the design
 points of a sweep) also get the paper's figures from scripts/plot_ucs.py (fig2 ... fig8, in place of
 the generic series curves).
 Needs Debian's python3-numpy, python3-h5py and python3-matplotlib (scripts/setup.sh installs them).
@@ -24,6 +25,7 @@ import numpy as np  # noqa: E402
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import plot_ucs  # noqa: E402  (the paper's figures of dem.ucs studies, scripts/plot_ucs.py)
 import plot_sensitivity  # noqa: E402  (COV x theta sweeps and Sobol' indices, scripts/plot_sensitivity.py)
+import plot_triaxial  # noqa: E402  (dem.triaxial curves and the strength envelope, scripts/plot_triaxial.py)
 
 
 def save(fig, out, name):
@@ -161,6 +163,8 @@ def main(directory):
             elif plot_ucs.is_ucs_sweep(summary, directory):
                 written += plot_ucs.figures_for_sweep(directory, summary, out)
             else:
+                if plot_triaxial.is_triaxial_sweep(directory, summary):
+                    written += plot_triaxial.sweep_figures(directory, summary, out)
                 # Any other sweep (dem.tension's field and uniform points, ...): each point's own figures.
                 for point in summary["sweep"]["points"]:
                     main(os.path.join(directory, point["dir"]))
@@ -206,8 +210,10 @@ def main(directory):
 
         if model.get("type") == "dem.tension":
             written += tension_figures(f, model, done, out, name)
+        if model.get("type") == "dem.triaxial":
+            written += plot_triaxial.study_figures(f, model, done, out, name)
         for series in f["series"]:
-            if model.get("type") in ("fields.probe", "dem.ucs", "dem.tension"):
+            if model.get("type") in ("fields.probe", "dem.ucs", "dem.tension", "dem.triaxial"):
                 continue  # drawn as slices above, or by plot_ucs below (curves against strain, sections)
             values = f["series"][series]["values"][()]
             lengths = f["series"][series]["length"][()]

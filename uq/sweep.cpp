@@ -1,5 +1,6 @@
 #include "uq/sweep.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "rdea_version.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/results.hpp"
+#include "uq/statistics/strength_envelope.hpp"
 
 namespace rdea::uq {
 
@@ -31,6 +33,23 @@ ParamDecl make_sweep_decl() {
   d.add("seeds", ParamType::string).with_unit("").one_of({"common", "independent"}).with_default("common").with_doc(
       "'common': every design point uses the study seed (common random numbers: smoother trends); "
       "'independent': point k uses seed + k.");
+  d.add("envelope", ParamType::object).with_unit("").optional().with_doc(
+      "A strength envelope over the design points: {\"peak\": output (default \"peak_stress\"), \"level\": 0.95, "
+      "\"resamples\": 2000}. The one swept parameter is the confining stress sigma_3 [Pa] and seeds must be 'common', "
+      "so sample i of every point is the same realization: Mohr-Coulomb (c, phi) and Hoek-Brown (m_i, with sigma_ci the "
+      "peak at sigma_3 = 0 when swept, else fitted) per realization and of the mean peaks with bootstrap intervals, in "
+      "the sweep's summary.json 'envelope' and results.h5 /envelope.");
+  return d;
+}
+
+ParamDecl make_envelope_decl() {
+  ParamDecl d;
+  d.add("peak", ParamType::string).with_unit("").with_default("peak_stress").with_doc(
+      "Scalar output holding each sample's peak axial stress sigma_1 [Pa].");
+  d.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
+      "Confidence level of the intervals.");
+  d.add("resamples", ParamType::integer).with_unit("1").at_least(0).at_most(1000000).with_default(2000).with_doc(
+      "Bootstrap draws of the realizations for the intervals of the mean envelope.");
   return d;
 }
 
@@ -104,6 +123,17 @@ const ParamDecl& sweep_decl() {
 void check_sweep(const json& resolved, Diagnostics& diagnostics) {
   if (!resolved.contains("sweep")) return;
   const json& sweep = resolved["sweep"];
+  if (sweep.contains("envelope") && !sweep["envelope"].is_null()) {
+    static const ParamDecl envelope = make_envelope_decl();
+    (void)envelope.resolve(sweep["envelope"], "/sweep/envelope", ResolveContext{}, diagnostics, {});
+    if (sweep["parameters"].size() != 1) {
+      diagnostics.error("/sweep/envelope", "needs exactly one swept parameter, the confining stress; the sweep has " +
+                                               std::to_string(sweep["parameters"].size()));
+    }
+    if (sweep["seeds"] != "common") {
+      diagnostics.error("/sweep/envelope", "needs /sweep/seeds 'common' (sample i of every point the same realization)");
+    }
+  }
   std::size_t length = 0;
   bool first = true;
   for (const auto& [pointer, spec] : sweep["parameters"].items()) {
@@ -243,6 +273,23 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
     }
     out.points.push_back({combos[k], point, samples});
   }
+  if (sweep.contains("envelope") && !sweep["envelope"].is_null()) {
+    static const ParamDecl decl = make_envelope_decl();
+    const json e = decl.resolve(sweep["envelope"], "/sweep/envelope", ResolveContext{}, diagnostics, {});
+    diagnostics.throw_if_any();
+    EnvelopeSpec spec{e["peak"].get<std::string>(), e["level"].get<double>(), e["resamples"].get<std::size_t>(),
+                      resolved["seed"].get<std::uint64_t>()};
+    const Study first = build_study(out.points.front().document, registry, StudyOverrides{});
+    const auto& outputs = first.model->outputs();
+    if (std::none_of(outputs.begin(), outputs.end(),
+                     [&](const OutputSpec& o) { return o.name == spec.peak && o.kind == OutputKind::scalar; })) {
+      diagnostics.error("/sweep/envelope/peak", "'" + spec.peak + "' is not a scalar output of the model");
+    }
+    for (const auto& p : out.points) {
+      if (!p.values[0].is_number()) diagnostics.error("/sweep/parameters", "the envelope's confining stresses must be numbers");
+    }
+    out.envelope = spec;
+  }
   diagnostics.throw_if_any();
   return out;
 }
@@ -291,6 +338,19 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
                                   {"ratio", predicted > 0 ? actual / predicted : 0.0},
                                   {"predicted_memory_mb", predicted_mb}, {"peak_rss_mb", peak_mb}};
   }
+  if (sweep.envelope && result.summary["complete"].get<bool>()) {
+    std::vector<double> sigma3;
+    std::vector<std::vector<double>> peaks;
+    for (std::size_t k = 0; k < result.points.size(); ++k) {
+      sigma3.push_back(sweep.points[k].values[0].get<double>());
+      peaks.push_back(Hdf5File(result.points[k].dir / "results.h5", Hdf5File::Mode::read_only)
+                          .read_doubles("/outputs/" + sweep.envelope->peak));
+    }
+    json env = strength_envelope(sigma3, peaks, sweep.envelope->level, sweep.envelope->resamples, sweep.envelope->seed);
+    env["confinement"] = sweep.pointers[0];
+    env["peak"] = sweep.envelope->peak;
+    result.summary["envelope"] = std::move(env);
+  }
   write_summary_json(fs::path(sweep.dir) / "summary.json", result.summary);
 
   // results.h5 of the sweep: one row per design point.
@@ -322,6 +382,12 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
           }
           file.write("/outputs/" + name + "/" + stat, column);
         }
+      }
+    }
+    if (result.summary.contains("envelope")) {  // the per-realization envelope terms
+      file.create_group("/envelope");
+      for (const auto& [term, d] : result.summary["envelope"]["per_realization"].items()) {
+        file.write("/envelope/" + term, d["values"].get<std::vector<double>>());
       }
     }
   }

@@ -4,6 +4,7 @@
 /// /fields/alpha/kernel/theta), each point a complete study with its own samples and statistics in
 /// DIR/point_KKK, and a sweep summary over the points in DIR/summary.json and DIR/results.h5.
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -27,8 +28,17 @@ struct SweepPoint {
   std::size_t samples = 0;              ///< its sampler's sample count (a sweep may set /sampler)
 };
 
+/// /sweep/envelope: the strength envelope over the design points (statistics/strength_envelope.hpp).
+struct EnvelopeSpec {
+  std::string peak;  ///< scalar output holding each sample's peak σ₁
+  double level = 0.95;
+  std::size_t resamples = 2000;
+  std::uint64_t seed = 0;  ///< the study's: the bootstrap draws are reproducible
+};
+
 struct Sweep {
   std::vector<std::string> pointers;
+  std::optional<EnvelopeSpec> envelope;  ///< with /sweep/envelope (the one swept pointer is σ₃)
   std::vector<SweepPoint> points;
   std::string dir;  ///< the sweep's output directory; point k writes into dir/point_KKK
 };

@@ -1,0 +1,204 @@
+#include "dem/models/triaxial_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <stdexcept>
+
+#include "dem/models/triaxial_recorder.hpp"
+#include "dem/models/ucs_recorder.hpp"
+
+namespace rdea::dem {
+
+using nlohmann::json;
+
+uq::ComponentInfo TriaxialModel::info() {
+  uq::ComponentInfo info;
+  info.kind = uq::Kind::model;
+  info.name = "dem.triaxial";
+  info.summary =
+      "Confined compression of a bonded sphere packing between platens inside four servo-controlled frictionless "
+      "walls, with random-field micro-properties: peak axial stress at a confining stress, E, Poisson's ratio, "
+      "volumetric strain, dilatancy onset and the bulk modulus of the hydrostatic stage.";
+  auto& d = info.params;
+  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
+  declare_material_params(d);
+  d.add("confining_stress", uq::ParamType::number).with_unit("Pa").at_least(0).at_most(1e9).with_default(1e6)
+      .with_doc("sigma_3: the stress the side walls hold on the specimen (0: they only follow it, a UCS test in a "
+                "frictionless box).");
+  d.add("confining_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(2.0)
+      .with_doc("The servo target of the hydrostatic stage rises at this x the particles' mean E per second "
+                "(sigma_3 is reached after sigma_3 / (E confining_rate)).");
+  d.add("settle_tolerance", uq::ParamType::number).with_unit("1").above(0).at_most(0.1).with_default(2e-3)
+      .with_doc("The hydrostatic stage ends once all six faces have carried sigma_3 within this fraction for two "
+                "elastic wave transits (it fails after 200).");
+  d.add("servo_gain", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.9)
+      .with_doc("Share of a face's stress error its servo would remove in one step against a rigid specimen.");
+  d.add("servo_integral_transits", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.2)
+      .with_doc("Time constant of the servo's integral term in elastic wave transits (0: proportional only, which "
+                "lags behind a dilating specimen).");
+  d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
+      .with_doc("Axial strain rate of the platens after the hydrostatic stage.");
+  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
+      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
+                "elastic wave transit (as dem.ucs).");
+  declare_time_step_params(d);
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.8)
+      .with_doc("Stop once past the peak the deviator stress falls below this fraction of its peak (0: run to "
+                "max_strain).");
+  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
+      .with_doc("Stop at this axial strain (from the end of the hydrostatic stage) at the latest.");
+  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5)
+      .with_doc("Spacing of the output grid of axial strain.");
+  d.add("modulus_stress_range", uq::ParamType::number_list).with_unit("1").with_default(json::array({0.1, 0.5}))
+      .with_doc("[lower, upper] deviator levels as fractions of its peak between which E and Poisson's ratio are the "
+                "least-squares slopes of the rising branch.");
+  declare_energy_param(d);
+  d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
+      .with_doc("A realization whose platens strain it by more than this during one elastic wave transit fails (its "
+                "loading is dynamic); the servos move no face faster either.");
+  declare_output_and_thread_params(d);
+  d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+    check_specimen_params(p, path, study, diag);
+    const auto r = p.at("modulus_stress_range").get<std::vector<double>>();
+    if (r.size() != 2 || !(r[0] >= 0 && r[0] < r[1] && r[1] <= 1)) {
+      diag.error(uq::pointer_append(path, "modulus_stress_range"), "must be [lower, upper] with 0 <= lower < upper <= 1");
+    }
+    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
+      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
+    }
+  });
+  info.outputs = {
+      {"peak_stress", uq::OutputKind::scalar, "Pa", "sigma_1 at the peak: the largest axial stress (platen force / the walls' cross-section)"},
+      {"peak_deviator", uq::OutputKind::scalar, "Pa", "sigma_1 - sigma_3 at the peak"},
+      {"strain_at_peak", uq::OutputKind::scalar, "1", "axial strain at the peak"},
+      {"young_modulus", uq::OutputKind::scalar, "Pa", "slope of deviator against axial strain between modulus_stress_range x its peak"},
+      {"poisson_ratio", uq::OutputKind::scalar, "1", "- slope of lateral against axial strain over the same points"},
+      {"volumetric_strain_at_peak", uq::OutputKind::scalar, "1", "1 - V / V0 at the peak (compaction +)"},
+      {"dilatancy_strain", uq::OutputKind::scalar, "1", "axial strain where the volume is least before the peak: the onset of dilatancy"},
+      {"dilatancy_ratio", uq::OutputKind::scalar, "1", "deviator there / its peak"},
+      {"bulk_modulus", uq::OutputKind::scalar, "Pa", "sigma_3 / the volumetric strain of the hydrostatic stage (0 at sigma_3 = 0)"},
+      {"confinement_error", uq::OutputKind::scalar, "1",
+       "largest |wall stress - sigma_3| / sigma_3 over the walls and the strain_step intervals from the start of axial "
+       "loading to the peak, each wall's stress averaged over the interval's steps (at sigma_3 = 0: largest wall "
+       "stress / peak deviator)"},
+      {"confinement_error_step", uq::OutputKind::scalar, "1",
+       "the same of single steps' wall stresses, which jump when a bond next to a wall breaks"},
+      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
+      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
+      {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / (|platen work| + |wall work|) at the end"},
+      {"stop_strain", uq::OutputKind::scalar, "1", "axial strain when the run stopped"},
+      {"deviator_stress", uq::OutputKind::series, "Pa", "sigma_1 - sigma_3 at axial strains 0, strain_step, 2 strain_step, ... up to the stop"},
+      {"volumetric_strain", uq::OutputKind::series, "1", "1 - V / V0 on the same grid (V0: after the hydrostatic stage)"},
+      {"lateral_strain", uq::OutputKind::series, "1", "1 - W / W0, mean of x and y, on the same grid (expansion -)"},
+      {"lateral_stress", uq::OutputKind::series, "Pa", "mean stress of the four walls over each grid interval"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+  };
+  for (auto& spec : break_log_outputs("axial strain")) info.outputs.push_back(std::move(spec));
+  return info;
+}
+
+TriaxialModel::TriaxialModel(const uq::BuildContext& context)
+    : uq::Model(info().outputs),
+      packing_(make_packing(context.params, context.params.at("aspect").get<double>())),
+      config_(context) {
+  const json& p = context.params;
+  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
+  scene_ = config_.scene;
+  scene_.platens.enabled = true;
+  scene_.platens.strain_rate = p.at("strain_rate").get<double>();
+  scene_.side_walls = true;
+  const Vec3 size = packing_.box.size();
+  scene_.domain_lo = packing_.box.lo - size;
+  scene_.domain_hi = packing_.box.hi + size;
+  loading_.confining_stress = p.at("confining_stress").get<double>();
+  loading_.settle_tolerance = p.at("settle_tolerance").get<double>();
+  loading_.servo_gain = p.at("servo_gain").get<double>();
+  loading_.servo_integral_transits = p.at("servo_integral_transits").get<double>();
+  loading_.axial.strain_rate = scene_.platens.strain_rate;
+  loading_.axial.elastic_rate_factor = p.at("elastic_rate_factor").get<double>();
+  loading_.axial.max_strain_per_transit = p.at("max_strain_per_transit").get<double>();
+  confining_rate_ = p.at("confining_rate").get<double>();
+  const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
+  modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
+  stop_fraction_ = p.at("stop_fraction").get<double>();
+  max_strain_ = p.at("max_strain").get<double>();
+  strain_step_ = p.at("strain_step").get<double>();
+}
+
+namespace {
+
+/// −(least-squares slope of lateral against axial strain) over the grid points E was fitted to.
+double poisson_ratio(const std::vector<double>& deviator, const std::vector<double>& lateral, double step, double peak,
+                     double peak_strain, const ModulusRule& rule) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, m = 0;
+  for (std::size_t k = 0; k < deviator.size(); ++k) {
+    const double x = static_cast<double>(k) * step;
+    if (x > peak_strain + 1e-15) break;
+    if (deviator[k] < rule.lower * peak || deviator[k] > rule.upper * peak) continue;
+    sx += x;
+    sy += lateral[k];
+    sxx += x * x;
+    sxy += x * lateral[k];
+    m += 1;
+  }
+  return m >= 3 ? -(m * sxy - sx * sy) / (m * sxx - sx * sx) : 0.0;  // fit_modulus has refused m < 3
+}
+
+}  // namespace
+
+void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
+  Simulation sim = config_.specimen(packing_, input, scene_);
+  const Particles& P = sim.particles();
+  const std::size_t n = P.size();
+  TriaxialLoadingSpec loading = loading_;
+  const double young_mean = std::accumulate(P.young.begin(), P.young.end(), 0.0) / static_cast<double>(n);
+  loading.confining_time = loading.confining_stress / (young_mean * confining_rate_);
+  TriaxialLoading protocol(sim, loading, config_.material(input).density);
+  const double s3 = loading.confining_stress;
+  TriaxialRecorder rec(protocol, P.alpha, sim.bonds().size(), {s3, strain_step_, 3e-3, stop_fraction_, max_strain_});
+  const double seconds = loading.confining_time + (loading.max_settle_transits + 10.0) * protocol.transit() +
+                         10.0 * max_strain_ / loading.axial.strain_rate;
+  run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain");
+  const EnergyReport e = sim.energy();
+  const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work) + std::abs(e.wall_work), 1e-300);
+  if (!(residual <= config_.max_energy_residual)) {
+    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
+                           " of the platen and wall work (max_energy_residual): the time step is probably too large");
+  }
+  const std::vector<double>& q = rec.deviator();
+  const double peak = rec.peak_deviator(), peak_strain = rec.peak_strain();
+  const auto peak_k = std::min(q.size() - 1, static_cast<std::size_t>(std::lround(peak_strain / strain_step_)));
+  const std::vector<double>& vol = rec.volumetric();
+  const auto least = static_cast<std::size_t>(std::max_element(vol.begin(), vol.begin() + static_cast<std::ptrdiff_t>(peak_k) + 1) - vol.begin());
+  out.set("peak_stress", s3 + peak);
+  out.set("peak_deviator", peak);
+  out.set("strain_at_peak", peak_strain);
+  out.set("young_modulus", fit_modulus(q, strain_step_, peak, peak_strain, modulus_));
+  out.set("poisson_ratio", poisson_ratio(q, rec.lateral(), strain_step_, peak, peak_strain, modulus_));
+  out.set("volumetric_strain_at_peak", vol[peak_k]);
+  out.set("dilatancy_strain", static_cast<double>(least) * strain_step_);
+  out.set("dilatancy_ratio", peak > 0 ? q[least] / peak : 0.0);
+  out.set("bulk_modulus", s3 > 0 ? s3 / protocol.hydrostatic_strain() : 0.0);
+  out.set("confinement_error", rec.confinement_error());
+  out.set("confinement_error_step", rec.confinement_error_step());
+  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
+  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
+  out.set("energy_residual", residual);
+  out.set("stop_strain", rec.strain());
+  out.set_series("deviator_stress", q);
+  out.set_series("volumetric_strain", vol);
+  out.set_series("lateral_strain", rec.lateral());
+  out.set_series("lateral_stress", rec.lateral_stress());
+  out.set_series("damage", rec.damage());
+  write_break_log(rec.breaks(), out);
+  out.diagnostic("hydrostatic_steps", static_cast<double>(protocol.confining_steps()));
+  out.diagnostic("strain_per_transit", protocol.platen_loading().strain_per_transit());
+  out.diagnostic("time_step", sim.time_step());
+  out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
+  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,43 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "dem/models/modulus_fit.hpp"
+#include "dem/models/specimen_params.hpp"
+#include "dem/triaxial_loading.hpp"
+#include "uq/model.hpp"
+#include "uq/registry.hpp"
+
+namespace rdea::dem {
+
+/// `dem.triaxial`: confined compression of the dem.ucs prism. Four servo-controlled frictionless
+/// side walls and the platens bring every face to the confining stress σ₃ (the hydrostatic stage:
+/// the bulk modulus), then the platens load it axially while the walls hold σ₃: peak axial
+/// stress σ₁, deviator, E, Poisson's ratio, volumetric strain and the onset of dilatancy, with the
+/// same material, fields and conventions as dem.ucs (specimen_params.hpp). A study sweeping
+/// /model/confining_stress with common seeds gives each realization its strength envelope
+/// (/sweep/envelope). docs/theory.md ("Triaxial compression").
+class TriaxialModel final : public uq::Model {
+ public:
+  explicit TriaxialModel(const uq::BuildContext& context);
+  static uq::ComponentInfo info();
+
+  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
+  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
+
+ protected:
+  void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
+
+ private:
+  Packing packing_;
+  std::vector<uq::Point3> points_;
+  SpecimenConfig config_;
+  SceneOptions scene_;  ///< config_'s, with platens and side walls
+  TriaxialLoadingSpec loading_;  ///< all but the confining time, which depends on the sample's E
+  ModulusRule modulus_;
+  double confining_rate_;
+  double stop_fraction_, max_strain_, strain_step_;
+};
+
+}  // namespace rdea::dem
