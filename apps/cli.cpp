@@ -177,10 +177,11 @@ void write_figures(const std::filesystem::path& dir) {
 }
 
 /// Options of an interactive run: Ctrl-C handled, progress as asked.
-uq::RunOptions interactive_options(bool resume, const std::string& progress) {
+uq::RunOptions interactive_options(bool resume, bool retry_failed, const std::string& progress) {
   install_interrupt_handler();
   uq::RunOptions options;
   options.resume = resume;
+  options.retry_failed = retry_failed;
   options.stop = &g_stop;
   options.progress = progress == "bar"     ? uq::ProgressMode::bar
                      : progress == "lines" ? uq::ProgressMode::lines
@@ -194,7 +195,7 @@ int report_input_error(const uq::InputError& e, const std::string& source);
 /// `mpirun -np K rdea run STUDY`: every rank checks the study (a bad study ends all ranks with the
 /// message from rank 0), rank 0 runs it with the others as workers (uq/mpi_executor.hpp).
 int run_under_mpi(const std::string& study_path, const uq::Registry& registry, const uq::StudyOverrides& overrides,
-                  bool resume, const std::string& progress) {
+                  bool resume, bool retry_failed, const std::string& progress) {
   uq::MpiSession mpi;
   uq::Study study;
   std::optional<uq::Sweep> sweep;
@@ -233,7 +234,7 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
       return runtime_error;
     }
   }
-  const uq::RunOptions options = interactive_options(resume, progress);
+  const uq::RunOptions options = interactive_options(resume, retry_failed, progress);
   if (sweep) {
     uq::SweepResult swept;
     std::size_t started = 0;
@@ -336,7 +337,7 @@ int run_cli(int argc, char** argv) {
   std::string study_path;
   std::string out_dir;
   std::int64_t samples = 0, threads = 0;
-  bool resume = false, no_figures = false, estimate = false;
+  bool resume = false, retry_failed = false, no_figures = false, estimate = false;
   std::string progress = "auto";
   auto* run = app.add_subcommand("run", "Run a study: writes DIR/results.h5 and DIR/summary.json.");
   run->add_option("study", study_path, "Study JSON file")->required();
@@ -344,6 +345,8 @@ int run_cli(int argc, char** argv) {
   auto* samples_option = run->add_option("--samples", samples, "Number of samples (replaces /sampler/samples)");
   auto* threads_option = run->add_option("--threads", threads, "Samples run at once, 0: automatic (replaces /execution/threads)");
   run->add_flag("--resume", resume, "Continue the study in the output directory; finished samples are kept");
+  run->add_flag("--retry-failed", retry_failed,
+                "With --resume: run the samples that failed again too (e.g. after a fix), not only the pending ones");
   run->add_option("--progress", progress, "Progress display: auto (bar on a terminal), bar, lines, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   run->add_flag("--no-figures", no_figures, "Do not write PNG figures");
@@ -445,7 +448,7 @@ int run_cli(int argc, char** argv) {
       return bad_input;
     }
     if (run->parsed() && !estimate && uq::launched_by_mpi()) {
-      return run_under_mpi(study_path, registry, overrides, resume, progress);
+      return run_under_mpi(study_path, registry, overrides, resume, retry_failed, progress);
     }
     uq::Study study;
     try {
@@ -480,7 +483,7 @@ int run_cli(int argc, char** argv) {
     }
     if (calibrate->parsed()) {
       uq::CalibrationOptions copt;
-      const uq::RunOptions ro = interactive_options(resume, progress);
+      const uq::RunOptions ro = interactive_options(resume, false, progress);
       copt.resume = resume;
       copt.stop = ro.stop;
       copt.progress = progress == "auto" ? uq::ProgressMode::none : ro.progress;
@@ -528,7 +531,11 @@ int run_cli(int argc, char** argv) {
     }
 
     if (estimate) return estimate_command(study, sweep, registry);
-    const uq::RunOptions options = interactive_options(resume, progress);
+    if (retry_failed && !resume) {
+      std::fprintf(stderr, "rdea run: --retry-failed needs --resume (it reruns the failed samples of the study in DIR)\n");
+      return bad_input;
+    }
+    const uq::RunOptions options = interactive_options(resume, retry_failed, progress);
     if (sweep) {
       uq::SweepResult swept;
       try {

@@ -305,7 +305,11 @@ RunResult run_study(Study& study, const RunOptions& options) {
 
   std::vector<std::size_t> pending;
   std::size_t finished = 0, failed = 0;
-  for (const auto& r : records) {
+  for (auto& r : records) {
+    if (options.retry_failed && r.status == SampleStatus::failed) {
+      r.status = SampleStatus::pending;
+      r.error.clear();
+    }
     if (r.status == SampleStatus::pending) {
       pending.push_back(r.index);
     } else {

@@ -18,6 +18,9 @@ namespace rdea::uq {
 
 struct RunOptions {
   bool resume = false;  ///< continue the study in the output directory
+  /// With resume: run the samples the journal records as failed again (e.g. after a fix), not
+  /// only the pending ones; their new records replace the failures.
+  bool retry_failed = false;
   ProgressMode progress = ProgressMode::automatic;
   /// Set (e.g. by a SIGINT handler) to stop taking new samples; the run then writes what it has.
   const std::atomic<bool>* stop = nullptr;

@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include "tests/support.hpp"
+#include "uq/journal.hpp"
 
 using rdea::test::run_rdea;
 using rdea::test::run_rdea_in;
@@ -73,6 +74,22 @@ TEST_CASE("cli: a study whose every sample fails exits 3 and says why") {
   const auto result = run_rdea("run '" + (dir / "study.json").string() + "' --progress none");
   CHECK(result.exit_code == 3);
   CHECK(result.output.find("exceeds fail_above") != std::string::npos);
+}
+
+TEST_CASE("cli: --retry-failed reruns the failed samples with --resume and is refused without it") {
+  const auto dir = rdea::test::fresh_dir("cli-retry-failed");
+  auto study = rdea::test::linear_study(10, dir / "out");
+  study["model"]["fail_above"] = -1e9;
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const std::string cmd = "run '" + (dir / "study.json").string() + "' --progress none";
+  CHECK(run_rdea(cmd).exit_code == 3);
+  const auto alone = run_rdea(cmd + " --retry-failed");
+  CHECK(alone.exit_code == 2);
+  CHECK(alone.output.find("--retry-failed needs --resume") != std::string::npos);
+  const auto retried = run_rdea(cmd + " --resume --retry-failed");
+  CHECK(retried.exit_code == 3);  // they fail again, every one of them re-run
+  const auto journal = rdea::uq::Journal::read(dir / "out" / "journal.jsonl");
+  for (const auto& r : journal.records) CHECK(r.evaluations == 2U);
 }
 
 TEST_CASE("cli: a second run into the same directory is refused with exit 2") {

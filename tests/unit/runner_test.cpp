@@ -76,6 +76,26 @@ TEST_CASE("runner: a failing sample is recorded with its error and the study goe
   CHECK(failed == r.n_failed);
 }
 
+TEST_CASE("runner: --resume with retry_failed runs exactly the failed samples again; plain --resume keeps them") {
+  const auto dir = test::fresh_dir("retry-failed");
+  json study = test::linear_study(60, dir / "out");
+  study["model"]["fail_above"] = 0.0;
+  const auto first = run(study);
+  REQUIRE(first.n_failed > 0);
+  const auto y_before = outputs_of(dir / "out", "y");
+  uq::RunOptions keep;
+  keep.resume = true;
+  CHECK(run(study, keep).evaluated == 0);  // nothing pending: the failures stay as recorded
+  uq::RunOptions retry = keep;
+  retry.retry_failed = true;
+  const auto again = run(study, retry);
+  CHECK(again.evaluated == first.n_failed);  // a deterministic failure fails again, and only those ran
+  CHECK(again.n_failed == first.n_failed);
+  CHECK(bitwise_equal(outputs_of(dir / "out", "y"), y_before));  // NaN where failed, the rest untouched
+  const auto journal = uq::Journal::read(dir / "out" / "journal.jsonl");
+  for (const auto& r : journal.records) CHECK(r.evaluations == (r.status == uq::SampleStatus::failed ? 2U : 1U));
+}
+
 TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uninterrupted one") {
   const auto dir = test::fresh_dir("resume-inprocess");
   json full = test::linear_study(300, dir / "full");
