@@ -61,6 +61,11 @@ ParamDecl make_target_decl() {
       "Met when |y - value| <= tolerance |value|; the search stops once every target is met.");
   d.add("weight", ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc(
       "Weight of this target's squared error (in tolerances) in the objective.");
+  d.add("with", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+      "Values (JSON pointer -> value) this target's study run sets, so one calibration can fit several tests of "
+      "the same specimen: e.g. {\"/model/type\": \"dem.tension\"} measures this target in direct tension while "
+      "others measure UCS and E in compression. Every evaluation runs the study once per distinct 'with' (in "
+      "DIR/eval_KKK/run_J when there is more than one), each with the calibrated parameters set.");
   d.add("error", ParamType::string).with_unit("").one_of({"auto", "log", "relative"}).with_default("auto").with_doc(
       "How the miss enters the objective: 'log' — ln(y / value) / tolerance (strengths and moduli follow power "
       "laws of the micro-parameters, so the objective is nearly quadratic in log-scaled parameters; below "
@@ -217,7 +222,24 @@ void resolve_calibration(json& resolved, const Registry& registry, const Resolve
     const std::string path = pointer_append("/calibration/targets", i);
     const std::size_t n0 = diagnostics.size();
     json t = calibration_target_decl().resolve(c["targets"][i], path, context, diagnostics, {});
-    if (diagnostics.size() == n0) check_target(t, path, model, diagnostics);
+    if (diagnostics.size() == n0) {
+      const ComponentInfo* target_model = model;
+      for (const auto& [pointer, value] : t["with"].items()) {
+        const std::string wpath = pointer_append(pointer_append(path, "with"), pointer);
+        if (pointer.empty() || pointer[0] != '/') {
+          diagnostics.error(wpath, "must be a JSON pointer such as /model/type");
+        } else if (pointer.rfind("/calibration", 0) == 0 || pointer.rfind("/output", 0) == 0 ||
+                   pointer.rfind("/execution", 0) == 0 || pointer.rfind("/sweep", 0) == 0) {
+          diagnostics.error(wpath, "cannot set /calibration, /output, /execution or /sweep");
+        } else if (pointers.count(pointer) != 0) {
+          diagnostics.error(wpath, "is a calibrated parameter; 'with' sets the other values of a target's test");
+        } else if (pointer == "/model/type") {
+          target_model = value.is_string() ? registry.find(Kind::model, value.get<std::string>()) : nullptr;
+          if (target_model == nullptr) diagnostics.error(wpath, "names no model type (rdea describe lists them)");
+        }
+      }
+      check_target(t, path, target_model, diagnostics);
+    }
     c["targets"][i] = t;
   }
   c["method"] = calibration_method_decl().resolve(c["method"], "/calibration/method", context, diagnostics, {});

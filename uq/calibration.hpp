@@ -52,6 +52,9 @@ struct Target {
   double tolerance = 0;   ///< relative: |y - value| <= tolerance |value|
   double weight = 1;
   bool log_error = false;  ///< the miss is ln(y / value), not (y - value) / |value|
+  /// Values this target's study run sets (JSON pointer → value), e.g. another test of the same
+  /// specimen ({"/model/type": "dem.tension"}); targets with equal `with` share one run.
+  nlohmann::json with = nlohmann::json::object();
 };
 
 struct CalibrationOptions {

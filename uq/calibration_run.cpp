@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -168,7 +169,11 @@ CalibrationRun::CalibrationRun(const Study& study, const Registry& registry, con
     const double value = t["value"].get<double>();
     const bool log_error = t["error"] == "log" || (t["error"] == "auto" && value > 0);
     targets_.push_back({t["output"].get<std::string>(), t["statistic"].get<std::string>(), value,
-                        t["tolerance"].get<double>(), t["weight"].get<double>(), log_error});
+                        t["tolerance"].get<double>(), t["weight"].get<double>(), log_error, t["with"]});
+    // One study run per distinct 'with', in the order the targets name them.
+    const auto known = std::find(runs_.begin(), runs_.end(), t["with"]);
+    run_of_target_.push_back(static_cast<std::size_t>(known - runs_.begin()));
+    if (known == runs_.end()) runs_.push_back(t["with"]);
   }
 }
 
@@ -214,38 +219,50 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
   }
   for (const auto& [pointer, value] : changes.items()) doc[json::json_pointer(pointer)] = value;
   const fs::path eval_dir = dir_ / eval_dir_name(r.index);
-  doc["output"]["dir"] = eval_dir.string();
-  doc["output"]["figures"] = false;
-  doc["name"] = base_["name"].get<std::string>() + "/" + eval_dir_name(r.index);
-  Study s;
-  try {
-    s = build_study(doc, registry_);
-  } catch (const InputError& e) {
-    std::string what;
-    for (const auto& issue : e.issues()) what += (what.empty() ? "" : "; ") + issue.path + ": " + issue.message;
-    throw InputError("/calibration/parameters", "evaluation " + std::to_string(r.index) +
-                                                    " sets values the study refuses (narrow the bounds): " + what);
-  }
-  RunOptions o;
-  o.resume = fs::exists(eval_dir / "journal.jsonl");  // killed mid-evaluation: its finished samples are kept
-  o.stop = options_.stop;
-  o.progress = options_.progress;
-  const RunResult run = run_study(s, o);
-  if (run.interrupted) throw Interrupted{};
-  r.wall_s = run.wall_s;
+  // One study run per distinct 'with' of the targets (a single one runs in eval_KKK itself).
+  std::vector<json> outputs(runs_.size());
+  std::vector<std::string> failures(runs_.size());
   r.ok = true;
-  const json& outputs = run.summary["outputs"];
-  for (const Target& t : targets_) {
-    const double v = outputs.contains(t.output) ? statistic_of(outputs[t.output], t.statistic) : std::nan("");
+  r.wall_s = 0.0;
+  for (std::size_t g = 0; g < runs_.size(); ++g) {
+    json run_doc = doc;
+    for (const auto& [pointer, value] : runs_[g].items()) run_doc[json::json_pointer(pointer)] = value;
+    const fs::path run_dir = runs_.size() == 1 ? eval_dir : eval_dir / ("run_" + std::to_string(g));
+    run_doc["output"]["dir"] = run_dir.string();
+    run_doc["output"]["figures"] = false;
+    run_doc["name"] = base_["name"].get<std::string>() + "/" + eval_dir_name(r.index) +
+                      (runs_.size() == 1 ? "" : "/run_" + std::to_string(g));
+    Study s;
+    try {
+      s = build_study(run_doc, registry_);
+    } catch (const InputError& e) {
+      std::string what;
+      for (const auto& issue : e.issues()) what += (what.empty() ? "" : "; ") + issue.path + ": " + issue.message;
+      throw InputError(runs_[g].empty() ? "/calibration/parameters" : "/calibration/targets",
+                       "evaluation " + std::to_string(r.index) + " sets values the study refuses" +
+                           (runs_[g].empty() ? " (narrow the bounds): " : " (with " + runs_[g].dump() + "): ") + what);
+    }
+    RunOptions o;
+    o.resume = fs::exists(run_dir / "journal.jsonl");  // killed mid-evaluation: its finished samples are kept
+    o.stop = options_.stop;
+    o.progress = options_.progress;
+    const RunResult run = run_study(s, o);
+    if (run.interrupted) throw Interrupted{};
+    r.wall_s += run.wall_s;
+    outputs[g] = run.summary["outputs"];
+    failures[g] = std::to_string(run.n_failed) + " of " + std::to_string(run.n_samples) + " samples failed";
+    if (run.summary.contains("failures") && !run.summary["failures"].empty()) {
+      failures[g] += ": " + run.summary["failures"][0]["error"].get<std::string>();
+    }
+  }
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    const Target& t = targets_[i];
+    const json& out = outputs[run_of_target_[i]];
+    const double v = out.contains(t.output) ? statistic_of(out[t.output], t.statistic) : std::nan("");
     r.y.push_back(v);
     if (!std::isfinite(v) && r.ok) {
       r.ok = false;
-      r.error = "no " + t.statistic + " of '" + t.output + "' (" + std::to_string(run.n_failed) + " of " +
-                std::to_string(run.n_samples) + " samples failed";
-      if (run.summary.contains("failures") && !run.summary["failures"].empty()) {
-        r.error += ": " + run.summary["failures"][0]["error"].get<std::string>();
-      }
-      r.error += ")";
+      r.error = "no " + t.statistic + " of '" + t.output + "' (" + failures[run_of_target_[i]] + ")";
     }
   }
   r.objective = r.ok ? objective(r.y) : failed_objective();

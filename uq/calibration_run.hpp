@@ -82,6 +82,8 @@ class CalibrationRun {
   std::vector<FreeParameter> parameters_;
   std::vector<double> start_, start_z_;  ///< start values and their scaled coordinates
   std::vector<Target> targets_;
+  std::vector<nlohmann::json> runs_;        ///< the distinct 'with' of the targets: one study run each
+  std::vector<std::size_t> run_of_target_;  ///< index into runs_ per target
   std::vector<EvaluationRecord> previous_;  ///< from the journal, replayed in order
   std::vector<EvaluationRecord> records_;   ///< this calibration's evaluations so far
   std::optional<CalibrationJournal> journal_;

@@ -90,6 +90,35 @@ TEST_CASE("calibration: the mean and std of an analytic model are matched by the
   CHECK(std::filesystem::exists(dir / "evaluations.csv"));
 }
 
+TEST_CASE("calibration: targets measured in two runs of the study ('with') are matched together") {
+  // Target 1: mean y = 3 as above, a + b x1bar - 3 = 3. Target 2 in a run whose x1 has mean 3
+  // (the same normals, so every x1 is 2 larger): a + b (x1bar + 2) - 3 = 7. Together: b = 2 and
+  // a = 6 - 2 x1bar, which neither target fixes alone.
+  const auto dir = test::fresh_dir("calibration-with");
+  json doc = linear_calibration(dir, 7, 50, 1e-10);
+  doc["calibration"]["targets"] = {
+      {{"output", "y"}, {"value", 3.0}, {"tolerance", 1e-10}},
+      {{"output", "y"}, {"value", 7.0}, {"tolerance", 1e-10}, {"with", {{"/parameters/x1/mean", 3.0}}}}};
+  const auto result = calibrate(doc);
+  REQUIRE(result.converged);
+  REQUIRE(std::filesystem::exists(dir / "eval_000" / "run_1" / "results.h5"));
+  const json first = json::parse(test::read_text(dir / "eval_000" / "run_0" / "summary.json"));
+  const double xbar = (first["outputs"]["y"]["mean"].get<double>() - 0.5 + 3.0) / 1.5;
+  CHECK(std::abs(best(result, "/model/coefficients/x1") / 2.0 - 1.0) < 1e-6);
+  CHECK(std::abs(best(result, "/model/intercept") / (6.0 - 2.0 * xbar) - 1.0) < 1e-6);
+
+  json calibrated = doc;  // 'with' may not set what the calibration moves, nor name an unknown model
+  calibrated["calibration"]["targets"][1]["with"] = {{"/model/intercept", 1.0}};
+  CHECK_THROWS_WITH_AS(uq::build_study(calibrated, registry()), doctest::Contains("/calibration/targets/1/with/~1model~1intercept"),
+                       std::exception);
+  json unknown = doc;
+  unknown["calibration"]["targets"][1]["with"] = {{"/model/type", "dem.nothing"}};
+  CHECK_THROWS_WITH_AS(uq::build_study(unknown, registry()), doctest::Contains("names no model type"), std::exception);
+  json other = doc;  // the output must be the other model's
+  other["calibration"]["targets"][1]["with"] = {{"/model/type", "bar.dynamic"}};
+  CHECK_THROWS_WITH_AS(uq::build_study(other, registry()), doctest::Contains("no scalar output 'y'"), std::exception);
+}
+
 TEST_CASE("calibration: bar.dynamic's segment modulus is found from the bar's effective modulus") {
   // A uniform bar pulled quasi-statically: E_eff = E (docs/theory.md, the 1-D dynamic bar; within
   // 0.2 % at this loading), so the calibrated modulus for E_eff = 5 GPa is 5 GPa to that accuracy.
