@@ -211,13 +211,10 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
   r.phase = phase;
   r.z = z;
   r.changes = changes;
-  json doc = base_;
   for (std::size_t j = 0; j < parameters_.size(); ++j) {
     // At the start exactly the start value (exp(log x) would move it in the last digits).
     r.x.push_back(z[j] == start_z_[j] ? start_[j] : parameters_[j].value(z[j]));
-    doc[json::json_pointer(parameters_[j].pointer)] = r.x.back();
   }
-  for (const auto& [pointer, value] : changes.items()) doc[json::json_pointer(pointer)] = value;
   const fs::path eval_dir = dir_ / eval_dir_name(r.index);
   // One study run per distinct 'with' of the targets (a single one runs in eval_KKK itself).
   std::vector<json> outputs(runs_.size());
@@ -225,7 +222,24 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
   r.ok = true;
   r.wall_s = 0.0;
   for (std::size_t g = 0; g < runs_.size(); ++g) {
-    json run_doc = doc;
+    // A run with another model type starts from the model section as written, so that model
+    // fills in its own defaults (dem.tension's stop_fraction is not dem.ucs's).
+    json run_doc = base_;
+    if (runs_[g].contains("/model/type")) {
+      // Keys only the study's own model has (dem.ucs's damage_zone_bounds) are left out.
+      const std::string type = runs_[g]["/model/type"].get<std::string>();
+      const ComponentInfo* info = registry_.find(Kind::model, type);
+      if (info == nullptr) throw InputError("/calibration/targets", "no model type '" + type + "'");
+      run_doc["model"] = json::object();
+      for (const auto& [key, value] : study_.model_as_written.items()) {
+        const auto& specs = info->params.specs();
+        if (std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.key == key; })) {
+          run_doc["model"][key] = value;
+        }
+      }
+    }
+    for (std::size_t j = 0; j < parameters_.size(); ++j) run_doc[json::json_pointer(parameters_[j].pointer)] = r.x[j];
+    for (const auto& [pointer, value] : changes.items()) run_doc[json::json_pointer(pointer)] = value;
     for (const auto& [pointer, value] : runs_[g].items()) run_doc[json::json_pointer(pointer)] = value;
     const fs::path run_dir = runs_.size() == 1 ? eval_dir : eval_dir / ("run_" + std::to_string(g));
     run_doc["output"]["dir"] = run_dir.string();

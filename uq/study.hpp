@@ -42,6 +42,9 @@ struct OutputSettings {
 
 struct Study {
   nlohmann::json resolved;  ///< the whole study with every default filled in
+  /// The model section as written (its defaults not filled in): a calibration target run with
+  /// another model type starts from it, so it gets that model's own defaults.
+  nlohmann::json model_as_written;
   std::string name;
   std::uint64_t seed = 0;
   std::vector<std::string> parameter_names;  ///< uncertain scalar inputs, in file order

@@ -119,6 +119,42 @@ TEST_CASE("calibration: targets measured in two runs of the study ('with') are m
   CHECK_THROWS_WITH_AS(uq::build_study(other, registry()), doctest::Contains("no scalar output 'y'"), std::exception);
 }
 
+TEST_CASE("calibration: a target run with another model type gets that model's own defaults, not the study's") {
+  // dem.ucs measures the study's targets; dem.tension (the second target's 'with') must run with
+  // its own stop_fraction 0.3 and ramp, not dem.ucs's resolved 0.6, and without dem.ucs-only keys.
+  const auto dir = test::fresh_dir("calibration-tests");
+  json doc = {{"name", "two_tests"},
+              {"seed", 2},
+              {"sampler", {{"type", "mc"}, {"samples", 1}}},
+              {"model", {{"type", "dem.ucs"}, {"particles", 400}, {"porosity", 0.45}, {"strain_rate", 4.0},
+                         {"damage_zone_bounds", {0.0, 2.0}}, {"cache_dir", (dir / "cache").string()}}},
+              {"output", {{"dir", (dir / "out").string()}, {"figures", false}}},
+              {"calibration",
+               {{"parameters", {{{"pointer", "/model/bond_strength"}, {"lower", 5e6}, {"upper", 50e6}, {"scale", "log"}},
+                                {{"pointer", "/model/tan_phi"}, {"lower", 0.3}, {"upper", 3.0}, {"scale", "log"}}}},
+                {"targets",
+                 {{{"output", "ucs"}, {"value", 10e6}},
+                  {{"output", "tensile_strength"}, {"value", 4e6}, {"with", {{"/model/type", "dem.tension"}}}}}},
+                {"max_evaluations", 1}}}};
+  (void)calibrate(doc);
+  const auto header = [&](const std::string& run) {
+    std::ifstream in(dir / "out" / "eval_000" / run / "journal.jsonl");
+    std::string line;
+    std::getline(in, line);
+    return json::parse(line)["study"]["model"];
+  };
+  const json ucs = header("run_0"), tension = header("run_1");
+  CHECK(ucs["type"] == "dem.ucs");
+  CHECK(ucs["stop_fraction"].get<double>() == 0.6);
+  CHECK(tension["type"] == "dem.tension");
+  CHECK(tension["stop_fraction"].get<double>() == 0.3);
+  CHECK(tension["ramp_strain"].get<double>() == 2e-4);
+  CHECK_FALSE(tension.contains("damage_zone_bounds"));
+  CHECK(tension["bond_strength"] == ucs["bond_strength"]);  // the calibrated values reach both runs
+  CHECK(tension["tan_phi"] == ucs["tan_phi"]);
+  CHECK(tension["particles"] == 400);
+}
+
 TEST_CASE("calibration: bar.dynamic's segment modulus is found from the bar's effective modulus") {
   // A uniform bar pulled quasi-statically: E_eff = E (docs/theory.md, the 1-D dynamic bar; within
   // 0.2 % at this loading), so the calibrated modulus for E_eff = 5 GPa is 5 GPa to that accuracy.
