@@ -20,6 +20,7 @@ rdea_require(MPI "libopenmpi-dev openmpi-bin" COMPONENTS CXX)
 set(HDF5_PREFER_PARALLEL OFF)
 rdea_require(HDF5 libhdf5-dev COMPONENTS C)
 rdea_require(SUNDIALS libsundials-dev 6.4 CONFIG)
+rdea_require(ZLIB zlib1g-dev)  # crc32 of the journal lines and series.bin blocks
 # NLopt's C++ build (nlopt.hpp, NLopt::nlopt_cxx) installs its config beside the C one's; ask for it by path.
 rdea_require(NLopt libnlopt-cxx-dev 2.7 CONFIG NAMES NLopt PATH_SUFFIXES nlopt_cxx
              PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)

@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config procps
-  libeigen3-dev libgsl-dev libhdf5-dev hdf5-tools nlohmann-json3-dev libcli11-dev
+  libeigen3-dev libgsl-dev libhdf5-dev hdf5-tools nlohmann-json3-dev libcli11-dev zlib1g-dev
   doctest-dev libbenchmark-dev libfftw3-dev libsundials-dev libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-h5py python3-matplotlib
   clang libclang-rt-14-dev libomp-14-dev libnlopt-cxx-dev

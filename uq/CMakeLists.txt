@@ -18,4 +18,4 @@ rdea_add_library(uq
     statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp
     statistics/relation_statistics.cpp statistics/histogram_statistic.cpp
     statistics/control_variate.cpp statistics/strength_envelope.cpp
-  DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX)
+  DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX ZLIB::ZLIB)

@@ -231,10 +231,11 @@ EvaluationRecord CalibrationRun::run_study_at(const std::vector<double>& z, cons
       const ComponentInfo* info = registry_.find(Kind::model, type);
       if (info == nullptr) throw InputError("/calibration/targets", "no model type '" + type + "'");
       run_doc["model"] = json::object();
-      for (const auto& [key, value] : study_.model_as_written.items()) {
-        const auto& specs = info->params.specs();
-        if (std::any_of(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.key == key; })) {
-          run_doc["model"][key] = value;
+      const auto& specs = info->params.specs();
+      for (auto it = study_.model_as_written.begin(); it != study_.model_as_written.end(); ++it) {
+        const std::string& key = it.key();
+        if (std::any_of(specs.begin(), specs.end(), [&key](const ParamSpec& p) { return p.key == key; })) {
+          run_doc["model"][key] = it.value();
         }
       }
     }

@@ -30,7 +30,9 @@ json record_to_json(const SampleRecord& r) {
   if (!r.series_at.empty()) {
     // The values are in series.bin (series_store.hpp); the line says where.
     json at = json::array();
-    for (const auto& ref : r.series_at) at.push_back({ref.offset, ref.length});
+    for (const auto& ref : r.series_at) {
+      at.push_back(ref.crc ? json{ref.offset, ref.length, *ref.crc} : json{ref.offset, ref.length});
+    }
     line["series_at"] = std::move(at);
   } else {
     line["series"] = r.series;  // an MPI worker's message, or a model without series
@@ -63,7 +65,11 @@ SampleRecord record_from_json(const json& value) {
     for (const auto& s : value["series"]) r.series.push_back(doubles(s));
   }
   if (value.contains("series_at")) {
-    for (const auto& ref : value["series_at"]) r.series_at.push_back({ref.at(0).get<std::uint64_t>(), ref.at(1).get<std::uint64_t>()});
+    for (const auto& ref : value["series_at"]) {
+      SeriesRef s{ref.at(0).get<std::uint64_t>(), ref.at(1).get<std::uint64_t>(), std::nullopt};
+      if (ref.size() > 2) s.crc = ref.at(2).get<std::uint32_t>();
+      r.series_at.push_back(s);
+    }
   }
   for (const auto& d : value["diag"]) {
     r.diagnostics.emplace_back(d[0].get<std::string>(), d[1].is_null() ? std::nan("") : d[1].get<double>());
@@ -105,6 +111,20 @@ JournalContents Journal::read(const std::filesystem::path& path) {
       contents.header = std::move(value);
       continue;
     }
+    // A result line carries the CRC-32 of its text without it (written by finished()); one that
+    // does not match was changed on disk and is not used (not even its sample index): the sample
+    // it names runs again.
+    if (value.is_object() && value.contains("crc")) {
+      const json crc = value["crc"];
+      json body = value;
+      body.erase("crc");
+      const std::string text = body.dump();
+      if (!crc.is_number_unsigned() || crc32_of(text.data(), text.size()) != crc.get<std::uint32_t>()) {
+        const json i = value.value("i", json());
+        contents.damaged.push_back({line_number, i.is_number_unsigned() ? i.get<std::size_t>() : SIZE_MAX});
+        continue;
+      }
+    }
     const std::size_t index = value.contains("s") ? value["s"].get<std::size_t>() : value.at("i").get<std::size_t>();
     if (index >= contents.records.size()) {
       contents.records.resize(index + 1);
@@ -115,6 +135,7 @@ JournalContents Journal::read(const std::filesystem::path& path) {
       ++r.evaluations;
       continue;
     }
+
     const std::uint32_t evaluations = r.evaluations;
     r = record_from_json(value);
     r.evaluations = evaluations;
@@ -184,7 +205,10 @@ void Journal::started(std::size_t index) {
 }
 
 void Journal::finished(const SampleRecord& record) {
-  const std::string line = record_to_json(record).dump() + '\n';
+  json value = record_to_json(record);
+  const std::string text = value.dump();
+  value["crc"] = crc32_of(text.data(), text.size());
+  const std::string line = value.dump() + '\n';
   std::lock_guard lock(mutex_);
   append(line);
 }

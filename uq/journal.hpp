@@ -47,6 +47,9 @@ struct JournalContents {
   std::vector<SampleRecord> records;  ///< by sample index, as many as the highest index seen + 1
   std::uintmax_t valid_bytes = 0;     ///< length of the file up to the last complete line
   bool torn_tail = false;             ///< the last line was incomplete (and is ignored)
+  /// Result lines whose text does not match their CRC-32 (line number, the sample they name):
+  /// not used, so those samples run again unless an earlier intact line records them.
+  std::vector<std::pair<std::size_t, std::size_t>> damaged;
 };
 
 class Journal {

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cmath>
 #include <condition_variable>
@@ -112,6 +113,19 @@ void open_series_store(const fs::path& path, std::vector<SampleRecord>& records,
     for (const auto& ref : r.series_at) keep = std::max(keep, ref.offset + ref.length);
   }
   store.emplace(path, keep);
+  // A block changed on disk (its bytes no longer match the CRC-32 its journal line holds) is not
+  // used: that sample runs again and its new curves are appended.
+  for (auto& r : records) {
+    const bool damaged = std::any_of(r.series_at.begin(), r.series_at.end(), [&](const SeriesRef& ref) { return !store->intact(ref); });
+    if (!damaged) continue;
+    std::fprintf(stderr, "rdea: the curves of sample %zu in '%s' do not match their checksum (changed on disk): it runs again\n",
+                 r.index, path.c_str());
+    const std::uint32_t evaluations = r.evaluations;
+    const std::size_t index = r.index;
+    r = SampleRecord{};
+    r.index = index;
+    r.evaluations = evaluations;
+  }
   for (auto& r : records) {
     if (r.series.empty()) continue;
     r.series_at = store->append(r.series);
@@ -254,6 +268,11 @@ RunResult run_study(Study& study, const RunOptions& options) {
                            "to continue it, or choose another --out");
     }
     previous = Journal::read(journal_path);
+    for (const auto& [line, index] : previous->damaged) {
+      std::fprintf(stderr, "rdea: line %zu of '%s' does not match its checksum (changed on disk) and is not used; "
+                           "sample %s runs again unless an earlier line recorded it\n",
+                   line, journal_path.c_str(), index == SIZE_MAX ? "(unreadable)" : std::to_string(index).c_str());
+    }
     const json before = study_identity(previous->header.at("study"));
     const json now = study_identity(study.resolved);
     if (before != now) {

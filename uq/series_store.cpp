@@ -4,11 +4,27 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
 
+#include <zlib.h>
+
 namespace rdea::uq {
+
+std::uint32_t crc32_of(const void* data, std::size_t bytes) {
+  // zlib takes the length as uInt: feed blocks above 4 GiB in pieces.
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  const auto* p = static_cast<const Bytef*>(data);
+  while (bytes > 0) {
+    const auto piece = static_cast<uInt>(std::min<std::size_t>(bytes, 1u << 30));
+    crc = ::crc32(crc, p, piece);
+    p += piece;
+    bytes -= piece;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
 
 namespace {
 std::runtime_error io_error(const std::string& what, const std::string& path) {
@@ -56,7 +72,7 @@ std::vector<SeriesRef> SeriesStore::append(const std::vector<std::vector<double>
       }
       written += static_cast<std::size_t>(n);
     }
-    refs.push_back({at, s.size()});
+    refs.push_back({at, s.size(), crc32_of(data, bytes)});
     at += s.size();
   }
   end_ = at;
@@ -77,6 +93,22 @@ void SeriesStore::read(const SeriesRef& ref, std::vector<double>& out) const {
     }
     done += static_cast<std::size_t>(n);
   }
+  if (ref.crc && crc32_of(data, bytes) != *ref.crc) {
+    throw std::runtime_error("the series store '" + path_ + "' is damaged: the block at " + std::to_string(ref.offset) +
+                             " (" + std::to_string(ref.length) + " values) does not match its checksum");
+  }
+}
+
+bool SeriesStore::intact(const SeriesRef& ref) const {
+  if (ref.offset + ref.length > size()) return false;
+  if (!ref.crc) return true;
+  std::vector<double> block;
+  try {
+    read(ref, block);
+  } catch (const std::runtime_error&) {
+    return false;
+  }
+  return true;
 }
 
 std::uint64_t SeriesStore::size() const {

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstring>
 #include <random>
+#include <sstream>
 #include <thread>
 
 #include "tests/support.hpp"
@@ -289,6 +290,71 @@ TEST_CASE("faults: a deleted or truncated series.bin reruns exactly the samples 
     for (const auto& r : uq::Journal::read(dir / "study" / "journal.jsonl").records) reruns += r.evaluations > 1 ? 1 : 0;
     CHECK(reruns > 0);
   }
+}
+
+TEST_CASE("faults: a digit changed in the journal or a byte flipped in series.bin is caught by its checksum and rerun") {
+  // Each result line holds the CRC-32 of its text and each curve block's CRC-32: a changed output
+  // digit (still valid JSON) or a flipped byte of a curve must not reach results.h5; the sample
+  // runs again and the results equal the intact run's. A journal written before the checksums
+  // (no crc) still resumes as it is.
+  const auto dir = test::fresh_dir("faults-checksum");
+  const auto study = write_study(dir, "study", 30, 0.0);
+  REQUIRE(finish(start(run_args(study, false), dir / "first.log")) == 0);
+  const auto expected = outputs_of(dir / "study");
+  const auto curves = [&] {
+    uq::Hdf5File f(dir / "study" / "results.h5", uq::Hdf5File::Mode::read_only);
+    return f.read_doubles("/series/partial_sums/values");
+  };
+  const auto expected_curves = curves();
+  const auto journal = dir / "study" / "journal.jsonl";
+  const auto reruns = [&] {
+    std::size_t n = 0;
+    for (const auto& r : uq::Journal::read(journal).records) n += r.evaluations > 1 ? 1 : 0;
+    return n;
+  };
+  {  // One digit of the 7th line's first output: 1 -> 2, or any other digit -> 1.
+    std::string text = test::read_text(journal);
+    std::size_t at = 0;
+    for (int line = 0; line < 6; ++line) at = text.find('\n', at) + 1;
+    const std::size_t out = text.find("\"out\":[", at) + 8;
+    std::size_t digit = out;
+    while (!std::isdigit(static_cast<unsigned char>(text[digit]))) ++digit;
+    text[digit] = text[digit] == '1' ? '2' : '1';
+    test::write_text(journal, text);
+  }
+  const auto log = dir / "resume1.log";
+  REQUIRE(finish(start(run_args(study, true), log)) == 0);
+  CHECK(test::read_text(log).find("does not match its checksum") != std::string::npos);
+  CHECK(same_bits(outputs_of(dir / "study"), expected));
+  CHECK(reruns() == 1);
+  {  // One byte in the middle of series.bin.
+    const auto bin = dir / "study" / "series.bin";
+    std::string bytes = test::read_text(bin);
+    bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+    test::write_text(bin, bytes);
+  }
+  REQUIRE(finish(start(run_args(study, true), dir / "resume2.log")) == 0);
+  CHECK(test::read_text(dir / "resume2.log").find("do not match their checksum") != std::string::npos);
+  CHECK(same_bits(outputs_of(dir / "study"), expected));
+  CHECK(same_bits(curves(), expected_curves));
+  CHECK(reruns() == 2);
+  {  // The same journal without its checksums (as written before them) resumes with nothing to run.
+    std::string text = test::read_text(journal), plain;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+      nlohmann::json value = nlohmann::json::parse(line);
+      if (value.is_object()) value.erase("crc");
+      if (value.contains("series_at")) {
+        for (auto& ref : value["series_at"]) ref.erase(2);
+      }
+      plain += value.dump() + "\n";
+    }
+    test::write_text(journal, plain);
+  }
+  REQUIRE(finish(start(run_args(study, true), dir / "resume3.log")) == 0);
+  CHECK(same_bits(outputs_of(dir / "study"), expected));
+  CHECK(reruns() == 2);
 }
 
 TEST_CASE("load: 100,000 samples of analytic.linear run in bounded memory, curves stay out of memory and the journal") {
