@@ -44,7 +44,7 @@ uq::ComponentInfo ProbeModel::info() {
     if (total > 2e6) d.error(uq::pointer_append(path, "n"), "gives " + std::to_string(static_cast<long long>(total)) + " points; at most 2000000");
   });
   info.outputs = {{"FIELD_mean", uq::OutputKind::scalar, "as the field", "mean of field FIELD over the grid points"},
-                  {"FIELD_std", uq::OutputKind::scalar, "as the field", "standard deviation (n - 1) over the grid points"},
+                  {"FIELD_std", uq::OutputKind::scalar, "as the field", "standard deviation (n - 1) over the grid points (not an output of a one-point grid)"},
                   {"FIELD_min", uq::OutputKind::scalar, "as the field", "minimum over the grid points"},
                   {"FIELD_max", uq::OutputKind::scalar, "as the field", "maximum over the grid points"},
                   {"FIELD_first", uq::OutputKind::scalar, "as the field", "value at the first grid point"},
@@ -52,10 +52,11 @@ uq::ComponentInfo ProbeModel::info() {
   return info;
 }
 
-std::vector<uq::OutputSpec> ProbeModel::outputs_for(const std::vector<std::string>& fields, bool series) {
+std::vector<uq::OutputSpec> ProbeModel::outputs_for(const std::vector<std::string>& fields, bool series, bool one_point) {
   std::vector<uq::OutputSpec> specs;
   for (const auto& f : fields) {
     for (const char* stat : {"mean", "std", "min", "max", "first"}) {
+      if (one_point && std::string(stat) == "std") continue;  // no spread over a single point (it was a 0)
       specs.push_back({f + "_" + stat, uq::OutputKind::scalar, "1", std::string(stat) + " of field " + f + " over the grid"});
     }
     if (series) specs.push_back({f, uq::OutputKind::series, "1", "field " + f + " at every grid point, x fastest"});
@@ -64,7 +65,9 @@ std::vector<uq::OutputSpec> ProbeModel::outputs_for(const std::vector<std::strin
 }
 
 ProbeModel::ProbeModel(const uq::BuildContext& context)
-    : uq::Model(outputs_for(context.study.field_names, context.params.at("series").get<bool>())),
+    : uq::Model(outputs_for(context.study.field_names, context.params.at("series").get<bool>(),
+                            context.params.at("n")[0].get<double>() * context.params.at("n")[1].get<double>() *
+                                    context.params.at("n")[2].get<double>() == 1.0)),
       fields_(context.study.field_names),
       series_(context.params.at("series").get<bool>()) {
   const auto lower = context.params.at("lower").get<std::vector<double>>();
@@ -92,7 +95,7 @@ void ProbeModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& output
     double ss = 0.0;
     for (double v : values) ss += (v - mean) * (v - mean);
     outputs.set(f + "_mean", mean);
-    outputs.set(f + "_std", values.size() > 1 ? std::sqrt(ss / (n - 1.0)) : 0.0);
+    if (values.size() > 1) outputs.set(f + "_std", std::sqrt(ss / (n - 1.0)));
     outputs.set(f + "_min", *std::min_element(values.begin(), values.end()));
     outputs.set(f + "_max", *std::max_element(values.begin(), values.end()));
     outputs.set(f + "_first", values[0]);

@@ -22,7 +22,8 @@ class ProbeModel final : public uq::Model {
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
-  static std::vector<uq::OutputSpec> outputs_for(const std::vector<std::string>& fields, bool series);
+  /// FIELD_mean, _std (not for a single point), _min, _max, _first and the series of each field.
+  static std::vector<uq::OutputSpec> outputs_for(const std::vector<std::string>& fields, bool series, bool one_point);
 
   std::vector<std::string> fields_;
   std::vector<uq::Point3> points_;

@@ -73,3 +73,31 @@ TEST_CASE("moments: the chi-square interval of the std covers the true std at it
   }
   CHECK(std::abs(covered - 0.9 * trials) < 4 * std::sqrt(trials * 0.9 * 0.1));
 }
+
+TEST_CASE("moments: a variance that overflows has no skewness or kurtosis (not GSL's 0 and -3)") {
+  const std::vector<double> huge = {1e308, -1e308, 1e308, -1e308};
+  const json m = uq::MomentsStatistic(0.95).moments(huge);
+  CHECK(m["skewness"].is_null());
+  CHECK(m["excess_kurtosis"].is_null());
+  const std::vector<double> plain = {1.0, 2.0, 4.0, 8.0};
+  CHECK(uq::MomentsStatistic(0.95).moments(plain)["skewness"].get<double>() > 0.0);  // right-skewed
+}
+
+TEST_CASE("fields.probe: a one-point grid has no FIELD_std output (a spread of one value is not 0)") {
+  const auto dir = test::fresh_dir("probe-one-point");
+  json study = {{"name", "one_point"},
+                {"seed", 3},
+                {"sampler", {{"type", "mc"}, {"samples", 20}}},
+                {"fields", {{"g", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.01}}},
+                                   {"marginal", {{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}}}}}}},
+                {"model", {{"type", "fields.probe"}, {"lower", {0, 0, 0}}, {"upper", {0, 0, 0}}, {"n", {1, 1, 1}}, {"series", false}}},
+                {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+  const auto r = run(study);
+  CHECK(r.n_done == 20);
+  CHECK(r.summary["outputs"].contains("g_mean"));
+  CHECK_FALSE(r.summary["outputs"].contains("g_std"));
+  study["model"]["n"] = {2, 1, 1};
+  study["model"]["upper"] = {0.01, 0, 0};
+  study["output"]["dir"] = (dir / "two").string();
+  CHECK(run(study).summary["outputs"]["g_std"]["mean"].get<double>() > 0.0);
+}

@@ -80,7 +80,7 @@ nlohmann::json MomentsStatistic::moments(std::span<const double> values) const {
                         {"std_ci", interval(sds)},
                         {"cov_ci", interval(covs)}};
   }
-  if (sd > 0.0) {
+  if (sd > 0.0 && std::isfinite(sd)) {  // an overflowed variance has no skewness (GSL would say 0 and -3)
     out["skewness"] = gsl_stats_skew_m_sd(x, 1, n, mean, sd);
     out["excess_kurtosis"] = gsl_stats_kurtosis_m_sd(x, 1, n, mean, sd);
   } else {
