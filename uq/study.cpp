@@ -587,6 +587,17 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   }
   if (study.sampler) study.fields.set_sample_count(study.sampler->size());
   build("/model", [&] { study.model = registry.make_model(resolved["model"], "/model", context); });
+  if (study.model) {
+    // Correlation and regression look variables up by name among parameters and outputs: a shared
+    // name would silently stand for the parameter.
+    for (const auto& o : study.model->outputs()) {
+      if (std::find(study.parameter_names.begin(), study.parameter_names.end(), o.name) != study.parameter_names.end()) {
+        diagnostics.error(pointer_append("/parameters", o.name),
+                          "is also the name of an output of model '" + resolved["model"]["type"].get<std::string>() +
+                              "'; statistics could not tell them apart: rename the parameter");
+      }
+    }
+  }
   if (study.model && !study.fields.empty() && study.model->field_points().empty()) {
     diagnostics.error("/fields", "model '" + resolved["model"]["type"].get<std::string>() +
                                      "' takes no random fields; remove /fields or choose a model that uses them");
