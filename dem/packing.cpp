@@ -55,6 +55,8 @@
 
 #include <unistd.h>
 
+#include "uq/checksum.hpp"
+
 namespace rdea::dem {
 
 namespace {
@@ -105,10 +107,10 @@ void validate(const PackingSpec& spec) {
   if (spec.particles < 2 || spec.particles >= std::size_t{0xffffffffu}) {
     fail("particles", std::to_string(spec.particles), "2 <= particles < 4294967295");
   }
-  if (!(spec.r_min > 0) || !std::isfinite(spec.r_min))
-    fail("r_min", fmt(spec.r_min), "0 < r_min <= r_max [m]");
-  if (!(spec.r_max >= spec.r_min) || !std::isfinite(spec.r_max)) {
-    fail("r_max", fmt(spec.r_max), "r_min (" + fmt(spec.r_min) + ") <= r_max < inf [m]");
+  if (!(spec.r_min >= kMinRadius && spec.r_min <= kMaxRadius))
+    fail("r_min", fmt(spec.r_min), fmt(kMinRadius) + " <= r_min <= r_max [m]");
+  if (!(spec.r_max >= spec.r_min && spec.r_max <= kMaxRadius)) {
+    fail("r_max", fmt(spec.r_max), "r_min (" + fmt(spec.r_min) + ") <= r_max <= " + fmt(kMaxRadius) + " [m]");
   }
   if (!(spec.aspect > 0) || !std::isfinite(spec.aspect)) fail("aspect", fmt(spec.aspect), "0 < aspect < inf");
   if (!(spec.porosity >= kMinPorosity && spec.porosity < kMaxPorosity)) {
@@ -687,17 +689,30 @@ Packing load_or_generate(const PackingSpec& spec, const std::string& cache_dir) 
   std::filesystem::create_directories(cache_dir);
   const std::string path =
       (std::filesystem::path(cache_dir) / ("packing-" + packing_key(spec) + ".geo")).string();
+  // The cache is keyed by the spec and checked by content: the CRC-32 of the file as written sits
+  // beside it, and a file that does not match (edited, damaged, or from before the checksums) is
+  // generated again rather than trusted on its particle count.
+  const std::string crc_path = path + ".crc32";
+  const auto file_crc = [](const std::string& file) {
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return uq::crc32_of(bytes.data(), bytes.size());
+  };
   if (std::filesystem::exists(path)) {
-    Packing cached = read_geo(path);
-    if (cached.centre.size() != spec.particles) {
-      throw std::runtime_error(path + ": cached packing has " + std::to_string(cached.centre.size()) +
-                               " particles but the spec asks for " + std::to_string(spec.particles) +
-                               "; the file is not this spec's packing, delete it");
-    }
-    return cached;
+    std::ifstream in(crc_path);
+    std::uint32_t recorded = 0;
+    if (in >> std::hex >> recorded && recorded == file_crc(path)) return read_geo(path);
+    std::fprintf(stderr, "rdea: the cached packing %s does not match its checksum: generating it again\n", path.c_str());
   }
   Packing fresh = generate_packing(spec);
   write_geo(path, fresh);
+  const std::string tmp = crc_path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << std::hex << file_crc(path) << '\n';
+    if (!out) throw std::runtime_error(crc_path + ": cannot write the packing's checksum");
+  }
+  std::filesystem::rename(tmp, crc_path);
   return fresh;
 }
 

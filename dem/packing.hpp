@@ -34,6 +34,11 @@ struct PackingSpec {
 /// smaller packings jam earlier because wall layers are looser (2,000 spheres: ≈ 0.40) and then
 /// throw PackingError. The upper bound keeps the box a packing rather than a gas.
 inline constexpr double kMinPorosity = 0.38;
+/// Plausible particle radii of a rock specimen [m]: outside them a length unit is wrong (a .geo in
+/// millimetres read as metres) or a value overflows the generator's volumes (radii of 1e150 once
+/// wrote infinite coordinates into the cache).
+inline constexpr double kMinRadius = 1e-7;
+inline constexpr double kMaxRadius = 10.0;
 inline constexpr double kMaxPorosity = 0.95;
 
 /// Spheres in a box with their bonded neighbour pairs.

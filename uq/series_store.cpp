@@ -9,22 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include <zlib.h>
-
 namespace rdea::uq {
-
-std::uint32_t crc32_of(const void* data, std::size_t bytes) {
-  // zlib takes the length as uInt: feed blocks above 4 GiB in pieces.
-  uLong crc = ::crc32(0L, Z_NULL, 0);
-  const auto* p = static_cast<const Bytef*>(data);
-  while (bytes > 0) {
-    const auto piece = static_cast<uInt>(std::min<std::size_t>(bytes, 1u << 30));
-    crc = ::crc32(crc, p, piece);
-    p += piece;
-    bytes -= piece;
-  }
-  return static_cast<std::uint32_t>(crc);
-}
 
 namespace {
 std::runtime_error io_error(const std::string& what, const std::string& path) {

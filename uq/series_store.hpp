@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "uq/checksum.hpp"
+
 namespace rdea::uq {
 
 /// Where one series of one sample lies in series.bin [values, not bytes].
@@ -24,8 +26,6 @@ struct SeriesRef {
   bool operator==(const SeriesRef&) const = default;
 };
 
-/// zlib's CRC-32 of `bytes` bytes at `data`.
-std::uint32_t crc32_of(const void* data, std::size_t bytes);
 
 class SeriesStore {
  public:

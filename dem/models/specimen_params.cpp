@@ -25,13 +25,69 @@ std::optional<std::string> optional_string(const json& p, const char* key) {
   return p.at(key).get<std::string>();
 }
 
+/// A .geo packing scaled to metres and checked for what a wrong unit or a broken file gives: radii
+/// outside [kMinRadius, kMaxRadius] or spheres outside the file's bounding box.
+void scale_geo_packing(Packing& packing, const std::string& file, std::optional<double> given) {
+  const double scale = given.value_or(1.0);
+  for (auto& c : packing.centre) c *= scale;
+  for (auto& r : packing.radius) r *= scale;
+  packing.box.lo *= scale;
+  packing.box.hi *= scale;
+  const auto [lo, hi] = std::minmax_element(packing.radius.begin(), packing.radius.end());
+  // Without a scale, only radii a laboratory specimen has are taken as metres.
+  const double low = given ? kMinRadius : 1e-5, high = given ? kMaxRadius : 0.1;
+  if (lo != packing.radius.end() && (*lo < low || *hi > high)) {
+    std::ostringstream m;
+    m << "'" << file << "' has radii " << *lo << " to " << *hi << " m";
+    if (given) {
+      m << " with packing_scale " << scale << " m per unit, outside [" << low << ", " << high << "] m";
+    } else {
+      m << " read as metres, not a laboratory specimen's (" << low << " to " << high
+        << " m): if the file is in millimetres, set packing_scale 0.001; if these are metres, set packing_scale 1";
+    }
+    m << " (set packing_scale to the file's length unit in metres)";
+    throw uq::InputError("/model/packing_scale", m.str());
+  }
+  const Vec3 slack = 1e-9 * packing.box.size();
+  for (std::size_t i = 0; i < packing.centre.size(); ++i) {
+    const Vec3& c = packing.centre[i];
+    if ((c.array() < (packing.box.lo - slack).array()).any() || (c.array() > (packing.box.hi + slack).array()).any()) {
+      std::ostringstream m;
+      m << "'" << file << "': sphere " << i << " (0-based, in file order) has its centre (" << c.x() << ", " << c.y()
+        << ", " << c.z() << ") outside the file's BoundingBox";
+      throw uq::InputError("/model/packing_file", m.str());
+    }
+  }
+}
+
+/// The connections of a .geo as bonds: there must be some, each between near neighbours.
+void check_geo_connections(const Packing& packing, const std::string& file) {
+  if (packing.bonds.empty()) {
+    throw uq::InputError("/model/packing_file", "'" + file + "' has no connections, and with packing_bonds 'file' its "
+                                                "connections are the bonds: add them, or set packing_bonds 'gap' to bond "
+                                                "the pairs within bond_gap");
+  }
+  for (const auto& [i, j] : packing.bonds) {
+    const double gap = (packing.centre[j] - packing.centre[i]).norm() - packing.radius[i] - packing.radius[j];
+    const double smaller = std::min(packing.radius[i], packing.radius[j]);
+    if (gap > 0.5 * smaller) {
+      std::ostringstream m;
+      m << "'" << file << "': the connection between spheres " << i << " and " << j << " (0-based) spans a gap of "
+        << gap / smaller << " of the smaller radius (at most 0.5): not a bond between neighbours";
+      throw uq::InputError("/model/packing_file", m.str());
+    }
+  }
+}
+
 }  // namespace
 
 void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, bool with_aspect) {
   d.add("particles", uq::ParamType::integer).with_unit("1").at_least(2).at_most(2e6).with_default(4000)
       .with_doc(particles_doc);
-  d.add("radius_min", uq::ParamType::number).with_unit("m").above(0).with_default(0.75e-3).with_doc("Smallest particle radius.");
-  d.add("radius_max", uq::ParamType::number).with_unit("m").above(0).with_default(1.5e-3).with_doc("Largest particle radius (radii uniform in between).");
+  d.add("radius_min", uq::ParamType::number).with_unit("m").at_least(kMinRadius).at_most(kMaxRadius).with_default(0.75e-3)
+      .with_doc("Smallest particle radius.");
+  d.add("radius_max", uq::ParamType::number).with_unit("m").at_least(kMinRadius).at_most(kMaxRadius).with_default(1.5e-3)
+      .with_doc("Largest particle radius (radii uniform in between).");
   if (with_aspect) {
     d.add("aspect", uq::ParamType::number).with_unit("1").above(0).with_default(2.0).with_doc("Sample height / width (square cross-section).");
   }
@@ -43,6 +99,14 @@ void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, 
       .with_doc("Neighbours closer than bond_gap × min(r1, r2) of touching are bonded.");
   d.add("packing_file", uq::ParamType::string).with_unit("").optional()
       .with_doc("Read this ESyS-Particle/GenGeo .geo packing (its connections are the bonds) instead of generating one.");
+  d.add("packing_scale", uq::ParamType::number).with_unit("m").above(0).optional()
+      .with_doc("Metres per length unit of packing_file: GenGeo files are often in millimetres (0.001) or arbitrary "
+                "units. Unset, the file is read in metres only if its radii look like a laboratory specimen's "
+                "(1e-5 to 0.1 m), else it is refused; set (1 for metres) it is trusted within [1e-7, 10] m.");
+  d.add("packing_bonds", uq::ParamType::string).with_unit("").one_of({"file", "gap"}).with_default("file")
+      .with_doc("Bonds of packing_file: 'file' its connections (a file without any, or with a connection between "
+                "spheres more than half the smaller radius apart, is refused); 'gap' the pairs within bond_gap, "
+                "ignoring its connections.");
   d.add("cache_dir", uq::ParamType::string).with_unit("").with_default("cache/packings")
       .with_doc("Where generated packings are kept, keyed by their parameters, and reused.");
 }
@@ -162,10 +226,15 @@ void check_specimen_params(const json& p, const std::string& path, const uq::Res
 Packing make_packing(const json& p, double aspect) {
   Packing packing;
   if (!p.at("packing_file").is_null()) {
-    packing = read_geo(p.at("packing_file").get<std::string>());
-    check_overlaps(packing, 0.5, p.at("packing_file").get<std::string>());
-    if (packing.bonds.empty()) {
+    const std::string file = p.at("packing_file").get<std::string>();
+    packing = read_geo(file);
+    scale_geo_packing(packing, file,
+                      p.at("packing_scale").is_null() ? std::nullopt : std::optional(p.at("packing_scale").get<double>()));
+    check_overlaps(packing, 0.5, file);
+    if (p.at("packing_bonds").get<std::string>() == "gap") {
       packing.bonds = find_neighbour_pairs(packing, p.at("bond_gap").get<double>());
+    } else {
+      check_geo_connections(packing, file);
     }
   } else {
     PackingSpec spec;

@@ -189,3 +189,67 @@ TEST_CASE("trouble: degenerate packings — coincident or deeply overlapping sph
     CHECK(e.ok);
   }
 }
+
+TEST_CASE("trouble: a .geo in the wrong unit, without connections, with far connections or spheres outside its box is refused") {
+  const auto dir = test::fresh_dir("trouble-geo");
+  const auto refused = [&](const fs::path& geo, json extra, const std::string& path, const std::string& why) {
+    json model = {{"packing_file", geo.string()}};
+    model.update(extra);
+    CAPTURE(why);
+    try {
+      (void)evaluate(ucs_study(dir, model));
+      FAIL("accepted");
+    } catch (const uq::InputError& e) {
+      CHECK(e.issues().front().path == path);
+      CHECK(std::string(e.what()).find(why) != std::string::npos);
+    }
+  };
+  // In millimetres (GenGeo's usual unit): radii 0.75-1.5 "m" are refused and name the key; with
+  // packing_scale 0.001 it is the same specimen as the file in metres.
+  const auto mm = edited_packing(dir, [](dem::Packing& p) {
+    for (auto& c : p.centre) c *= 1000.0;
+    for (auto& r : p.radius) r *= 1000.0;
+    p.box.lo *= 1000.0;
+    p.box.hi *= 1000.0;
+  });
+  refused(mm, json::object(), "/model/packing_scale", "set packing_scale to the file's length unit");
+  const uq::Evaluation scaled = evaluate(ucs_study(dir, {{"packing_file", mm.string()}, {"packing_scale", 1e-3}}));
+  CHECK(scaled.ok);
+  const auto metres = edited_packing(dir, [](dem::Packing&) {});
+  // The same spheres up to the rounding of x 1000 x 0.001: the same UCS to far below its scatter.
+  CHECK(evaluate(ucs_study(dir, {{"packing_file", metres.string()}})).scalars[0] == doctest::Approx(scaled.scalars[0]).epsilon(1e-3));
+
+  const auto bare = edited_packing(dir, [](dem::Packing& p) { p.bonds.clear(); });
+  refused(bare, json::object(), "/model/packing_file", "has no connections");
+  CHECK(evaluate(ucs_study(dir, {{"packing_file", bare.string()}, {"packing_bonds", "gap"}})).ok);
+
+  const auto far = edited_packing(dir, [](dem::Packing& p) {
+    std::uint32_t j = 1;  // a sphere far from sphere 0
+    while ((p.centre[j] - p.centre[0]).norm() < 10 * p.radius[0]) ++j;
+    p.bonds.push_back({0, j});
+    std::sort(p.bonds.begin(), p.bonds.end());
+    p.bonds.erase(std::unique(p.bonds.begin(), p.bonds.end()), p.bonds.end());
+  });
+  refused(far, json::object(), "/model/packing_file", "not a bond between neighbours");
+
+  const auto outside = edited_packing(dir, [](dem::Packing& p) { p.centre[5].x() = p.box.hi.x() + 0.01; });
+  refused(outside, json::object(), "/model/packing_file", "outside the file's BoundingBox");
+}
+
+TEST_CASE("trouble: a cached packing that was changed on disk is generated again, not trusted on its particle count") {
+  const auto dir = test::fresh_dir("trouble-cache");
+  const json model = {{"cache_dir", (dir / "cache").string()}};
+  const uq::Evaluation first = evaluate(ucs_study(dir, model));
+  REQUIRE(first.ok);
+  fs::path geo;
+  for (const auto& entry : fs::directory_iterator(dir / "cache")) {
+    if (entry.path().extension() == ".geo") geo = entry.path();
+  }
+  REQUIRE(fs::exists(geo.string() + ".crc32"));
+  dem::Packing edited = dem::read_geo(geo.string());  // the same count, one sphere moved
+  edited.centre[3].z() += 0.5 * edited.radius[3];
+  dem::write_geo(geo.string(), edited);
+  const uq::Evaluation again = evaluate(ucs_study(dir, model));
+  CHECK(again.scalars == first.scalars);  // regenerated: the spec's own packing, bitwise
+  CHECK(dem::read_geo(geo.string()).centre[3] != edited.centre[3]);
+}
