@@ -273,7 +273,14 @@ RunResult run_study(Study& study, const RunOptions& options) {
                            "sample %s runs again unless an earlier line recorded it\n",
                    line, journal_path.c_str(), index == SIZE_MAX ? "(unreadable)" : std::to_string(index).c_str());
     }
-    const json before = study_identity(previous->header.at("study"));
+    json old_study = previous->header.at("study");
+    if (study.registry != nullptr) {
+      // Resolved again by this version: keys added since, at their defaults, are then the same.
+      Diagnostics again;
+      json resolved = resolve_study(old_study, *study.registry, {}, again);
+      if (again.empty()) old_study = std::move(resolved);
+    }
+    const json before = study_identity(old_study);
     const json now = study_identity(study.resolved);
     if (before != now) {
       throw OutputDirError("cannot resume: the study differs from the one in '" + dir.string() + "':" +

@@ -527,6 +527,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   Study study;
   study.resolved = resolved;
   study.model_as_written = document.is_object() && document.contains("model") ? document["model"] : json::object();
+  study.registry = &registry;
   study.name = resolved["name"].get<std::string>();
   study.seed = resolved["seed"].get<std::uint64_t>();
   ResolveContext context;

@@ -45,6 +45,9 @@ struct Study {
   /// The model section as written (its defaults not filled in): a calibration target run with
   /// another model type starts from it, so it gets that model's own defaults.
   nlohmann::json model_as_written;
+  /// The registry the study was built with: --resume resolves the journal's study with it again,
+  /// so a key a newer rdea added (at its default) does not make the same study look different.
+  const Registry* registry = nullptr;
   std::string name;
   std::uint64_t seed = 0;
   std::vector<std::string> parameter_names;  ///< uncertain scalar inputs, in file order

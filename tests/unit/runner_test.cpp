@@ -96,6 +96,31 @@ TEST_CASE("runner: --resume with retry_failed runs exactly the failed samples ag
   for (const auto& r : journal.records) CHECK(r.evaluations == (r.status == uq::SampleStatus::failed ? 2U : 1U));
 }
 
+TEST_CASE("runner: a journal from a version without a key the study now has at its default still resumes") {
+  // An older rdea wrote the resolved study without a key added since (here: analytic.linear's
+  // cost_s, at its default); resuming with this version must not call that a different study.
+  const auto dir = test::fresh_dir("resume-new-key");
+  json study = test::linear_study(20, dir / "out");
+  study["sampler"]["samples"] = 10;
+  REQUIRE(run(study).n_done == 10);
+  const auto path = dir / "out" / "journal.jsonl";
+  std::string text = test::read_text(path);
+  const auto end = text.find('\n');
+  json header = json::parse(text.substr(0, end));
+  REQUIRE(header["study"]["model"].contains("cost_s"));
+  header["study"]["model"].erase("cost_s");
+  test::write_text(path, header.dump() + text.substr(end));
+  study["sampler"]["samples"] = 20;
+  uq::RunOptions resume;
+  resume.resume = true;
+  const auto r = run(study, resume);
+  CHECK(r.evaluated == 10);
+  CHECK(r.n_done == 20);
+  json changed = study;  // a real difference is still refused
+  changed["model"]["intercept"] = 9.0;
+  CHECK_THROWS_AS(run(changed, resume), uq::OutputDirError);
+}
+
 TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uninterrupted one") {
   const auto dir = test::fresh_dir("resume-inprocess");
   json full = test::linear_study(300, dir / "full");
