@@ -76,7 +76,7 @@ TEST_CASE("runner: a failing sample is recorded with its error and the study goe
   CHECK(failed == r.n_failed);
 }
 
-TEST_CASE("runner: --resume with retry_failed runs exactly the failed samples again; plain --resume keeps them") {
+TEST_CASE("runner: --resume with retry_failed runs exactly the failed samples again, plain --resume keeps them") {
   const auto dir = test::fresh_dir("retry-failed");
   json study = test::linear_study(60, dir / "out");
   study["model"]["fail_above"] = 0.0;

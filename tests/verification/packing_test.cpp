@@ -433,24 +433,29 @@ TEST_CASE("packing: load_or_generate reuses the cache file") {
   REQUIRE(std::filesystem::exists(path));
   CHECK(bitwise_equal(first, rdea::dem::generate_packing(spec)));
 
-  // Replace the cached packing by a recognisably different one with the same particle count: a
-  // second call must return the file's content, not a fresh generation.
+  // An intact cache file (its CRC-32 beside it matches) is read, not generated again.
+  const auto mtime = std::filesystem::last_write_time(path);
+  CHECK(bitwise_equal(rdea::dem::load_or_generate(spec, dir.string()), first));
+  CHECK(std::filesystem::last_write_time(path) == mtime);
+  REQUIRE(std::filesystem::exists(path.string() + ".crc32"));
+
+  // A file changed on disk — the same particle count with one radius halved, or one sphere fewer —
+  // no longer matches its checksum: the spec's packing is generated again instead of trusted.
   Packing marked = first;
   marked.radius[0] *= 0.5;
   marked.bonds.clear();
-  rdea::dem::write_geo(path.string(), marked);
-  const auto mtime = std::filesystem::last_write_time(path);
-  const Packing second = rdea::dem::load_or_generate(spec, dir.string());
-  CHECK(bitwise_equal(second, marked));
-  CHECK(std::filesystem::last_write_time(path) == mtime);
-
-  // A cache file with the wrong particle count is an error, not a silent regeneration.
   Packing wrong = first;
   wrong.centre.pop_back();
   wrong.radius.pop_back();
   wrong.bonds.clear();
-  rdea::dem::write_geo(path.string(), wrong);
-  CHECK_THROWS_AS(rdea::dem::load_or_generate(spec, dir.string()), std::runtime_error);
+  for (const Packing* edited : {&marked, &wrong}) {
+    rdea::dem::write_geo(path.string(), *edited);
+    CHECK(bitwise_equal(rdea::dem::load_or_generate(spec, dir.string()), first));
+    CHECK(bitwise_equal(rdea::dem::read_geo(path.string()), first));  // and the cache repaired
+  }
+  std::filesystem::remove(path.string() + ".crc32");  // a cache from before the checksums: regenerated
+  CHECK(bitwise_equal(rdea::dem::load_or_generate(spec, dir.string()), first));
+  CHECK(std::filesystem::exists(path.string() + ".crc32"));
 
   // Every spec field enters the key.
   const std::string key = rdea::dem::packing_key(spec);

@@ -79,7 +79,7 @@ TEST_CASE("strength envelope: per realization and of the mean peaks, with failed
   CHECK(mean["resamples"] == 500);
 }
 
-TEST_CASE("strength envelope in a sweep: sample i of every point is realization i; unpaired sweeps are refused") {
+TEST_CASE("strength envelope in a sweep: sample i of every point is realization i, unpaired sweeps are refused") {
   // analytic.linear y = sigma_3 + 2 x: its 'envelope' has slope 1 (phi = 0) and sigma_c = 2 x_i,
   // so realization i's cohesion is x_i exactly when the points pair samples by index.
   const auto dir = test::fresh_dir("sweep-envelope");
