@@ -213,15 +213,25 @@ TEST_CASE("trouble: a .geo in the wrong unit, without connections, with far conn
     p.box.hi *= 1000.0;
   });
   refused(mm, json::object(), "/model/packing_scale", "set packing_scale to the file's length unit");
-  const uq::Evaluation scaled = evaluate(ucs_study(dir, {{"packing_file", mm.string()}, {"packing_scale", 1e-3}}));
-  CHECK(scaled.ok);
+  // Building the model reads, scales and checks the packing (no need to load it).
+  const auto centres = [&](const json& model) {
+    const uq::Study study = uq::build_study(ucs_study(dir, model), registry());
+    const auto points = study.model->field_points();
+    return std::vector<uq::Point3>(points.begin(), points.end());
+  };
+  const auto scaled = centres({{"packing_file", mm.string()}, {"packing_scale", 1e-3}});
   const auto metres = edited_packing(dir, [](dem::Packing&) {});
-  // The same spheres up to the rounding of x 1000 x 0.001: the same UCS to far below its scatter.
-  CHECK(evaluate(ucs_study(dir, {{"packing_file", metres.string()}})).scalars[0] == doctest::Approx(scaled.scalars[0]).epsilon(1e-3));
+  const auto plain = centres({{"packing_file", metres.string()}});
+  REQUIRE(scaled.size() == plain.size());
+  double worst = 0.0;  // the same spheres up to the rounding of x 1000 x 0.001
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    for (int d = 0; d < 3; ++d) worst = std::max(worst, std::abs(scaled[i][d] - plain[i][d]));
+  }
+  CHECK(worst < 1e-15);
 
   const auto bare = edited_packing(dir, [](dem::Packing& p) { p.bonds.clear(); });
   refused(bare, json::object(), "/model/packing_file", "has no connections");
-  CHECK(evaluate(ucs_study(dir, {{"packing_file", bare.string()}, {"packing_bonds", "gap"}})).ok);
+  CHECK(centres({{"packing_file", bare.string()}, {"packing_bonds", "gap"}}).size() == plain.size());
 
   const auto far = edited_packing(dir, [](dem::Packing& p) {
     std::uint32_t j = 1;  // a sphere far from sphere 0
@@ -239,8 +249,12 @@ TEST_CASE("trouble: a .geo in the wrong unit, without connections, with far conn
 TEST_CASE("trouble: a cached packing that was changed on disk is generated again, not trusted on its particle count") {
   const auto dir = test::fresh_dir("trouble-cache");
   const json model = {{"cache_dir", (dir / "cache").string()}};
-  const uq::Evaluation first = evaluate(ucs_study(dir, model));
-  REQUIRE(first.ok);
+  const auto centres = [&] {  // building the model makes or reads the cached packing
+    const uq::Study study = uq::build_study(ucs_study(dir, model), registry());
+    const auto points = study.model->field_points();
+    return std::vector<uq::Point3>(points.begin(), points.end());
+  };
+  const auto first = centres();
   fs::path geo;
   for (const auto& entry : fs::directory_iterator(dir / "cache")) {
     if (entry.path().extension() == ".geo") geo = entry.path();
@@ -249,7 +263,6 @@ TEST_CASE("trouble: a cached packing that was changed on disk is generated again
   dem::Packing edited = dem::read_geo(geo.string());  // the same count, one sphere moved
   edited.centre[3].z() += 0.5 * edited.radius[3];
   dem::write_geo(geo.string(), edited);
-  const uq::Evaluation again = evaluate(ucs_study(dir, model));
-  CHECK(again.scalars == first.scalars);  // regenerated: the spec's own packing, bitwise
+  CHECK(centres() == first);  // regenerated: the spec's own packing, bitwise
   CHECK(dem::read_geo(geo.string()).centre[3] != edited.centre[3]);
 }
