@@ -5,6 +5,7 @@
 #include "apps/components.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
+#include "uq/statistics/descriptive.hpp"
 #include "uq/statistics/moments_statistic.hpp"
 
 using namespace rdea;
@@ -74,11 +75,17 @@ TEST_CASE("moments: the chi-square interval of the std covers the true std at it
   CHECK(std::abs(covered - 0.9 * trials) < 4 * std::sqrt(trials * 0.9 * 0.1));
 }
 
-TEST_CASE("moments: a variance that overflows has no skewness or kurtosis (not GSL's 0 and -3)") {
-  const std::vector<double> huge = {1e308, -1e308, 1e308, -1e308};
+TEST_CASE("moments: values near 1e308 get their finite std, skewness and kurtosis (their squares overflow)") {
+  // 0.75e308 ± 0.25e308: the deviations' squares overflow a double, the std sqrt(4/3) 0.25e308 does
+  // not. GSL's two-pass formula gave an infinite std, then a skewness of 0 and a kurtosis of -3.
+  const std::vector<double> huge = {1e308, 0.5e308, 1e308, 0.5e308};
   const json m = uq::MomentsStatistic(0.95).moments(huge);
-  CHECK(m["skewness"].is_null());
-  CHECK(m["excess_kurtosis"].is_null());
+  CHECK(m["mean"].get<double>() == doctest::Approx(0.75e308).epsilon(1e-12));
+  CHECK(m["std"].get<double>() == doctest::Approx(std::sqrt(4.0 / 3.0) * 0.25e308).epsilon(1e-12));
+  CHECK(m["skewness"].get<double>() == doctest::Approx(0.0));
+  // Excess kurtosis of a two-point sample with the n - 1 std: mean(z^4) - 3, z = ±sqrt(3/4).
+  CHECK(m["excess_kurtosis"].get<double>() == doctest::Approx(9.0 / 16.0 - 3.0).epsilon(1e-12));
+  CHECK(uq::describe(huge, {})["std"].get<double>() == doctest::Approx(std::sqrt(4.0 / 3.0) * 0.25e308).epsilon(1e-12));
   const std::vector<double> plain = {1.0, 2.0, 4.0, 8.0};
   CHECK(uq::MomentsStatistic(0.95).moments(plain)["skewness"].get<double>() > 0.0);  // right-skewed
 }

@@ -18,6 +18,18 @@ std::string level_key(double level) {
   return std::string(buffer, result.ptr);
 }
 
+double sample_std(std::span<const double> values, double mean) {
+  const std::size_t n = values.size();
+  const double sd = gsl_stats_sd_m(values.data(), 1, n, mean);
+  if (std::isfinite(sd)) return sd;
+  double scale = 0.0;
+  for (const double v : values) scale = std::max(scale, std::abs(v));
+  if (!(scale > 0.0) || !std::isfinite(scale)) return sd;
+  std::vector<double> scaled(values.begin(), values.end());
+  for (double& v : scaled) v /= scale;
+  return scale * gsl_stats_sd_m(scaled.data(), 1, n, mean / scale);
+}
+
 nlohmann::json describe(std::span<const double> values, const std::vector<double>& levels) {
   nlohmann::json out;
   const std::size_t n = values.size();
@@ -31,7 +43,7 @@ nlohmann::json describe(std::span<const double> values, const std::vector<double
   const double mean = gsl_stats_mean(values.data(), 1, n);
   out["mean"] = mean;
   if (n >= 2) {
-    const double sd = gsl_stats_sd_m(values.data(), 1, n, mean);
+    const double sd = sample_std(values, mean);
     out["std"] = sd;
     out["cov"] = mean != 0.0 ? nlohmann::json(sd / std::abs(mean)) : nlohmann::json(nullptr);
   } else {

@@ -17,6 +17,11 @@ double quantile_sorted(std::span<const double> sorted, double p);
 /// "5", "2.5", "99.9": the shortest text that reads back as `level`, used as a JSON key.
 std::string level_key(double level);
 
+/// The sample standard deviation (n − 1 divisor, two-pass about `mean`, n ≥ 2) of finite values,
+/// finite whenever it is representable: values near ±1e308 overflow the squares, so then it is
+/// computed on the values scaled by their largest magnitude.
+double sample_std(std::span<const double> values, double mean);
+
 /// {"n", "mean", "std", "cov", "min", "max", "percentiles": {level: value}} of `values`.
 /// std uses the n − 1 divisor; cov = std/|mean| and is null when mean is 0; with n < 2 the std
 /// and cov are null; an empty input gives n = 0 and nulls. Levels are in percent.

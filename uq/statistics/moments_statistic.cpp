@@ -46,7 +46,7 @@ nlohmann::json MomentsStatistic::moments(std::span<const double> values) const {
   }
   const double* x = values.data();
   const double mean = gsl_stats_mean(x, 1, n);
-  const double sd = gsl_stats_sd_m(x, 1, n, mean);
+  const double sd = sample_std(values, mean);
   const double dof = static_cast<double>(n - 1);
   const double alpha = 1.0 - level_;
   out["mean"] = mean;
