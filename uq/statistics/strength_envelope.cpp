@@ -127,7 +127,8 @@ constexpr std::pair<const char*, double (*)(const Envelope&)> kTerms[] = {
 json strength_envelope(const std::vector<double>& sigma3, const std::vector<std::vector<double>>& peaks, double level,
                        std::size_t resamples, std::uint64_t seed) {
   const std::size_t points = sigma3.size();
-  const std::size_t samples = points > 0 ? peaks[0].size() : 0;
+  std::size_t samples = points > 0 ? peaks[0].size() : 0;
+  for (const auto& p : peaks) samples = std::min(samples, p.size());  // the samples every point has
   std::vector<std::size_t> complete;
   for (std::size_t i = 0; i < samples; ++i) {
     bool all = true;
