@@ -118,11 +118,14 @@ void print_summary(const uq::RunResult& result) {
   std::printf("\nstudy '%s': %zu samples, %zu done, %zu failed, %zu pending (%.3g s)\n",
               s.value("study", std::string()).c_str(), result.n_samples, result.n_done, result.n_failed,
               result.n_pending, result.wall_s);
-  std::printf("%-16s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", "output", "unit", "mean", "std", "cov",
+  // The name column is as wide as the longest output name (dem.triaxial's confinement_error_step).
+  int width = 16;
+  for (const auto& item : s["outputs"].items()) width = std::max(width, static_cast<int>(item.key().size()));
+  std::printf("%-*s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", width, "output", "unit", "mean", "std", "cov",
               "min", "p5", "p50", "p95", "max");
   for (const auto& [name, entry] : s["outputs"].items()) {
     using P = nlohmann::json::json_pointer;
-    std::printf("%-16s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", name.c_str(),
+    std::printf("%-*s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", width, name.c_str(),
                 entry.value("unit", std::string()).c_str(), cell(entry, P("/mean")).c_str(),
                 cell(entry, P("/std")).c_str(), cell(entry, P("/cov")).c_str(), cell(entry, P("/min")).c_str(),
                 cell(entry, P("/percentiles/5")).c_str(), cell(entry, P("/percentiles/50")).c_str(),

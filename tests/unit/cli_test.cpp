@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include <sstream>
+
 #include "tests/support.hpp"
 #include "uq/journal.hpp"
 
@@ -90,6 +92,37 @@ TEST_CASE("cli: --retry-failed reruns the failed samples with --resume and is re
   CHECK(retried.exit_code == 3);  // they fail again, every one of them re-run
   const auto journal = rdea::uq::Journal::read(dir / "out" / "journal.jsonl");
   for (const auto& r : journal.records) CHECK(r.evaluations == 2U);
+}
+
+TEST_CASE("cli: the summary table's columns stay aligned for long output names") {
+  const auto dir = rdea::test::fresh_dir("cli-table");
+  const nlohmann::json study = {
+      {"name", "table"},
+      {"seed", 1},
+      {"sampler", {{"type", "mc"}, {"samples", 5}}},
+      {"fields", {{"a_field_with_a_long_name", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.01}}},
+                                                {"marginal", {{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}}}}}}},
+      {"model", {{"type", "fields.probe"}, {"lower", {0, 0, 0}}, {"upper", {0.01, 0, 0}}, {"n", {3, 1, 1}}, {"series", false}}},
+      {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const auto result = run_rdea("run '" + (dir / "study.json").string() + "' --progress none");
+  REQUIRE(result.exit_code == 0);
+  // Every row of the table has its unit column where the header has "unit".
+  std::istringstream in(result.output);
+  std::string line, header;
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("output ", 0) == 0) header = line;
+    if (!header.empty() && line.rfind("a_field_with_a_long_name_", 0) == 0) {
+      ++rows;
+      const std::size_t unit = header.find(" unit") + 1;
+      CAPTURE(line);
+      CHECK(line[unit - 1] == ' ');
+      CHECK(line[unit] != ' ');  // the unit starts in the header's unit column
+      CHECK(line.size() == header.size());
+    }
+  }
+  CHECK(rows == 5);  // mean, std, min, max, first
 }
 
 TEST_CASE("cli: a second run into the same directory is refused with exit 2") {
