@@ -93,7 +93,7 @@ uq::ComponentInfo FftGenerator::info() {
 
 void FftGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                            uq::FieldReport& report) {
-  grid_ = grid_for(points, kernel, points_per_theta_, max_embedding_nodes_, "generator 'fft'");
+  grid_ = grid_for(points, kernel, points_per_theta_, max_embedding_nodes_, "generator 'fft'", "max_embedding_nodes");
   for (int k = 0; k < 3; ++k) m_[k] = grid_.n[k] == 1 ? 1 : fft_size(2 * (grid_.n[k] - 1));
   for (int attempt = 0;; ++attempt) {
     const std::size_t total = m_[0] * m_[1] * m_[2];

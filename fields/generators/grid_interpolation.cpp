@@ -2,13 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "uq/diagnostics.hpp"
 
 namespace rdea::fields {
 
 Grid grid_for(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel, double points_per_theta,
-              std::size_t max_nodes, const std::string& what) {
+              std::size_t max_nodes, const std::string& what, const std::string& max_key) {
   std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
   for (const auto& p : points) {
     for (int k = 0; k < 3; ++k) {
@@ -33,14 +34,20 @@ Grid grid_for(std::span<const uq::Point3> points, const uq::CorrelationKernel& k
                                    "'cholesky' or 'mlem'");
     }
     const double h = theta[k] / points_per_theta;
-    grid.n[k] = static_cast<std::size_t>(std::ceil(extent / h - 1e-9)) + 1;
-    grid.spacing[k] = extent / static_cast<double>(grid.n[k] - 1);
-    nodes *= static_cast<double>(grid.n[k]);
-  }
-  if (nodes > static_cast<double>(max_nodes)) {
-    throw uq::InputError("", what + ": a grid with " + std::to_string(static_cast<long long>(nodes)) +
-                                 " nodes (spacing theta/" + std::to_string(points_per_theta) + ") exceeds max_grid_nodes = " +
-                                 std::to_string(max_nodes) + "; lower points_per_theta, raise max_grid_nodes, or use 'mlem'");
+    // At least the two end nodes: a θ far above the extent (3e8 m over 1 cm) once gave one node and
+    // an infinite spacing, and every sample failed.
+    const double count = std::max(2.0, std::ceil(extent / h - 1e-9) + 1.0);
+    nodes *= count;
+    if (!(nodes <= static_cast<double>(max_nodes))) {  // counted in double: a θ of 1e-9 m overflows integers
+      std::ostringstream m;
+      m.precision(3);
+      m << what << ": a grid of " << nodes << (k < 2 ? " or more" : "") << " nodes (spacing theta/" << points_per_theta
+        << ") exceeds " << max_key << " = " << max_nodes << "; lower points_per_theta, raise " << max_key
+        << ", or use 'mlem'";
+      throw uq::InputError("", m.str());
+    }
+    grid.n[k] = static_cast<std::size_t>(count);
+    grid.spacing[k] = extent / (count - 1.0);
   }
   return grid;
 }

@@ -20,10 +20,11 @@ struct Grid {
 };
 
 /// A grid covering the points with spacing ≤ θ_k / points_per_theta on each axis (fewer nodes
-/// where θ exceeds the extent); throws InputError naming `what` if it would exceed max_nodes or
-/// the kernel is white along one axis but not the others.
+/// where θ exceeds the extent, but two per axis with an extent); throws InputError naming `what`
+/// and the limit's key `max_key` if it would exceed max_nodes, or if the kernel is white along one
+/// axis but not the others.
 Grid grid_for(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel, double points_per_theta,
-              std::size_t max_nodes, const std::string& what);
+              std::size_t max_nodes, const std::string& what, const std::string& max_key);
 
 /// Trilinear weights of each point on its grid cell, and 1/σ_p with σ_p² = Σ_ab w_a w_b ρ(x_a − x_b) the
 /// variance of the interpolated value of a unit-variance grid field: g_p = (Σ_a w_a G_a) / σ_p.

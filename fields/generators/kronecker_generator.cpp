@@ -32,7 +32,7 @@ void KroneckerGenerator::prepare(std::span<const uq::Point3> points, const uq::C
     throw uq::InputError("", "generator 'kronecker' needs a separable kernel (squared_exponential); '" + kernel.name() +
                                  "' is not: use 'mlem', 'fft' or 'cholesky'");
   }
-  grid_ = grid_for(points, kernel, points_per_theta_, max_grid_nodes_, "generator 'kronecker'");
+  grid_ = grid_for(points, kernel, points_per_theta_, max_grid_nodes_, "generator 'kronecker'", "max_grid_nodes");
   double clipped = 0.0;
   for (int k = 0; k < 3; ++k) {
     const auto n = static_cast<Eigen::Index>(grid_.n[k]);

@@ -34,6 +34,34 @@ TEST_CASE("hard case: theta far larger than the domain gives a nearly constant f
   }
 }
 
+TEST_CASE("hard case: theta of 3e8 m and 1e-9 m on the grid generators: a constant field, or a refusal naming the key") {
+  // θ 3e10 × the extent: a grid of one node per axis once gave an infinite spacing and every
+  // sample failed ("non-finite Gaussian value"); it has the two end nodes now.
+  const auto points = test::jittered_points(4, 4, 4, 0.01);
+  for (const char* name : {"kronecker", "fft"}) {
+    CAPTURE(name);
+    auto gen = test::generator({{"type", name}});
+    uq::FieldReport report;
+    gen->prepare(points, *test::kernel({{"type", "squared_exponential"}, {"theta", 3e8}}), report);
+    const auto m = test::realize_moments(*gen, points.size(), 400);
+    CHECK(m.cov.allFinite());
+    CHECK(m.cov.minCoeff() > 0.99 * m.cov.maxCoeff());  // one number per realization
+    // θ = 1e-9 m over 3 cm: 1.8e8 nodes per axis; refused with the node count as counted (not an
+    // overflowed integer) and the generator's own key.
+    auto tiny = test::generator({{"type", name}});
+    const std::string key = std::string(name) == "fft" ? "max_embedding_nodes" : "max_grid_nodes";
+    try {
+      tiny->prepare(points, *test::kernel({{"type", "squared_exponential"}, {"theta", 1e-9}}), report);
+      FAIL("accepted");
+    } catch (const uq::InputError& e) {
+      const std::string what = e.what();
+      CAPTURE(what);
+      CHECK(what.find("exceeds " + key) != std::string::npos);
+      CHECK(what.find('-') == std::string::npos);  // no negative count
+    }
+  }
+}
+
 TEST_CASE("hard case: a circulant embedding that cannot be made non-negative is refused, naming the alternatives") {
   // A fine grid (2 cm cube at θ/20 spacing of θ = 1 m would need an embedding of ~6θ per axis).
   const auto points = test::jittered_points(4, 4, 4, 0.25);
