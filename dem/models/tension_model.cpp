@@ -58,13 +58,7 @@ uq::ComponentInfo TensionModel::info() {
   declare_output_and_thread_params(d);
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_specimen_params(p, path, study, diag);
-    const auto r = p.at("modulus_stress_range").get<std::vector<double>>();
-    if (r.size() != 2 || !(r[0] >= 0 && r[0] < r[1] && r[1] <= 1)) {
-      diag.error(uq::pointer_append(path, "modulus_stress_range"), "must be [lower, upper] with 0 <= lower < upper <= 1");
-    }
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
-      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
-    }
+    check_curve_params(p, path, diag);
   });
   info.outputs = {
       {"tensile_strength", uq::OutputKind::scalar, "Pa", "the peak tensile stress: platen force / the sample's cross-section"},
