@@ -7,26 +7,36 @@
 
 namespace rdea::dem {
 
+Box surface_extent(const Particles& p) {
+  Box b{Vec3::Constant(std::numeric_limits<double>::infinity()), Vec3::Constant(-std::numeric_limits<double>::infinity())};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    b.lo = b.lo.cwiseMin(p.x[i] - Vec3::Constant(p.radius[i]));
+    b.hi = b.hi.cwiseMax(p.x[i] + Vec3::Constant(p.radius[i]));
+  }
+  return b;
+}
+
+std::vector<double> wall_stiffness(const Particles& p, double radius_multiplier) {
+  std::vector<double> k(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double R = radius_multiplier * p.radius[i];
+    k[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
+  }
+  return k;
+}
+
 Platens::Platens(const Particles& p, const PlatenOptions& options, double radius_multiplier) : opt_(options) {
   if (!std::isfinite(opt_.strain_rate) || opt_.strain_rate == 0.0) {
     throw std::invalid_argument("platen strain rate must be finite and non-zero (negative: the platens move apart)");
   }
   const std::size_t n = p.size();
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  Vec3 hi = -lo;
-  for (std::size_t i = 0; i < n; ++i) {
-    lo = lo.cwiseMin(p.x[i] - Vec3::Constant(p.radius[i]));
-    hi = hi.cwiseMax(p.x[i] + Vec3::Constant(p.radius[i]));
-  }
+  const Box extent = surface_extent(p);
+  const Vec3 lo = extent.lo, hi = extent.hi;
   s_.z_bottom = lo.z();
   s_.z_top = hi.z();
   s_.height0 = hi.z() - lo.z();
   s_.area = (hi.x() - lo.x()) * (hi.y() - lo.y());
-  k_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double R = radius_multiplier * p.radius[i];
-    k_[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
-  }
+  k_ = wall_stiffness(p, radius_multiplier);
   if (opt_.glue_band > 0.0) {
     is_glued_.assign(n, 0);
     for (std::uint32_t i = 0; i < n; ++i) {

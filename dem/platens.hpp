@@ -8,10 +8,17 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/cell_list.hpp"
 #include "dem/particles.hpp"
 #include "dem/types.hpp"
 
 namespace rdea::dem {
+
+/// The particles' extent with their radii: where rigid walls touching the specimen start [m].
+Box surface_extent(const Particles& p);
+/// Each particle's normal spring against a rigid wall, π E R² / r with R = radius_multiplier × r:
+/// the wall is the particle's mirror image, so the whole spring is the particle's half [N/m].
+std::vector<double> wall_stiffness(const Particles& p, double radius_multiplier);
 
 struct PlatenOptions {
   bool enabled = false;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <numbers>
+
+#include "dem/platens.hpp"  // surface_extent, wall_stiffness
 
 namespace rdea::dem {
 
@@ -13,20 +13,9 @@ constexpr int axis_of(int k) { return k / 2; }
 constexpr double inward(int k) { return k % 2 == 0 ? 1.0 : -1.0; }
 }  // namespace
 
-SideWalls::SideWalls(const Particles& p, double radius_multiplier) {
-  const std::size_t n = p.size();
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
-  Vec3 hi = -lo;
-  for (std::size_t i = 0; i < n; ++i) {
-    lo = lo.cwiseMin(p.x[i] - Vec3::Constant(p.radius[i]));
-    hi = hi.cwiseMax(p.x[i] + Vec3::Constant(p.radius[i]));
-  }
-  s_.position = {lo.x(), hi.x(), lo.y(), hi.y()};
-  k_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double R = radius_multiplier * p.radius[i];
-    k_[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
-  }
+SideWalls::SideWalls(const Particles& p, double radius_multiplier) : k_(wall_stiffness(p, radius_multiplier)) {
+  const Box extent = surface_extent(p);
+  s_.position = {extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y()};
 }
 
 void SideWalls::move(double dt) {
