@@ -262,6 +262,20 @@ TEST_CASE("faults: a second rdea run on a directory being written is refused by 
   CHECK(same_bits(outputs_of(dir / "busy"), outputs_of(dir / "reference")));
 }
 
+namespace {
+/// The partial_sums curves of a study's results.h5, all samples in a row.
+std::vector<double> curves_of(const fs::path& study_dir) {
+  uq::Hdf5File f(study_dir / "results.h5", uq::Hdf5File::Mode::read_only);
+  return f.read_doubles("/series/partial_sums/values");
+}
+/// Samples the journal records as started more than once.
+std::size_t reruns_in(const fs::path& journal) {
+  std::size_t n = 0;
+  for (const auto& r : uq::Journal::read(journal).records) n += r.evaluations > 1 ? 1 : 0;
+  return n;
+}
+}  // namespace
+
 TEST_CASE("faults: a deleted or truncated series.bin reruns exactly the samples whose curves it lost") {
   // Curves live in series.bin (the journal names where); a sample whose curve is gone becomes
   // pending again on --resume and reruns — its outputs are reproducible, so the results equal
@@ -270,10 +284,7 @@ TEST_CASE("faults: a deleted or truncated series.bin reruns exactly the samples 
   const auto study = write_study(dir, "study", 40, 0.0);
   REQUIRE(finish(start(run_args(study, false), dir / "first.log")) == 0);
   const auto expected = outputs_of(dir / "study");
-  const auto curves = [&] {
-    uq::Hdf5File f(dir / "study" / "results.h5", uq::Hdf5File::Mode::read_only);
-    return f.read_doubles("/series/partial_sums/values");
-  };
+  const auto curves = [&] { return curves_of(dir / "study"); };
   const auto expected_curves = curves();
   const auto bin = dir / "study" / "series.bin";
   for (const bool remove : {false, true}) {
@@ -286,9 +297,7 @@ TEST_CASE("faults: a deleted or truncated series.bin reruns exactly the samples 
     REQUIRE(finish(start(run_args(study, true), dir / "resume.log")) == 0);
     CHECK(same_bits(outputs_of(dir / "study"), expected));
     CHECK(same_bits(curves(), expected_curves));
-    std::size_t reruns = 0;
-    for (const auto& r : uq::Journal::read(dir / "study" / "journal.jsonl").records) reruns += r.evaluations > 1 ? 1 : 0;
-    CHECK(reruns > 0);
+    CHECK(reruns_in(dir / "study" / "journal.jsonl") > 0);
   }
 }
 
@@ -301,17 +310,10 @@ TEST_CASE("faults: a digit changed in the journal or a byte flipped in series.bi
   const auto study = write_study(dir, "study", 30, 0.0);
   REQUIRE(finish(start(run_args(study, false), dir / "first.log")) == 0);
   const auto expected = outputs_of(dir / "study");
-  const auto curves = [&] {
-    uq::Hdf5File f(dir / "study" / "results.h5", uq::Hdf5File::Mode::read_only);
-    return f.read_doubles("/series/partial_sums/values");
-  };
+  const auto curves = [&] { return curves_of(dir / "study"); };
   const auto expected_curves = curves();
   const auto journal = dir / "study" / "journal.jsonl";
-  const auto reruns = [&] {
-    std::size_t n = 0;
-    for (const auto& r : uq::Journal::read(journal).records) n += r.evaluations > 1 ? 1 : 0;
-    return n;
-  };
+  const auto reruns = [&] { return reruns_in(journal); };
   {  // One digit of the 7th line's first output: 1 -> 2, or any other digit -> 1.
     std::string text = test::read_text(journal);
     std::size_t at = 0;
