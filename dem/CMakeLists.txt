@@ -3,7 +3,9 @@ rdea_add_library(dem
   SOURCES particles.cpp bonds.cpp bond_loops.cpp integration.cpp cpu_idle.cpp platens.cpp simulation.cpp reference_integrator.cpp
           packing.cpp locality.cpp vtk.cpp specimen.cpp experiment.cpp platen_loading.cpp break_log.cpp
           models/ucs_model.cpp models/ucs_recorder.cpp models/specimen_params.cpp models/modulus_fit.cpp models/tension_model.cpp
-          side_walls.cpp triaxial_loading.cpp models/triaxial_recorder.cpp models/triaxial_model.cpp register_components.cpp
+          side_walls.cpp triaxial_loading.cpp models/triaxial_recorder.cpp models/triaxial_model.cpp
+          plane_traction.cpp models/brazilian_geometry.cpp models/brazilian_recorder.cpp models/brazilian_model.cpp
+          register_components.cpp
   DEPS rdea::uq rdea::ode Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.
 # Contraction into fused multiply-adds only happens where the ISA has them: the AVX2 + FMA build

@@ -39,7 +39,9 @@ Platens::Platens(const Particles& p, const PlatenOptions& options, double radius
   k_ = wall_stiffness(p, radius_multiplier);
   if (opt_.glue_band > 0.0) {
     is_glued_.assign(n, 0);
+    const double x_mid = 0.5 * (lo.x() + hi.x());
     for (std::uint32_t i = 0; i < n; ++i) {
+      if (std::abs(p.x[i].x() - x_mid) > opt_.glue_halfwidth) continue;
       const double gap_bottom = p.x[i].z() - p.radius[i] - s_.z_bottom;
       const double gap_top = s_.z_top - p.x[i].z() - p.radius[i];
       if (gap_bottom <= opt_.glue_band) {

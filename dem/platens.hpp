@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "dem/cell_list.hpp"
@@ -28,6 +29,9 @@ struct PlatenOptions {
   /// platen spring is stress-free at their initial gap and pulls as well as pushes, so the load
   /// spreads over the whole glued layer (loading jaws; bonded end caps). 0: contact only.
   double glue_band = 0.0;
+  /// Only particles whose centre lies within this of the platens' mid-line x = x_mid (the middle of
+  /// the specimen's x extent) are glued: with a glue band, the jaws of a disc test [m].
+  double glue_halfwidth = std::numeric_limits<double>::infinity();
 };
 
 struct PlatenState {

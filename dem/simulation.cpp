@@ -705,7 +705,7 @@ void Simulation::finish_kick() const {
   }
 }
 
-void Simulation::check_finite() const {
+void Simulation::check_finite() {
   const std::size_t n = p_.size();
   const bool domain = (opt_.domain_hi.array() > opt_.domain_lo.array()).all();
   for (std::size_t i = 0; i < n; ++i) {
@@ -715,6 +715,19 @@ void Simulation::check_finite() const {
                              "); the time step is probably too large for this scene");
     }
     if (domain && ((p_.x[i].array() < opt_.domain_lo.array()).any() || (p_.x[i].array() > opt_.domain_hi.array()).any())) {
+      // A fragment a break shot away (one bond's energy moves a small particle at ~10 m/s) is
+      // slower than the elastic wave speed sqrt(E/rho); an instability is not. The fragment is
+      // stopped out there, where nothing touches it (a bonded partner follows and is stopped too).
+      const double volume = 4.0 / 3.0 * std::numbers::pi * std::pow(p_.radius[i], 3);
+      const double wave = std::sqrt(p_.young[i] * volume / p_.mass[i]);
+      if (p_.v[i].norm() < wave) {
+        ejected_energy_ += 0.5 * p_.mass[i] * p_.v[i].squaredNorm() +
+                           (opt_.rotation ? 0.5 * p_.inertia[i] * p_.w[i].squaredNorm() : 0.0);
+        ejected_ += p_.v[i].squaredNorm() > 0.0 ? 1 : 0;
+        p_.v[i].setZero();
+        p_.w[i].setZero();
+        continue;
+      }
       std::ostringstream m;
       m << at(i, p_.x[i]) << " left the domain [(" << opt_.domain_lo.x() << ", " << opt_.domain_lo.y() << ", "
         << opt_.domain_lo.z() << "), (" << opt_.domain_hi.x() << ", " << opt_.domain_hi.y() << ", " << opt_.domain_hi.z()
@@ -775,10 +788,11 @@ EnergyReport Simulation::energy() const {
   }
   e.contacts += platens_.energy() + walls_.energy();
   e.broken = broken_energy_;
+  e.ejected = ejected_energy_;
   e.platen_work = platens_.work();
   e.wall_work = walls_.work();
   const double now = e.kinetic + e.bonds + e.contacts + e.gravity;
-  e.residual = now + e.damping + e.friction + e.broken - initial_energy_ - e.platen_work - e.wall_work;
+  e.residual = now + e.damping + e.friction + e.broken + e.ejected - initial_energy_ - e.platen_work - e.wall_work;
   const double scale = std::max({std::abs(e.platen_work) + std::abs(e.wall_work), std::abs(initial_energy_), std::abs(now),
                                  std::numeric_limits<double>::min()});
   e.relative_residual = std::abs(e.residual) / scale;

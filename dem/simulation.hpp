@@ -62,8 +62,10 @@ struct SceneOptions {
   bool adapt_threads = false;
   bool log_breaks = true;       ///< keep a BreakEvent per broken bond
   int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
-  /// With hi > lo: a particle whose centre leaves this box [m] stops the run (NumericalFailure)
-  /// at the next check — fragments do not fly that far in a stable run, an instability does.
+  /// With hi > lo: a particle whose centre leaves this box [m] faster than its elastic wave speed
+  /// √(E/ρ) stops the run (NumericalFailure) at the next check — an instability; a slower one is
+  /// a fragment a break shot away: it is stopped where it is, its kinetic energy booked as
+  /// EnergyReport::ejected.
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
   bool profile = false;         ///< time each phase of the step (bench/dem_bench)
 };
@@ -100,6 +102,7 @@ struct EnergyReport {
   double damping = 0.0;       ///< dissipated by damping so far [J]
   double friction = 0.0;      ///< dissipated by contact slip (and shear released at separation) [J]
   double broken = 0.0;        ///< elastic energy released by bond breakage [J]
+  double ejected = 0.0;       ///< kinetic energy of fragments stopped outside the domain [J]
   double platen_work = 0.0;   ///< work done by the platens on the particles [J]
   double wall_work = 0.0;     ///< work done by the side walls on the particles [J]
   double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen and wall work [J]
@@ -198,6 +201,8 @@ class Simulation {
   [[nodiscard]] const SceneOptions& options() const { return opt_; }
   /// Particles glued to the platens (PlatenOptions::glue_band).
   [[nodiscard]] std::size_t glued_particles() const { return platens_.glued(); }
+  /// Times a moving fragment particle was stopped outside the domain so far (SceneOptions::domain_lo).
+  [[nodiscard]] std::size_t ejected_particles() const { return ejected_; }
   /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
   void set_strain_rate(double rate) {
     opt_.platens.strain_rate = rate;
@@ -259,7 +264,7 @@ class Simulation {
   void partial_update();
   /// Contact → particle end lists and per-contact buffers for the current contacts_.
   void index_contacts();
-  void check_finite() const;
+  void check_finite();
   void advance();  // the step itself
   /// Gravity, damping and the second half kick of the last step, if still pending (the next
   /// step fuses them into its first kick; readers of velocities call this first).
@@ -290,6 +295,8 @@ class Simulation {
   std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending bonds
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
+  double ejected_energy_ = 0.0;  // kinetic energy of the particles stopped outside the domain [J]
+  std::size_t ejected_ = 0;
   // Pairs whose bond broke since the last neighbour build: contacts at once, handled serially
   // until the next rebuild merges them into the sorted list (no rebuild per breakage).
   std::vector<Contact> fresh_;

@@ -48,6 +48,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/experiment_seam_test.cpp
   verification/tension_test.cpp
   verification/triaxial_test.cpp
+  verification/brazilian_test.cpp
   verification/strength_envelope_test.cpp
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp

@@ -141,17 +141,47 @@ TEST_CASE("trouble: an energy balance above max_energy_residual fails the realiz
   }
 }
 
-TEST_CASE("trouble: a particle leaving the domain stops the scene with the particle named") {
+TEST_CASE("trouble: a particle leaving the domain faster than the elastic wave stops the scene with the particle named") {
   auto pair = test::bonded_pair(dem::Vec3::UnitX());
   auto o = test::bonded_only(true);
   o.domain_lo = dem::Vec3::Constant(-0.01);
   o.domain_hi = dem::Vec3::Constant(0.01);
   o.check_interval = 10;
   dem::Simulation sim(pair.particles, pair.bonds, o);
-  sim.particles().v[1] = dem::Vec3(0, 0, 500.0);  // breaks its bond at once and flies off
+  // sqrt(E/rho) = sqrt(3.1e9 / 2650) = 1082 m/s: 5000 m/s is no fragment a break could throw.
+  sim.particles().v[1] = dem::Vec3(0, 0, 5000.0);  // breaks its bond at once and flies off
   CHECK_THROWS_WITH_AS(sim.run(100000), doctest::Contains("particle 1 at"), dem::NumericalFailure);
   CHECK(sim.particles().x[1].z() > 0.01);
   CHECK(sim.steps() < 100000);
+}
+
+TEST_CASE("fragments: a particle shot out of the domain below the wave speed is stopped there, its energy booked") {
+  auto pair = test::bonded_pair(dem::Vec3::UnitX());
+  auto o = test::bonded_only(true);
+  o.domain_lo = dem::Vec3::Constant(-0.01);
+  o.domain_hi = dem::Vec3::Constant(0.01);
+  o.check_interval = 10;
+  dem::Simulation sim(pair.particles, pair.bonds, o);
+  sim.set_time_step(0.2 * sim.critical_time_step());
+  sim.particles().v[1] = dem::Vec3(0, 0, 50.0);  // breaks its bond at once
+  while (sim.particles().x[1].z() < 0.009) sim.run(10);  // the bond broke long ago; still inside
+  REQUIRE(sim.bonds().n_broken == 1);
+  REQUIRE(sim.ejected_particles() == 0);
+  const dem::EnergyReport before = sim.energy();
+  const double carried = 0.5 * sim.particles().mass[1] * sim.particles().v[1].squaredNorm() +
+                         0.5 * sim.particles().inertia[1] * sim.particles().w[1].squaredNorm();
+  sim.run(20000);  // 1 mm at ~50 m/s takes ~2e-5 s, far fewer steps
+  CHECK(sim.ejected_particles() == 1);
+  const dem::Vec3 stopped = sim.particles().x[1];
+  CHECK(stopped.z() > 0.01);
+  CHECK(stopped.z() < 0.01 + 10 * 50.0 * sim.time_step() * 1.01);  // at the first check past the boundary
+  CHECK(sim.particles().v[1].norm() == 0.0);
+  sim.run(1000);
+  CHECK(sim.particles().x[1] == stopped);  // nothing acts on it out there
+  // What it carried out is booked as ejected: the energy balance is the same as before.
+  const dem::EnergyReport e = sim.energy();
+  CHECK(e.ejected == doctest::Approx(carried).epsilon(1e-12));
+  CHECK(e.residual == doctest::Approx(before.residual).epsilon(1e-9));
 }
 
 TEST_CASE("trouble: degenerate packings — coincident or deeply overlapping spheres are refused, an unbonded sphere is simulated") {

@@ -1,0 +1,225 @@
+#include "dem/models/brazilian_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <numeric>
+
+#include "dem/models/brazilian_geometry.hpp"
+#include "dem/platen_loading.hpp"
+#include "dem/vtk.hpp"
+
+namespace rdea::dem {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kCentreBand = 0.5;  // the hoop stress is measured over the central half of the loaded diameter
+
+double degrees(double rad) { return rad * 180.0 / std::numbers::pi; }
+
+Packing disc_packing(const json& p) {
+  const double trim = p.at("rim_trim").get<double>();
+  const double aspect =
+      p.at("packing_file").is_null()
+          ? disc_box_aspect(p.at("particles").get<std::size_t>(), p.at("radius_min").get<double>(),
+                            p.at("radius_max").get<double>(), p.at("porosity").get<double>(),
+                            p.at("thickness_ratio").get<double>(), trim)
+          : 1.0;
+  return cut_disc(make_packing(p, aspect), trim);
+}
+
+}  // namespace
+
+uq::ComponentInfo BrazilianModel::info() {
+  uq::ComponentInfo info;
+  info.kind = uq::Kind::model;
+  info.name = "dem.brazilian";
+  info.summary =
+      "Brazilian test: a disc cut from a bonded sphere packing, compressed across a diameter between platens (flat or "
+      "with curved jaws), with random-field micro-properties: tensile strength 2F/(pi D t), the hoop stress across the "
+      "centre against Hondros' solution, and the fracture pattern.";
+  auto& d = info.params;
+  declare_packing_params(d, "Number of spheres of the generated box the disc is cut from (the disc keeps about "
+                            "pi/4 of them; ignored with packing_file, whose box's x-y square the disc is cut from, "
+                            "axis along its z).", false);
+  d.add("thickness_ratio", uq::ParamType::number).with_unit("1").above(0).at_most(2).with_default(0.5)
+      .with_doc("Disc thickness / diameter (ISRM: about 0.5) of a generated packing: the box is generated with the "
+                "aspect that gives it after rim_trim (to about 1 %: the drawn radii; the outputs' diagnostics give "
+                "the disc's own D and t).");
+  d.add("rim_trim", uq::ParamType::number).with_unit("1").at_least(0).with_default(4.0)
+      .with_doc("The disc's rim lies rim_trim x the largest radius inside the box's side walls: the layers next to "
+                "a generated box's walls are looser (as dem.tension's end_trim), and the jaws load the disc where it "
+                "touches them.");
+  d.add("jaw_arc", uq::ParamType::number).with_unit("deg").at_least(15).at_most(60).with_default(20.0)
+      .with_doc("Contact arc 2 alpha of curved loading jaws of the disc's own radius: the rim particles within it "
+                "are glued to the platens (stress-free at their initial gap, frictionless). Not below 15: flat or "
+                "narrow frictionless jaws cannot hold the disc against turning about its axis (10 degrees softened "
+                "without a bond breaking at a tenth of the strength).");
+  declare_material_params(d);
+  d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
+      .with_doc("Diametral strain rate: the platens close at strain_rate x D.");
+  d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(1e-4)
+      .with_doc("Diametral strain over which the platen speed ramps up from zero (glued jaws take the disc from the "
+                "first step; a sudden start rings it).");
+  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
+      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
+                "elastic wave transit (as dem.ucs).");
+  declare_time_step_params(d);
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.5)
+      .with_doc("Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain).");
+  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
+      .with_doc("Stop at this diametral strain at the latest.");
+  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
+      .with_doc("Spacing of the output grid of diametral strain.");
+  declare_energy_param(d);
+  d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
+      .with_doc("A realization whose platens strain the disc by more than this during one elastic wave transit (D / "
+                "the wave speed) fails: its loading is dynamic.");
+  declare_output_and_thread_params(d);
+  d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
+    check_specimen_params(p, path, study, diag);
+    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
+      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
+    }
+  });
+  info.outputs = {
+      {"tensile_strength", uq::OutputKind::scalar, "Pa", "2 F / (pi D t) at the peak platen force F"},
+      {"peak_force", uq::OutputKind::scalar, "N", "the peak platen force"},
+      {"strain_at_peak", uq::OutputKind::scalar, "1", "diametral strain (platen closure / D) at the peak"},
+      {"centre_stress_ratio", uq::OutputKind::scalar, "1",
+       "hoop stress measured across the central half of the loaded diameter (bond and contact forces crossing it) / "
+       "2F/(pi D t), where the rising branch first reaches half the peak"},
+      {"hondros_ratio", uq::OutputKind::scalar, "1",
+       "the same ratio in Hondros' elastic solution for the jaw arc (1 for point loads)"},
+      {"split_share", uq::OutputKind::scalar, "1",
+       "share of the broken bonds within 0.1 D of the loaded diameter's plane (a valid test splits there)"},
+      {"jaw_break_share", uq::OutputKind::scalar, "1", "share of the broken bonds within 0.15 D of a loading point (crushing)"},
+      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
+      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
+      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
+      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
+      {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / platen work at the end"},
+      {"stop_strain", uq::OutputKind::scalar, "1", "diametral strain when the run stopped"},
+      {"stress", uq::OutputKind::series, "Pa", "2F/(pi D t) at diametral strains 0, strain_step, ... up to the stop"},
+      {"centre_stress", uq::OutputKind::series, "Pa", "the measured hoop stress across the centre on the same grid"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+  };
+  for (auto& spec : break_log_outputs("diametral strain")) info.outputs.push_back(std::move(spec));
+  return info;
+}
+
+BrazilianModel::BrazilianModel(const uq::BuildContext& context)
+    : uq::Model(info().outputs), packing_(disc_packing(context.params)), config_(context) {
+  const json& p = context.params;
+  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
+  double r_max = 0.0;
+  Box extent{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
+  for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
+    r_max = std::max(r_max, packing_.radius[i]);
+    extent.lo = extent.lo.cwiseMin(packing_.centre[i] - Vec3::Constant(packing_.radius[i]));
+    extent.hi = extent.hi.cwiseMax(packing_.centre[i] + Vec3::Constant(packing_.radius[i]));
+  }
+  disc_ = {0.5 * (packing_.box.lo.x() + packing_.box.hi.x()), 0.5 * (packing_.box.lo.z() + packing_.box.hi.z()),
+           extent.size().z(), extent.size().y()};
+  scene_ = config_.scene;
+  scene_.platens.enabled = true;
+  const double rate = p.at("strain_rate").get<double>();
+  scene_.platens.strain_rate = rate;
+  ramp_strain_ = p.at("ramp_strain").get<double>();
+  scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / rate : 0.0;
+  jaw_alpha_ = 0.5 * p.at("jaw_arc").get<double>() * std::numbers::pi / 180.0;
+  if (jaw_alpha_ > 0.0) {
+    // A jaw of the disc's radius R touches the rim within α of the loaded point, where the rim lies
+    // R(1 − cos α) below the platen; the particles of the outer layer lie up to r_max deeper.
+    const double R = 0.5 * disc_.diameter;
+    scene_.platens.glue_band = R * (1.0 - std::cos(jaw_alpha_)) + r_max;
+    scene_.platens.glue_halfwidth = R * std::sin(jaw_alpha_);
+  }
+  // A bonded particle two diameters off the disc is an instability, an unbonded one an ejected
+  // fragment (Simulation::check_finite); the thin axis gets the same room.
+  scene_.domain_lo = packing_.box.lo - Vec3::Constant(2.0 * disc_.diameter);
+  scene_.domain_hi = packing_.box.hi + Vec3::Constant(2.0 * disc_.diameter);
+  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
+  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
+  stop_fraction_ = p.at("stop_fraction").get<double>();
+  max_strain_ = p.at("max_strain").get<double>();
+  strain_step_ = p.at("strain_step").get<double>();
+}
+
+void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
+  Simulation sim = config_.specimen(packing_, input, scene_);
+  if (jaw_alpha_ > 0.0 && sim.glued_particles() < 2) {
+    throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.glued_particles()) +
+                             " particles: widen the arc or use more particles");
+  }
+  PlatenLoadingSpec loading;
+  loading.strain_rate = scene_.platens.strain_rate;
+  loading.ramp_time = scene_.platens.ramp_time;
+  loading.elastic_rate_factor = elastic_rate_factor_;
+  loading.max_strain_per_transit = max_strain_per_transit_;
+  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  const Particles& P = sim.particles();
+  // No stop within the first 10 grid points (the first contacts of flat platens chatter).
+  BrazilianRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3},
+                        disc_, kCentreBand);
+  const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) / protocol.base_rate() /
+                                                    sim.time_step());
+  run_test(sim, protocol, rec, max_steps, "max_strain");
+  const double residual = checked_energy_residual(sim, config_.max_energy_residual);
+
+  const std::vector<double> nominal = rec.nominal(sim);
+  const double scale = rec.nominal_per_platen_stress(sim);
+  const double peak = rec.curves().peak() * scale;
+  const auto half = std::find_if(nominal.begin(), nominal.end(), [&](double s) { return s >= 0.5 * peak; });
+  const auto k = static_cast<std::size_t>(half - nominal.begin());
+  out.set("tensile_strength", peak);
+  out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
+  out.set("strain_at_peak", rec.curves().peak_strain());
+  out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
+  out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
+  BreakLog& broken = rec.curves().breaks();
+  const double D = disc_.diameter, R = 0.5 * D;
+  std::size_t split = 0, jaws = 0;
+  for (std::size_t b = 0; b < broken.x.size(); ++b) {
+    const double dx = broken.x[b] - disc_.x_centre, dz = std::abs(broken.z[b] - disc_.z_centre) - R;
+    split += std::abs(dx) < 0.1 * D ? 1 : 0;
+    jaws += std::hypot(dx, dz) < 0.15 * D ? 1 : 0;
+  }
+  const double n_breaks = std::max<double>(1.0, static_cast<double>(broken.x.size()));
+  out.set("split_share", static_cast<double>(split) / n_breaks);
+  out.set("jaw_break_share", static_cast<double>(jaws) / n_breaks);
+  const std::size_t n = P.size();
+  const Fragments frag = fragments(n, sim.bonds());
+  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
+  out.set("fragments", static_cast<double>(frag.count));
+  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
+  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
+  out.set("energy_residual", residual);
+  out.set("stop_strain", sim.platens().strain());
+  out.set_series("stress", nominal);
+  out.set_series("centre_stress", rec.centre_stress());
+  out.set_series("damage", rec.curves().damage());
+  if (config_.vtk_dir) {
+    std::filesystem::create_directories(*config_.vtk_dir);
+    const std::string stem = *config_.vtk_dir + "/sample_" + std::to_string(input.index);
+    write_particles_vtu(stem + "_particles.vtu", P, {});
+    write_bonds_vtu(stem + "_broken_bonds.vtu", P, sim.bonds(), true);
+  }
+  write_break_log(broken, out);
+  out.diagnostic("diameter", D);
+  out.diagnostic("thickness", disc_.thickness);
+  out.diagnostic("jaw_arc_deg", degrees(2.0 * jaw_alpha_));
+  out.diagnostic("jaw_particles", static_cast<double>(sim.glued_particles()));
+  out.diagnostic("ejected_particles", static_cast<double>(sim.ejected_particles()));
+  out.diagnostic("particles", static_cast<double>(n));
+  out.diagnostic("strain_per_transit", protocol.strain_per_transit());
+  out.diagnostic("time_step", sim.time_step());
+  out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
+  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "dem/models/brazilian_recorder.hpp"
+#include "dem/models/specimen_params.hpp"
+#include "uq/model.hpp"
+#include "uq/registry.hpp"
+
+namespace rdea::dem {
+
+/// `dem.brazilian`: the Brazilian (diametral compression) test of a disc cut from a packing
+/// (brazilian_geometry.hpp), loaded across a diameter by the platens, flat or with curved jaws
+/// (the particles of the rim within the jaw arc glued to them); tensile strength 2F/(πDt) at the
+/// peak force, the hoop stress measured across the centre against Hondros' solution, the fracture
+/// pattern, with the same material, fields and conventions as dem.ucs (specimen_params.hpp).
+/// docs/theory.md ("Brazilian test").
+class BrazilianModel final : public uq::Model {
+ public:
+  explicit BrazilianModel(const uq::BuildContext& context);
+  static uq::ComponentInfo info();
+
+  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
+  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
+
+ protected:
+  void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
+
+ private:
+  Packing packing_;  ///< the disc, axis along y
+  std::vector<uq::Point3> points_;
+  SpecimenConfig config_;
+  SceneOptions scene_;  ///< config_'s, with the platens (and jaws)
+  DiscShape disc_;
+  double jaw_alpha_;  ///< half the jaw arc [rad]
+  double elastic_rate_factor_, max_strain_per_transit_, ramp_strain_;
+  double stop_fraction_, max_strain_, strain_step_;
+};
+
+}  // namespace rdea::dem
