@@ -112,13 +112,13 @@ def sweep_figures(f, out):
     return files
 
 
-def tension_figures(f, model, done, out, name):
-    """dem.tension: stress against extension for every realization with the 5th, 50th and 95th
-    percentile of the tensile strength drawn bold, and the broken bonds of the median realization
-    in the x-z plane coloured by the extension at which they broke (the fracture pattern)."""
+def curves_and_fracture(f, model, done, out, name, strength_key, load, stress_label, figure):
+    """Stress against the load measure for every realization with the 5th, 50th and 95th
+    percentile of the strength drawn bold, and the broken bonds of the median realization in the
+    x-z plane coloured by the load at which they broke (the fracture pattern)."""
     step = model.get("strain_step", 1e-5)
     stress, lengths = f["series/stress/values"][()], f["series/stress/length"][()]
-    strength = f["outputs/tensile_strength"][()]
+    strength = f["outputs"][strength_key][()]
     rows = np.flatnonzero(done)
     if rows.size == 0:
         return []
@@ -130,8 +130,12 @@ def tension_figures(f, model, done, out, name):
     for q, i in marked.items():
         ax[0].plot(np.arange(lengths[i]) * step * 100, stress[i, : lengths[i]] / 1e6, "-", lw=1.6,
                    label=f"{q}th percentile of strength: {strength[i] / 1e6:.2f} MPa")
-    ax[0].set_xlabel("axial extension [%]")
-    ax[0].set_ylabel("tensile stress [MPa]")
+    if "centre_stress" in f["series"]:  # dem.brazilian: the hoop stress the centre carried
+        i = marked[50]
+        ax[0].plot(np.arange(lengths[i]) * step * 100, f["series/centre_stress/values"][i, : lengths[i]] / 1e6, "k--",
+                   lw=1.0, label="median: hoop stress measured across the centre")
+    ax[0].set_xlabel(f"{load} [%]")
+    ax[0].set_ylabel(stress_label)
     ax[0].set_title(f"{name}: {int(done.sum())} realizations")
     ax[0].legend(fontsize=8)
     i = marked[50]
@@ -143,8 +147,21 @@ def tension_figures(f, model, done, out, name):
     ax[1].set_xlabel("x [mm]")
     ax[1].set_ylabel("z [mm]")
     ax[1].set_title(f"broken bonds of the median realization ({n})")
-    fig.colorbar(sc, ax=ax[1], label="extension at the break [%]")
-    return [save(fig, out, "tension_curves_and_fracture")]
+    fig.colorbar(sc, ax=ax[1], label=f"{load} at the break [%]")
+    return [save(fig, out, figure)]
+
+
+def tension_figures(f, model, done, out, name):
+    """dem.tension: the curves and the fracture pattern (curves_and_fracture)."""
+    return curves_and_fracture(f, model, done, out, name, "tensile_strength", "axial extension", "tensile stress [MPa]",
+                               "tension_curves_and_fracture")
+
+
+def brazilian_figures(f, model, done, out, name):
+    """dem.brazilian: 2F/(pi D t) against the diametral strain, the median's measured centre hoop
+    stress, and the fracture pattern in the disc's plane (curves_and_fracture)."""
+    return curves_and_fracture(f, model, done, out, name, "tensile_strength", "diametral strain",
+                               "2F / (pi D t) [MPa]", "brazilian_curves_and_fracture")
 
 
 def main(directory):
@@ -210,10 +227,12 @@ def main(directory):
 
         if model.get("type") == "dem.tension":
             written += tension_figures(f, model, done, out, name)
+        if model.get("type") == "dem.brazilian":
+            written += brazilian_figures(f, model, done, out, name)
         if model.get("type") == "dem.triaxial":
             written += plot_triaxial.study_figures(f, model, done, out, name)
         for series in f["series"]:
-            if model.get("type") in ("fields.probe", "dem.ucs", "dem.tension", "dem.triaxial"):
+            if model.get("type") in ("fields.probe", "dem.ucs", "dem.tension", "dem.triaxial", "dem.brazilian"):
                 continue  # drawn as slices above, or by plot_ucs below (curves against strain, sections)
             values = f["series"][series]["values"][()]
             lengths = f["series"][series]["length"][()]

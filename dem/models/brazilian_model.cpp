@@ -53,11 +53,12 @@ uq::ComponentInfo BrazilianModel::info() {
       .with_doc("The disc's rim lies rim_trim x the largest radius inside the box's side walls: the layers next to "
                 "a generated box's walls are looser (as dem.tension's end_trim), and the jaws load the disc where it "
                 "touches them.");
-  d.add("jaw_arc", uq::ParamType::number).with_unit("deg").at_least(15).at_most(60).with_default(20.0)
+  d.add("jaw_arc", uq::ParamType::number).with_unit("deg").at_least(15).at_most(60).with_default(40.0)
       .with_doc("Contact arc 2 alpha of curved loading jaws of the disc's own radius: the rim particles within it "
                 "are glued to the platens (stress-free at their initial gap, frictionless). Not below 15: flat or "
                 "narrow frictionless jaws cannot hold the disc against turning about its axis (10 degrees softened "
-                "without a bond breaking at a tenth of the strength).");
+                "without a bond breaking at a tenth of the strength). The default 40: on the paper's material "
+                "narrower jaws crush the disc under them first (docs/validation.md).");
   declare_material_params(d);
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
       .with_doc("Diametral strain rate: the platens close at strain_rate x D.");
@@ -68,8 +69,10 @@ uq::ComponentInfo BrazilianModel::info() {
       .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
                 "elastic wave transit (as dem.ucs).");
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.5)
-      .with_doc("Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain).");
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.8)
+      .with_doc("Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain): the "
+                "first sharp drop is the disc's primary fracture, and a small disc loaded on reloads its halves to a "
+                "second, higher peak (a 2,500-particle box: 2.65 MPa, a drop to 2.00, then 2.85).");
   d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
       .with_doc("Stop at this diametral strain at the latest.");
   d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
@@ -92,11 +95,16 @@ uq::ComponentInfo BrazilianModel::info() {
       {"centre_stress_ratio", uq::OutputKind::scalar, "1",
        "hoop stress measured across the central half of the loaded diameter (bond and contact forces crossing it) / "
        "2F/(pi D t), where the rising branch first reaches half the peak"},
+      {"centre_stress_at_peak", uq::OutputKind::scalar, "Pa",
+       "the measured hoop stress across the central half of the loaded diameter at the peak: the tension the centre "
+       "actually carried when the disc failed"},
       {"hondros_ratio", uq::OutputKind::scalar, "1",
        "the same ratio in Hondros' elastic solution for the jaw arc (1 for point loads)"},
-      {"split_share", uq::OutputKind::scalar, "1",
-       "share of the broken bonds within 0.1 D of the loaded diameter's plane (a valid test splits there)"},
-      {"jaw_break_share", uq::OutputKind::scalar, "1", "share of the broken bonds within 0.15 D of a loading point (crushing)"},
+      {"centre_break_share", uq::OutputKind::scalar, "1",
+       "share of the broken bonds in the centre of the disc, within 0.1 D of the loaded diameter's plane and D/4 "
+       "of the centre: a valid test splits from there"},
+      {"jaw_break_share", uq::OutputKind::scalar, "1",
+       "share of the broken bonds within D/4 of a loading point: crushing or a wedge under a jaw"},
       {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
       {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
       {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
@@ -179,17 +187,19 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
   out.set("strain_at_peak", rec.curves().peak_strain());
   out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
+  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / strain_step_));
+  out.set("centre_stress_at_peak", rec.centre_stress()[std::min(at_peak, rec.centre_stress().size() - 1)]);
   out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
   BreakLog& broken = rec.curves().breaks();
   const double D = disc_.diameter, R = 0.5 * D;
-  std::size_t split = 0, jaws = 0;
+  std::size_t centre = 0, jaws = 0;
   for (std::size_t b = 0; b < broken.x.size(); ++b) {
-    const double dx = broken.x[b] - disc_.x_centre, dz = std::abs(broken.z[b] - disc_.z_centre) - R;
-    split += std::abs(dx) < 0.1 * D ? 1 : 0;
-    jaws += std::hypot(dx, dz) < 0.15 * D ? 1 : 0;
+    const double dx = broken.x[b] - disc_.x_centre, dz = broken.z[b] - disc_.z_centre;
+    centre += std::abs(dx) < 0.1 * D && std::abs(dz) < 0.25 * D ? 1 : 0;
+    jaws += std::hypot(dx, std::abs(dz) - R) < 0.25 * D ? 1 : 0;
   }
   const double n_breaks = std::max<double>(1.0, static_cast<double>(broken.x.size()));
-  out.set("split_share", static_cast<double>(split) / n_breaks);
+  out.set("centre_break_share", static_cast<double>(centre) / n_breaks);
   out.set("jaw_break_share", static_cast<double>(jaws) / n_breaks);
   const std::size_t n = P.size();
   const Fragments frag = fragments(n, sim.bonds());

@@ -116,3 +116,46 @@ TEST_CASE("the Brazilian disc: cut from its box with the thickness ratio asked, 
   // of the loaded diameter; a disc 11 particles across measured 0.944 against 0.926.
   CHECK(measured == doctest::Approx(dem::hondros_band_mean(R / D, alpha)).epsilon(0.06));
 }
+
+TEST_CASE("dem.brazilian: a study runs, its centre hoop stress is Hondros', its peak does not depend on a quasi-static rate") {
+  const auto dir = test::fresh_dir("dem-brazilian");
+  const auto study = [&](double rate, const std::string& name) {
+    return json{{"name", name},
+                {"seed", 5},
+                {"sampler", {{"type", "mc"}, {"samples", 1}}},
+                {"model", {{"type", "dem.brazilian"}, {"particles", 1500}, {"strain_rate", rate},
+                           {"cache_dir", (dir / "cache").string()}}},
+                {"execution", {{"threads", 1}}},
+                {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+  };
+  static const auto registry = app::make_registry();
+  const auto run = [&](const json& j) {
+    uq::Study s = uq::build_study(j, registry);
+    return uq::run_study(s, uq::RunOptions::quiet());
+  };
+  REQUIRE(run(study(1.0, "fast")).n_done == 1);
+  REQUIRE(run(study(0.5, "slow")).n_done == 1);
+  const auto read = [&](const std::string& name, const std::string& path) {
+    return uq::Hdf5File(dir / name / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles(path)[0];
+  };
+  const double fast = read("fast", "/outputs/tensile_strength"), slow = read("slow", "/outputs/tensile_strength");
+  CHECK(fast > 0.0);
+  CHECK(slow == doctest::Approx(fast).epsilon(0.02));
+  // The nominal 2F/(pi D t) against the peak force and the disc's own size.
+  const double D = read("fast", "/diagnostics/diameter"), t = read("fast", "/diagnostics/thickness");
+  CHECK(fast == doctest::Approx(2 * read("fast", "/outputs/peak_force") / (pi * D * t)).epsilon(1e-12));
+  CHECK(t / D == doctest::Approx(0.5).epsilon(0.05));
+  // Hondros for the default 40-degree jaws over the central half of the loaded diameter, from the study path.
+  CHECK(read("fast", "/outputs/hondros_ratio") == doctest::Approx(dem::hondros_band_mean(0.5, 20 * pi / 180)).epsilon(1e-12));
+  CHECK(read("fast", "/outputs/centre_stress_ratio") ==
+        doctest::Approx(read("fast", "/outputs/hondros_ratio")).epsilon(0.1));
+  CHECK(read("fast", "/outputs/energy_residual") < 0.01);
+  // Where it broke: the two zones are disjoint, so their shares add up to at most 1.
+  const double centre = read("fast", "/outputs/centre_break_share"), jaws = read("fast", "/outputs/jaw_break_share");
+  CHECK(centre >= 0.0);
+  CHECK(jaws >= 0.0);
+  CHECK(centre + jaws <= 1.0);
+  json bad = study(1.0, "bad");
+  bad["model"]["jaw_arc"] = 5.0;
+  CHECK_THROWS_WITH_AS(uq::build_study(bad, registry), doctest::Contains("/model/jaw_arc"), std::exception);
+}
