@@ -23,7 +23,7 @@ void BreakLog::absorb(const Simulation& sim, double load) {
   }
 }
 
-Fragments fragments(std::size_t n, const BondSet& bonds) {
+std::vector<std::uint32_t> fragment_labels(std::size_t n, const BondSet& bonds) {
   std::vector<std::uint32_t> parent(n);
   std::iota(parent.begin(), parent.end(), 0U);
   const auto find = [&](std::uint32_t a) {
@@ -35,12 +35,17 @@ Fragments fragments(std::size_t n, const BondSet& bonds) {
     const std::uint32_t a = find(bonds.constants[k].i), b = find(bonds.constants[k].j);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
+  for (std::uint32_t i = 0; i < n; ++i) parent[i] = find(i);
+  return parent;
+}
+
+Fragments fragments(std::size_t n, const BondSet& bonds) {
+  const std::vector<std::uint32_t> label = fragment_labels(n, bonds);
   std::vector<std::size_t> size(n, 0);
   Fragments f;
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t r = find(i);
-    if (size[r]++ == 0) ++f.count;
-    f.largest = std::max(f.largest, size[r]);
+    if (size[label[i]]++ == 0) ++f.count;
+    f.largest = std::max(f.largest, size[label[i]]);
   }
   return f;
 }

@@ -41,5 +41,7 @@ struct Fragments {
   std::size_t largest = 0;
 };
 Fragments fragments(std::size_t particles, const BondSet& bonds);
+/// Each particle's fragment: the smallest particle index of its cluster of intact bonds.
+std::vector<std::uint32_t> fragment_labels(std::size_t particles, const BondSet& bonds);
 
 }  // namespace rdea::dem

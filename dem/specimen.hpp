@@ -28,7 +28,7 @@ struct MaterialFields {
 /// pair bonded. `scene` takes the material's contact constants (ν, radius multiplier); with
 /// scene.threads 0 the scene uses `threads` and adapts between them and one (thread_tuner.hpp).
 /// The step is `time_step`, or `safety` × the scene's stability limit. Throws when the packing has
-/// no bonds (nothing would hold the specimen together).
+/// no bonds, or no chain of them joins its bottom and top layers (not a bonded solid).
 Simulation make_specimen(const Packing& packing, const Material& material, const MaterialFields& fields,
                          SceneOptions scene, unsigned threads, std::optional<double> time_step, double safety);
 

@@ -57,8 +57,8 @@ uq::ComponentInfo BrazilianModel::info() {
       .with_doc("Contact arc 2 alpha of curved loading jaws of the disc's own radius: the rim particles within it "
                 "are glued to the platens (stress-free at their initial gap, frictionless). Not below 15: flat or "
                 "narrow frictionless jaws cannot hold the disc against turning about its axis (10 degrees softened "
-                "without a bond breaking at a tenth of the strength). The default 40: on the paper's material "
-                "narrower jaws crush the disc under them first (docs/validation.md).");
+                "without a bond breaking at a tenth of the strength). The default 40: 20-degree jaws crush even a "
+                "material that splits at 40 (docs/validation.md \"Brazilian test\").");
   declare_material_params(d);
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
       .with_doc("Diametral strain rate: the platens close at strain_rate x D.");
@@ -105,6 +105,9 @@ uq::ComponentInfo BrazilianModel::info() {
        "of the centre: a valid test splits from there"},
       {"jaw_break_share", uq::OutputKind::scalar, "1",
        "share of the broken bonds within D/4 of a loading point: crushing or a wedge under a jaw"},
+      {"tensile_mode_share", uq::OutputKind::scalar, "1",
+       "share of the broken bonds whose largest criterion term is tension or bending (the bond's tensile fibre): "
+       "high in a tensile split, low in crushing and shear bands"},
       {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
       {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
       {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
@@ -192,8 +195,9 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
   BreakLog& broken = rec.curves().breaks();
   const double D = disc_.diameter, R = 0.5 * D;
-  std::size_t centre = 0, jaws = 0;
+  std::size_t centre = 0, jaws = 0, tensile = 0;
   for (std::size_t b = 0; b < broken.x.size(); ++b) {
+    tensile += broken.mode[b] == 0.0 || broken.mode[b] == 2.0 ? 1 : 0;
     const double dx = broken.x[b] - disc_.x_centre, dz = broken.z[b] - disc_.z_centre;
     centre += std::abs(dx) < 0.1 * D && std::abs(dz) < 0.25 * D ? 1 : 0;
     jaws += std::hypot(dx, std::abs(dz) - R) < 0.25 * D ? 1 : 0;
@@ -201,6 +205,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   const double n_breaks = std::max<double>(1.0, static_cast<double>(broken.x.size()));
   out.set("centre_break_share", static_cast<double>(centre) / n_breaks);
   out.set("jaw_break_share", static_cast<double>(jaws) / n_breaks);
+  out.set("tensile_mode_share", static_cast<double>(tensile) / n_breaks);
   const std::size_t n = P.size();
   const Fragments frag = fragments(n, sim.bonds());
   out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));

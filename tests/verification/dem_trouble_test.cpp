@@ -9,6 +9,7 @@
 
 #include "apps/components.hpp"
 #include "dem/packing.hpp"
+#include "dem/specimen.hpp"
 #include "tests/dem_support.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
@@ -182,6 +183,25 @@ TEST_CASE("fragments: a particle shot out of the domain below the wave speed is 
   const dem::EnergyReport e = sim.energy();
   CHECK(e.ejected == doctest::Approx(carried).epsilon(1e-12));
   CHECK(e.residual == doctest::Approx(before.residual).epsilon(1e-9));
+}
+
+TEST_CASE("trouble: a packing too loose to be a bonded solid fails with that reason, not with a number") {
+  // Porosity 0.90: spheres scattered with a few bonds between them (once: UCS 1.2 kPa and a
+  // negative E, exit 0). No chain of bonds joins the bottom and top layers, so the platens would
+  // load loose clusters.
+  const auto dir = test::fresh_dir("trouble-loose");
+  const uq::Evaluation e = evaluate(ucs_study(dir, {{"porosity", 0.90}, {"particles", 400}}));
+  CAPTURE(e.error);
+  CHECK_FALSE(e.ok);
+  CHECK(e.error.find("not a bonded solid") != std::string::npos);
+  CHECK(e.error.find("largest bonded cluster") != std::string::npos);
+  // A packing at the study's porosity 0.45 is one.
+  dem::PackingSpec spec;
+  spec.particles = 400;
+  spec.porosity = 0.45;
+  const dem::Packing solid = dem::generate_packing(spec);
+  const dem::Material mat{test::kDensity, test::kYoung, test::kStrength, test::kFriction, {}};
+  CHECK_NOTHROW(dem::make_specimen(solid, mat, {}, {}, 1, std::nullopt, 0.5));
 }
 
 TEST_CASE("trouble: degenerate packings — coincident or deeply overlapping spheres are refused, an unbonded sphere is simulated") {
