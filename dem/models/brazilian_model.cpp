@@ -31,6 +31,22 @@ Packing disc_packing(const json& p) {
   return cut_disc(make_packing(p, aspect), trim);
 }
 
+/// Where and how the bonds broke: the centre and jaw zones (disjoint) and the tensile modes.
+void write_break_zones(const BreakLog& broken, const DiscShape& disc, uq::Outputs& out) {
+  const double D = disc.diameter, R = 0.5 * D;
+  std::size_t centre = 0, jaws = 0, tensile = 0;
+  for (std::size_t b = 0; b < broken.x.size(); ++b) {
+    tensile += broken.mode[b] == 0.0 || broken.mode[b] == 2.0 ? 1 : 0;
+    const double dx = broken.x[b] - disc.x_centre, dz = broken.z[b] - disc.z_centre;
+    centre += std::abs(dx) < 0.1 * D && std::abs(dz) < 0.25 * D ? 1 : 0;
+    jaws += std::hypot(dx, std::abs(dz) - R) < 0.25 * D ? 1 : 0;
+  }
+  const double n_breaks = std::max<double>(1.0, static_cast<double>(broken.x.size()));
+  out.set("centre_break_share", static_cast<double>(centre) / n_breaks);
+  out.set("jaw_break_share", static_cast<double>(jaws) / n_breaks);
+  out.set("tensile_mode_share", static_cast<double>(tensile) / n_breaks);
+}
+
 }  // namespace
 
 uq::ComponentInfo BrazilianModel::info() {
@@ -142,13 +158,11 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   ramp_strain_ = p.at("ramp_strain").get<double>();
   scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / rate : 0.0;
   jaw_alpha_ = 0.5 * p.at("jaw_arc").get<double>() * std::numbers::pi / 180.0;
-  if (jaw_alpha_ > 0.0) {
-    // A jaw of the disc's radius R touches the rim within α of the loaded point, where the rim lies
-    // R(1 − cos α) below the platen; the particles of the outer layer lie up to r_max deeper.
-    const double R = 0.5 * disc_.diameter;
-    scene_.platens.glue_band = R * (1.0 - std::cos(jaw_alpha_)) + r_max;
-    scene_.platens.glue_halfwidth = R * std::sin(jaw_alpha_);
-  }
+  // A jaw of the disc's radius R touches the rim within α of the loaded point, where the rim lies
+  // R(1 − cos α) below the platen; the particles of the outer layer lie up to r_max deeper.
+  const double R = 0.5 * disc_.diameter;
+  scene_.platens.glue_band = R * (1.0 - std::cos(jaw_alpha_)) + r_max;
+  scene_.platens.glue_halfwidth = R * std::sin(jaw_alpha_);
   // A bonded particle two diameters off the disc is an instability, an unbonded one an ejected
   // fragment (Simulation::check_finite); the thin axis gets the same room.
   scene_.domain_lo = packing_.box.lo - Vec3::Constant(2.0 * disc_.diameter);
@@ -160,9 +174,23 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   strain_step_ = p.at("strain_step").get<double>();
 }
 
+void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulation& sim, uq::Outputs& out) const {
+  const std::vector<double> nominal = rec.nominal(sim);
+  const double peak = rec.curves().peak() * rec.nominal_per_platen_stress(sim);
+  const auto half = std::find_if(nominal.begin(), nominal.end(), [&](double s) { return s >= 0.5 * peak; });
+  const auto k = static_cast<std::size_t>(half - nominal.begin());
+  out.set("tensile_strength", peak);
+  out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
+  out.set("strain_at_peak", rec.curves().peak_strain());
+  out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
+  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / strain_step_));
+  out.set("centre_stress_at_peak", rec.centre_stress()[std::min(at_peak, rec.centre_stress().size() - 1)]);
+  out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
+}
+
 void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
   Simulation sim = config_.specimen(packing_, input, scene_);
-  if (jaw_alpha_ > 0.0 && sim.glued_particles() < 2) {
+  if (sim.glued_particles() < 2) {
     throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.glued_particles()) +
                              " particles: widen the arc or use more particles");
   }
@@ -173,7 +201,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   loading.max_strain_per_transit = max_strain_per_transit_;
   PlatenLoading protocol(sim, loading, config_.material(input).density);
   const Particles& P = sim.particles();
-  // No stop within the first 10 grid points (the first contacts of flat platens chatter).
+  // No stop within the first 10 grid points (as dem.tension: the jaws' first steps ring).
   BrazilianRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3},
                         disc_, kCentreBand);
   const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) / protocol.base_rate() /
@@ -181,31 +209,9 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   run_test(sim, protocol, rec, max_steps, "max_strain");
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
-  const std::vector<double> nominal = rec.nominal(sim);
-  const double scale = rec.nominal_per_platen_stress(sim);
-  const double peak = rec.curves().peak() * scale;
-  const auto half = std::find_if(nominal.begin(), nominal.end(), [&](double s) { return s >= 0.5 * peak; });
-  const auto k = static_cast<std::size_t>(half - nominal.begin());
-  out.set("tensile_strength", peak);
-  out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
-  out.set("strain_at_peak", rec.curves().peak_strain());
-  out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
-  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / strain_step_));
-  out.set("centre_stress_at_peak", rec.centre_stress()[std::min(at_peak, rec.centre_stress().size() - 1)]);
-  out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
+  write_strength(rec, sim, out);
   BreakLog& broken = rec.curves().breaks();
-  const double D = disc_.diameter, R = 0.5 * D;
-  std::size_t centre = 0, jaws = 0, tensile = 0;
-  for (std::size_t b = 0; b < broken.x.size(); ++b) {
-    tensile += broken.mode[b] == 0.0 || broken.mode[b] == 2.0 ? 1 : 0;
-    const double dx = broken.x[b] - disc_.x_centre, dz = broken.z[b] - disc_.z_centre;
-    centre += std::abs(dx) < 0.1 * D && std::abs(dz) < 0.25 * D ? 1 : 0;
-    jaws += std::hypot(dx, std::abs(dz) - R) < 0.25 * D ? 1 : 0;
-  }
-  const double n_breaks = std::max<double>(1.0, static_cast<double>(broken.x.size()));
-  out.set("centre_break_share", static_cast<double>(centre) / n_breaks);
-  out.set("jaw_break_share", static_cast<double>(jaws) / n_breaks);
-  out.set("tensile_mode_share", static_cast<double>(tensile) / n_breaks);
+  write_break_zones(broken, disc_, out);
   const std::size_t n = P.size();
   const Fragments frag = fragments(n, sim.bonds());
   out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
@@ -214,7 +220,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
   out.set("energy_residual", residual);
   out.set("stop_strain", sim.platens().strain());
-  out.set_series("stress", nominal);
+  out.set_series("stress", rec.nominal(sim));
   out.set_series("centre_stress", rec.centre_stress());
   out.set_series("damage", rec.curves().damage());
   if (config_.vtk_dir) {
@@ -224,7 +230,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
     write_bonds_vtu(stem + "_broken_bonds.vtu", P, sim.bonds(), true);
   }
   write_break_log(broken, out);
-  out.diagnostic("diameter", D);
+  out.diagnostic("diameter", disc_.diameter);
   out.diagnostic("thickness", disc_.thickness);
   out.diagnostic("jaw_arc_deg", degrees(2.0 * jaw_alpha_));
   out.diagnostic("jaw_particles", static_cast<double>(sim.glued_particles()));

@@ -28,6 +28,9 @@ class BrazilianModel final : public uq::Model {
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
+  /// 2F/(πDt) at the peak, the peak force and strain, the centre's hoop stress and its theory.
+  void write_strength(const BrazilianRecorder& rec, const Simulation& sim, uq::Outputs& out) const;
+
   Packing packing_;  ///< the disc, axis along y
   std::vector<uq::Point3> points_;
   SpecimenConfig config_;
