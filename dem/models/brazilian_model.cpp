@@ -124,16 +124,13 @@ uq::ComponentInfo BrazilianModel::info() {
       {"tensile_mode_share", uq::OutputKind::scalar, "1",
        "share of the broken bonds whose largest criterion term is tension or bending (the bond's tensile fibre): "
        "high in a tensile split, low in crushing and shear bands"},
-      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
-      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
-      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
-      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / platen work at the end"},
       {"stop_strain", uq::OutputKind::scalar, "1", "diametral strain when the run stopped"},
       {"stress", uq::OutputKind::series, "Pa", "2F/(pi D t) at diametral strains 0, strain_step, ... up to the stop"},
       {"centre_stress", uq::OutputKind::series, "Pa", "the measured hoop stress across the centre on the same grid"},
       {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
   };
+  for (auto& spec : end_state_outputs()) info.outputs.push_back(std::move(spec));
   for (auto& spec : break_log_outputs("diametral strain")) info.outputs.push_back(std::move(spec));
   return info;
 }
@@ -213,11 +210,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   BreakLog& broken = rec.curves().breaks();
   write_break_zones(broken, disc_, out);
   const std::size_t n = P.size();
-  const Fragments frag = fragments(n, sim.bonds());
-  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
-  out.set("fragments", static_cast<double>(frag.count));
-  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
-  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
+  write_end_state(sim, out);
   out.set("energy_residual", residual);
   out.set("stop_strain", sim.platens().strain());
   out.set_series("stress", rec.nominal(sim));

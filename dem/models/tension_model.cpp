@@ -67,15 +67,12 @@ uq::ComponentInfo TensionModel::info() {
       {"end_break_share", uq::OutputKind::scalar, "1",
        "share of the broken bonds within 15 % of the sample's height of an end face: near 1 the sample failed at a "
        "grip, and tensile_strength is the end zone's, not the bulk's"},
-      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
-      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
-      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
-      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / |platen work| at the end"},
       {"stop_strain", uq::OutputKind::scalar, "1", "axial extension when the run stopped"},
       {"stress", uq::OutputKind::series, "Pa", "tensile stress at extensions 0, strain_step, 2 strain_step, ... up to the stop"},
       {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
   };
+  for (auto& spec : end_state_outputs()) info.outputs.push_back(std::move(spec));
   for (auto& spec : break_log_outputs("axial extension")) info.outputs.push_back(std::move(spec));
   return info;
 }
@@ -154,8 +151,6 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
     throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
                            " of the platen work (max_energy_residual): the time step is probably too large");
   }
-  const std::size_t n = P.size();
-  const Fragments frag = fragments(n, sim.bonds());
   out.set("tensile_strength", rec.peak());
   out.set("strain_at_peak", rec.peak_strain());
   out.set("young_modulus", fit_modulus(rec.stress(), strain_step_, rec.peak(), rec.peak_strain(), modulus_));
@@ -164,10 +159,7 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   std::size_t at_ends = 0;
   for (double z : broken.z) at_ends += (z - lo < 0.15 * height || lo + height - z < 0.15 * height) ? 1 : 0;
   out.set("end_break_share", broken.z.empty() ? 0.0 : static_cast<double>(at_ends) / static_cast<double>(broken.z.size()));
-  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
-  out.set("fragments", static_cast<double>(frag.count));
-  out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
-  out.set("alpha_mean", std::accumulate(P.alpha.begin(), P.alpha.end(), 0.0) / static_cast<double>(n));
+  write_end_state(sim, out);
   out.set("energy_residual", residual);
   out.set("stop_strain", -sim.platens().strain());
   out.set_series("stress", rec.stress());

@@ -59,6 +59,25 @@ std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::
   return bounds;
 }
 
+std::vector<uq::OutputSpec> end_state_outputs() {
+  return {
+      {"damage_ratio", uq::OutputKind::scalar, "1", "broken / initial bonds when the run stopped"},
+      {"fragments", uq::OutputKind::scalar, "1", "bond-connected clusters at the end (single particles included)"},
+      {"largest_fragment", uq::OutputKind::scalar, "1", "particles in the largest cluster / all particles"},
+      {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
+  };
+}
+
+void write_end_state(const Simulation& sim, uq::Outputs& out) {
+  const std::vector<double>& alpha = sim.particles().alpha;
+  const auto n = static_cast<double>(alpha.size());
+  const Fragments frag = fragments(alpha.size(), sim.bonds());
+  out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / static_cast<double>(sim.bonds().size()));
+  out.set("fragments", static_cast<double>(frag.count));
+  out.set("largest_fragment", static_cast<double>(frag.largest) / n);
+  out.set("alpha_mean", std::accumulate(alpha.begin(), alpha.end(), 0.0) / n);
+}
+
 std::size_t UcsRecorder::longest_series(bool store_alpha) const {
   return std::max({stress_.size(), log_.x.size(), store_alpha ? alpha_.size() : std::size_t{0}});
 }

@@ -50,6 +50,11 @@ std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::
 std::vector<uq::OutputSpec> break_log_outputs(const std::string& load);
 void write_break_log(BreakLog& log, uq::Outputs& out);
 
+/// The end state of a test that breaks its specimen apart: damage_ratio, fragments,
+/// largest_fragment and alpha_mean (dem.tension, dem.brazilian), declared and written once.
+std::vector<uq::OutputSpec> end_state_outputs();
+void write_end_state(const Simulation& sim, uq::Outputs& out);
+
 class UcsRecorder final : public Recorder {
  public:
   /// `alpha`: the scene's field coefficients (they must outlive the recorder).
