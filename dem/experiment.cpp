@@ -1,16 +1,56 @@
 #include "dem/experiment.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <sstream>
 
 namespace rdea::dem {
 
+std::string Recorder::status(const Simulation& sim) const {
+  std::ostringstream m;
+  m.precision(3);
+  m << "t " << sim.time() * 1e3 << " ms";
+  return m.str();
+}
+
+namespace {
+
+/// Says the recorder's status and the step rate to `progress`, at most every half second.
+class ProgressReporter {
+ public:
+  explicit ProgressReporter(uq::SampleProgress* progress) : progress_(progress) {}
+  void after_step(const Simulation& sim, const Recorder& recorder) {
+    if (progress_ == nullptr || (sim.steps() % 64 != 0 && reported_)) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (reported_ && since < 0.5) return;
+    std::ostringstream m;
+    m << recorder.status(sim) << ", step " << sim.steps();
+    if (reported_ && since > 0) m << " (" << static_cast<long>(static_cast<double>(sim.steps() - last_steps_) / since) << "/s)";
+    progress_->report(m.str());
+    reported_ = true;
+    last_ = now;
+    last_steps_ = sim.steps();
+  }
+
+ private:
+  uq::SampleProgress* progress_;
+  bool reported_ = false;
+  std::chrono::steady_clock::time_point last_;
+  std::uint64_t last_steps_ = 0;
+};
+
+}  // namespace
+
 void run_test(Simulation& sim, LoadingProtocol& protocol, Recorder& recorder, std::uint64_t max_steps,
-              const std::string& goal) {
+              const std::string& goal, uq::SampleProgress* progress) {
+  ProgressReporter reporter(progress);
   while (true) {
     sim.step();
     protocol.after_step(sim);
     if (recorder.observe(sim)) return;
+    reporter.after_step(sim, recorder);
     if (sim.steps() > max_steps) {
       throw NumericalFailure("the platens did not reach " + goal + " within " + std::to_string(max_steps) + " steps");
     }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "dem/simulation.hpp"
+#include "uq/sample_progress.hpp"
 
 namespace rdea::dem {
 
@@ -25,12 +26,16 @@ class Recorder {
   virtual ~Recorder() = default;
   /// Observes the state after a step; true when the test is over.
   virtual bool observe(const Simulation& sim) = 0;
+  /// How far the test is, in a few words for the progress line (e.g. "strain 0.41 %, 8.1 MPa").
+  [[nodiscard]] virtual std::string status(const Simulation& sim) const;
 };
 
 /// Steps `sim` until the recorder ends the test: step, protocol, record, in that order. More than
-/// `max_steps` steps is a NumericalFailure naming `goal` (what the loading failed to reach).
+/// `max_steps` steps is a NumericalFailure naming `goal` (what the loading failed to reach). With
+/// `progress`, the recorder's status and the steps per second are reported after the first step
+/// and then every half second (a clock read every 64 steps).
 void run_test(Simulation& sim, LoadingProtocol& protocol, Recorder& recorder, std::uint64_t max_steps,
-              const std::string& goal);
+              const std::string& goal, uq::SampleProgress* progress = nullptr);
 
 /// |energy balance residual| / platen work at the end of a test; above `max_residual` a
 /// NumericalFailure (the time step is probably too large).

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uq/field.hpp"
+#include "uq/sample_progress.hpp"
 #include "uq/stream.hpp"
 
 namespace rdea::uq {
@@ -34,6 +35,8 @@ struct SampleInput {
   /// Cores the runner leaves to this sample: more than 1 only when the study's parallelism is
   /// automatic, the model splits_samples() and fewer samples than cores run at once.
   unsigned threads = 1;
+  /// Where a long sample may say how far it is (the progress line shows it); null: nobody listens.
+  SampleProgress* progress = nullptr;
   /// The sample's own stream for draws the model makes itself.
   [[nodiscard]] Stream model_stream() const {
     return Stream(study_seed, index, StreamPurpose::model);

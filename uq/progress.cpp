@@ -26,7 +26,7 @@ Progress::Progress(std::size_t total, std::size_t already, ProgressMode mode, st
   start_ = last_print_ = std::chrono::steady_clock::now();
 }
 
-void Progress::update(std::size_t finished, std::size_t failed) {
+void Progress::update(std::size_t finished, std::size_t failed, const std::string& running) {
   if (mode_ == ProgressMode::none) return;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - last_print_).count();
@@ -38,7 +38,7 @@ void Progress::update(std::size_t finished, std::size_t failed) {
     const bool tenth = finished / step != last_finished_ / step;
     if (!(tenth && since >= 1.0) && since < 30.0) return;
   }
-  print(finished, failed, false);
+  print(finished, failed, false, running);
 }
 
 void Progress::finish(std::size_t finished, std::size_t failed) {
@@ -46,7 +46,7 @@ void Progress::finish(std::size_t finished, std::size_t failed) {
   print(finished, failed, true);
 }
 
-void Progress::print(std::size_t finished, std::size_t failed, bool final) {
+void Progress::print(std::size_t finished, std::size_t failed, bool final, const std::string& running) {
   const auto now = std::chrono::steady_clock::now();
   last_print_ = now;
   last_finished_ = finished;
@@ -55,17 +55,20 @@ void Progress::print(std::size_t finished, std::size_t failed, bool final) {
   const double rate = elapsed > 0 ? static_cast<double>(now_done) / elapsed : 0.0;
   const double eta = rate > 0 ? static_cast<double>(total_ - finished) / rate : -1.0;
   const std::string failed_text = failed > 0 ? ", " + std::to_string(failed) + " failed" : "";
+  const std::string running_text = final || running.empty() ? "" : " | " + running;
   if (mode_ == ProgressMode::bar) {
     constexpr int width = 30;
     const int filled = total_ > 0 ? static_cast<int>(width * finished / total_) : width;
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.append(static_cast<std::size_t>(width - filled), '.');
-    std::fprintf(out_, "\r[%s] %zu/%zu%s  %.3g samples/s  %s %s\033[K", bar.c_str(), finished, total_,
-                 failed_text.c_str(), rate, final ? "elapsed" : "ETA", clock_text(final ? elapsed : eta).c_str());
+    std::fprintf(out_, "\r[%s] %zu/%zu%s  %.3g samples/s  %s %s%s\033[K", bar.c_str(), finished, total_,
+                 failed_text.c_str(), rate, final ? "elapsed" : "ETA", clock_text(final ? elapsed : eta).c_str(),
+                 running_text.c_str());
     if (final) std::fputc('\n', out_);
   } else {
-    std::fprintf(out_, "rdea: %zu/%zu samples%s, %.3g samples/s, %s %s\n", finished, total_,
-                 failed_text.c_str(), rate, final ? "elapsed" : "ETA", clock_text(final ? elapsed : eta).c_str());
+    std::fprintf(out_, "rdea: %zu/%zu samples%s, %.3g samples/s, %s %s%s\n", finished, total_,
+                 failed_text.c_str(), rate, final ? "elapsed" : "ETA", clock_text(final ? elapsed : eta).c_str(),
+                 running_text.c_str());
   }
   std::fflush(out_);
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
+#include <string>
 
 namespace rdea::uq {
 
@@ -13,13 +14,14 @@ class Progress {
  public:
   /// `total` samples of which `already` were finished by earlier runs.
   Progress(std::size_t total, std::size_t already, ProgressMode mode, std::FILE* out = stderr);
-  /// Called often (each ~100 ms); prints only when something is due.
-  void update(std::size_t finished, std::size_t failed);
+  /// Called often (each ~100 ms); prints only when something is due. `running`: what a sample
+  /// in flight says about itself (SampleProgress::line), shown after the counts.
+  void update(std::size_t finished, std::size_t failed, const std::string& running = {});
   /// Final line.
   void finish(std::size_t finished, std::size_t failed);
 
  private:
-  void print(std::size_t finished, std::size_t failed, bool final);
+  void print(std::size_t finished, std::size_t failed, bool final, const std::string& running = {});
 
   std::size_t total_, already_;
   ProgressMode mode_;

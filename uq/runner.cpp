@@ -211,10 +211,12 @@ SampleInput sample_input(const Study& study, std::size_t index, std::vector<doub
   return input;
 }
 
-void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads) {
+void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads,
+                     SampleProgress* progress) {
   try {
     FieldReport report;
-    const SampleInput input = sample_input(study, record.index, record.inputs, fields, report, threads);
+    SampleInput input = sample_input(study, record.index, record.inputs, fields, report, threads);
+    input.progress = progress;
     Evaluation evaluation = study.model->evaluate(input);
     record.status = evaluation.ok ? SampleStatus::done : SampleStatus::failed;
     record.error = std::move(evaluation.error);
@@ -367,8 +369,11 @@ RunResult run_study(Study& study, const RunOptions& options) {
   const Parallelism parallel = choose_parallelism(study, pending.size(), available_cores());
   const unsigned attempts = study.execution.failure_policy == FailurePolicy::retry ? 1 + study.execution.retries : 1;
   std::atomic<bool> aborted_by_policy{false};
+  // One board per worker: what the sample it runs says about itself (SampleProgress).
+  std::vector<SampleProgress> boards(std::max<std::size_t>(1, parallel.samples_at_once));
   auto worker = [&](std::size_t thread_slot) {
     FieldValues fields;
+    SampleProgress& board = boards[std::min(thread_slot, boards.size() - 1)];
     while (true) {
       std::size_t k = 0;
       {
@@ -393,7 +398,9 @@ RunResult run_study(Study& study, const RunOptions& options) {
           if (options.remote) {
             options.remote(record, thread_slot);
           } else {
-            evaluate_sample(study, record, fields, sample_threads);
+            board.start(record.index);
+            evaluate_sample(study, record, fields, sample_threads, &board);
+            board.start(record.index);  // finished: nothing more to say
           }
           if (record.status == SampleStatus::done) break;
         }
@@ -441,7 +448,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
     std::unique_lock guard(mutex);
     while (evaluated < pending.size() && !stop_requested()) {
       changed.wait_for(guard, std::chrono::milliseconds(100));
-      progress.update(finished, failed);
+      progress.update(finished, failed, boards.front().line());
       if (convergence.enabled() && evaluated == limit) {  // every sample below the boundary is in
         json entry = check_convergence(convergence, study.model->scalar_names(), records, boundary);
         const bool met = entry["met"].get<bool>();

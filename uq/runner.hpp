@@ -62,7 +62,8 @@ RunResult run_study(Study& study, const RunOptions& options);
 /// Inputs, fields and model of one sample into `record` (index set); a problem with this sample (a
 /// non-finite input, a field or model error) becomes a recorded failure, never an exception.
 /// The study's sampler and fields must be prepared (run_study does it; MPI workers too).
-void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads = 1);
+void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fields, unsigned threads = 1,
+                     SampleProgress* progress = nullptr);
 
 /// The model input of sample `index`: parameters (into `inputs`, which it points at), fields
 /// (into `fields`, their report into `report`). Throws for a non-finite parameter value.

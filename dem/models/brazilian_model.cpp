@@ -203,7 +203,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
                         disc_, kCentreBand);
   const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) / protocol.base_rate() /
                                                     sim.time_step());
-  run_test(sim, protocol, rec, max_steps, "max_strain");
+  run_test(sim, protocol, rec, max_steps, "max_strain", input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
   write_strength(rec, sim, out);

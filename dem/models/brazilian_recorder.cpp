@@ -1,6 +1,7 @@
 #include "dem/models/brazilian_recorder.hpp"
 
 #include <numbers>
+#include <sstream>
 
 namespace rdea::dem {
 
@@ -20,6 +21,15 @@ bool BrazilianRecorder::observe(const Simulation& sim) {
     centre_.resize(inner_.stress().size(), stress);
   }
   return done;
+}
+
+std::string BrazilianRecorder::status(const Simulation& sim) const {
+  const double f = nominal_per_platen_stress(sim);
+  std::ostringstream m;
+  m.precision(3);
+  m << "diametral strain " << 100.0 * sim.platens().strain() << " %, 2F/(pi D t) " << f * sim.platens().stress() / 1e6
+    << " MPa (peak " << f * inner_.peak() / 1e6 << "), " << sim.bonds().n_broken << " bonds broken";
+  return m.str();
 }
 
 double BrazilianRecorder::nominal_per_platen_stress(const Simulation& sim) const {

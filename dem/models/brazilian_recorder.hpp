@@ -4,6 +4,7 @@
 /// UCS recorder's curves and stop rule, scaled — and at each grid point the hoop stress measured
 /// across the central part of the loaded diameter (plane_traction.hpp), Hondros' check.
 
+#include <string>
 #include <vector>
 
 #include "dem/models/ucs_recorder.hpp"
@@ -24,6 +25,8 @@ class BrazilianRecorder final : public Recorder {
   BrazilianRecorder(const std::vector<double>& alpha, std::size_t bonds, const UcsRecording& spec, const DiscShape& disc,
                     double band);
   bool observe(const Simulation& sim) override;
+  /// "diametral strain 0.41 %, 2F/(pi D t) 3.1 MPa (peak 3.2), 120 bonds broken".
+  [[nodiscard]] std::string status(const Simulation& sim) const override;
 
   /// 2F/(πDt) per unit of the platen stress F/(extent_x · t) the UCS recorder keeps [-].
   [[nodiscard]] double nominal_per_platen_stress(const Simulation& sim) const;

@@ -144,7 +144,7 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   UcsRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3, -1.0});
   const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) /
                                                     std::abs(protocol.base_rate()) / sim.time_step());
-  run_test(sim, protocol, rec, max_steps, "max_strain");
+  run_test(sim, protocol, rec, max_steps, "max_strain", input.progress);
   const EnergyReport e = sim.energy();  // the platens' work is negative in extension: compare magnitudes
   const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work), 1e-300);
   if (!(residual <= config_.max_energy_residual)) {

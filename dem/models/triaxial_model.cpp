@@ -154,7 +154,7 @@ void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out
   TriaxialRecorder rec(protocol, P.alpha, sim.bonds().size(), {s3, strain_step_, 3e-3, stop_fraction_, max_strain_});
   const double seconds = loading.confining_time + (loading.max_settle_transits + 10.0) * protocol.transit() +
                          10.0 * max_strain_ / loading.axial.strain_rate;
-  run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain");
+  run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain", input.progress);
   const EnergyReport e = sim.energy();
   const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work) + std::abs(e.wall_work), 1e-300);
   if (!(residual <= config_.max_energy_residual)) {

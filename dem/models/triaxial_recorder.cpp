@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <string>
 
 namespace rdea::dem {
@@ -24,6 +25,18 @@ TriaxialRecorder::Point TriaxialRecorder::measure(const Simulation& sim) const {
 double TriaxialRecorder::relative(double error) const {
   const double scale = spec_.confining_stress > 0.0 ? spec_.confining_stress : std::max(peak_, 1e-300);
   return error / scale;
+}
+
+std::string TriaxialRecorder::status(const Simulation& sim) const {
+  std::ostringstream m;
+  m.precision(3);
+  if (!loading_.axial()) {
+    m << "hydrostatic stage to " << spec_.confining_stress / 1e6 << " MPa, t " << sim.time() * 1e3 << " ms";
+  } else {
+    m << "axial strain " << 100.0 * static_cast<double>(deviator_.size() - 1) * spec_.strain_step << " %, deviator "
+      << deviator_.back() / 1e6 << " MPa (peak " << peak_ / 1e6 << "), " << sim.bonds().n_broken << " bonds broken";
+  }
+  return m.str();
 }
 
 bool TriaxialRecorder::observe(const Simulation& sim) {

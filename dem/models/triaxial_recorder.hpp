@@ -6,6 +6,7 @@
 /// max_strain. Strains are measured from the end of the hydrostatic stage, compression positive.
 
 #include <array>
+#include <string>
 #include <vector>
 
 #include "dem/break_log.hpp"
@@ -28,6 +29,8 @@ class TriaxialRecorder final : public Recorder {
   TriaxialRecorder(const TriaxialLoading& loading, const std::vector<double>& alpha, std::size_t bonds,
                    const TriaxialRecording& spec);
   bool observe(const Simulation& sim) override;
+  /// The hydrostatic stage's time, then "axial strain 0.41 %, deviator 8.1 MPa (peak 9.0), N bonds broken".
+  [[nodiscard]] std::string status(const Simulation& sim) const override;
 
   [[nodiscard]] double peak_deviator() const { return peak_; }
   [[nodiscard]] double peak_strain() const { return peak_strain_; }

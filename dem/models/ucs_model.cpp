@@ -257,7 +257,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   const double base_rate = protocol.base_rate();
   const auto max_steps = static_cast<std::uint64_t>(
       10.0 * (max_strain_ / base_rate + 2.0 * ramp_strain_ / base_rate) / sim.time_step());
-  run_test(sim, protocol, recorder, max_steps, "max_strain");
+  run_test(sim, protocol, recorder, max_steps, "max_strain", input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
   if (cost != nullptr) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 #include <string>
 
 #include "uq/statistics/families.hpp"
@@ -48,6 +49,14 @@ bool UcsRecorder::observe(const Simulation& sim) {
                s < spec_.stop_fraction * peak_) ||
               strain >= spec_.max_strain;
   return stopping_ && on_grid;
+}
+
+std::string UcsRecorder::status(const Simulation& sim) const {
+  std::ostringstream m;
+  m.precision(3);
+  m << "strain " << 100.0 * prev_strain_ << " %, " << prev_stress_ / 1e6 << " MPa (peak " << peak_ / 1e6 << "), "
+    << sim.bonds().n_broken << " bonds broken";
+  return m.str();
 }
 
 std::pair<double, double> beta_fit_bounds(const std::vector<double>& zone, std::pair<double, double> bounds) {

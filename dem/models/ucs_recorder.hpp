@@ -60,6 +60,8 @@ class UcsRecorder final : public Recorder {
   /// `alpha`: the scene's field coefficients (they must outlive the recorder).
   UcsRecorder(const std::vector<double>& alpha, std::size_t bonds, const UcsRecording& spec);
   bool observe(const Simulation& sim) override;
+  /// "strain 0.412 %, 8.13 MPa (peak 9.02), 234 bonds broken" (tension: extension and tension).
+  [[nodiscard]] std::string status(const Simulation& sim) const override;
 
   /// Writes dem.ucs's outputs for the finished test: `centres` are the particles' initial
   /// positions (the section slab), `residual` the energy residual.

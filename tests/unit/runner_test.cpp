@@ -3,12 +3,15 @@
 #include <atomic>
 #include <cstring>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <thread>
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/journal.hpp"
+#include "uq/progress.hpp"
 #include "uq/runner.hpp"
 
 using namespace rdea;
@@ -326,4 +329,27 @@ TEST_CASE("runner: summary.json records the parallelism chosen and the peak memo
   CHECK(e["samples_at_once"].get<std::size_t>() == std::min<std::size_t>(20, uq::available_cores()));
   CHECK(e["peak_rss_mb"].get<double>() > 1.0);
   CHECK(e["parallelism"].get<std::string>() == r.parallelism);
+}
+
+TEST_CASE("progress: the line shows what the sample in flight says about itself, the final line does not") {
+  std::FILE* out = std::tmpfile();
+  REQUIRE(out != nullptr);
+  uq::Progress progress(10, 0, uq::ProgressMode::lines, out);
+  progress.update(0, 0, "sample 3: strain 0.41 %");  // not due yet (lines: every 10 % or 30 s)
+  std::fflush(out);
+  CHECK(std::ftell(out) == 0);
+  uq::Progress bar(10, 0, uq::ProgressMode::bar, out);
+  bar.update(1, 0, "sample 3: strain 0.41 %");  // a sample finished: due at once
+  bar.finish(2, 0);
+  std::fflush(out);
+  std::rewind(out);
+  std::string text(4096, '\0');
+  text.resize(std::fread(text.data(), 1, text.size(), out));
+  std::fclose(out);
+  CAPTURE(text);
+  CHECK(text.find("1/10  ") != std::string::npos);
+  CHECK(text.find(" | sample 3: strain 0.41 %") != std::string::npos);
+  const std::string final_line = text.substr(text.rfind('\r'));
+  CHECK(final_line.find("2/10") != std::string::npos);
+  CHECK(final_line.find("sample 3") == std::string::npos);
 }

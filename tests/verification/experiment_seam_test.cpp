@@ -7,6 +7,7 @@
 #include "apps/components.hpp"
 #include "dem/bond_loops.hpp"
 #include "dem/experiment.hpp"
+#include "dem/models/ucs_recorder.hpp"
 #include "dem/platen_loading.hpp"
 #include "dem/platens.hpp"
 #include "dem/specimen.hpp"
@@ -168,4 +169,32 @@ TEST_CASE("experiment seam: dem.ucs gives the outputs of the code before the sea
       CHECK(got[k] == values[k]);
     }
   }
+}
+
+TEST_CASE("run_test: with a progress board, the recorder's status and the step count are reported from the first step") {
+  auto pair = test::bonded_pair(Vec3::UnitZ());
+  dem::SceneOptions scene = test::bonded_only();
+  scene.platens.enabled = true;
+  scene.platens.strain_rate = 1.0;
+  dem::Simulation sim(pair.particles, pair.bonds, scene);
+  struct Hold final : dem::LoadingProtocol {
+    void after_step(dem::Simulation&) override {}
+  } none;
+  // Stops after 3 steps: the board holds the report of the first (later ones come half a second apart).
+  struct ThreeSteps final : dem::Recorder {
+    bool observe(const dem::Simulation& s) override { return s.steps() >= 3; }
+  } three;
+  uq::SampleProgress board;
+  board.start(7);
+  CHECK(board.line().empty());  // nothing said yet
+  dem::run_test(sim, none, three, 100, "three steps", &board);
+  const std::string line = board.line();
+  CAPTURE(line);
+  CHECK(line.rfind("sample 7: t ", 0) == 0);  // the default status: the scene's time
+  CHECK(line.find(" ms, step 1") != std::string::npos);
+  board.start(8);
+  CHECK(board.line().empty());
+  // The UCS recorder says strain, stress, peak and broken bonds.
+  const dem::UcsRecorder ucs(sim.particles().alpha, sim.bonds().size(), {});
+  CHECK(ucs.status(sim).find("strain 0 %, 0 MPa (peak 0), 0 bonds broken") != std::string::npos);
 }
