@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <optional>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/components.hpp"
+#include "apps/display_units.hpp"
 #include "rdea_version.hpp"
 #include "uq/calibration.hpp"
 #include "uq/estimate.hpp"
@@ -60,9 +62,18 @@ std::string format_number(double v) {
   return buffer;
 }
 
-std::string cell(const nlohmann::json& entry, const nlohmann::json::json_pointer& pointer) {
+std::string cell(const nlohmann::json& entry, const nlohmann::json::json_pointer& pointer, double scale = 1.0) {
   if (!entry.contains(pointer) || !entry[pointer].is_number()) return "-";
-  return format_number(entry[pointer].get<double>());
+  return format_number(entry[pointer].get<double>() / scale);
+}
+
+// The unit a row of statistics is printed in: by the largest magnitude among its mean and extremes.
+DisplayUnit row_unit(const nlohmann::json& entry) {
+  double magnitude = 0.0;
+  for (const char* key : {"mean", "min", "max"}) {
+    if (entry.contains(key) && entry[key].is_number()) magnitude = std::max(magnitude, std::abs(entry[key].get<double>()));
+  }
+  return display_unit(entry.value("unit", std::string()), magnitude);
 }
 
 // "estimate: predicted X, took Y (ratio), memory predicted M MB, peak P MB" when the run had one.
@@ -125,11 +136,13 @@ void print_summary(const uq::RunResult& result) {
               "min", "p5", "p50", "p95", "max");
   for (const auto& [name, entry] : s["outputs"].items()) {
     using P = nlohmann::json::json_pointer;
-    std::printf("%-*s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", width, name.c_str(),
-                entry.value("unit", std::string()).c_str(), cell(entry, P("/mean")).c_str(),
-                cell(entry, P("/std")).c_str(), cell(entry, P("/cov")).c_str(), cell(entry, P("/min")).c_str(),
-                cell(entry, P("/percentiles/5")).c_str(), cell(entry, P("/percentiles/50")).c_str(),
-                cell(entry, P("/percentiles/95")).c_str(), cell(entry, P("/max")).c_str());
+    const DisplayUnit u = row_unit(entry);  // MPa, GPa, kN, ...: summary.json keeps SI
+    const double k = u.scale;
+    std::printf("%-*s %-6s %11s %11s %9s %11s %11s %11s %11s %11s\n", width, name.c_str(), u.unit.c_str(),
+                cell(entry, P("/mean"), k).c_str(), cell(entry, P("/std"), k).c_str(), cell(entry, P("/cov")).c_str(),
+                cell(entry, P("/min"), k).c_str(), cell(entry, P("/percentiles/5"), k).c_str(),
+                cell(entry, P("/percentiles/50"), k).c_str(), cell(entry, P("/percentiles/95"), k).c_str(),
+                cell(entry, P("/max"), k).c_str());
   }
   if (result.n_failed > 0) {
     std::printf("failures by reason:\n");
@@ -147,17 +160,24 @@ void print_sweep(const uq::SweepResult& swept) {
               sweep["points"].size());
   if (sweep["points"].empty()) return;
   for (const auto& [output, first] : sweep["points"][0]["outputs"].items()) {
-    (void)first;
     std::printf("%-6s", "point");
     for (const auto& p : sweep["parameters"]) std::printf(" %24s", p.get<std::string>().c_str());
-    std::printf(" %6s %12s %12s %10s   (%s)\n", "done", "mean", "std", "cov", output.c_str());
+    // One unit per output over all points (MPa, GPa, ...; summary.json keeps SI).
+    double magnitude = 0.0;
+    for (const auto& point : sweep["points"]) {
+      const auto& e = point["outputs"][output];
+      if (e.contains("mean") && e["mean"].is_number()) magnitude = std::max(magnitude, std::abs(e["mean"].get<double>()));
+    }
+    const DisplayUnit u = display_unit(first.value("unit", std::string()), magnitude);
+    std::printf(" %6s %12s %12s %10s   (%s%s)\n", "done", "mean", "std", "cov", output.c_str(),
+                u.unit.empty() ? "" : (", " + u.unit).c_str());
     for (const auto& point : sweep["points"]) {
       std::printf("%-6d", point["index"].get<int>());
       for (const auto& p : sweep["parameters"]) std::printf(" %24s", point["values"][p.get<std::string>()].dump().c_str());
       const auto& e = point["outputs"][output];
       using P = nlohmann::json::json_pointer;
-      std::printf(" %6d %12s %12s %10s\n", point["n_done"].get<int>(), cell(e, P("/mean")).c_str(), cell(e, P("/std")).c_str(),
-                  cell(e, P("/cov")).c_str());
+      std::printf(" %6d %12s %12s %10s\n", point["n_done"].get<int>(), cell(e, P("/mean"), u.scale).c_str(),
+                  cell(e, P("/std"), u.scale).c_str(), cell(e, P("/cov")).c_str());
     }
   }
   print_estimate_comparison(swept.summary);

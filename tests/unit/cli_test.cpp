@@ -1,7 +1,9 @@
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <sstream>
 
+#include "apps/display_units.hpp"
 #include "tests/support.hpp"
 #include "uq/journal.hpp"
 
@@ -189,4 +191,20 @@ TEST_CASE("cli: run --estimate predicts, keeps the estimate, and the next run co
   const auto summary = nlohmann::json::parse(rdea::test::read_text(dir / "out/summary.json"));
   CHECK(summary["estimate"]["samples_evaluated"] == 40);
   CHECK(summary["execution"]["parallelism"].get<std::string>().find("automatic") != std::string::npos);
+}
+
+TEST_CASE("tables print stresses in MPa, moduli in GPa and forces in kN (summary.json keeps SI)") {
+  using rdea::app::display_unit;
+  CHECK(display_unit("Pa", 1.0183e7).unit == "MPa");
+  CHECK(display_unit("Pa", 1.0183e7).scale == 1e6);
+  CHECK(display_unit("Pa", 1.7318e9).unit == "GPa");
+  CHECK(display_unit("Pa", 999.0).unit == "Pa");
+  CHECK(display_unit("Pa", 2.5e3).unit == "kPa");
+  CHECK(display_unit("N", 12575.0).unit == "kN");
+  CHECK(display_unit("m", 0.0815).unit == "mm");
+  CHECK(display_unit("s", 2e-7).unit == "ns");
+  CHECK(display_unit("s", 2e-12).unit == "ns");  // below the smallest prefix: the smallest
+  CHECK(display_unit("1", 0.0061).unit == "1");  // dimensionless (strains, ratios) as they are
+  CHECK(display_unit("Pa", 0.0).unit == "Pa");
+  CHECK(display_unit("Pa", std::numeric_limits<double>::infinity()).unit == "Pa");
 }
