@@ -16,6 +16,7 @@
 
 #include "apps/components.hpp"
 #include "apps/display_units.hpp"
+#include "apps/export_csv.hpp"
 #include "rdea_version.hpp"
 #include "uq/calibration.hpp"
 #include "uq/estimate.hpp"
@@ -406,6 +407,13 @@ int run_cli(int argc, char** argv) {
   auto* report = app.add_subcommand("report", "(Re)write the PNG figures of a study's output directory.");
   report->add_option("dir", report_dir, "Output directory of a study or sweep (holds results.h5)")->required();
 
+  std::string export_dir, export_to;
+  bool export_as_csv = false;
+  auto* export_cmd = app.add_subcommand("export", "Write a study's results as CSV: DIR/csv/samples.csv and DIR/csv/series/NAME.csv.");
+  export_cmd->add_option("dir", export_dir, "Output directory of a study or sweep (holds results.h5)")->required();
+  export_cmd->add_flag("--csv", export_as_csv, "CSV files (the only format; the default)");
+  export_cmd->add_option("--to", export_to, "Write the files here instead of DIR/csv (not for a sweep: each point gets its own)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -414,6 +422,15 @@ int run_cli(int argc, char** argv) {
   }
 
   try {
+    if (export_cmd->parsed()) {
+      if (!std::filesystem::is_regular_file(std::filesystem::path(export_dir) / "results.h5")) {
+        std::fprintf(stderr, "rdea export: %s/results.h5 not found (give the output directory of a study)\n",
+                     export_dir.c_str());
+        return bad_input;
+      }
+      for (const auto& written : export_csv(export_dir, export_to)) std::printf("csv: %s\n", written.c_str());
+      return ok;
+    }
     if (report->parsed()) {
       if (!std::filesystem::exists(std::filesystem::path(report_dir) / "results.h5")) {
         std::fprintf(stderr, "rdea report: %s/results.h5 not found (give the output directory of a study)\n",

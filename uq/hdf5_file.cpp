@@ -273,6 +273,19 @@ std::string Hdf5File::read_string_attribute(const std::string& object, const std
   return value;
 }
 
+bool Hdf5File::has_attribute(const std::string& object, const std::string& name) const {
+  return check(H5Aexists_by_name(id_, object.c_str(), name.c_str(), H5P_DEFAULT), "look for attribute " + name) > 0;
+}
+
+double Hdf5File::read_double_attribute(const std::string& object, const std::string& name) const {
+  Handle attr(check(H5Aopen_by_name(id_, object.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                    "open attribute " + name + " of " + object),
+              H5Aclose);
+  double value = 0.0;
+  check_status(H5Aread(attr, H5T_NATIVE_DOUBLE, &value), "read attribute " + name);
+  return value;
+}
+
 std::vector<std::string> Hdf5File::list(const std::string& group) const {
   std::vector<std::string> names;
   check_status(H5Literate_by_name(

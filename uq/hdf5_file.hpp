@@ -65,6 +65,8 @@ class Hdf5File {
   [[nodiscard]] std::vector<std::uint64_t> read_uint64(const std::string& path) const;
   [[nodiscard]] std::vector<std::string> read_strings(const std::string& path) const;
   [[nodiscard]] std::string read_string_attribute(const std::string& object, const std::string& name) const;
+  [[nodiscard]] double read_double_attribute(const std::string& object, const std::string& name) const;
+  [[nodiscard]] bool has_attribute(const std::string& object, const std::string& name) const;
   /// Names of the members of a group.
   [[nodiscard]] std::vector<std::string> list(const std::string& group) const;
 

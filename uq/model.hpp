@@ -20,10 +20,19 @@ enum class OutputKind { scalar, series };
 
 /// A declared output. Scalars get statistics; series (curves) are stored per sample.
 struct OutputSpec {
+  OutputSpec() = default;
+  OutputSpec(std::string name_, OutputKind kind_, std::string unit_, std::string doc_, std::string axis_ = {},
+             std::string axis_step_ = {})
+      : name(std::move(name_)), kind(kind_), unit(std::move(unit_)), doc(std::move(doc_)), axis(std::move(axis_)),
+        axis_step(std::move(axis_step_)) {}
   std::string name;
   OutputKind kind = OutputKind::scalar;
   std::string unit;  ///< SI unit, "1" if dimensionless
   std::string doc;
+  /// A series on a uniform grid: its k-th value lies at `axis` = k × the model parameter
+  /// `axis_step` (e.g. "axial strain", "strain_step"); results.h5 keeps both as attributes and
+  /// `rdea export` writes the axis beside the values. Empty: an event list or a per-point series.
+  std::string axis, axis_step;
 };
 
 /// Everything a model may read for one sample.

@@ -250,6 +250,11 @@ void write_results_file(const std::filesystem::path& file_path, const StudyResul
         file.write(group + "/length", lengths);
         file.set_attribute(group + "/values", "unit", spec.unit);
         file.set_attribute(group + "/values", "doc", spec.doc);
+        const json* model = results.study.contains("model") ? &results.study["model"] : nullptr;
+        if (!spec.axis.empty() && model != nullptr && model->contains(spec.axis_step) && (*model)[spec.axis_step].is_number()) {
+          file.set_attribute(group + "/values", "axis", spec.axis);
+          file.set_attribute(group + "/values", "axis_step", (*model)[spec.axis_step].get<double>());
+        }
       }
     }
     // Diagnostics: one column per name seen in any sample, NaN where a sample has none.

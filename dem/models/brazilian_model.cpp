@@ -126,9 +126,9 @@ uq::ComponentInfo BrazilianModel::info() {
        "high in a tensile split, low in crushing and shear bands"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / platen work at the end"},
       {"stop_strain", uq::OutputKind::scalar, "1", "diametral strain when the run stopped"},
-      {"stress", uq::OutputKind::series, "Pa", "2F/(pi D t) at diametral strains 0, strain_step, ... up to the stop"},
-      {"centre_stress", uq::OutputKind::series, "Pa", "the measured hoop stress across the centre on the same grid"},
-      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+      {"stress", uq::OutputKind::series, "Pa", "2F/(pi D t) at diametral strains 0, strain_step, ... up to the stop", "diametral strain", "strain_step"},
+      {"centre_stress", uq::OutputKind::series, "Pa", "the measured hoop stress across the centre on the same grid", "diametral strain", "strain_step"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid", "diametral strain", "strain_step"},
   };
   for (auto& spec : end_state_outputs()) info.outputs.push_back(std::move(spec));
   for (auto& spec : break_log_outputs("diametral strain")) info.outputs.push_back(std::move(spec));

@@ -69,8 +69,8 @@ uq::ComponentInfo TensionModel::info() {
        "grip, and tensile_strength is the end zone's, not the bulk's"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / |platen work| at the end"},
       {"stop_strain", uq::OutputKind::scalar, "1", "axial extension when the run stopped"},
-      {"stress", uq::OutputKind::series, "Pa", "tensile stress at extensions 0, strain_step, 2 strain_step, ... up to the stop"},
-      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+      {"stress", uq::OutputKind::series, "Pa", "tensile stress at extensions 0, strain_step, 2 strain_step, ... up to the stop", "axial extension", "strain_step"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid", "axial extension", "strain_step"},
   };
   for (auto& spec : end_state_outputs()) info.outputs.push_back(std::move(spec));
   for (auto& spec : break_log_outputs("axial extension")) info.outputs.push_back(std::move(spec));

@@ -83,11 +83,11 @@ uq::ComponentInfo TriaxialModel::info() {
       {"alpha_mean", uq::OutputKind::scalar, "1", "mean alpha over the particles (a control variate)"},
       {"energy_residual", uq::OutputKind::scalar, "1", "|energy balance residual| / (|platen work| + |wall work|) at the end"},
       {"stop_strain", uq::OutputKind::scalar, "1", "axial strain when the run stopped"},
-      {"deviator_stress", uq::OutputKind::series, "Pa", "sigma_1 - sigma_3 at axial strains 0, strain_step, 2 strain_step, ... up to the stop"},
-      {"volumetric_strain", uq::OutputKind::series, "1", "1 - V / V0 on the same grid (V0: after the hydrostatic stage)"},
-      {"lateral_strain", uq::OutputKind::series, "1", "1 - W / W0, mean of x and y, on the same grid (expansion -)"},
-      {"lateral_stress", uq::OutputKind::series, "Pa", "mean stress of the four walls over each grid interval"},
-      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid"},
+      {"deviator_stress", uq::OutputKind::series, "Pa", "sigma_1 - sigma_3 at axial strains 0, strain_step, 2 strain_step, ... up to the stop", "axial strain", "strain_step"},
+      {"volumetric_strain", uq::OutputKind::series, "1", "1 - V / V0 on the same grid (V0: after the hydrostatic stage)", "axial strain", "strain_step"},
+      {"lateral_strain", uq::OutputKind::series, "1", "1 - W / W0, mean of x and y, on the same grid (expansion -)", "axial strain", "strain_step"},
+      {"lateral_stress", uq::OutputKind::series, "Pa", "mean stress of the four walls over each grid interval", "axial strain", "strain_step"},
+      {"damage", uq::OutputKind::series, "1", "damage ratio on the same grid", "axial strain", "strain_step"},
   };
   for (auto& spec : break_log_outputs("axial strain")) info.outputs.push_back(std::move(spec));
   return info;

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <limits>
 #include <sstream>
 
@@ -207,4 +208,36 @@ TEST_CASE("tables print stresses in MPa, moduli in GPa and forces in kN (summary
   CHECK(display_unit("1", 0.0061).unit == "1");  // dimensionless (strains, ratios) as they are
   CHECK(display_unit("Pa", 0.0).unit == "Pa");
   CHECK(display_unit("Pa", std::numeric_limits<double>::infinity()).unit == "Pa");
+}
+
+TEST_CASE("rdea export --csv: samples.csv with units in the headers, and each curve in long form with its strain axis") {
+  const auto dir = rdea::test::fresh_dir("export-csv");
+  const nlohmann::json study{
+      {"name", "export"},
+      {"seed", 5},
+      {"sampler", {{"type", "mc"}, {"samples", 2}}},
+      {"model", {{"type", "dem.brazilian"}, {"particles", 1000}, {"strain_rate", 2.0}, {"max_strain", 1e-3},
+                 {"stop_fraction", 0.0}, {"strain_step", 1e-4}, {"cache_dir", (dir / "cache").string()}}},
+      {"execution", {{"threads", 1}}},
+      {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  REQUIRE(rdea::test::run_rdea("run '" + (dir / "study.json").string() + "' --progress none").exit_code == 0);
+  const auto result = rdea::test::run_rdea("export '" + (dir / "out").string() + "' --csv");
+  CAPTURE(result.output);
+  REQUIRE(result.exit_code == 0);
+  const std::string samples = rdea::test::read_text(dir / "out" / "csv" / "samples.csv");
+  CHECK(samples.rfind("index,status,seed,\"wall_time [s]\",", 0) == 0);
+  CHECK(samples.find("\"tensile_strength [Pa]\"") != std::string::npos);
+  CHECK(samples.find("\n0,done,") != std::string::npos);
+  CHECK(samples.find("\n1,done,") != std::string::npos);
+  // The stress curve: 11 grid points (0 to 1e-3 by 1e-4) per sample, the axis k x strain_step.
+  const std::string stress = rdea::test::read_text(dir / "out" / "csv" / "series" / "stress.csv");
+  CHECK(stress.rfind("index,k,\"diametral strain\",\"stress [Pa]\"\n0,0,0,0\n0,1,0.0001", 0) == 0);
+  CHECK(std::count(stress.begin(), stress.end(), '\n') == 1 + 2 * 11);
+  // An event list has no axis.
+  CHECK(rdea::test::read_text(dir / "out" / "csv" / "series" / "break_x.csv").rfind("index,k,\"break_x [m]\"", 0) == 0);
+  // Not a study directory: a clear error.
+  const auto missing = rdea::test::run_rdea("export '" + dir.string() + "' --csv");
+  CHECK(missing.exit_code == 2);
+  CHECK(missing.output.find("results.h5 not found") != std::string::npos);
 }

@@ -1,0 +1,119 @@
+#include "apps/export_csv.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "uq/hdf5_file.hpp"
+
+namespace rdea::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A number that reads back bitwise (NaN: an empty cell).
+std::string number(double v) {
+  if (std::isnan(v)) return "";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+/// RFC 4180: quoted, quotes doubled.
+std::string quoted(const std::string& text) {
+  std::string q = "\"";
+  for (char c : text) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string with_unit(const uq::Hdf5File& h5, const std::string& object, const std::string& name) {
+  const std::string unit = h5.has_attribute(object, "unit") ? h5.read_string_attribute(object, "unit") : "";
+  return quoted(unit.empty() ? name : name + " [" + unit + "]");
+}
+
+std::ofstream open_csv(const fs::path& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("rdea export: cannot write " + path.string());
+  return f;
+}
+
+void write_samples(const uq::Hdf5File& h5, const fs::path& path) {
+  const std::vector<double> status = h5.read_doubles("/samples/status");
+  const std::vector<std::uint64_t> seed = h5.read_uint64("/samples/seed");  // 64 bits: not through a double
+  const std::vector<double> wall = h5.read_doubles("/samples/wall_time");
+  const std::vector<std::string> error = h5.read_strings("/samples/error");
+  std::vector<std::string> header{"index", "status", "seed", "\"wall_time [s]\""};
+  std::vector<std::vector<double>> columns;
+  for (const char* group : {"/inputs", "/outputs", "/diagnostics"}) {
+    if (!h5.exists(group)) continue;
+    for (const auto& name : h5.list(group)) {
+      const std::string object = std::string(group) + "/" + name;
+      header.push_back(with_unit(h5, object, name));
+      columns.push_back(h5.read_doubles(object));
+    }
+  }
+  std::ofstream f = open_csv(path);
+  for (std::size_t c = 0; c < header.size(); ++c) f << (c > 0 ? "," : "") << header[c];
+  f << ",error\n";
+  static const char* const kStatus[] = {"pending", "done", "failed"};
+  for (std::size_t i = 0; i < status.size(); ++i) {
+    const auto s = static_cast<int>(status[i]);
+    f << i << "," << (s >= 0 && s <= 2 ? kStatus[s] : "?") << "," << seed[i] << ","
+      << number(wall[i]);
+    for (const auto& column : columns) f << "," << number(column[i]);
+    f << "," << (i < error.size() && !error[i].empty() ? quoted(error[i]) : "") << "\n";
+  }
+}
+
+void write_series(const uq::Hdf5File& h5, const std::string& name, const fs::path& path) {
+  const std::string values_path = "/series/" + name + "/values";
+  const std::vector<double> lengths = h5.read_doubles("/series/" + name + "/length");
+  const std::vector<double> values = h5.read_doubles(values_path);
+  const std::size_t width = lengths.empty() ? 0 : values.size() / lengths.size();
+  const bool axis = h5.has_attribute(values_path, "axis") && h5.has_attribute(values_path, "axis_step");
+  const double step = axis ? h5.read_double_attribute(values_path, "axis_step") : 0.0;
+  std::ofstream f = open_csv(path);
+  f << "index,k";
+  if (axis) f << "," << quoted(h5.read_string_attribute(values_path, "axis"));
+  f << "," << with_unit(h5, values_path, name) << "\n";
+  for (std::size_t i = 0; i < lengths.size(); ++i) {
+    for (std::size_t k = 0; k < static_cast<std::size_t>(lengths[i]) && k < width; ++k) {
+      f << i << "," << k;
+      if (axis) f << "," << number(static_cast<double>(k) * step);
+      f << "," << number(values[i * width + k]) << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
+  const fs::path h5_path = dir / "results.h5";
+  if (!fs::is_regular_file(h5_path)) {
+    throw std::runtime_error("rdea export: " + h5_path.string() + " not found (give the output directory of a study)");
+  }
+  const uq::Hdf5File h5(h5_path, uq::Hdf5File::Mode::read_only);
+  if (h5.has_attribute("/", "format") && h5.read_string_attribute("/", "format") == "rdea-sweep") {
+    const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));
+    std::vector<fs::path> written;
+    for (const auto& point : summary["sweep"]["points"]) {
+      for (auto& p : export_csv(dir / point["dir"].get<std::string>())) written.push_back(std::move(p));
+    }
+    return written;
+  }
+  const fs::path target = out.empty() ? dir / "csv" : out;
+  fs::create_directories(target / "series");
+  write_samples(h5, target / "samples.csv");
+  if (h5.exists("/series")) {
+    for (const auto& name : h5.list("/series")) write_series(h5, name, target / "series" / (name + ".csv"));
+  }
+  return {target};
+}
+
+}  // namespace rdea::app
