@@ -374,6 +374,12 @@ int run_cli(int argc, char** argv) {
   run->add_option("--progress", progress, "Progress display: auto (bar on a terminal), bar, lines, none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   run->add_flag("--no-figures", no_figures, "Do not write PNG figures");
+  std::size_t only_sample = 0;
+  bool vtk = false;
+  auto* sample_option = run->add_option("--sample", only_sample,
+                                        "Run only this sample (0-based) again, into DIR/sample_K (or --out): the same "
+                                        "realization, e.g. the 5th-percentile one, with --vtk");
+  run->add_flag("--vtk", vtk, "Write the realizations' ParaView files into the output directory's vtk/ (sets /model/vtk_dir)");
   run->add_flag("--estimate", estimate,
                 "Predict the study's wall time and memory on this machine from a short calibration, keep the "
                 "prediction in the output directory and run nothing else (the next run compares)");
@@ -482,6 +488,21 @@ int run_cli(int argc, char** argv) {
     if (*samples_option) overrides.samples = samples;
     if (*threads_option) overrides.threads = threads;
     if (*out_option || *calibrate_out) overrides.out_dir = out_dir;
+    if (vtk) overrides.vtk_dir = "vtk";
+    if (*sample_option && (resume || estimate || uq::launched_by_mpi())) {
+      std::fprintf(stderr, "rdea run: --sample reruns one sample into a directory of its own; it does not combine with "
+                           "--resume, --estimate or mpirun\n");
+      return bad_input;
+    }
+    if (*sample_option && !*out_option) {
+      // The study's own directory is the default's parent: find it, then build the study for out/NAME/sample_K.
+      try {
+        const uq::Study plain = uq::load_study(study_path, registry, overrides);
+        overrides.out_dir = (std::filesystem::path(plain.output.dir) / ("sample_" + std::to_string(only_sample))).string();
+      } catch (const uq::InputError& e) {
+        return report_input_error(e, study_path);
+      }
+    }
     if (calibrate->parsed() && uq::launched_by_mpi()) {
       std::fprintf(stderr, "rdea calibrate: runs as one process (each evaluation uses the cores of this machine); "
                            "start it without mpirun\n");
@@ -575,7 +596,19 @@ int run_cli(int argc, char** argv) {
       std::fprintf(stderr, "rdea run: --retry-failed needs --resume (it reruns the failed samples of the study in DIR)\n");
       return bad_input;
     }
-    const uq::RunOptions options = interactive_options(resume, retry_failed, progress);
+    uq::RunOptions options = interactive_options(resume, retry_failed, progress);
+    if (*sample_option) {
+      if (sweep) {
+        std::fprintf(stderr, "rdea run: --sample picks a sample of one study; a sweep has one study per design point "
+                             "(run its point with /sweep removed and the point's values set)\n");
+        return bad_input;
+      }
+      if (only_sample >= study.sampler->size()) {
+        std::fprintf(stderr, "rdea run: --sample %zu: the study has samples 0 to %zu\n", only_sample, study.sampler->size() - 1);
+        return bad_input;
+      }
+      options.only = only_sample;
+    }
     if (sweep) {
       uq::SweepResult swept;
       try {

@@ -339,7 +339,7 @@ RunResult run_study(Study& study, const RunOptions& options) {
       r.error.clear();
     }
     if (r.status == SampleStatus::pending) {
-      pending.push_back(r.index);
+      if (!options.only || *options.only == r.index) pending.push_back(r.index);
     } else {
       ++finished;
       if (r.status == SampleStatus::failed) ++failed;
@@ -519,7 +519,8 @@ RunResult run_study(Study& study, const RunOptions& options) {
   result.evaluated = evaluated;
   result.aborted = aborted_by_policy.load();
   result.converged = converged;
-  result.interrupted = result.n_pending > 0 && !result.aborted && !result.converged;
+  result.interrupted = result.n_pending > 0 && !result.aborted && !result.converged &&
+                       !(options.only && records[*options.only].status != SampleStatus::pending);
   result.wall_s = results.summary["wall_time_s"].get<double>();
   result.summary = std::move(results.summary);
   return result;

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -28,6 +29,9 @@ struct RunOptions {
   /// calls remote(record, slot), which fills `record` like evaluate_sample() or throws to stop the study.
   std::function<void(SampleRecord& record, std::size_t slot)> remote;
   std::size_t remote_workers = 0;
+  /// Run this one sample of the study and leave the others pending (`rdea run --sample K`: one
+  /// realization again, e.g. with VTK output, in a directory of its own).
+  std::optional<std::size_t> only;
 
   /// No progress display, nothing else set: for tests, benchmarks and embedding.
   static RunOptions quiet(bool resume_study = false) {

@@ -373,6 +373,7 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   if (overrides.samples) override_key("sampler", "samples", *overrides.samples);
   if (overrides.threads) override_key("execution", "threads", *overrides.threads);
   if (overrides.out_dir) override_key("output", "dir", *overrides.out_dir);
+  if (overrides.vtk_dir) override_key("model", "vtk_dir", *overrides.vtk_dir);
 
   ResolveContext context;
   if (doc.contains("parameters") && doc["parameters"].is_object()) {

@@ -23,6 +23,7 @@ struct StudyOverrides {
   std::optional<std::int64_t> samples;  ///< replaces /sampler/samples
   std::optional<std::int64_t> threads;  ///< replaces /execution/threads
   std::optional<std::string> out_dir;   ///< replaces /output/dir
+  std::optional<std::string> vtk_dir;   ///< replaces /model/vtk_dir (a DEM model's ParaView output)
 };
 
 enum class FailurePolicy { skip, retry, abort };

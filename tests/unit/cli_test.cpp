@@ -1,10 +1,13 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
 #include "apps/display_units.hpp"
+#include "uq/hdf5_file.hpp"
 #include "tests/support.hpp"
 #include "uq/journal.hpp"
 
@@ -240,4 +243,35 @@ TEST_CASE("rdea export --csv: samples.csv with units in the headers, and each cu
   const auto missing = rdea::test::run_rdea("export '" + dir.string() + "' --csv");
   CHECK(missing.exit_code == 2);
   CHECK(missing.output.find("results.h5 not found") != std::string::npos);
+}
+
+TEST_CASE("rdea run --sample K --vtk: one realization again, bitwise, with its ParaView files, in DIR/sample_K") {
+  const auto dir = rdea::test::fresh_dir("rerun-sample");
+  const nlohmann::json study{
+      {"name", "rerun"},
+      {"seed", 11},
+      {"sampler", {{"type", "mc"}, {"samples", 3}}},
+      {"fields", {{"alpha", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.01}}},
+                             {"marginal", {{"type", "lognormal"}, {"mean", 1.0}, {"cov", 0.2}}}}}}},
+      {"model", {{"type", "dem.brazilian"}, {"particles", 1000}, {"strain_rate", 2.0}, {"max_strain", 1e-3},
+                 {"stop_fraction", 0.0}, {"alpha_field", "alpha"}, {"cache_dir", (dir / "cache").string()}}},
+      {"execution", {{"threads", 1}}},
+      {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const std::string file = "'" + (dir / "study.json").string() + "'";
+  REQUIRE(rdea::test::run_rdea("run " + file + " --progress none").exit_code == 0);
+  const auto again = rdea::test::run_rdea("run " + file + " --sample 2 --vtk --progress none");
+  CAPTURE(again.output);
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.output.find("1 done, 0 failed, 2 pending") != std::string::npos);
+  const auto value = [](const std::filesystem::path& d, std::size_t i) {
+    return rdea::uq::Hdf5File(d / "results.h5", rdea::uq::Hdf5File::Mode::read_only).read_doubles("/outputs/tensile_strength")[i];
+  };
+  CHECK(value(dir / "out" / "sample_2", 2) == value(dir / "out", 2));  // the same realization, bitwise
+  CHECK(std::isnan(value(dir / "out" / "sample_2", 0)));                // the others not run
+  CHECK(std::filesystem::is_regular_file(dir / "out" / "sample_2" / "vtk" / "sample_2_particles.vtu"));
+  CHECK(std::filesystem::is_regular_file(dir / "out" / "sample_2" / "vtk" / "sample_2_broken_bonds.vtu"));
+  // Out of range, or with --resume: refused.
+  CHECK(rdea::test::run_rdea("run " + file + " --sample 3 --progress none").exit_code == 2);
+  CHECK(rdea::test::run_rdea("run " + file + " --sample 1 --resume --progress none").exit_code == 2);
 }
