@@ -116,6 +116,14 @@ int estimate_command(uq::Study& study, const std::optional<uq::Sweep>& sweep, co
   }
   std::printf("predicted: %s wall time, %.0f MB peak memory (calibration took %s)\n", uq::format_duration(wall).c_str(),
               memory, uq::format_duration(calibration).c_str());
+  // The machine's memory: a study predicted above it would swap or be killed part way.
+  const double machine_mb = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE)) /
+                            (1024.0 * 1024.0);
+  if (machine_mb > 0 && memory > 0.8 * machine_mb) {
+    std::printf("warning: %.0f MB is %s this machine's %.0f MB of memory: run fewer samples (--samples, or split the "
+                "study), fewer at once (--threads) or smaller ones\n",
+                memory, memory > machine_mb ? "more than" : "over 80 % of", machine_mb);
+  }
   if (sweep) {
     uq::write_summary_json(uq::estimate_path(sweep->dir),
                            {{"predicted_wall_s", wall}, {"predicted_memory_mb", memory}, {"points", parts.size()}});

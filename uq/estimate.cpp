@@ -80,9 +80,14 @@ StudyEstimate estimate_study(Study& study) {
           std::vector<double> inputs;
           FieldValues fields;
           FieldReport report;
+          // The sample's inputs and fields are part of its cost (for a cheap model, most of it).
+          const auto t0 = std::chrono::steady_clock::now();
           const SampleInput input =
               sample_input(study, k, inputs, fields, report, e.parallel.threads_per_sample(e.samples - k));
+          const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           costs[k] = study.model->calibrate(input);
+          costs[k].seconds += setup;
+          costs[k].detail.emplace_back("inputs_and_fields_s", setup);
         } catch (const std::exception& ex) {
           errors[k] = ex.what();
         }

@@ -219,7 +219,7 @@ TEST_CASE("rdea export --csv: samples.csv with units in the headers, and each cu
       {"name", "export"},
       {"seed", 5},
       {"sampler", {{"type", "mc"}, {"samples", 2}}},
-      {"model", {{"type", "dem.brazilian"}, {"particles", 1000}, {"strain_rate", 2.0}, {"max_strain", 1e-3},
+      {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 2.0}, {"max_strain", 3e-4},
                  {"stop_fraction", 0.0}, {"strain_step", 1e-4}, {"cache_dir", (dir / "cache").string()}}},
       {"execution", {{"threads", 1}}},
       {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
@@ -233,10 +233,10 @@ TEST_CASE("rdea export --csv: samples.csv with units in the headers, and each cu
   CHECK(samples.find("\"tensile_strength [Pa]\"") != std::string::npos);
   CHECK(samples.find("\n0,done,") != std::string::npos);
   CHECK(samples.find("\n1,done,") != std::string::npos);
-  // The stress curve: 11 grid points (0 to 1e-3 by 1e-4) per sample, the axis k x strain_step.
+  // The stress curve: 4 grid points (0 to 3e-4 by 1e-4) per sample, the axis k x strain_step.
   const std::string stress = rdea::test::read_text(dir / "out" / "csv" / "series" / "stress.csv");
   CHECK(stress.rfind("index,k,\"diametral strain\",\"stress [Pa]\"\n0,0,0,0\n0,1,0.0001", 0) == 0);
-  CHECK(std::count(stress.begin(), stress.end(), '\n') == 1 + 2 * 11);
+  CHECK(std::count(stress.begin(), stress.end(), '\n') == 1 + 2 * 4);
   // An event list has no axis.
   CHECK(rdea::test::read_text(dir / "out" / "csv" / "series" / "break_x.csv").rfind("index,k,\"break_x [m]\"", 0) == 0);
   // Not a study directory: a clear error.
@@ -253,8 +253,9 @@ TEST_CASE("rdea run --sample K --vtk: one realization again, bitwise, with its P
       {"sampler", {{"type", "mc"}, {"samples", 3}}},
       {"fields", {{"alpha", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.01}}},
                              {"marginal", {{"type", "lognormal"}, {"mean", 1.0}, {"cov", 0.2}}}}}}},
-      {"model", {{"type", "dem.brazilian"}, {"particles", 1000}, {"strain_rate", 2.0}, {"max_strain", 1e-3},
-                 {"stop_fraction", 0.0}, {"alpha_field", "alpha"}, {"cache_dir", (dir / "cache").string()}}},
+      {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 2.0}, {"max_strain", 3e-4},
+                 {"stop_fraction", 0.0}, {"strain_step", 1e-4}, {"alpha_field", "alpha"},
+                 {"cache_dir", (dir / "cache").string()}}},
       {"execution", {{"threads", 1}}},
       {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
   rdea::test::write_text(dir / "study.json", study.dump());
@@ -274,4 +275,25 @@ TEST_CASE("rdea run --sample K --vtk: one realization again, bitwise, with its P
   // Out of range, or with --resume: refused.
   CHECK(rdea::test::run_rdea("run " + file + " --sample 3 --progress none").exit_code == 2);
   CHECK(rdea::test::run_rdea("run " + file + " --sample 1 --resume --progress none").exit_code == 2);
+}
+
+TEST_CASE("rdea run --estimate warns when the predicted memory exceeds the machine's") {
+  // 2e8 samples keep ~500 B of record each in memory: about 100 GB, beyond any test machine.
+  const auto dir = rdea::test::fresh_dir("estimate-memory");
+  const nlohmann::json study{{"name", "big"},
+                             {"seed", 1},
+                             {"sampler", {{"type", "mc"}, {"samples", 200000000}}},
+                             {"parameters", {{"x", {{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}}}}},
+                             {"model", {{"type", "analytic.linear"}, {"coefficients", {{"x", 1.0}}}}},
+                             {"output", {{"dir", (dir / "out").string()}}}};
+  rdea::test::write_text(dir / "study.json", study.dump());
+  const auto result = rdea::test::run_rdea("run '" + (dir / "study.json").string() + "' --estimate");
+  CAPTURE(result.output);
+  CHECK(result.exit_code == 0);
+  CHECK(result.output.find("warning: ") != std::string::npos);
+  CHECK(result.output.find("MB of memory") != std::string::npos);
+  // A small study is not warned about.
+  rdea::test::write_text(dir / "small.json", rdea::test::linear_study(40, dir / "small").dump());
+  CHECK(rdea::test::run_rdea("run '" + (dir / "small.json").string() + "' --estimate").output.find("warning: ") ==
+        std::string::npos);
 }

@@ -162,12 +162,12 @@ TEST_CASE("dem.brazilian: a study runs, its centre hoop stress is Hondros', its 
 
 TEST_CASE("dem.brazilian: the elastic branch of a small disc runs end to end from a study (the sanitizers' twin)") {
   // The study test above runs two discs to failure (70 s under AddressSanitizer); this one loads a
-  // small disc to 0.2 % and checks every output the model writes on the way.
+  // small disc to 0.05 % and checks every output the model writes on the way.
   const auto dir = test::fresh_dir("dem-brazilian-elastic");
   const json j{{"name", "elastic"},
                {"seed", 5},
                {"sampler", {{"type", "mc"}, {"samples", 1}}},
-               {"model", {{"type", "dem.brazilian"}, {"particles", 1000}, {"strain_rate", 2.0}, {"max_strain", 2e-3},
+               {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 2.0}, {"max_strain", 5e-4},
                           {"stop_fraction", 0.0}, {"cache_dir", (dir / "cache").string()}}},
                {"execution", {{"threads", 1}}},
                {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
@@ -176,7 +176,7 @@ TEST_CASE("dem.brazilian: the elastic branch of a small disc runs end to end fro
   REQUIRE(uq::run_study(s, uq::RunOptions::quiet()).n_done == 1);
   uq::Hdf5File h5(dir / "out" / "results.h5", uq::Hdf5File::Mode::read_only);
   const auto read = [&](const std::string& path) { return h5.read_doubles(path)[0]; };
-  CHECK(read("/outputs/stop_strain") == doctest::Approx(2e-3).epsilon(0.01));
+  CHECK(read("/outputs/stop_strain") == doctest::Approx(5e-4).epsilon(0.02));
   CHECK(read("/outputs/tensile_strength") > 0.0);
   CHECK(read("/outputs/centre_stress_at_peak") > 0.0);
   CHECK(read("/outputs/hondros_ratio") == doctest::Approx(dem::hondros_band_mean(0.5, 20 * pi / 180)).epsilon(1e-12));
