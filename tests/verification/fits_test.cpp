@@ -196,3 +196,21 @@ TEST_CASE("fit: the known-bounds Beta solves its likelihood equations on a damag
   CHECK(gsl_sf_psi(a) - gsl_sf_psi(a + b) == doctest::Approx(l1).epsilon(1e-9));
   CHECK(gsl_sf_psi(b) - gsl_sf_psi(a + b) == doctest::Approx(l2).epsilon(1e-9));
 }
+
+TEST_CASE("fit: on normal data the 4-parameter Beta runs to its normal limit and is refused, not ranked") {
+  // The 4-parameter Beta's likelihood on normal data rises without bound towards the normal limit
+  // (a, b -> infinity, bounds -> +-infinity): there is no maximum. The search once came back with
+  // b ~ 5e12 and the "Beta" competed in the AIC ranking.
+  const auto normal = draw(1000, 21, [](double u) { return 10.0 + gsl_cdf_ugaussian_Pinv(u); });
+  std::string why;
+  CHECK_FALSE(uq::fit_family("beta", normal, std::nullopt, why));
+  CAPTURE(why);
+  CHECK(why.find("normal or gamma limit") != std::string::npos);
+  const auto stat = statistic({{"type", "fit"}, {"families", {"normal", "gamma", "beta"}}, {"bootstrap", 50}});
+  const json r = stat->compute(normal)["fit"];
+  CHECK(r["best"] == "normal");
+  // With known bounds the 2-parameter likelihood has a maximum for any data inside them, so large
+  // shapes are fitted there (Beta(200, 300)).
+  const auto peaked = draw(2000, 23, [](double u) { return gsl_cdf_beta_Pinv(u, 200.0, 300.0); });
+  CHECK(uq::fit_family("beta", peaked, std::make_pair(0.0, 1.0), why));
+}

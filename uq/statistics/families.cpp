@@ -10,6 +10,7 @@
 #include <cmath>
 #include <functional>
 #include <numeric>
+#include <sstream>
 
 #include "uq/gsl_errors.hpp"
 
@@ -382,8 +383,19 @@ std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<co
       return nullptr;
     }
     const auto& p = *best;
-    return std::make_unique<Beta4>(1 + std::exp(p[0]), 1 + std::exp(p[1]), lo - std::exp(p[2]) * range,
-                                   hi + std::exp(p[3]) * range, true);
+    const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
+    if (std::max(a, b) > kBetaShapeLimit) {
+      // On normal-like data the likelihood rises without bound towards the Beta's normal limit
+      // (a, b and the bounds to infinity): the search stops somewhere on the way (b ~ 5e12 once),
+      // and that "Beta" is only a normal with two more parameters.
+      std::ostringstream m;
+      m.precision(3);
+      m << "the 4-parameter Beta likelihood has no maximum here: it runs to the family's normal or gamma limit "
+           "(a = " << a << ", b = " << b << "); fit normal or gamma instead";
+      why = m.str();
+      return nullptr;
+    }
+    return std::make_unique<Beta4>(a, b, lo - std::exp(p[2]) * range, hi + std::exp(p[3]) * range, true);
   }
   why = "unknown family";
   return nullptr;

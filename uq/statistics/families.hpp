@@ -28,6 +28,10 @@ class FittedFamily {
 /// The families `fit` knows, in this order: normal, lognormal, weibull, gamma, gumbel, beta.
 const std::vector<std::string>& fit_families();
 
+/// A fitted 4-parameter Beta shape above this is refused as the family's normal or gamma limit:
+/// its likelihood there has no maximum, and such a Beta is indistinguishable from the limit.
+inline constexpr double kBetaShapeLimit = 1e3;
+
 /// MLE of `family` to `x` (n ≥ 3). Returns nullptr with `why` set when the family cannot describe
 /// the data (e.g. lognormal for non-positive values) or the likelihood has no maximum.
 /// `beta_bounds`: known [lower, upper] for the Beta family (then a 2-parameter fit), else all four.
