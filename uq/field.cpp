@@ -23,6 +23,30 @@ std::vector<std::string> FieldSet::names() const {
   return out;
 }
 
+namespace {
+
+/// A generator's InputError (path empty) located at the field's generator in the study.
+InputError located(const InputError& e, const std::string& field) {
+  std::vector<InputIssue> issues;
+  for (const auto& issue : e.issues()) {
+    issues.push_back({issue.path.empty() ? "/fields/" + field + "/generator" : issue.path, issue.message});
+  }
+  return InputError(std::move(issues));
+}
+
+}  // namespace
+
+void FieldSet::check(std::span<const Point3> points) const {
+  for (const auto& f : fields_) {
+    if (f.marginal->variance() == 0.0 || f.kernel->white()) continue;  // nothing to generate
+    try {
+      f.generator->check(points, *f.kernel);
+    } catch (const InputError& e) {
+      throw located(e, f.name);
+    }
+  }
+}
+
 FieldReport FieldSet::prepare(std::span<const Point3> points) {
   n_points_ = points.size();
   FieldReport all;
@@ -36,11 +60,7 @@ FieldReport FieldSet::prepare(std::span<const Point3> points) {
       try {
         f.generator->prepare(points, *f.kernel, report);
       } catch (const InputError& e) {  // locate the generator's complaint in the study
-        std::vector<InputIssue> issues;
-        for (const auto& issue : e.issues()) {
-          issues.push_back({issue.path.empty() ? "/fields/" + f.name + "/generator" : issue.path, issue.message});
-        }
-        throw InputError(std::move(issues));
+        throw located(e, f.name);
       }
     }
     for (auto& [key, value] : report) all.emplace_back(f.name + "." + key, value);

@@ -50,6 +50,9 @@ class FieldGenerator {
   /// (sizes, jitter, errors) into `report`. Throws InputError if the generator cannot serve this
   /// kernel and point set, saying what to choose instead.
   virtual void prepare(std::span<const Point3> points, const CorrelationKernel& kernel, FieldReport& report) = 0;
+  /// The input checks prepare() makes before its heavy work (sizes, kernel kinds), alone: the
+  /// study is built with them, so `rdea validate` refuses what `rdea run` would (InputError).
+  virtual void check(std::span<const Point3> /*points*/, const CorrelationKernel& /*kernel*/) const {}
   /// One realization at the prepared points, drawn only from `stream`.
   virtual void generate(Stream& stream, std::span<double> out, FieldReport& report) const = 0;
   /// The covariance (row-major n × n) that this generator's fields actually have at the prepared
@@ -100,6 +103,9 @@ class FieldSet {
   /// A white-noise kernel (θ = 0) needs no generator: its values are drawn independently; a
   /// constant marginal (variance 0) needs nothing drawn at all.
   FieldReport prepare(std::span<const Point3> points);
+  /// Every generator's check() at `points` (FieldGenerator::check), its complaints located at
+  /// /fields/NAME/generator: what prepare() would refuse, without preparing.
+  void check(std::span<const Point3> points) const;
   /// Fills `out` with every field for sample `index`; field k draws from its own substream, so
   /// adding a field leaves the others unchanged.
   void realize(std::uint64_t study_seed, std::size_t index, FieldValues& out,

@@ -603,6 +603,14 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   if (study.model && !study.fields.empty() && study.model->field_points().empty()) {
     diagnostics.error("/fields", "model '" + resolved["model"]["type"].get<std::string>() +
                                      "' takes no random fields; remove /fields or choose a model that uses them");
+  } else if (study.model && !study.fields.empty()) {
+    // What the generators would refuse at the model's points (sizes, kernels), found here so that
+    // validate refuses it too.
+    try {
+      study.fields.check(study.model->field_points());
+    } catch (const InputError& e) {
+      for (const auto& issue : e.issues()) diagnostics.error(issue.path, issue.message);
+    }
   }
   for (std::size_t i = 0; i < resolved["statistics"].size(); ++i) {
     const std::string path = pointer_append("/statistics", i);

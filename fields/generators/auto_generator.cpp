@@ -17,6 +17,15 @@ uq::ComponentInfo AutoGenerator::info() {
   return info;
 }
 
+void AutoGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  const char* name = points.size() <= cholesky_up_to_ ? "cholesky" : kernel.separable() ? "kronecker" : "mlem";
+  uq::Diagnostics diagnostics;
+  const nlohmann::json params =
+      registry_.resolve(uq::Kind::field_generator, {{"type", name}}, "/auto", uq::ResolveContext{}, diagnostics);
+  diagnostics.throw_if_any();
+  registry_.make_field_generator(params, "/auto", uq::ResolveContext{})->check(points, kernel);
+}
+
 void AutoGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                             uq::FieldReport& report) {
   const char* name = points.size() <= cholesky_up_to_ ? "cholesky" : kernel.separable() ? "kronecker" : "mlem";

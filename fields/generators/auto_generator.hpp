@@ -18,6 +18,7 @@ class AutoGenerator final : public uq::FieldGenerator {
       : cholesky_up_to_(cholesky_up_to), registry_(registry) {}
   static uq::ComponentInfo info();
 
+  void check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const override;
   void prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                uq::FieldReport& report) override;
   void generate(uq::Stream& stream, std::span<double> out, uq::FieldReport& report) const override;

@@ -20,14 +20,18 @@ uq::ComponentInfo CholeskyGenerator::info() {
   return info;
 }
 
-void CholeskyGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
-                                uq::FieldReport& report) {
+void CholeskyGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel&) const {
   if (points.size() > max_points_) {
     const double gb = 8.0 * static_cast<double>(points.size()) * static_cast<double>(points.size()) / 1e9;
     throw uq::InputError("", "generator 'cholesky': " + std::to_string(points.size()) + " points exceed max_points = " +
                                  std::to_string(max_points_) + " (its matrix would take " + std::to_string(gb) +
                                  " GB); use 'mlem', 'kronecker' (squared exponential) or 'auto'");
   }
+}
+
+void CholeskyGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
+                                uq::FieldReport& report) {
+  check(points, kernel);
   const JitteredCholesky f = factor_correlation(points, kernel, "generator 'cholesky'");
   lower_ = f.lower;
   scale_ = 1.0 / std::sqrt(1.0 + f.jitter);

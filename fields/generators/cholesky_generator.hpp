@@ -15,6 +15,7 @@ class CholeskyGenerator final : public uq::FieldGenerator {
   explicit CholeskyGenerator(std::size_t max_points) : max_points_(max_points) {}
   static uq::ComponentInfo info();
 
+  void check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const override;
   void prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                uq::FieldReport& report) override;
   void generate(uq::Stream& stream, std::span<double> out, uq::FieldReport& report) const override;

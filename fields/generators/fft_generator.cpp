@@ -91,6 +91,20 @@ uq::ComponentInfo FftGenerator::info() {
   return info;
 }
 
+void FftGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  // The grid, and the first embedding's size (a larger one, needed when this one is not
+  // non-negative, is found only by preparing).
+  const Grid grid = grid_for(points, kernel, points_per_theta_, max_embedding_nodes_, "generator 'fft'", "max_embedding_nodes");
+  double total = 1.0;
+  for (int k = 0; k < 3; ++k) total *= grid.n[k] == 1 ? 1.0 : static_cast<double>(fft_size(2 * (grid.n[k] - 1)));
+  if (total > static_cast<double>(max_embedding_nodes_)) {
+    throw uq::InputError("", "generator 'fft': the circulant embedding of the " + std::to_string(grid.size()) +
+                                 "-node grid takes " + std::to_string(static_cast<long long>(total)) +
+                                 " nodes, above max_embedding_nodes = " + std::to_string(max_embedding_nodes_) +
+                                 ": use 'kronecker' (separable kernels) or 'mlem'");
+  }
+}
+
 void FftGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                            uq::FieldReport& report) {
   grid_ = grid_for(points, kernel, points_per_theta_, max_embedding_nodes_, "generator 'fft'", "max_embedding_nodes");

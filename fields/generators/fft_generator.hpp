@@ -24,6 +24,7 @@ class FftGenerator final : public uq::FieldGenerator {
   ~FftGenerator() override;
   static uq::ComponentInfo info();
 
+  void check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const override;
   void prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                uq::FieldReport& report) override;
   void generate(uq::Stream& stream, std::span<double> out, uq::FieldReport& report) const override;

@@ -21,6 +21,7 @@ class KroneckerGenerator final : public uq::FieldGenerator {
       : points_per_theta_(points_per_theta), max_grid_nodes_(max_grid_nodes) {}
   static uq::ComponentInfo info();
 
+  void check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const override;
   void prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                uq::FieldReport& report) override;
   void generate(uq::Stream& stream, std::span<double> out, uq::FieldReport& report) const override;
