@@ -18,8 +18,6 @@ namespace {
 
 constexpr double kCentreBand = 0.5;  // the hoop stress is measured over the central half of the loaded diameter
 
-double degrees(double rad) { return rad * 180.0 / std::numbers::pi; }
-
 Packing disc_packing(const json& p) {
   const double trim = p.at("rim_trim").get<double>();
   const double aspect =
@@ -225,15 +223,10 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   write_break_log(broken, out);
   out.diagnostic("diameter", disc_.diameter);
   out.diagnostic("thickness", disc_.thickness);
-  out.diagnostic("jaw_arc_deg", degrees(2.0 * jaw_alpha_));
   out.diagnostic("jaw_particles", static_cast<double>(sim.glued_particles()));
-  out.diagnostic("ejected_particles", static_cast<double>(sim.ejected_particles()));
   out.diagnostic("particles", static_cast<double>(n));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
-  out.diagnostic("time_step", sim.time_step());
-  out.diagnostic("steps", static_cast<double>(sim.steps()));
-  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
-  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+  write_run_diagnostics(sim, out);
 }
 
 }  // namespace rdea::dem

@@ -167,10 +167,7 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   write_break_log(rec.breaks(), out);
   out.diagnostic("glued_particles", static_cast<double>(sim.glued_particles()));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
-  out.diagnostic("time_step", sim.time_step());
-  out.diagnostic("steps", static_cast<double>(sim.steps()));
-  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
-  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+  write_run_diagnostics(sim, out);
 }
 
 }  // namespace rdea::dem

@@ -189,10 +189,7 @@ void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out
   write_break_log(rec.breaks(), out);
   out.diagnostic("hydrostatic_steps", static_cast<double>(protocol.confining_steps()));
   out.diagnostic("strain_per_transit", protocol.platen_loading().strain_per_transit());
-  out.diagnostic("time_step", sim.time_step());
-  out.diagnostic("steps", static_cast<double>(sim.steps()));
-  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
-  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+  write_run_diagnostics(sim, out);
 }
 
 }  // namespace rdea::dem

@@ -87,6 +87,14 @@ void write_end_state(const Simulation& sim, uq::Outputs& out) {
   out.set("alpha_mean", std::accumulate(alpha.begin(), alpha.end(), 0.0) / n);
 }
 
+void write_run_diagnostics(const Simulation& sim, uq::Outputs& out) {
+  out.diagnostic("time_step", sim.time_step());
+  out.diagnostic("steps", static_cast<double>(sim.steps()));
+  out.diagnostic("bonds", static_cast<double>(sim.bonds().size()));
+  out.diagnostic("threads", static_cast<double>(sim.options().threads));
+  out.diagnostic("ejected_particles", static_cast<double>(sim.ejected_particles()));
+}
+
 std::size_t UcsRecorder::longest_series(bool store_alpha) const {
   return std::max({stress_.size(), log_.x.size(), store_alpha ? alpha_.size() : std::size_t{0}});
 }

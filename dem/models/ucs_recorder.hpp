@@ -54,6 +54,8 @@ void write_break_log(BreakLog& log, uq::Outputs& out);
 /// largest_fragment and alpha_mean (dem.tension, dem.brazilian), declared and written once.
 std::vector<uq::OutputSpec> end_state_outputs();
 void write_end_state(const Simulation& sim, uq::Outputs& out);
+/// The run's diagnostics those tests share: time_step, steps, bonds, threads, ejected_particles.
+void write_run_diagnostics(const Simulation& sim, uq::Outputs& out);
 
 class UcsRecorder final : public Recorder {
  public:

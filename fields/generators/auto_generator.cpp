@@ -17,26 +17,29 @@ uq::ComponentInfo AutoGenerator::info() {
   return info;
 }
 
-void AutoGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
-  const char* name = points.size() <= cholesky_up_to_ ? "cholesky" : kernel.separable() ? "kronecker" : "mlem";
+int AutoGenerator::choice(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  return points.size() <= cholesky_up_to_ ? 1 : kernel.separable() ? 2 : 3;
+}
+
+std::unique_ptr<uq::FieldGenerator> AutoGenerator::make_chosen(int choice) const {
+  static const char* const kNames[] = {"", "cholesky", "kronecker", "mlem"};
+  // The chosen generator with its own declared defaults.
   uq::Diagnostics diagnostics;
-  const nlohmann::json params =
-      registry_.resolve(uq::Kind::field_generator, {{"type", name}}, "/auto", uq::ResolveContext{}, diagnostics);
+  const nlohmann::json params = registry_.resolve(uq::Kind::field_generator, {{"type", kNames[choice]}}, "/auto",
+                                                  uq::ResolveContext{}, diagnostics);
   diagnostics.throw_if_any();
-  registry_.make_field_generator(params, "/auto", uq::ResolveContext{})->check(points, kernel);
+  return registry_.make_field_generator(params, "/auto", uq::ResolveContext{});
+}
+
+void AutoGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  make_chosen(choice(points, kernel))->check(points, kernel);
 }
 
 void AutoGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                             uq::FieldReport& report) {
-  const char* name = points.size() <= cholesky_up_to_ ? "cholesky" : kernel.separable() ? "kronecker" : "mlem";
-  const double choice = points.size() <= cholesky_up_to_ ? 1 : kernel.separable() ? 2 : 3;
-  // The chosen generator with its own declared defaults.
-  uq::Diagnostics diagnostics;
-  const nlohmann::json params =
-      registry_.resolve(uq::Kind::field_generator, {{"type", name}}, "/auto", uq::ResolveContext{}, diagnostics);
-  diagnostics.throw_if_any();
-  chosen_ = registry_.make_field_generator(params, "/auto", uq::ResolveContext{});
-  report.emplace_back("auto_choice", choice);
+  const int chosen = choice(points, kernel);
+  chosen_ = make_chosen(chosen);
+  report.emplace_back("auto_choice", static_cast<double>(chosen));
   chosen_->prepare(points, kernel, report);
 }
 

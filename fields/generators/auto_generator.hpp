@@ -25,6 +25,9 @@ class AutoGenerator final : public uq::FieldGenerator {
   [[nodiscard]] std::vector<double> implied_covariance() const override { return chosen_->implied_covariance(); }
 
  private:
+  /// 1 cholesky (up to cholesky_up_to points), 2 kronecker (separable kernels), 3 mlem.
+  [[nodiscard]] int choice(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const;
+  [[nodiscard]] std::unique_ptr<uq::FieldGenerator> make_chosen(int choice) const;
   std::size_t cholesky_up_to_;
   const uq::Registry& registry_;
   std::unique_ptr<uq::FieldGenerator> chosen_;

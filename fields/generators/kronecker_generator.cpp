@@ -26,18 +26,21 @@ uq::ComponentInfo KroneckerGenerator::info() {
   return info;
 }
 
-void KroneckerGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+Grid KroneckerGenerator::checked_grid(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
   if (!kernel.separable()) {
     throw uq::InputError("", "generator 'kronecker' needs a separable kernel (squared_exponential); '" + kernel.name() +
                                  "' is not: use 'mlem', 'fft' or 'cholesky'");
   }
-  (void)grid_for(points, kernel, points_per_theta_, max_grid_nodes_, "generator 'kronecker'", "max_grid_nodes");
+  return grid_for(points, kernel, points_per_theta_, max_grid_nodes_, "generator 'kronecker'", "max_grid_nodes");
+}
+
+void KroneckerGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  (void)checked_grid(points, kernel);
 }
 
 void KroneckerGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                                  uq::FieldReport& report) {
-  check(points, kernel);
-  grid_ = grid_for(points, kernel, points_per_theta_, max_grid_nodes_, "generator 'kronecker'", "max_grid_nodes");
+  grid_ = checked_grid(points, kernel);
   double clipped = 0.0;
   for (int k = 0; k < 3; ++k) {
     const auto n = static_cast<Eigen::Index>(grid_.n[k]);

@@ -28,6 +28,8 @@ class KroneckerGenerator final : public uq::FieldGenerator {
   [[nodiscard]] std::vector<double> implied_covariance() const override;
 
  private:
+  /// The grid at `points`, after refusing a kernel that is not separable (check() and prepare()).
+  [[nodiscard]] Grid checked_grid(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const;
   double points_per_theta_;
   std::size_t max_grid_nodes_;
   Grid grid_;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <numbers>
 
-#include "apps/components.hpp"
 #include "dem/experiment.hpp"
 #include "dem/locality.hpp"
 #include "dem/models/brazilian_geometry.hpp"
@@ -15,9 +14,8 @@
 #include "dem/platen_loading.hpp"
 #include "dem/specimen.hpp"
 #include "tests/dem_support.hpp"
+#include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
 
 using namespace rdea;
 using dem::Vec3;
@@ -120,24 +118,12 @@ TEST_CASE("the Brazilian disc: cut from its box with the thickness ratio asked, 
 TEST_CASE("dem.brazilian: a study runs, its centre hoop stress is Hondros', its peak does not depend on a quasi-static rate") {
   const auto dir = test::fresh_dir("dem-brazilian");
   const auto study = [&](double rate, const std::string& name) {
-    return json{{"name", name},
-                {"seed", 5},
-                {"sampler", {{"type", "mc"}, {"samples", 1}}},
-                {"model", {{"type", "dem.brazilian"}, {"particles", 1500}, {"strain_rate", rate},
-                           {"cache_dir", (dir / "cache").string()}}},
-                {"execution", {{"threads", 1}}},
-                {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+    return test::model_study(name, {{"type", "dem.brazilian"}, {"particles", 1500}, {"strain_rate", rate},
+                                    {"cache_dir", (dir / "cache").string()}}, dir / name);
   };
-  static const auto registry = app::make_registry();
-  const auto run = [&](const json& j) {
-    uq::Study s = uq::build_study(j, registry);
-    return uq::run_study(s, uq::RunOptions::quiet());
-  };
-  REQUIRE(run(study(1.0, "fast")).n_done == 1);
-  REQUIRE(run(study(0.5, "slow")).n_done == 1);
-  const auto read = [&](const std::string& name, const std::string& path) {
-    return uq::Hdf5File(dir / name / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles(path)[0];
-  };
+  REQUIRE(test::run_quietly(study(1.0, "fast")).n_done == 1);
+  REQUIRE(test::run_quietly(study(0.5, "slow")).n_done == 1);
+  const auto read = [&](const std::string& name, const std::string& path) { return test::result_value(dir / name, path); };
   const double fast = read("fast", "/outputs/tensile_strength"), slow = read("slow", "/outputs/tensile_strength");
   CHECK(fast > 0.0);
   CHECK(slow == doctest::Approx(fast).epsilon(0.02));
@@ -157,25 +143,19 @@ TEST_CASE("dem.brazilian: a study runs, its centre hoop stress is Hondros', its 
   CHECK(centre + jaws <= 1.0);
   json bad = study(1.0, "bad");
   bad["model"]["jaw_arc"] = 5.0;
-  CHECK_THROWS_WITH_AS(uq::build_study(bad, registry), doctest::Contains("/model/jaw_arc"), std::exception);
+  CHECK_THROWS_WITH_AS(uq::build_study(bad, test::app_registry()), doctest::Contains("/model/jaw_arc"), std::exception);
 }
 
 TEST_CASE("dem.brazilian: the elastic branch of a small disc runs end to end from a study (the sanitizers' twin)") {
   // The study test above runs two discs to failure (70 s under AddressSanitizer); this one loads a
   // small disc to 0.05 % and checks every output the model writes on the way.
   const auto dir = test::fresh_dir("dem-brazilian-elastic");
-  const json j{{"name", "elastic"},
-               {"seed", 5},
-               {"sampler", {{"type", "mc"}, {"samples", 1}}},
-               {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 2.0}, {"max_strain", 5e-4},
-                          {"stop_fraction", 0.0}, {"cache_dir", (dir / "cache").string()}}},
-               {"execution", {{"threads", 1}}},
-               {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
-  static const auto registry = app::make_registry();
-  uq::Study s = uq::build_study(j, registry);
-  REQUIRE(uq::run_study(s, uq::RunOptions::quiet()).n_done == 1);
-  uq::Hdf5File h5(dir / "out" / "results.h5", uq::Hdf5File::Mode::read_only);
-  const auto read = [&](const std::string& path) { return h5.read_doubles(path)[0]; };
+  const json j = test::model_study("elastic",
+                                   {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 2.0},
+                                    {"max_strain", 5e-4}, {"stop_fraction", 0.0}, {"cache_dir", (dir / "cache").string()}},
+                                   dir / "out");
+  REQUIRE(test::run_quietly(j).n_done == 1);
+  const auto read = [&](const std::string& path) { return test::result_value(dir / "out", path); };
   CHECK(read("/outputs/stop_strain") == doctest::Approx(5e-4).epsilon(0.02));
   CHECK(read("/outputs/tensile_strength") > 0.0);
   CHECK(read("/outputs/centre_stress_at_peak") > 0.0);

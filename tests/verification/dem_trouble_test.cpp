@@ -142,13 +142,22 @@ TEST_CASE("trouble: an energy balance above max_energy_residual fails the realiz
   }
 }
 
-TEST_CASE("trouble: a particle leaving the domain faster than the elastic wave stops the scene with the particle named") {
+namespace {
+
+// A bonded pair along x in a 2 cm domain box checked every 10 steps.
+dem::Simulation pair_in_small_domain() {
   auto pair = test::bonded_pair(dem::Vec3::UnitX());
   auto o = test::bonded_only(true);
   o.domain_lo = dem::Vec3::Constant(-0.01);
   o.domain_hi = dem::Vec3::Constant(0.01);
   o.check_interval = 10;
-  dem::Simulation sim(pair.particles, pair.bonds, o);
+  return dem::Simulation(pair.particles, pair.bonds, o);
+}
+
+}  // namespace
+
+TEST_CASE("trouble: a particle leaving the domain faster than the elastic wave stops the scene with the particle named") {
+  dem::Simulation sim = pair_in_small_domain();
   // sqrt(E/rho) = sqrt(3.1e9 / 2650) = 1082 m/s: 5000 m/s is no fragment a break could throw.
   sim.particles().v[1] = dem::Vec3(0, 0, 5000.0);  // breaks its bond at once and flies off
   CHECK_THROWS_WITH_AS(sim.run(100000), doctest::Contains("particle 1 at"), dem::NumericalFailure);
@@ -157,12 +166,7 @@ TEST_CASE("trouble: a particle leaving the domain faster than the elastic wave s
 }
 
 TEST_CASE("fragments: a particle shot out of the domain below the wave speed is stopped there, its energy booked") {
-  auto pair = test::bonded_pair(dem::Vec3::UnitX());
-  auto o = test::bonded_only(true);
-  o.domain_lo = dem::Vec3::Constant(-0.01);
-  o.domain_hi = dem::Vec3::Constant(0.01);
-  o.check_interval = 10;
-  dem::Simulation sim(pair.particles, pair.bonds, o);
+  dem::Simulation sim = pair_in_small_domain();
   sim.set_time_step(0.2 * sim.critical_time_step());
   sim.particles().v[1] = dem::Vec3(0, 0, 50.0);  // breaks its bond at once
   while (sim.particles().x[1].z() < 0.009) sim.run(10);  // the bond broke long ago; still inside

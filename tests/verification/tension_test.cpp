@@ -12,6 +12,7 @@
 #include "dem/platen_loading.hpp"
 #include "dem/specimen.hpp"
 #include "tests/dem_support.hpp"
+#include "tests/study_support.hpp"
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/runner.hpp"
@@ -117,24 +118,12 @@ TEST_CASE("glued platens: a bonded prism is as stiff pulled as pushed at small s
 TEST_CASE("dem.tension: a study runs, pulled apart it is weaker than crushed, and bad input names its path") {
   const auto dir = test::fresh_dir("dem-tension");
   const auto study = [&](const std::string& type, const std::string& name) {
-    return json{{"name", name},
-                {"seed", 5},
-                {"sampler", {{"type", "mc"}, {"samples", 1}}},
-                {"model", {{"type", type}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 4.0},
-                           {"cache_dir", (dir / "cache").string()}}},
-                {"execution", {{"threads", 1}}},
-                {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+    return test::model_study(name, {{"type", type}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 4.0},
+                                    {"cache_dir", (dir / "cache").string()}}, dir / name);
   };
-  static const auto registry = app::make_registry();
-  const auto run = [&](const json& j) {
-    uq::Study s = uq::build_study(j, registry);
-    return uq::run_study(s, uq::RunOptions::quiet());
-  };
-  REQUIRE(run(study("dem.tension", "tension")).n_done == 1);
-  REQUIRE(run(study("dem.ucs", "ucs")).n_done == 1);
-  const auto read = [&](const std::string& name, const std::string& path) {
-    return uq::Hdf5File(dir / name / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles(path)[0];
-  };
+  REQUIRE(test::run_quietly(study("dem.tension", "tension")).n_done == 1);
+  REQUIRE(test::run_quietly(study("dem.ucs", "ucs")).n_done == 1);
+  const auto read = [&](const std::string& name, const std::string& path) { return test::result_value(dir / name, path); };
   const double sigma_t = read("tension", "/outputs/tensile_strength");
   const double ucs = read("ucs", "/outputs/ucs");
   CHECK(sigma_t > 0.0);
@@ -147,5 +136,5 @@ TEST_CASE("dem.tension: a study runs, pulled apart it is weaker than crushed, an
   CHECK(read("tension", "/outputs/stop_strain") >= read("tension", "/outputs/strain_at_peak"));
   json bad = study("dem.tension", "bad");
   bad["model"]["strain_rate"] = -1.0;
-  CHECK_THROWS_WITH_AS(uq::build_study(bad, registry), doctest::Contains("/model/strain_rate"), std::exception);
+  CHECK_THROWS_WITH_AS(uq::build_study(bad, test::app_registry()), doctest::Contains("/model/strain_rate"), std::exception);
 }

@@ -12,6 +12,7 @@
 #include "dem/specimen.hpp"
 #include "dem/triaxial_loading.hpp"
 #include "tests/dem_support.hpp"
+#include "tests/study_support.hpp"
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
 #include "uq/runner.hpp"
@@ -106,24 +107,14 @@ TEST_CASE("side walls and platens: a simple cubic lattice under servo-held hydro
 TEST_CASE("dem.triaxial: the servo holds sigma_3 within 1 % to the peak, confinement strengthens, bad input names its path") {
   const auto dir = test::fresh_dir("dem-triaxial");
   const auto study = [&](double s3, const std::string& name) {
-    return json{{"name", name},
-                {"seed", 5},
-                {"sampler", {{"type", "mc"}, {"samples", 1}}},
-                {"model", {{"type", "dem.triaxial"}, {"particles", 800}, {"porosity", 0.45}, {"strain_rate", 4.0},
-                           {"confining_stress", s3}, {"cache_dir", (dir / "cache").string()}}},
-                {"execution", {{"threads", 1}}},
-                {"output", {{"dir", (dir / name).string()}, {"figures", false}}}};
+    return test::model_study(name,
+                             {{"type", "dem.triaxial"}, {"particles", 800}, {"porosity", 0.45}, {"strain_rate", 4.0},
+                              {"confining_stress", s3}, {"cache_dir", (dir / "cache").string()}},
+                             dir / name);
   };
-  static const auto registry = app::make_registry();
-  const auto run = [&](const json& j) {
-    uq::Study s = uq::build_study(j, registry);
-    return uq::run_study(s, uq::RunOptions::quiet());
-  };
-  REQUIRE(run(study(0.0, "free")).n_done == 1);
-  REQUIRE(run(study(2e6, "confined")).n_done == 1);
-  const auto read = [&](const std::string& name, const std::string& path) {
-    return uq::Hdf5File(dir / name / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles(path)[0];
-  };
+  REQUIRE(test::run_quietly(study(0.0, "free")).n_done == 1);
+  REQUIRE(test::run_quietly(study(2e6, "confined")).n_done == 1);
+  const auto read = [&](const std::string& name, const std::string& path) { return test::result_value(dir / name, path); };
   const double free_peak = read("free", "/outputs/peak_stress");
   const double confined_peak = read("confined", "/outputs/peak_stress");
   CHECK(free_peak > 0.0);
@@ -142,5 +133,5 @@ TEST_CASE("dem.triaxial: the servo holds sigma_3 within 1 % to the peak, confine
   CHECK(read("confined", "/outputs/dilatancy_ratio") <= 1.0);
   CHECK(read("confined", "/outputs/stop_strain") >= read("confined", "/outputs/strain_at_peak"));
   json bad = study(-1.0, "bad");
-  CHECK_THROWS_WITH_AS(uq::build_study(bad, registry), doctest::Contains("/model/confining_stress"), std::exception);
+  CHECK_THROWS_WITH_AS(uq::build_study(bad, test::app_registry()), doctest::Contains("/model/confining_stress"), std::exception);
 }
