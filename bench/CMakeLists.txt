@@ -10,3 +10,6 @@ target_link_libraries(rdea_dem_bench PRIVATE rdea::dem)
 
 add_executable(rdea_dem_convergence dem_convergence.cpp)
 target_link_libraries(rdea_dem_convergence PRIVATE rdea::dem)
+
+add_executable(rdea_field_average_variance field_average_variance.cpp)
+target_link_libraries(rdea_field_average_variance PRIVATE rdea::app)

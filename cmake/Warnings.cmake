@@ -35,10 +35,24 @@ if(RDEA_TSAN)
 endif()
 target_include_directories(rdea_options INTERFACE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 
+# Build time (CI compiles three builds from scratch on 2 cores): under GCC every target parses the
+# standard headers, nlohmann/json and Eigen once, as a precompiled header — 1.2-1.7 s less per
+# source file (measured on bond_test.cpp, dem_trouble_test.cpp, cli.cpp). Not under clang: its
+# sanitizer builds spend their time in code generation, and a PCH saved nothing there.
+option(RDEA_PCH "Precompiled standard/json/Eigen headers in GCC builds" ON)
+set(RDEA_PCH_HEADERS <algorithm> <cmath> <cstdint> <filesystem> <fstream> <functional> <map> <memory>
+    <optional> <span> <sstream> <stdexcept> <string> <vector> <nlohmann/json.hpp> <Eigen/Dense>)
+function(rdea_precompile target)
+  if(RDEA_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_precompile_headers(${target} PRIVATE ${RDEA_PCH_HEADERS} ${ARGN})
+  endif()
+endfunction()
+
 # One library per folder: rdea_add_library(uq SOURCES ... DEPS ...) makes rdea::uq.
 function(rdea_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(rdea_${name} STATIC ${ARG_SOURCES})
   add_library(rdea::${name} ALIAS rdea_${name})
-  target_link_libraries(rdea_${name} PUBLIC rdea_options ${ARG_DEPS})
+  target_link_libraries(rdea_${name} PUBLIC rdea_options ${ARG_DEPS} nlohmann_json::nlohmann_json Eigen3::Eigen)
+  rdea_precompile(rdea_${name})
 endfunction()

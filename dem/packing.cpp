@@ -40,6 +40,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cinttypes>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -704,8 +705,13 @@ Packing load_or_generate(const PackingSpec& spec, const std::string& cache_dir) 
     if (in >> std::hex >> recorded && recorded == file_crc(path)) return read_geo(path);
     std::fprintf(stderr, "rdea: the cached packing %s does not match its checksum: generating it again\n", path.c_str());
   }
+  const auto start = std::chrono::steady_clock::now();
   Packing fresh = generate_packing(spec);
   write_geo(path, fresh);
+  // Said, because validate makes it too (it needs the packing to check the study against it).
+  std::fprintf(stderr, "rdea: generated a packing of %zu spheres at porosity %g in %.2g s; cached as %s\n",
+               fresh.centre.size(), spec.porosity,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), path.c_str());
   const std::string tmp = crc_path + ".tmp";
   {
     std::ofstream out(tmp);

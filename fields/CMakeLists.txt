@@ -17,4 +17,5 @@ rdea_add_library(fields
     generators/auto_generator.cpp
     marginals/beta_distribution.cpp marginals/truncated_normal_distribution.cpp marginals/constant_distribution.cpp
     models/probe_model.cpp
+    analysis/average_variance.cpp
   DEPS rdea::uq Eigen3::Eigen PkgConfig::FFTW3)

@@ -12,6 +12,14 @@ function(rdea_add_test_suite name label)
     RDEA_EXE="$<TARGET_FILE:rdea>"
     RDEA_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   add_dependencies(${name} rdea)
+  # The tests' own code needs no -O3 (the libraries they call keep it): -O1 compiles them ~25 %
+  # faster (bond_test.cpp 7.8 -> 5.4 s).
+  if(CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${name} PRIVATE -O1)
+  endif()
+  rdea_precompile(${name} <doctest/doctest.h>)
+  # main.cpp defines DOCTEST_CONFIG_IMPLEMENT before it includes doctest.
+  set_source_files_properties(main.cpp TARGET_DIRECTORY ${name} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
   doctest_discover_tests(${name} ADD_LABELS 0 PROPERTIES LABELS ${label} TIMEOUT 600)
 endfunction()
 

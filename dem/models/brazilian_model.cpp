@@ -167,6 +167,7 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
+  config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
 void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulation& sim, uq::Outputs& out) const {

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "dem/locality.hpp"
+#include "uq/diagnostics.hpp"
 
 namespace rdea::dem {
 
@@ -233,7 +234,36 @@ void check_curve_params(const json& p, const std::string& path, uq::Diagnostics&
     }
 }
 
+namespace {
+
+// A packing that cannot be made from what the study asks for is bad input (exit 2 at validate and
+// run), located at the key to change; I/O and cache trouble stay runtime errors.
+Packing input_packing(const json& p, double aspect);
+
+}  // namespace
+
 Packing make_packing(const json& p, double aspect) {
+  Packing packing;
+  const bool from_file = !p.at("packing_file").is_null();
+  try {
+    packing = input_packing(p, aspect);
+  } catch (const uq::InputError&) {
+    throw;
+  } catch (const PackingError& e) {
+    throw uq::InputError("/model/porosity", e.what());
+  } catch (const std::invalid_argument& e) {
+    throw uq::InputError(from_file ? "/model/packing_file" : "/model", e.what());
+  } catch (const std::runtime_error& e) {
+    if (!from_file) throw;  // the cache's I/O
+    throw uq::InputError("/model/packing_file", e.what());  // unreadable or malformed (GeoFormatError)
+  }
+  reorder_for_locality(packing);
+  return packing;
+}
+
+namespace {
+
+Packing input_packing(const json& p, double aspect) {
   Packing packing;
   if (!p.at("packing_file").is_null()) {
     const std::string file = p.at("packing_file").get<std::string>();
@@ -257,9 +287,10 @@ Packing make_packing(const json& p, double aspect) {
     spec.bond_gap = p.at("bond_gap").get<double>();
     packing = load_or_generate(spec, p.at("cache_dir").get<std::string>());
   }
-  reorder_for_locality(packing);
   return packing;
 }
+
+}  // namespace
 
 SpecimenConfig::SpecimenConfig(const uq::BuildContext& context) {
   const json& p = context.params;
@@ -338,6 +369,30 @@ MaterialFields SpecimenConfig::fields(const uq::SampleInput& input) const {
     return std::vector<double>(v.begin(), v.end());
   };
   return {field(young_field_), field(strength_field_), field(friction_field_)};
+}
+
+void SpecimenConfig::check_time_step(const Packing& packing, const SceneOptions& s) const {
+  if (!time_step) return;
+  for (const auto& [key, index] : bindings_) {
+    if (key == "young_modulus" || key == "density" || key == "poisson" || key == "radius_multiplier" ||
+        key == "bending_factor") {
+      return;  // each sample has its own limit
+    }
+  }
+  double limit = 0.0;
+  try {
+    limit = make_specimen(packing, material_, MaterialFields{}, s, 1, std::nullopt, 1.0).critical_time_step();
+  } catch (const std::exception&) {
+    return;  // a specimen that cannot be made fails each realization with its reason
+  }
+  if (*time_step > limit) {
+    std::ostringstream e;
+    e.precision(4);
+    e << "time step " << *time_step << " s exceeds the stability limit " << limit
+      << " s of the uniform sample (its stiffest bond and lightest particle at the mean material); "
+         "run would refuse it: use at most that, or leave time_step out for time_step_safety x each realization's limit";
+    throw uq::InputError("/model/time_step", e.str());
+  }
 }
 
 Simulation SpecimenConfig::specimen(const Packing& packing, const uq::SampleInput& input, const SceneOptions& s) const {

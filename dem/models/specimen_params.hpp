@@ -52,6 +52,11 @@ class SpecimenConfig {
   /// rotation and threads, plus what the experiment sets, e.g. platens).
   [[nodiscard]] Simulation specimen(const Packing& packing, const uq::SampleInput& input, const SceneOptions& scene) const;
 
+  /// What run would refuse: a fixed time_step above the stability limit of the uniform sample
+  /// (mean material, no field) with `scene`, as an InputError at /model/time_step, so that
+  /// validate refuses it too. Skipped where from_parameters sets a stiffness or a mass per sample.
+  void check_time_step(const Packing& packing, const SceneOptions& scene) const;
+
   SceneOptions scene;  ///< rotation, contacts, damping, threads; platens off
   std::optional<double> time_step;
   double time_step_safety = 0.5;

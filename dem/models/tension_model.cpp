@@ -129,6 +129,7 @@ TensionModel::TensionModel(const uq::BuildContext& context)
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
+  config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
 void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {

@@ -119,6 +119,7 @@ TriaxialModel::TriaxialModel(const uq::BuildContext& context)
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
+  config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
 namespace {
