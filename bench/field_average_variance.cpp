@@ -1,6 +1,6 @@
 // The variance of a field's spatial average, per generator and setting, against theory.
 // Run: build/release/bench/rdea_field_average_variance [--points N] [--realizations R] [--theta M ...]
-//      [--generator JSON ...] [--cholesky-points N]   (prints a Markdown table; docs/accuracy-cost.md)
+//      [--generator JSON ...] [--cholesky-points N] [--seed S] [--geo PACKING.geo]   (prints a Markdown table; docs/accuracy-cost.md)
 //
 // The paper's sample volume (58 × 58 × 117 mm, points uniform at random, 31,400 by default), the
 // paper's kernel (squared exponential) and marginal (Beta(1.86, 3.78) of mean 1 and COV 0.3). For
@@ -10,16 +10,19 @@
 // series). The same for the Gaussian part alone, which isolates the generator from the transform.
 // A dense Cholesky row at fewer points checks the comparison itself: an exact generator must agree.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <gsl/gsl_cdf.h>
 
 #include "apps/components.hpp"
+#include "dem/packing.hpp"
 #include "fields/analysis/average_variance.hpp"
 #include "uq/diagnostics.hpp"
 #include "uq/field.hpp"
@@ -41,7 +44,16 @@ json resolve(rdea::uq::Kind kind, const json& spec) {
   return resolved;
 }
 
-std::vector<rdea::uq::Point3> box_points(std::size_t n) {
+// The centres of a packing (.geo), e.g. the paper-size study's cached one, instead of uniform points.
+std::string g_geo;
+
+std::vector<rdea::uq::Point3> box_points(std::size_t n, bool geo) {
+  if (geo && !g_geo.empty()) {
+    const rdea::dem::Packing packing = rdea::dem::read_geo(g_geo);
+    std::vector<rdea::uq::Point3> p;
+    for (const auto& c : packing.centre) p.push_back({c.x(), c.y(), c.z()});
+    return p;
+  }
   rdea::uq::Stream s(77, 0, rdea::uq::StreamPurpose::model);
   std::vector<rdea::uq::Point3> p(n);
   for (auto& x : p) x = {0.058 * s.uniform(), 0.058 * s.uniform(), 0.117 * s.uniform()};
@@ -64,8 +76,10 @@ Spread spread(const std::vector<double>& v, double mean_for_cov) {
           std::sqrt(ss / gsl_cdf_chisq_Pinv(0.025, dof)) / mean_for_cov};
 }
 
-void row(const json& generator, double theta, std::size_t n, int realizations) {
-  const auto points = box_points(n);
+void row(const json& generator, double theta, std::size_t n, int realizations, std::uint64_t seed) {
+  // The Cholesky check row stays on uniform points (a dense factor of 31,400 would need 7.9 GB).
+  const auto points = box_points(n, generator.at("type") != "cholesky");
+  n = points.size();
   const auto kernel = registry().make_kernel(
       resolve(rdea::uq::Kind::kernel, {{"type", "squared_exponential"}, {"theta", theta}}), "/k", {});
   const auto marginal = registry().make_distribution(
@@ -74,21 +88,38 @@ void row(const json& generator, double theta, std::size_t n, int realizations) {
   auto gen = registry().make_field_generator(resolve(rdea::uq::Kind::field_generator, generator), "/g", {});
   rdea::uq::FieldReport report;
   gen->prepare(points, *kernel, report);
+  // T = F⁻¹∘Φ tabulated (GSL's Beta quantile takes microseconds; R × n calls would take minutes):
+  // linear interpolation at spacing 1e-4 on [−8, 8] errs by ~h² T''/8 ≈ 1e-9.
+  const double zlo = -8.0, h = 1e-4;
+  std::vector<double> table(160001);
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const double z = zlo + h * static_cast<double>(i);
+    table[i] = z <= 0.0 ? marginal->quantile(gsl_cdf_ugaussian_P(z)) : marginal->quantile_complement(gsl_cdf_ugaussian_Q(z));
+  }
+  const auto T = [&](double z) {
+    const double u = std::clamp((z - zlo) / h, 0.0, static_cast<double>(table.size() - 2));
+    const auto i = static_cast<std::size_t>(u);
+    return table[i] + (u - static_cast<double>(i)) * (table[i + 1] - table[i]);
+  };
   std::vector<double> g(n), gauss(static_cast<std::size_t>(realizations)), translated(gauss.size());
   const auto t0 = Clock::now();
   for (int r = 0; r < realizations; ++r) {
-    rdea::uq::Stream stream(20261220, static_cast<std::uint64_t>(r), rdea::uq::StreamPurpose::fields);
+    rdea::uq::Stream stream(seed, static_cast<std::uint64_t>(r), rdea::uq::StreamPurpose::fields);
     gen->generate(stream, g, report);
     double sg = 0.0, sx = 0.0;
     for (double z : g) {
       sg += z;
-      sx += z <= 0.0 ? marginal->quantile(gsl_cdf_ugaussian_P(z)) : marginal->quantile_complement(gsl_cdf_ugaussian_Q(z));
+      sx += T(z);
     }
     gauss[static_cast<std::size_t>(r)] = sg / static_cast<double>(n);
     translated[static_cast<std::size_t>(r)] = sx / static_cast<double>(n);
   }
   const double per_ms = std::chrono::duration<double>(Clock::now() - t0).count() * 1e3 / realizations;
-  const auto theory = rdea::fields::average_variance(points, *kernel, *marginal);
+  // The theory depends on the points and θ only: once per (n, θ).
+  static std::map<std::pair<std::size_t, double>, rdea::fields::AverageVariance> known;
+  const auto key = std::pair{n, theta};
+  if (!known.contains(key)) known[key] = rdea::fields::average_variance(points, *kernel, *marginal);
+  const auto& theory = known[key];
   const Spread x = spread(translated, theory.mean);
   const Spread z = spread(gauss, 1.0);  // "COV" of ḡ: its standard deviation
   const double x_th = std::sqrt(theory.translated) / theory.mean, z_th = std::sqrt(theory.gaussian);
@@ -104,6 +135,7 @@ void row(const json& generator, double theta, std::size_t n, int realizations) {
 int main(int argc, char** argv) {
   std::size_t n = 31400, cholesky_n = 4000;
   int realizations = 2000;
+  std::uint64_t seed = 20261220;
   std::vector<double> thetas;
   std::vector<json> generators;
   for (int a = 1; a + 1 < argc; a += 2) {
@@ -113,6 +145,8 @@ int main(int argc, char** argv) {
     else if (key == "--theta") thetas.push_back(std::stod(value));
     else if (key == "--generator") generators.push_back(json::parse(value));
     else if (key == "--cholesky-points") cholesky_n = std::stoul(value);
+    else if (key == "--seed") seed = std::stoull(value);
+    else if (key == "--geo") g_geo = value;
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
@@ -125,7 +159,7 @@ int main(int argc, char** argv) {
   std::printf("| generator | theta [mm] | points | realizations | COV of the average (95 %%) | theory | bias of the COV (95 %%) | bias of the Gaussian average's SD (95 %%) | per realization [ms] |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const double theta : thetas) {
-    if (cholesky_n > 0) row(json{{"type", "cholesky"}}, theta, cholesky_n, realizations);
-    for (const auto& g : generators) row(g, theta, n, realizations);
+    if (cholesky_n > 0) row(json{{"type", "cholesky"}}, theta, cholesky_n, realizations, seed);
+    for (const auto& g : generators) row(g, theta, n, realizations, seed);
   }
 }

@@ -48,6 +48,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/fields_hard_cases_test.cpp
   verification/marginals_test.cpp
   verification/field_set_test.cpp
+  verification/field_average_test.cpp
   verification/samplers_test.cpp
   verification/fits_test.cpp
   verification/sweep_test.cpp

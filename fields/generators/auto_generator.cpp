@@ -1,5 +1,7 @@
 #include "fields/generators/auto_generator.hpp"
 
+#include "uq/diagnostics.hpp"
+
 
 namespace rdea::fields {
 
@@ -18,7 +20,16 @@ uq::ComponentInfo AutoGenerator::info() {
 }
 
 int AutoGenerator::choice(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
-  return points.size() <= cholesky_up_to_ ? 1 : kernel.separable() ? 2 : 3;
+  if (points.size() <= cholesky_up_to_) return 1;
+  if (!kernel.separable()) return 3;
+  // kronecker where its grid (at its default 12 nodes per θ) fits max_grid_nodes; at a θ far below
+  // the sample's size the grid would not, and mlem costs O(n k) whatever θ is.
+  try {
+    make_chosen(2)->check(points, kernel);
+  } catch (const uq::InputError&) {
+    return 3;
+  }
+  return 2;
 }
 
 std::unique_ptr<uq::FieldGenerator> AutoGenerator::make_chosen(int choice) const {

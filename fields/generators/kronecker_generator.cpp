@@ -15,8 +15,9 @@ uq::ComponentInfo KroneckerGenerator::info() {
       .with_unit("1")
       .at_least(1)
       .at_most(64)
-      .with_default(6.0)
-      .with_doc("Grid nodes per scale of fluctuation along each axis (interpolation error falls as this grows).");
+      .with_default(12.0)
+      .with_doc("Grid nodes per scale of fluctuation along each axis (interpolation error falls as this grows; at 6 the "
+                "spatial average's COV is ~4 % high, at 12 within 1 %: docs/accuracy-cost.md).");
   info.params.add("max_grid_nodes", uq::ParamType::integer)
       .with_unit("")
       .at_least(1)

@@ -157,8 +157,10 @@ uq::ComponentInfo MlemGenerator::info() {
       .with_unit("")
       .at_least(1)
       .at_most(200)
-      .with_default(32)
-      .with_doc("Neighbours k each point is estimated from (error falls and set-up cost grows as k^3).");
+      .with_default(64)
+      .with_doc("Neighbours k each point is estimated from (set-up cost grows as k^3). Over the paper's sample at "
+                "theta = 10 mm the spatial average's COV is 11 % low at 32 (the default until stop 28), 2.8 % low at 48, "
+                "2.4 % high at 64: docs/accuracy-cost.md.");
   info.params.add("coarse_points", uq::ParamType::integer)
       .with_unit("")
       .at_least(1)

@@ -4,6 +4,8 @@
 
 #include <fstream>
 
+#include <unistd.h>
+
 #include "apps/components.hpp"
 #include "tests/support.hpp"
 #include "uq/estimate.hpp"
@@ -53,7 +55,12 @@ TEST_CASE("estimate: a study is calibrated on as many samples as it runs at once
   // y, and no diagnostics; its curve goes to series.bin) plus the record's bookkeeping.
   CHECK(e.record_mb == doctest::Approx((8.0 * 1 + uq::kRecordOverheadBytes) / (1024.0 * 1024.0)));
   CHECK(e.calibration_rss_mb > 1.0);
-  CHECK(e.method == "one full evaluation");
+  // A cheap model: after the calibration sample, pilot samples through the runner's path (the
+  // journal's lines are most of such a sample's cost), into a scratch directory that is gone after.
+  CHECK(e.method.starts_with("one full evaluation; then 48 pilot samples"));
+  CHECK(e.detail["pilot_samples"].get<std::size_t>() == 48);
+  CHECK(e.seconds_per_sample == doctest::Approx(2 * e.detail["pilot_seconds_per_sample"].get<double>()));
+  CHECK(!std::filesystem::exists(std::filesystem::temp_directory_path() / ("rdea-estimate-" + std::to_string(::getpid()))));
   // Nothing of the study was run into its directory.
   CHECK(!std::filesystem::exists(dir / "out" / "journal.jsonl"));
 

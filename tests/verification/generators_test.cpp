@@ -75,9 +75,9 @@ TEST_CASE("cholesky: exact for every kernel, and realizations match the kernel w
 TEST_CASE("kronecker and fft: exact on their grid, so both have the same, second-order interpolation error") {
   for (const auto& k : {kSquaredExponential, kAnisotropic}) {
     CAPTURE(k.dump());
-    const double kron6 = accuracy({{"type", "kronecker"}}, k);
-    const double fft6 = accuracy({{"type", "fft"}}, k);
-    const double kron12 = accuracy({{"type", "kronecker"}, {"points_per_theta", 12}}, k);
+    const double kron6 = accuracy({{"type", "kronecker"}, {"points_per_theta", 6}}, k);
+    const double fft6 = accuracy({{"type", "fft"}, {"points_per_theta", 6}}, k);
+    const double kron12 = accuracy({{"type", "kronecker"}}, k);  // the default since stop 28
     CHECK(kron6 < 0.035);  // documented: 0.03 at 6 nodes per θ
     CHECK(fft6 == doctest::Approx(kron6).epsilon(1e-6));
     // Trilinear interpolation is second order: halving the spacing divides the error by ~4.
