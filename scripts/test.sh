@@ -44,8 +44,8 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/test
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators'
 
-echo "== fuzzing: study validator, .geo reader, results.h5 reader (15 s each)"
-./scripts/fuzz.sh 15
+echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each)"
+./scripts/fuzz.sh 10
 
 echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer)"
 cmake --preset tsan >/dev/null

@@ -3,6 +3,8 @@ if(NOT _rdea_doctest_cmake)
   include(doctest)  # elsewhere: found through doctest_DIR
 endif()
 
+option(RDEA_UNITY_TESTS "Compile the test files in batches (unity build)" ON)
+
 # One doctest executable per label; each test case becomes its own CTest test.
 function(rdea_add_test_suite name label)
   add_executable(${name} ${ARGN})
@@ -17,9 +19,23 @@ function(rdea_add_test_suite name label)
   if(CMAKE_BUILD_TYPE STREQUAL "Release")
     target_compile_options(${name} PRIVATE -O1)
   endif()
+  # The test files are compiled 8 to a translation unit: doctest's, json's and Eigen's templates
+  # are instantiated (and, in the sanitizer builds, instrumented) once per batch, not per file —
+  # the fuzz build's test suites took 290 instead of ~490 CPU-seconds. Files whose file-local
+  # helpers share a name with another's (run, registry, outputs_of, Pair, UntilStrain) stay on
+  # their own. RDEA_UNITY_TESTS=OFF compiles every file alone (to find such a clash).
+  if(RDEA_UNITY_TESTS)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+    set_source_files_properties(unit/faults_test.cpp verification/calibration_test.cpp verification/field_set_test.cpp
+                                verification/relations_test.cpp verification/packing_test.cpp verification/brazilian_test.cpp
+                                verification/control_variate_test.cpp verification/convergence_test.cpp
+                                verification/dem_trouble_test.cpp verification/ucs_parameters_test.cpp
+                                TARGET_DIRECTORY ${name} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  endif()
   rdea_precompile(${name} <doctest/doctest.h>)
   # main.cpp defines DOCTEST_CONFIG_IMPLEMENT before it includes doctest.
-  set_source_files_properties(main.cpp TARGET_DIRECTORY ${name} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  set_source_files_properties(main.cpp TARGET_DIRECTORY ${name} PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+                             SKIP_UNITY_BUILD_INCLUSION ON)
   doctest_discover_tests(${name} ADD_LABELS 0 PROPERTIES LABELS ${label} TIMEOUT 600)
 endfunction()
 

@@ -2,7 +2,6 @@
 
 #include "uq/diagnostics.hpp"
 
-
 namespace rdea::fields {
 
 uq::ComponentInfo AutoGenerator::info() {

@@ -82,7 +82,7 @@ uq::ComponentInfo FftGenerator::info() {
       .at_most(64)
       .with_default(6.0)
       .with_doc("Grid nodes per scale of fluctuation along each axis (at 6 the spatial average's COV is ~4 % high, "
-                "at 12 within 1 %, for 8 x the grid: docs/accuracy-cost.md).");
+                "at 12 within 1.5 %, for 8 x the grid: docs/accuracy-cost.md).");
   info.params.add("max_embedding_nodes", uq::ParamType::integer)
       .with_unit("")
       .at_least(8)

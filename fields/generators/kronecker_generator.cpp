@@ -17,7 +17,7 @@ uq::ComponentInfo KroneckerGenerator::info() {
       .at_most(64)
       .with_default(12.0)
       .with_doc("Grid nodes per scale of fluctuation along each axis (interpolation error falls as this grows; at 6 the "
-                "spatial average's COV is ~4 % high, at 12 within 1 %: docs/accuracy-cost.md).");
+                "spatial average's COV is ~4 % high, at 12 within 1.5 %: docs/accuracy-cost.md).");
   info.params.add("max_grid_nodes", uq::ParamType::integer)
       .with_unit("")
       .at_least(1)

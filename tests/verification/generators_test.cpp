@@ -117,11 +117,13 @@ TEST_CASE("mlem: estimation error within its documented bounds and falling with 
 }
 
 TEST_CASE("realizations of kronecker, fft and mlem have mean 0 and their implied covariance") {
-  check_consistency({{"type", "kronecker"}}, kAnisotropic, 3000);
+  // The former defaults (6 nodes per θ, 32 neighbours): what is checked here — realizations agree
+  // with the implied covariance — holds at any setting, and these are 8 x / 4 x cheaper.
+  check_consistency({{"type", "kronecker"}, {"points_per_theta", 6}}, kAnisotropic, 3000);
   check_consistency({{"type", "fft"}}, kSquaredExponential, 1500);
   check_consistency({{"type", "fft"}}, kExponential, 1500);
-  check_consistency({{"type", "mlem"}, {"coarse_points", 20}}, kSquaredExponential, 3000);
-  check_consistency({{"type", "mlem"}, {"coarse_points", 20}}, kMatern, 3000);
+  check_consistency({{"type", "mlem"}, {"coarse_points", 20}, {"neighbours", 32}}, kSquaredExponential, 3000);
+  check_consistency({{"type", "mlem"}, {"coarse_points", 20}, {"neighbours", 32}}, kMatern, 3000);
 }
 
 TEST_CASE("auto: picks cholesky for few points and says so") {
