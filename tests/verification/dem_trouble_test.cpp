@@ -298,6 +298,10 @@ TEST_CASE("trouble: a .geo in the wrong unit, without connections, with far conn
 
   const auto outside = edited_packing(dir, [](dem::Packing& p) { p.centre[5].x() = p.box.hi.x() + 0.01; });
   refused(outside, json::object(), "/model/packing_file", "outside the file's BoundingBox");
+  // A malformed file is bad input too (exit 2 at its key, like the cases above), not a runtime error.
+  const auto malformed = dir / "malformed.geo";
+  test::write_text(malformed, "LSMGeometry 1.2\nBoundingBox 0 0 0 1 1\n");
+  refused(malformed, json::object(), "/model/packing_file", "expected 7 fields, found 6");
 }
 
 TEST_CASE("trouble: a cached packing that was changed on disk is generated again, not trusted on its particle count") {
