@@ -214,3 +214,27 @@ TEST_CASE("fit: on normal data the 4-parameter Beta runs to its normal limit and
   const auto peaked = draw(2000, 23, [](double u) { return gsl_cdf_beta_Pinv(u, 200.0, 300.0); });
   CHECK(uq::fit_family("beta", peaked, std::make_pair(0.0, 1.0), why));
 }
+
+TEST_CASE("fit: on gamma data the 4-parameter Beta is refused at its gamma limit or is a finite maximum; gamma ranks first") {
+  // Gamma(k = 4, scale 0.25) is the b -> infinity limit of the 4-parameter Beta (upper bound ->
+  // infinity). For a given sample the likelihood either rises towards that limit (refused, as on
+  // normal data) or has a finite maximum — when written: seeds 31 and 32 refused, seed 33 a Beta(3.6,
+  // 43) on [0.017, 12.4], a real distribution bracketing the data. Either way AIC ranks gamma first.
+  for (const std::uint64_t seed : {31, 32, 33}) {
+    CAPTURE(seed);
+    const auto gamma = draw(2000, seed, [](double u) { return gsl_cdf_gamma_Pinv(u, 4.0, 0.25); });
+    std::string why;
+    const auto beta = uq::fit_family("beta", gamma, std::nullopt, why);
+    CAPTURE(why);
+    if (beta) {
+      const json p = beta->parameters();
+      CHECK(p["b"].get<double>() < uq::kBetaShapeLimit);
+      CHECK(p["lower"].get<double>() < *std::min_element(gamma.begin(), gamma.end()));
+      CHECK(p["upper"].get<double>() > *std::max_element(gamma.begin(), gamma.end()));
+    } else {
+      CHECK(why.find("normal or gamma limit") != std::string::npos);
+    }
+    const auto stat = statistic({{"type", "fit"}, {"families", {"normal", "gamma", "lognormal", "beta"}}, {"bootstrap", 0}});
+    CHECK(stat->compute(gamma)["fit"]["best"] == "gamma");
+  }
+}
