@@ -215,7 +215,7 @@ TEST_CASE("fit: on normal data the 4-parameter Beta runs to its normal limit and
   CHECK(uq::fit_family("beta", peaked, std::make_pair(0.0, 1.0), why));
 }
 
-TEST_CASE("fit: on gamma data the 4-parameter Beta is refused at its gamma limit or is a finite maximum; gamma ranks first") {
+TEST_CASE("fit: on gamma data the 4-parameter Beta is refused at its gamma limit or is a finite maximum, and gamma ranks first") {
   // Gamma(k = 4, scale 0.25) is the b -> infinity limit of the 4-parameter Beta (upper bound ->
   // infinity). For a given sample the likelihood either rises towards that limit (refused, as on
   // normal data) or has a finite maximum — when written: seeds 31 and 32 refused, seed 33 a Beta(3.6,
