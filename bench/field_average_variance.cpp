@@ -15,48 +15,29 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <gsl/gsl_cdf.h>
 
-#include "apps/components.hpp"
+#include "bench/bench_fields.hpp"
 #include "dem/packing.hpp"
 #include "fields/analysis/average_variance.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/field.hpp"
 
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-const rdea::uq::Registry& registry() {
-  static const rdea::uq::Registry r = rdea::app::make_registry();
-  return r;
-}
+using rdea::bench::registry;
+using rdea::bench::resolve;
 
-json resolve(rdea::uq::Kind kind, const json& spec) {
-  rdea::uq::Diagnostics d;
-  json resolved = registry().resolve(kind, spec, "/bench", {}, d);
-  d.throw_if_any();
-  return resolved;
-}
-
-// The centres of a packing (.geo), e.g. the paper-size study's cached one, instead of uniform points.
-std::string g_geo;
-
-std::vector<rdea::uq::Point3> box_points(std::size_t n, bool geo) {
-  if (geo && !g_geo.empty()) {
-    const rdea::dem::Packing packing = rdea::dem::read_geo(g_geo);
-    std::vector<rdea::uq::Point3> p;
-    for (const auto& c : packing.centre) p.push_back({c.x(), c.y(), c.z()});
-    return p;
-  }
-  rdea::uq::Stream s(77, 0, rdea::uq::StreamPurpose::model);
-  std::vector<rdea::uq::Point3> p(n);
-  for (auto& x : p) x = {0.058 * s.uniform(), 0.058 * s.uniform(), 0.117 * s.uniform()};
+// The centres of a packing (.geo), e.g. the paper-size study's cached one.
+std::vector<rdea::uq::Point3> packing_centres(const std::string& geo) {
+  const rdea::dem::Packing packing = rdea::dem::read_geo(geo);
+  std::vector<rdea::uq::Point3> p;
+  for (const auto& c : packing.centre) p.push_back({c.x(), c.y(), c.z()});
   return p;
 }
 
@@ -76,15 +57,24 @@ Spread spread(const std::vector<double>& v, double mean_for_cov) {
           std::sqrt(ss / gsl_cdf_chisq_Pinv(0.025, dof)) / mean_for_cov};
 }
 
-void row(const json& generator, double theta, std::size_t n, int realizations, std::uint64_t seed) {
-  // The Cholesky check row stays on uniform points (a dense factor of 31,400 would need 7.9 GB).
-  const auto points = box_points(n, generator.at("type") != "cholesky");
-  n = points.size();
-  const auto kernel = registry().make_kernel(
-      resolve(rdea::uq::Kind::kernel, {{"type", "squared_exponential"}, {"theta", theta}}), "/k", {});
-  const auto marginal = registry().make_distribution(
-      resolve(rdea::uq::Kind::distribution, {{"type", "beta"}, {"a", 1.86}, {"b", 3.78}, {"mean", 1.0}, {"cov", 0.3}}),
-      "/m", {});
+// The paper's kernel at θ and its marginal.
+struct Field {
+  std::unique_ptr<rdea::uq::CorrelationKernel> kernel;
+  std::unique_ptr<rdea::uq::Distribution> marginal;
+};
+Field paper_field(double theta) {
+  return {registry().make_kernel(resolve(rdea::uq::Kind::kernel, {{"type", "squared_exponential"}, {"theta", theta}}), "/k", {}),
+          registry().make_distribution(
+              resolve(rdea::uq::Kind::distribution, {{"type", "beta"}, {"a", 1.86}, {"b", 3.78}, {"mean", 1.0}, {"cov", 0.3}}),
+              "/m", {})};
+}
+
+/// One table row: R realizations of `generator` at `points`, against `theory` (the same points and field).
+void row(const json& generator, double theta, const Field& field, const std::vector<rdea::uq::Point3>& points,
+         const rdea::fields::AverageVariance& theory, int realizations, std::uint64_t seed) {
+  const std::size_t n = points.size();
+  const auto& kernel = field.kernel;
+  const auto& marginal = field.marginal;
   auto gen = registry().make_field_generator(resolve(rdea::uq::Kind::field_generator, generator), "/g", {});
   rdea::uq::FieldReport report;
   gen->prepare(points, *kernel, report);
@@ -94,7 +84,7 @@ void row(const json& generator, double theta, std::size_t n, int realizations, s
   std::vector<double> table(160001);
   for (std::size_t i = 0; i < table.size(); ++i) {
     const double z = zlo + h * static_cast<double>(i);
-    table[i] = z <= 0.0 ? marginal->quantile(gsl_cdf_ugaussian_P(z)) : marginal->quantile_complement(gsl_cdf_ugaussian_Q(z));
+    table[i] = rdea::uq::from_standard_normal(*marginal, z);
   }
   const auto T = [&](double z) {
     const double u = std::clamp((z - zlo) / h, 0.0, static_cast<double>(table.size() - 2));
@@ -115,11 +105,6 @@ void row(const json& generator, double theta, std::size_t n, int realizations, s
     translated[static_cast<std::size_t>(r)] = sx / static_cast<double>(n);
   }
   const double per_ms = std::chrono::duration<double>(Clock::now() - t0).count() * 1e3 / realizations;
-  // The theory depends on the points and θ only: once per (n, θ).
-  static std::map<std::pair<std::size_t, double>, rdea::fields::AverageVariance> known;
-  const auto key = std::pair{n, theta};
-  if (!known.contains(key)) known[key] = rdea::fields::average_variance(points, *kernel, *marginal);
-  const auto& theory = known[key];
   const Spread x = spread(translated, theory.mean);
   const Spread z = spread(gauss, 1.0);  // "COV" of ḡ: its standard deviation
   const double x_th = std::sqrt(theory.translated) / theory.mean, z_th = std::sqrt(theory.gaussian);
@@ -134,6 +119,7 @@ void row(const json& generator, double theta, std::size_t n, int realizations, s
 
 int main(int argc, char** argv) {
   std::size_t n = 31400, cholesky_n = 4000;
+  std::string geo;
   int realizations = 2000;
   std::uint64_t seed = 20261220;
   std::vector<double> thetas;
@@ -146,7 +132,7 @@ int main(int argc, char** argv) {
     else if (key == "--generator") generators.push_back(json::parse(value));
     else if (key == "--cholesky-points") cholesky_n = std::stoul(value);
     else if (key == "--seed") seed = std::stoull(value);
-    else if (key == "--geo") g_geo = value;
+    else if (key == "--geo") geo = value;
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
@@ -158,8 +144,16 @@ int main(int argc, char** argv) {
   }
   std::printf("| generator | theta [mm] | points | realizations | COV of the average (95 %%) | theory | bias of the COV (95 %%) | bias of the Gaussian average's SD (95 %%) | per realization [ms] |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  const auto points = geo.empty() ? rdea::bench::paper_box_points(n) : packing_centres(geo);
+  // The Cholesky check row stays on uniform points (a dense factor of 31,400 would need 7.9 GB).
+  const auto check_points = rdea::bench::paper_box_points(cholesky_n);
   for (const double theta : thetas) {
-    if (cholesky_n > 0) row(json{{"type", "cholesky"}}, theta, cholesky_n, realizations, seed);
-    for (const auto& g : generators) row(g, theta, n, realizations, seed);
+    const Field field = paper_field(theta);
+    if (cholesky_n > 0) {
+      const auto theory = rdea::fields::average_variance(check_points, *field.kernel, *field.marginal);
+      row(json{{"type", "cholesky"}}, theta, field, check_points, theory, realizations, seed);
+    }
+    const auto theory = rdea::fields::average_variance(points, *field.kernel, *field.marginal);  // once per θ
+    for (const auto& g : generators) row(g, theta, field, points, theory, realizations, seed);
   }
 }

@@ -23,33 +23,18 @@
 #include <string>
 #include <vector>
 
-#include "apps/components.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/field.hpp"
+#include "bench/bench_fields.hpp"
 
 namespace {
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-const rdea::uq::Registry& registry() {
-  static const rdea::uq::Registry r = rdea::app::make_registry();
-  return r;
-}
+using rdea::bench::registry;
 
 template <class Make>
 auto build(rdea::uq::Kind kind, const json& spec, Make make) {
-  rdea::uq::Diagnostics d;
-  const json resolved = registry().resolve(kind, spec, "/bench", {}, d);
-  d.throw_if_any();
-  return make(resolved);
-}
-
-std::vector<rdea::uq::Point3> box_points(std::size_t n) {
-  rdea::uq::Stream s(77, 0, rdea::uq::StreamPurpose::model);
-  std::vector<rdea::uq::Point3> p(n);
-  for (auto& x : p) x = {0.058 * s.uniform(), 0.058 * s.uniform(), 0.117 * s.uniform()};
-  return p;
+  return make(rdea::bench::resolve(kind, spec));
 }
 
 struct Result {
@@ -59,7 +44,7 @@ struct Result {
 
 Result measure(const std::string& generator, std::size_t n, double theta, int realizations) {
   Result r;
-  const auto points = box_points(n);
+  const auto points = rdea::bench::paper_box_points(n);
   const auto kernel = build(rdea::uq::Kind::kernel, {{"type", "squared_exponential"}, {"theta", theta}},
                             [](const json& j) { return registry().make_kernel(j, "/k", {}); });
   auto gen = build(rdea::uq::Kind::field_generator, {{"type", generator}},

@@ -17,4 +17,9 @@ class Distribution {
   [[nodiscard]] virtual double variance() const = 0;
 };
 
+/// x = F⁻¹(Φ(z)) of a standard normal z, the translation of a Gaussian field value to its
+/// marginal: through the tail nearer to z (Φ(z) below 0, Φ(−z) = 1 − Φ(z) above), so both tails
+/// keep their precision instead of rounding Φ(z) to 1 for large z.
+double from_standard_normal(const Distribution& marginal, double z);
+
 }  // namespace rdea::uq

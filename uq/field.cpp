@@ -1,7 +1,5 @@
 #include "uq/field.hpp"
 
-#include <gsl/gsl_cdf.h>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -119,9 +117,7 @@ void FieldSet::realize(std::uint64_t study_seed, std::size_t index, FieldValues&
     const Distribution& marginal = *fields_[k].marginal;
     for (double& v : out.values[k]) {
       if (!std::isfinite(v)) throw std::runtime_error("field '" + fields_[k].name + "' has a non-finite Gaussian value");
-      // The tail nearer to g is used (Φ(g) below 0, Φ(−g) = 1 − Φ(g) above), so both tails keep
-      // their precision instead of rounding Φ(g) to 1 for large g.
-      v = v <= 0.0 ? marginal.quantile(gsl_cdf_ugaussian_P(v)) : marginal.quantile_complement(gsl_cdf_ugaussian_Q(v));
+      v = from_standard_normal(marginal, v);
     }
   }
 }

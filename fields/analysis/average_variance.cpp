@@ -3,18 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include <gsl/gsl_cdf.h>
-
 namespace rdea::fields {
-
-namespace {
-
-// The field's own transform (uq/field.cpp): the complement side for z > 0 keeps the upper tail exact.
-double translate(const uq::Distribution& marginal, double z) {
-  return z <= 0.0 ? marginal.quantile(gsl_cdf_ugaussian_P(z)) : marginal.quantile_complement(gsl_cdf_ugaussian_Q(z));
-}
-
-}  // namespace
 
 std::vector<double> hermite_variance_terms(const uq::Distribution& marginal, int terms) {
   // E[T(Z) He_k(Z)] for k = 1..K on a uniform grid; He_{k+1} = z He_k − k He_{k−1}.
@@ -24,7 +13,7 @@ std::vector<double> hermite_variance_terms(const uq::Distribution& marginal, int
   for (int i = 0; i < nodes; ++i) {
     const double z = lo + h * i;
     const double w = h * std::exp(-0.5 * z * z) / std::sqrt(2.0 * std::numbers::pi) * (i == 0 || i == nodes - 1 ? 0.5 : 1.0);
-    const double t = translate(marginal, z);
+    const double t = uq::from_standard_normal(marginal, z);
     double he_prev = 1.0, he = z;
     for (int k = 1; k <= terms; ++k) {
       moment[static_cast<std::size_t>(k)] += w * t * he;

@@ -18,38 +18,43 @@ uq::ComponentInfo AutoGenerator::info() {
   return info;
 }
 
-int AutoGenerator::choice(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
-  if (points.size() <= cholesky_up_to_) return 1;
-  if (!kernel.separable()) return 3;
+AutoGenerator::Choice AutoGenerator::choose(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
+  const int code = points.size() <= cholesky_up_to_ ? 1 : kernel.separable() ? 2 : 3;
+  Choice c{code, make_chosen(code)};
+  if (code != 2) {
+    c.generator->check(points, kernel);  // what it would refuse, it refuses here
+    return c;
+  }
   // kronecker where its grid (at its default 12 nodes per θ) fits max_grid_nodes; at a θ far below
   // the sample's size the grid would not, and mlem costs O(n k) whatever θ is.
   try {
-    make_chosen(2)->check(points, kernel);
+    c.generator->check(points, kernel);
   } catch (const uq::InputError&) {
-    return 3;
+    c = {3, make_chosen(3)};
+    c.generator->check(points, kernel);
   }
-  return 2;
+  return c;
 }
 
-std::unique_ptr<uq::FieldGenerator> AutoGenerator::make_chosen(int choice) const {
+std::unique_ptr<uq::FieldGenerator> AutoGenerator::make_chosen(int code) const {
   static const char* const kNames[] = {"", "cholesky", "kronecker", "mlem"};
   // The chosen generator with its own declared defaults.
   uq::Diagnostics diagnostics;
-  const nlohmann::json params = registry_.resolve(uq::Kind::field_generator, {{"type", kNames[choice]}}, "/auto",
+  const nlohmann::json params = registry_.resolve(uq::Kind::field_generator, {{"type", kNames[code]}}, "/auto",
                                                   uq::ResolveContext{}, diagnostics);
   diagnostics.throw_if_any();
   return registry_.make_field_generator(params, "/auto", uq::ResolveContext{});
 }
 
 void AutoGenerator::check(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const {
-  make_chosen(choice(points, kernel))->check(points, kernel);
+  (void)choose(points, kernel);
 }
 
 void AutoGenerator::prepare(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel,
                             uq::FieldReport& report) {
-  const int chosen = choice(points, kernel);
-  chosen_ = make_chosen(chosen);
-  report.emplace_back("auto_choice", static_cast<double>(chosen));
+  Choice c = choose(points, kernel);
+  chosen_ = std::move(c.generator);
+  report.emplace_back("auto_choice", static_cast<double>(c.code));
   chosen_->prepare(points, kernel, report);
 }
 

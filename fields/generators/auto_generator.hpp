@@ -25,9 +25,14 @@ class AutoGenerator final : public uq::FieldGenerator {
   [[nodiscard]] std::vector<double> implied_covariance() const override { return chosen_->implied_covariance(); }
 
  private:
-  /// 1 cholesky (up to cholesky_up_to points), 2 kronecker (separable kernels), 3 mlem.
-  [[nodiscard]] int choice(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const;
-  [[nodiscard]] std::unique_ptr<uq::FieldGenerator> make_chosen(int choice) const;
+  /// The generator for `points` and `kernel`, its check() passed: code 1 cholesky (up to
+  /// cholesky_up_to points), 2 kronecker (separable kernels, where its grid fits), 3 mlem.
+  struct Choice {
+    int code = 0;
+    std::unique_ptr<uq::FieldGenerator> generator;
+  };
+  [[nodiscard]] Choice choose(std::span<const uq::Point3> points, const uq::CorrelationKernel& kernel) const;
+  [[nodiscard]] std::unique_ptr<uq::FieldGenerator> make_chosen(int code) const;
   std::size_t cholesky_up_to_;
   const uq::Registry& registry_;
   std::unique_ptr<uq::FieldGenerator> chosen_;

@@ -85,10 +85,6 @@ TEST_CASE("--samples on a study whose sweep sets the count per point is an error
   CHECK(rdea::test::run_rdea("validate '" + (dir / "study.json").string() + "'").exit_code == 0);
 }
 
-// The shipped studies are validated, from the command line as a user would, by cli_test.cpp ("cli:
-// every study shipped in studies/ validates"); a second in-process pass generated every shipped
-// packing again in its own cache (95 s under AddressSanitizer).
-
 TEST_CASE("input limits: 10^5-deep JSON, /dev/zero, a 17 MiB file and a 1000 x 1000 factorial sweep exit 2 with the limit named") {
   const auto dir = rdea::test::fresh_dir("input-limits");
   const auto validate = [](const std::filesystem::path& file) {

@@ -86,7 +86,7 @@ TEST_CASE("field average: realizations of an exact generator (cholesky) have the
     double sg = 0, sx = 0;
     for (double z : g) {
       sg += z;
-      sx += z <= 0.0 ? beta->quantile(gsl_cdf_ugaussian_P(z)) : beta->quantile_complement(gsl_cdf_ugaussian_Q(z));
+      sx += uq::from_standard_normal(*beta, z);
     }
     gauss.push_back(sg / static_cast<double>(g.size()));
     translated.push_back(sx / static_cast<double>(g.size()));

@@ -14,14 +14,14 @@ using nlohmann::json;
 
 namespace {
 
-/// Kolmogorov–Smirnov statistic of n draws x = F⁻¹(Φ(z)) (through quantile/quantile_complement as
+/// Kolmogorov–Smirnov statistic of n draws x = F⁻¹(Φ(z)) (uq::from_standard_normal, as
 /// FieldSet does) against the distribution's own cdf.
 double ks_statistic(const uq::Distribution& d, std::size_t n, std::uint64_t seed) {
   uq::Stream s(seed, 0, uq::StreamPurpose::fields);
   std::vector<double> x(n);
   for (auto& v : x) {
     const double z = s.normal();
-    v = z <= 0 ? d.quantile(gsl_cdf_ugaussian_P(z)) : d.quantile_complement(gsl_cdf_ugaussian_Q(z));
+    v = uq::from_standard_normal(d, z);
   }
   std::sort(x.begin(), x.end());
   double worst = 0.0;
