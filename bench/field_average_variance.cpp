@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include "bench/bench_fields.hpp"
 #include "dem/packing.hpp"
@@ -46,13 +47,9 @@ struct Spread {
   double cov = NAN, lo = NAN, hi = NAN;
 };
 Spread spread(const std::vector<double>& v, double mean_for_cov) {
-  double m = 0.0;
-  for (double x : v) m += x;
-  m /= static_cast<double>(v.size());
-  double ss = 0.0;
-  for (double x : v) ss += (x - m) * (x - m);
   const double dof = static_cast<double>(v.size() - 1);
-  const double var = ss / dof;
+  const double var = gsl_stats_variance(v.data(), 1, v.size());
+  const double ss = var * dof;
   return {std::sqrt(var) / mean_for_cov, std::sqrt(ss / gsl_cdf_chisq_Pinv(0.975, dof)) / mean_for_cov,
           std::sqrt(ss / gsl_cdf_chisq_Pinv(0.025, dof)) / mean_for_cov};
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
@@ -18,12 +19,8 @@ namespace {
 
 // The sample variance of `v` lies inside its two-sided 99.9 % χ² interval around `expected`.
 void check_variance(const std::vector<double>& v, double expected) {
-  double m = 0.0;
-  for (double x : v) m += x;
-  m /= static_cast<double>(v.size());
-  double ss = 0.0;
-  for (double x : v) ss += (x - m) * (x - m);
   const double dof = static_cast<double>(v.size() - 1);
+  const double ss = gsl_stats_variance(v.data(), 1, v.size()) * dof;
   CAPTURE(ss / dof);
   CAPTURE(expected);
   CHECK(ss / expected > gsl_cdf_chisq_Pinv(0.0005, dof));
