@@ -25,6 +25,7 @@
 #include "uq/reference_docs.hpp"
 #include "uq/runner.hpp"
 #include "uq/study.hpp"
+#include "uq/multifidelity.hpp"
 #include "uq/sweep.hpp"
 
 namespace rdea::app {
@@ -133,6 +134,66 @@ int estimate_command(uq::Study& study, const std::optional<uq::Sweep>& sweep, co
   return 0;
 }
 
+// `rdea run --estimate` of a multi-fidelity study: its pilot, run by run (the counts after it are
+// chosen from what the pilot measures).
+int estimate_multifidelity(const uq::Multifidelity& mf, const uq::Registry& registry) {
+  double wall = 0;
+  std::printf("estimate of the multi-fidelity pilot on this machine (%zu samples per run):\n", mf.pilot);
+  double finest = 0;
+  for (const auto& run : mf.runs) {
+    uq::Study study = uq::build_run_study(mf, run, mf.pilot, registry);
+    std::fprintf(stderr, "rdea: calibrating %s ...\n", run.name.c_str());
+    const uq::StudyEstimate e = uq::estimate_study(study);
+    std::printf("  %s (level %zu): %s per sample, %s\n", run.name.c_str(), run.level,
+                uq::format_duration(e.seconds_per_sample).c_str(), uq::format_duration(e.wall_s()).c_str());
+    if (run.level + 1 == mf.sets.size()) finest = e.seconds_per_sample;
+    wall += e.wall_s();
+  }
+  std::printf("pilot: %s wall time; the finest level takes %s per sample. The counts after the pilot follow from the "
+              "costs, variances and correlations it measures: `rdea run` prints them and keeps them in %s/allocation.json\n",
+              uq::format_duration(wall).c_str(), uq::format_duration(finest).c_str(), mf.dir.c_str());
+  return 0;
+}
+
+void print_multifidelity(const uq::MultifidelityResult& result) {
+  const auto& s = result.summary;
+  const auto& m = s["multifidelity"];
+  std::printf("\nmulti-fidelity study '%s' (%s, %.0f %% intervals)\n", s["study"].get<std::string>().c_str(),
+              m["estimator"].get<std::string>().c_str(), 100 * m["level"].get<double>());
+  std::printf("%-18s %6s %9s %9s %10s %12s\n", "run", "level", "samples", "failed", "s/sample", "model time");
+  for (const auto& r : s["runs"]) {
+    std::printf("%-18s %6zu %9zu %9zu %10.4g %12s\n", r["name"].get<std::string>().c_str(), r["level"].get<std::size_t>(),
+                r["samples"].get<std::size_t>(), r["failed"].get<std::size_t>(), r["cost_s"].get<double>(),
+                uq::format_duration(r["model_s"].get<double>()).c_str());
+  }
+  int width = 16;
+  for (const auto& item : s["outputs"].items()) width = std::max(width, static_cast<int>(item.key().size()));
+  std::printf("%-*s %-6s %11s %11s %11s %11s %12s\n", width, "output", "unit", "estimate", "+-", "finest only", "+-",
+              "equiv. plain");
+  for (const auto& [name, e] : s["outputs"].items()) {
+    if (e.contains("error")) {
+      std::printf("%-*s %s\n", width, name.c_str(), e["error"].get<std::string>().c_str());
+      continue;
+    }
+    using P = nlohmann::json::json_pointer;
+    const double mean = e["mean"].is_number() ? e["mean"].get<double>() : 0.0;
+    const DisplayUnit u = display_unit(e.value("unit", std::string()), std::abs(mean));
+    std::printf("%-*s %-6s %11s %11s %11s %11s %12s\n", width, name.c_str(), u.unit.c_str(),
+                cell(e, P("/mean"), u.scale).c_str(), cell(e, P("/half_width"), u.scale).c_str(),
+                cell(e, P("/plain/mean"), u.scale).c_str(), cell(e, P("/plain/half_width"), u.scale).c_str(),
+                cell(e, P("/equivalent_plain_samples")).c_str());
+  }
+  const auto& c = s["cost"];
+  if (c["plain_model_s"].is_number()) {
+    std::printf("cost: %s of model time; plain Monte Carlo of the finest level needs %s for the same variance of '%s' "
+                "(ratio %.3g)\n", uq::format_duration(c["model_s"].get<double>()).c_str(),
+                uq::format_duration(c["plain_model_s"].get<double>()).c_str(), c["output"].get<std::string>().c_str(),
+                c["ratio"].get<double>());
+  }
+  std::printf("results: %s/summary.json, %s/results.h5, one study per run in %s/level_*\n", result.dir.c_str(),
+              result.dir.c_str(), result.dir.c_str());
+}
+
 void print_summary(const uq::RunResult& result) {
   const auto& s = result.summary;
   std::printf("\nstudy '%s': %zu samples, %zu done, %zu failed, %zu pending (%.3g s)\n",
@@ -234,6 +295,10 @@ int run_under_mpi(const std::string& study_path, const uq::Registry& registry, c
   std::optional<uq::InputError> problem;
   try {
     study = uq::load_study(study_path, registry, overrides);
+    if (study.resolved.contains("multifidelity")) {
+      throw uq::InputError("/multifidelity", "a multi-fidelity study runs as one process for now (its levels one after "
+                                             "another, each on this machine's cores); start it without mpirun");
+    }
     if (study.resolved.contains("sweep") && !study.resolved["sweep"]["parameters"].empty()) {
       sweep = uq::expand_sweep(study.resolved, registry, overrides);
     }
@@ -533,6 +598,19 @@ int run_cli(int argc, char** argv) {
         return report_input_error(e, study_path);
       }
     }
+    std::optional<uq::Multifidelity> multifidelity;
+    if (study.resolved.contains("multifidelity")) {
+      if (*samples_option || *sample_option) {
+        std::fprintf(stderr, "rdea run: a multi-fidelity study chooses its own sample counts: set "
+                             "/multifidelity/pilot_samples or /multifidelity/target instead of --samples or --sample\n");
+        return bad_input;
+      }
+      try {
+        multifidelity = uq::expand_multifidelity(study.resolved, registry, overrides);
+      } catch (const uq::InputError& e) {
+        return report_input_error(e, study_path);
+      }
+    }
     const bool is_calibration = study.resolved.contains("calibration");
     if (calibrate->parsed() && !is_calibration) {
       std::fprintf(stderr, "rdea calibrate: %s has no /calibration section (docs/calibration.md)\n", study_path.c_str());
@@ -592,6 +670,13 @@ int run_cli(int argc, char** argv) {
                   study.resolved["model"]["type"].get<std::string>().c_str(), per_point.c_str());
       return ok;
     }
+    if (validate->parsed() && multifidelity) {
+      std::printf("%s: ok — multi-fidelity study (%s) over %zu levels of model '%s' in %zu runs, %zu pilot samples each, "
+                  "counts chosen for '%s'\n", study_path.c_str(), study.resolved["multifidelity"]["estimator"].get<std::string>().c_str(),
+                  multifidelity->sets.size(), study.resolved["model"]["type"].get<std::string>().c_str(),
+                  multifidelity->runs.size(), multifidelity->pilot, multifidelity->target.output.c_str());
+      return ok;
+    }
     if (validate->parsed()) {
       std::printf("%s: ok — study '%s', model '%s', %zu samples, %zu parameters, %zu fields\n", study_path.c_str(),
                   study.name.c_str(), study.resolved["model"]["type"].get<std::string>().c_str(), study.sampler->size(),
@@ -599,6 +684,7 @@ int run_cli(int argc, char** argv) {
       return ok;
     }
 
+    if (estimate && multifidelity) return estimate_multifidelity(*multifidelity, registry);
     if (estimate) return estimate_command(study, sweep, registry);
     if (retry_failed && !resume) {
       std::fprintf(stderr, "rdea run: --retry-failed needs --resume (it reruns the failed samples of the study in DIR)\n");
@@ -616,6 +702,22 @@ int run_cli(int argc, char** argv) {
         return bad_input;
       }
       options.only = only_sample;
+    }
+    if (multifidelity) {
+      uq::MultifidelityResult mf;
+      try {
+        mf = uq::run_multifidelity(*multifidelity, registry, options);
+      } catch (const uq::OutputDirError& e) {
+        std::fprintf(stderr, "rdea: %s\n", e.what());
+        return bad_input;
+      }
+      if (mf.interrupted) {
+        std::fprintf(stderr, "rdea: interrupted; continue with: rdea run %s --resume%s\n", study_path.c_str(),
+                     *out_option ? (" --out " + out_dir).c_str() : "");
+        return interrupted;
+      }
+      print_multifidelity(mf);
+      return ok;
     }
     if (sweep) {
       uq::SweepResult swept;

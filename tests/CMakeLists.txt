@@ -79,6 +79,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/relations_test.cpp
   verification/convergence_test.cpp
   verification/control_variate_test.cpp
+  verification/multifidelity_test.cpp
   verification/ucs_parameters_test.cpp
   verification/bond_test.cpp
   verification/dem_dynamics_test.cpp

@@ -11,11 +11,11 @@ rdea_add_library(uq
   SOURCES
     diagnostics.cpp params.cpp stream.cpp model.cpp distribution.cpp field.cpp registry.cpp register_components.cpp
     study.cpp journal.cpp checksum.cpp series_store.cpp results.cpp runner.cpp progress.cpp hdf5_file.cpp reference_docs.cpp sweep.cpp convergence.cpp mpi_executor.cpp estimate.cpp
-    calibration.cpp calibration_run.cpp
+    calibration.cpp calibration_run.cpp multifidelity.cpp multifidelity_run.cpp
     distributions/normal_distribution.cpp distributions/uniform_distribution.cpp
     distributions/lognormal_distribution.cpp
     statistics/descriptive.cpp statistics/moments_statistic.cpp statistics/percentiles_statistic.cpp
     statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp
     statistics/relation_statistics.cpp statistics/histogram_statistic.cpp
-    statistics/control_variate.cpp statistics/strength_envelope.cpp
+    statistics/control_variate.cpp statistics/strength_envelope.cpp statistics/multifidelity_estimators.cpp
   DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX ZLIB::ZLIB)

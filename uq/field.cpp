@@ -45,8 +45,18 @@ void FieldSet::check(std::span<const Point3> points) const {
   }
 }
 
+FieldReport FieldSet::prepare_shared(std::span<const Point3> points, std::vector<std::uint32_t> own) {
+  for (std::size_t p = 0; p < own.size(); ++p) {
+    if (own[p] >= points.size()) throw std::invalid_argument("FieldSet::prepare_shared: a row beyond the points");
+  }
+  FieldReport report = prepare(points);
+  own_ = std::move(own);
+  return report;
+}
+
 FieldReport FieldSet::prepare(std::span<const Point3> points) {
   n_points_ = points.size();
+  own_.clear();
   FieldReport all;
   for (auto& f : fields_) {
     FieldReport report;
@@ -95,11 +105,20 @@ void FieldSet::realize_gaussian(std::uint64_t study_seed, std::size_t index, Fie
     f.generator->generate(stream, values, field_report);
     for (auto& [key, value] : field_report) report.emplace_back(f.name + "." + key, value);
   }
+  if (!own_.empty()) {  // keep the model's rows, in its order
+    std::vector<double> kept(own_.size());
+    for (auto& values : out.values) {
+      for (std::size_t p = 0; p < own_.size(); ++p) kept[p] = values[own_[p]];
+      values.swap(kept);
+      kept.resize(own_.size());
+    }
+  }
+  const std::size_t n_out = own_.empty() ? n_points_ : own_.size();
   std::vector<double> xi;
   for (const auto& c : correlations_) {
     const std::size_t m = c.fields.size();
     xi.resize(m);
-    for (std::size_t p = 0; p < n_points_; ++p) {
+    for (std::size_t p = 0; p < n_out; ++p) {
       for (std::size_t a = 0; a < m; ++a) xi[a] = out.values[c.fields[a]][p];
       for (std::size_t a = 0; a < m; ++a) {
         double g = 0.0;

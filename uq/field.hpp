@@ -3,6 +3,7 @@
 /// for (particle centres), from each sample's own stream, before the model runs.
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -103,6 +104,10 @@ class FieldSet {
   /// A white-noise kernel (θ = 0) needs no generator: its values are drawn independently; a
   /// constant marginal (variance 0) needs nothing drawn at all.
   FieldReport prepare(std::span<const Point3> points);
+  /// As prepare(), at `points`, but realize() gives only the rows `own` of each field, in that
+  /// order: models with different points (the levels of a multi-fidelity study) prepared at
+  /// the union of their points, each with its own rows, see one realization of the same field.
+  FieldReport prepare_shared(std::span<const Point3> points, std::vector<std::uint32_t> own);
   /// Every generator's check() at `points` (FieldGenerator::check), its complaints located at
   /// /fields/NAME/generator: what prepare() would refuse, without preparing.
   void check(std::span<const Point3> points) const;
@@ -117,7 +122,8 @@ class FieldSet {
  private:
   std::vector<FieldDefinition> fields_;
   std::vector<FieldCorrelation> correlations_;
-  std::size_t n_points_ = 0;
+  std::size_t n_points_ = 0;  ///< where the generators draw
+  std::vector<std::uint32_t> own_;  ///< the rows realize() keeps; empty: all of them
   std::size_t n_samples_ = 0;
 };
 

@@ -4,6 +4,7 @@
 
 #include "uq/calibration.hpp"
 #include "uq/convergence.hpp"
+#include "uq/multifidelity.hpp"
 #include "uq/study.hpp"
 #include "uq/sweep.hpp"
 
@@ -92,6 +93,12 @@ std::string describe_study_sections() {
   text_table(out, convergence_target_decl());
   out << "\n/sweep\n";
   text_table(out, sweep_decl());
+  out << "\n/multifidelity\n";
+  text_table(out, multifidelity_decl());
+  out << "\n/multifidelity/levels/N\n";
+  text_table(out, multifidelity_level_decl());
+  out << "\n/multifidelity/target\n";
+  text_table(out, multifidelity_target_decl());
   out << "\n/calibration\n";
   text_table(out, calibration_decl());
   out << "\n/calibration/parameters/N\n";
@@ -130,6 +137,12 @@ std::string study_reference_markdown(const Registry& registry) {
   markdown_table(out, convergence_target_decl());
   out << "## `/sweep`\n\n";
   markdown_table(out, sweep_decl());
+  out << "## `/multifidelity`\n\nMulti-fidelity Monte Carlo (docs/theory.md \"Multi-fidelity Monte Carlo\").\n\n";
+  markdown_table(out, multifidelity_decl());
+  out << "## `/multifidelity/levels/N`\n\n";
+  markdown_table(out, multifidelity_level_decl());
+  out << "## `/multifidelity/target`\n\n";
+  markdown_table(out, multifidelity_target_decl());
   out << "## `/calibration`\n\nRun by `rdea calibrate` (docs/calibration.md).\n\n";
   markdown_table(out, calibration_decl());
   out << "## `/calibration/parameters/N`\n\n";

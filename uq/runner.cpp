@@ -235,7 +235,10 @@ json prepare_study(Study& study) {
   study.sampler->prepare(study.seed, study.parameters.size());
   json field_setup = json::object();
   if (!study.fields.empty()) {
-    for (const auto& [name, value] : study.fields.prepare(study.model->field_points())) field_setup[name] = value;
+    const FieldReport report = study.shared_field_points.empty()
+                                   ? study.fields.prepare(study.model->field_points())
+                                   : study.fields.prepare_shared(study.shared_field_points, study.shared_field_rows);
+    for (const auto& [name, value] : report) field_setup[name] = value;
   }
   return field_setup;
 }

@@ -2,6 +2,7 @@
 
 #include "uq/convergence.hpp"
 #include "uq/calibration.hpp"
+#include "uq/multifidelity.hpp"
 #include "uq/sweep.hpp"
 
 #include <algorithm>
@@ -66,6 +67,9 @@ ParamDecl make_study_decl() {
       "Stop early once chosen statistics are precise enough (see the convergence section).");
   d.add("sweep", ParamType::object).with_unit("").optional().with_doc(
       "Run the study once per design point of chosen parameters (see the sweep section).");
+  d.add("multifidelity", ParamType::object).with_unit("").optional().with_doc(
+      "Estimate the model's means from several levels of fidelity (MFMC or MLMC; see the multifidelity sections; "
+      "docs/theory.md).");
   d.add("calibration", ParamType::object).with_unit("").optional().with_doc(
       "Make this study a calibration, run by `rdea calibrate`: free parameters, targets, method "
       "(see the calibration sections; docs/calibration.md).");
@@ -512,6 +516,11 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
     resolved["output"] = output;
   }
   if (diagnostics.empty()) check_sweep(resolved, diagnostics);
+  if (resolved.contains("multifidelity") && !resolved["multifidelity"].is_null()) {
+    resolve_multifidelity(resolved, diagnostics);
+  } else {
+    resolved.erase("multifidelity");
+  }
   if (resolved.contains("calibration") && !resolved["calibration"].is_null()) {
     resolve_calibration(resolved, registry, context, diagnostics);
   } else {

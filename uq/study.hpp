@@ -55,6 +55,11 @@ struct Study {
   std::vector<std::unique_ptr<Distribution>> parameters;
   std::unique_ptr<Sampler> sampler;
   FieldSet fields;
+  /// Set for a level of a multi-fidelity study (uq/multifidelity.hpp): the fields are prepared at
+  /// these points, the union of every level's, and each sample keeps the rows
+  /// `shared_field_rows` (this model's field_points()), so all levels see one field per germ.
+  std::vector<Point3> shared_field_points;
+  std::vector<std::uint32_t> shared_field_rows;
   std::unique_ptr<Model> model;
   std::vector<std::unique_ptr<Statistic>> statistics;
   ExecutionSettings execution;
