@@ -104,10 +104,27 @@ std::vector<double> difference_column(const RunData& fine, const RunData* coarse
   return y;
 }
 
+/// The correlation of the two models of an MLMC difference over its germs 0..n−1 (NaN below 3).
+double pair_correlation(const RunData& fine, const RunData& coarse, std::size_t n, const std::string& output) {
+  std::vector<double> f, c;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = value_at(fine, output, i), b = value_at(coarse, output, i);
+    if (std::isnan(a) || std::isnan(b)) continue;
+    f.push_back(a);
+    c.push_back(b);
+  }
+  if (f.size() < 3) return NAN;
+  const double sff = mf::covariance_of(f, f, f.size()), scc = mf::covariance_of(c, c, c.size());
+  return sff > 0 && scc > 0 ? mf::covariance_of(f, c, f.size()) / std::sqrt(sff * scc) : NAN;
+}
+
+json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
 double normal_quantile(double level) { return gsl_cdf_ugaussian_Qinv((1.0 - level) / 2.0); }
 
 std::size_t clamp_count(double n, std::size_t lo, std::size_t hi) {
-  if (!(n < static_cast<double>(hi))) return hi;  // also NaN and infinity
+  if (std::isnan(n)) return lo;  // nothing to gain from more (e.g. no variance at all)
+  if (!(n < static_cast<double>(hi))) return hi;
   return std::clamp(static_cast<std::size_t>(std::ceil(n)), lo, hi);
 }
 
@@ -165,8 +182,12 @@ json allocate_mfmc(const Multifidelity& mf, const std::vector<RunData>& data) {
   if (!(s00 > 0)) throw std::runtime_error("multi-fidelity pilot: '" + mf.target.output + "' does not vary at the finest level");
   const mf::MfmcAllocation a = mf::mfmc_allocation(costs, rho);
   double n0 = 0.0;
-  if (mf.target.kind == MfTargetKind::budget_s) {
-    n0 = mf.target.value / a.cost_per_sample();
+  if (mf.target.kind == MfTargetKind::budget_s) {  // what the levels left out spent on their pilot is gone
+    double left = mf.target.value;
+    for (std::size_t j = 0; j < levels; ++j) {
+      if (std::find(a.models.begin(), a.models.end(), j) == a.models.end()) left -= static_cast<double>(mf.pilot) * costs[j];
+    }
+    n0 = std::max(left, 0.0) / a.cost_per_sample();
   } else {
     n0 = s00 * a.variance_factor / target_variance(mf, s00, mf::mean_of(columns[0], n));
   }
@@ -213,6 +234,10 @@ json allocate_mlmc(const Multifidelity& mf, const std::vector<RunData>& data) {
     mean += mf::mean_of(y, y.size());
     figures.push_back({{"level", l}, {"cost_s", w}, {"mean", mf::mean_of(y, y.size())}, {"variance", variances.back()},
                        {"used", y.size()}, {"dropped", dropped}});
+    if (l > 0) {  // how closely the difference's two models follow each other
+      figures.back()["correlation"] =
+          number_or_null(pair_correlation(data[mlmc_fine(l)], *coarse, mf.pilot, mf.target.output));
+    }
   }
   std::size_t dropped = 0;
   const auto finest = difference_column(data[mlmc_fine(levels - 1)], nullptr, mf.pilot, mf.target.output, dropped);
@@ -241,8 +266,6 @@ json allocate_mlmc(const Multifidelity& mf, const std::vector<RunData>& data) {
           {"samples_per_level", per_level}, {"samples", samples}, {"predicted_variance", predicted},
           {"predicted_model_s", cost}, {"plain_model_s", predicted > 0 ? sigma2 / predicted * w_finest : 0.0}};
 }
-
-json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json mean_json(const mf::MeanEstimate& e) {
   return {{"mean", number_or_null(e.mean)}, {"std_error", number_or_null(std::sqrt(e.variance))},
@@ -301,6 +324,10 @@ json estimate_output(const Multifidelity& mf, const std::vector<RunData>& data, 
       if (y.back().size() < 2) return {{"error", "fewer than 2 samples of level " + std::to_string(l) + " gave it"}};
       parts.push_back({{"level", l}, {"samples", y.back().size()}, {"mean", mf::mean_of(y.back(), y.back().size())},
                        {"variance", mf::covariance_of(y.back(), y.back(), y.back().size())}});
+      if (l > 0) {
+        parts.back()["correlation"] =
+            number_or_null(pair_correlation(data[mlmc_fine(l)], data[mlmc_coarse(l)], samples[mlmc_fine(l)], output));
+      }
     }
     const mf::MeanEstimate e = mf::mlmc_estimate(y, mf.level);
     out = mean_json(e);
@@ -357,13 +384,15 @@ void write_results(const fs::path& dir, const Multifidelity& mf, const json& sum
         file.write(g + "/alpha", alpha);
         file.write(g + "/correlation", rho);
       } else {
-        std::vector<double> mean, variance;
+        std::vector<double> mean, variance, rho;
         for (const auto& t : e["levels"]) {
           mean.push_back(t["mean"].get<double>());
           variance.push_back(t["variance"].get<double>());
+          rho.push_back(t.contains("correlation") && t["correlation"].is_number() ? t["correlation"].get<double>() : NAN);
         }
         file.write(g + "/level_mean", mean);
         file.write(g + "/level_variance", variance);
+        file.write(g + "/level_correlation", rho);  // of each difference's two models (NaN for level 0)
       }
     }
   }
@@ -394,6 +423,10 @@ MultifidelityResult run_multifidelity(const Multifidelity& mf, const Registry& r
                    run.level, mf.sets.size() - 1, samples);
     }
     const RunResult rr = run_study(study, o);
+    if (rr.aborted) {
+      throw std::runtime_error("multi-fidelity run " + run.name + " was stopped by failure_policy 'abort' after a failed "
+                               "sample (" + (result.dir / run.name).string() + "); fix the cause, then rdea run --resume");
+    }
     data[r].scalars.clear();
     for (const auto& spec : study.model->outputs()) {
       if (spec.kind == OutputKind::scalar) data[r].scalars.push_back(spec.name);
