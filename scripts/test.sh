@@ -41,10 +41,13 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # covariances, 23 s in release; the generators' implied covariances are checked here on the
 # 216-point set). And the two packing-generator loops (a jamming target run to its sweep budget,
 # 20 s here, and the same packing made twice, 16 s): bad study 60 reaches the same PackingError
-# here, and every DEM test here generates packings.
+# here, and every DEM test here generates packings. And (stop 29) the two multi-fidelity studies over
+# many runs — 12 seeds of analytic.linear, bar.dynamic against plain Monte Carlo (2 s in release):
+# the driver's paths run here in the fields.probe and MLMC studies, the estimators in the
+# simulated-studies tests.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each)"
 ./scripts/fuzz.sh 10

@@ -414,7 +414,7 @@ TEST_CASE("multi-fidelity study (mlmc, bar.dynamic): the multilevel mean effecti
   CHECK(r.summary["cost"]["ratio"].get<double>() < 0.5);
 }
 
-TEST_CASE("multi-fidelity study from the command line: validate, --estimate of the pilot, run, and the refusals") {
+TEST_CASE("multi-fidelity study from the command line: validate, --estimate of the pilot, and --samples refused") {
   const fs::path dir = mf_fresh("mf_cli");
   const std::string exe = RDEA_EXE;
   const std::string study = std::string(RDEA_SOURCE_DIR) + "/studies/multifidelity_bar.json";
