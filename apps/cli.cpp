@@ -717,6 +717,8 @@ int run_cli(int argc, char** argv) {
         return interrupted;
       }
       print_multifidelity(mf);
+      std::fflush(stdout);
+      if (study.output.figures && !no_figures) write_figures(mf.dir);
       return ok;
     }
     if (sweep) {

@@ -91,6 +91,25 @@ void write_series(const uq::Hdf5File& h5, const std::string& name, const fs::pat
   }
 }
 
+/// A multi-fidelity study's estimates, one row per output.
+void write_estimates(const nlohmann::json& summary, const fs::path& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+  out << "output,unit,estimate,std_error,half_width,lower,upper,dof,equivalent_plain_samples,finest_samples,"
+         "finest_mean,finest_half_width\n";
+  auto cell = [](const nlohmann::json& e, const nlohmann::json::json_pointer& at) {
+    return e.contains(at) && e[at].is_number() ? number(e[at].get<double>()) : std::string();
+  };
+  using P = nlohmann::json::json_pointer;
+  for (const auto& [name, e] : summary["outputs"].items()) {
+    out << quoted(name) << ',' << quoted(e.value("unit", std::string())) << ',' << cell(e, P("/mean")) << ','
+        << cell(e, P("/std_error")) << ',' << cell(e, P("/half_width")) << ',' << cell(e, P("/interval/0")) << ','
+        << cell(e, P("/interval/1")) << ',' << cell(e, P("/dof")) << ',' << cell(e, P("/equivalent_plain_samples"))
+        << ',' << cell(e, P("/plain/samples")) << ',' << cell(e, P("/plain/mean")) << ','
+        << cell(e, P("/plain/half_width")) << '\n';
+  }
+}
+
 }  // namespace
 
 std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
@@ -105,6 +124,19 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
     for (const auto& point : summary["sweep"]["points"]) {
       for (auto& p : export_csv(dir / point["dir"].get<std::string>())) written.push_back(std::move(p));
     }
+    return written;
+  }
+  if (h5.has_attribute("/", "format") && h5.read_string_attribute("/", "format") == "rdea-multifidelity") {
+    // Each level's run as a study of its own, and the estimates beside them.
+    const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));
+    std::vector<fs::path> written;
+    for (const auto& run : summary["runs"]) {
+      for (auto& p : export_csv(dir / run["name"].get<std::string>())) written.push_back(std::move(p));
+    }
+    const fs::path target = out.empty() ? dir / "csv" : out;
+    fs::create_directories(target);
+    write_estimates(summary, target / "estimates.csv");
+    written.push_back(target / "estimates.csv");
     return written;
   }
   const fs::path target = out.empty() ? dir / "csv" : out;

@@ -164,12 +164,47 @@ def brazilian_figures(f, model, done, out, name):
                                "2F / (pi D t) [MPa]", "brazilian_curves_and_fracture")
 
 
+def multifidelity_figure(summary, out):
+    """A multi-fidelity study: each output's estimate with its interval beside the finest level's
+    own samples, relative to the latter's mean."""
+    rows = [(name, e) for name, e in summary["outputs"].items()
+            if "error" not in e and e.get("plain") and e["plain"].get("mean")]
+    if not rows:
+        return []
+    fig, ax = plt.subplots(figsize=(7, 0.45 * len(rows) + 1.5))
+    for k, (name, e) in enumerate(rows):
+        ref = e["plain"]["mean"]
+        scale = abs(ref) if ref else 1.0
+        ax.errorbar((e["mean"] - ref) / scale * 100, k + 0.15, xerr=(e["half_width"] or 0) / scale * 100, fmt="o",
+                    color="C0", label="multi-fidelity" if k == 0 else None)
+        ax.errorbar(0, k - 0.15, xerr=e["plain"]["half_width"] / scale * 100, fmt="s", color="C1",
+                    label=f"finest level alone" if k == 0 else None)
+    ax.set_yticks(range(len(rows)))
+    ax.set_yticklabels([name for name, _ in rows])
+    ax.set_xlabel("estimate - finest level's own mean [% of it], 95 % intervals")
+    m = summary["multifidelity"]
+    ax.set_title(f"{summary['study']}: {m['estimator']}, target {m['target']['output']}")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    path = os.path.join(out, "multifidelity_estimates.png")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return [path]
+
+
 def main(directory):
     path = os.path.join(directory, "results.h5")
     out = os.path.join(directory, "figures")
     os.makedirs(out, exist_ok=True)
     written = []
     with h5py.File(path, "r") as f:
+        if f.attrs.get("format", "") == "rdea-multifidelity":
+            summary = json.loads(f.attrs["summary"])
+            written += multifidelity_figure(summary, out)
+            for run in summary["runs"]:  # each level's run is a study with its own figures
+                main(os.path.join(directory, run["name"]))
+            print(f"figures: {len(written)} files in {out}")
+            return
         if f.attrs.get("format", "") == "rdea-sweep":
             written += sweep_figures(f, out)
             summary = json.loads(f.attrs["summary"])

@@ -12,6 +12,7 @@
 
 #include <sys/wait.h>
 
+#include "apps/export_csv.hpp"
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
 #include "uq/hdf5_file.hpp"
@@ -323,6 +324,12 @@ TEST_CASE("multi-fidelity study: two levels of fields.probe see one field (the s
   CHECK(r.summary["outputs"]["a_mean"]["models"][1]["correlation"].get<double>() > 0.9);
   CHECK(std::abs(r.summary["outputs"]["a_mean"]["mean"].get<double>() - 1.0) <=
         r.summary["outputs"]["a_mean"]["half_width"].get<double>() * 1.5);
+  // `rdea export` writes each run's samples and one row of estimates per output.
+  const auto written = app::export_csv(dir, {});
+  REQUIRE(fs::exists(dir / "csv" / "estimates.csv"));
+  CHECK(fs::exists(dir / "level_0" / "csv" / "samples.csv"));
+  CHECK(written.size() == 3);
+  CHECK(test::read_text(dir / "csv" / "estimates.csv").find("\"a_mean\",") != std::string::npos);
   // A rerun without --resume is refused; with it, the same numbers (nothing left to run).
   CHECK_THROWS_AS(mf_run(doc), uq::OutputDirError);
   const auto again = mf_run(doc, true);
