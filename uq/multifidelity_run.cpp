@@ -399,6 +399,54 @@ void write_results(const fs::path& dir, const Multifidelity& mf, const json& sum
   fs::rename(tmp, dir / "results.h5");
 }
 
+/// summary.json of a finished study: the runs, the estimates per output, and the model time spent
+/// against plain Monte Carlo's for the target output's variance.
+json summarize(const Multifidelity& mf, const std::vector<RunData>& data, const json& allocation, double wall_s) {
+  const auto samples = allocation["samples"].get<std::vector<std::size_t>>();
+  json runs = json::array();
+  double spent = 0.0;
+  for (std::size_t r = 0; r < mf.runs.size(); ++r) {
+    std::size_t done = 0, failed = 0;
+    for (const auto& rec : data[r].records) {
+      done += rec.status == SampleStatus::done ? 1 : 0;
+      failed += rec.status == SampleStatus::failed ? 1 : 0;
+    }
+    const double s = model_seconds(data[r], mf.costs[mf.runs[r].level]);
+    spent += s;
+    runs.push_back({{"name", mf.runs[r].name}, {"level", mf.runs[r].level}, {"seed", mf.runs[r].document["seed"]},
+                    {"set", mf.sets[mf.runs[r].level]}, {"samples", samples[r]}, {"done", done}, {"failed", failed},
+                    {"model_s", s}, {"cost_s", level_cost(mf, data, mf.runs[r].level, samples[r])},
+                    {"measured_s", mean_wall(data[r], samples[r])}});
+  }
+  json outputs = json::object();
+  for (std::size_t k = 0; k < mf.outputs.size(); ++k) {
+    outputs[mf.outputs[k]] = estimate_output(mf, data, allocation, mf.outputs[k]);
+    outputs[mf.outputs[k]]["unit"] = mf.units[k];
+  }
+  // What plain Monte Carlo of the finest level would spend for the target output's variance.
+  const json& target = outputs[mf.target.output];
+  const double w_finest = level_cost(mf, data, mf.sets.size() - 1, mf.max_samples);
+  const double plain_s = target.contains("equivalent_plain_samples") && target["equivalent_plain_samples"].is_number()
+                             ? target["equivalent_plain_samples"].get<double>() * w_finest
+                             : NAN;
+  json target_json = {{"output", mf.target.output}, {"value", mf.target.value},
+                      {"kind", mf.target.kind == MfTargetKind::equivalent_samples    ? "equivalent_samples"
+                               : mf.target.kind == MfTargetKind::relative_half_width ? "relative_half_width"
+                                                                                    : "budget_s"}};
+  return {
+      {"study", mf.name},
+      {"rdea_version", RDEA_VERSION_STRING},
+      {"complete", true},
+      {"multifidelity", {{"estimator", mf.estimator == MfEstimator::mfmc ? "mfmc" : "mlmc"}, {"level", mf.level},
+                         {"pilot_samples", mf.pilot}, {"target", target_json}}},
+      {"allocation", allocation},
+      {"runs", runs},
+      {"outputs", outputs},
+      {"cost", {{"model_s", spent}, {"plain_model_s", number_or_null(plain_s)},
+                {"ratio", number_or_null(plain_s > 0 ? spent / plain_s : NAN)}, {"output", mf.target.output}}},
+      {"wall_s", wall_s}};
+}
+
 }  // namespace
 
 MultifidelityResult run_multifidelity(const Multifidelity& mf, const Registry& registry, const RunOptions& options) {
@@ -461,48 +509,8 @@ MultifidelityResult run_multifidelity(const Multifidelity& mf, const Registry& r
     }
   }
 
-  json runs = json::array();
-  double spent = 0.0;
-  for (std::size_t r = 0; r < mf.runs.size(); ++r) {
-    std::size_t done = 0, failed = 0;
-    for (const auto& rec : data[r].records) {
-      done += rec.status == SampleStatus::done ? 1 : 0;
-      failed += rec.status == SampleStatus::failed ? 1 : 0;
-    }
-    const double s = model_seconds(data[r], mf.costs[mf.runs[r].level]);
-    spent += s;
-    runs.push_back({{"name", mf.runs[r].name}, {"level", mf.runs[r].level}, {"seed", mf.runs[r].document["seed"]},
-                    {"set", mf.sets[mf.runs[r].level]}, {"samples", samples[r]}, {"done", done}, {"failed", failed},
-                    {"model_s", s}, {"cost_s", level_cost(mf, data, mf.runs[r].level, samples[r])},
-                    {"measured_s", mean_wall(data[r], samples[r])}});
-  }
-  json outputs = json::object();
-  for (std::size_t k = 0; k < mf.outputs.size(); ++k) {
-    outputs[mf.outputs[k]] = estimate_output(mf, data, allocation, mf.outputs[k]);
-    outputs[mf.outputs[k]]["unit"] = mf.units[k];
-  }
-  // What plain Monte Carlo of the finest level would spend for the target output's variance.
-  const json& target = outputs[mf.target.output];
-  const double w_finest = level_cost(mf, data, mf.sets.size() - 1, mf.max_samples);
-  const double plain_s = target.contains("equivalent_plain_samples") && target["equivalent_plain_samples"].is_number()
-                             ? target["equivalent_plain_samples"].get<double>() * w_finest
-                             : NAN;
-  json target_json = {{"output", mf.target.output}, {"value", mf.target.value},
-                      {"kind", mf.target.kind == MfTargetKind::equivalent_samples    ? "equivalent_samples"
-                               : mf.target.kind == MfTargetKind::relative_half_width ? "relative_half_width"
-                                                                                    : "budget_s"}};
-  result.summary = {
-      {"study", mf.name},
-      {"rdea_version", RDEA_VERSION_STRING},
-      {"complete", true},
-      {"multifidelity", {{"estimator", mf.estimator == MfEstimator::mfmc ? "mfmc" : "mlmc"}, {"level", mf.level},
-                         {"pilot_samples", mf.pilot}, {"target", target_json}}},
-      {"allocation", allocation},
-      {"runs", runs},
-      {"outputs", outputs},
-      {"cost", {{"model_s", spent}, {"plain_model_s", number_or_null(plain_s)},
-                {"ratio", number_or_null(plain_s > 0 ? spent / plain_s : NAN)}, {"output", mf.target.output}}},
-      {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.summary = summarize(mf, data, allocation, wall);
   write_summary_json(result.dir / "summary.json", result.summary);
   write_results(result.dir, mf, result.summary);
   return result;
