@@ -21,11 +21,11 @@
 #include "uq/calibration.hpp"
 #include "uq/estimate.hpp"
 #include "uq/mpi_executor.hpp"
+#include "uq/multifidelity.hpp"
 #include "uq/results.hpp"
 #include "uq/reference_docs.hpp"
 #include "uq/runner.hpp"
 #include "uq/study.hpp"
-#include "uq/multifidelity.hpp"
 #include "uq/sweep.hpp"
 
 namespace rdea::app {
