@@ -2,6 +2,7 @@
 // extended to their counts, and the estimates written (uq/multifidelity.hpp).
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include <algorithm>
 #include <chrono>
@@ -114,8 +115,8 @@ double pair_correlation(const RunData& fine, const RunData& coarse, std::size_t 
     c.push_back(b);
   }
   if (f.size() < 3) return NAN;
-  const double sff = mf::covariance_of(f, f, f.size()), scc = mf::covariance_of(c, c, c.size());
-  return sff > 0 && scc > 0 ? mf::covariance_of(f, c, f.size()) / std::sqrt(sff * scc) : NAN;
+  const double r = gsl_stats_correlation(f.data(), 1, c.data(), 1, f.size());
+  return std::isfinite(r) ? r : NAN;  // NaN where either model does not vary
 }
 
 json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }

@@ -1,10 +1,10 @@
 #include "uq/statistics/multifidelity_estimators.hpp"
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -124,15 +124,10 @@ std::vector<double> mlmc_allocation(std::span<const double> variances, std::span
   return n;
 }
 
-double mean_of(std::span<const double> x, std::size_t n) {
-  return std::accumulate(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n), 0.0) / static_cast<double>(n);
-}
+double mean_of(std::span<const double> x, std::size_t n) { return gsl_stats_mean(x.data(), 1, n); }
 
 double covariance_of(std::span<const double> x, std::span<const double> y, std::size_t n) {
-  const double mx = mean_of(x, n), my = mean_of(y, n);
-  double s = 0.0;
-  for (std::size_t i = 0; i < n; ++i) s += (x[i] - mx) * (y[i] - my);
-  return s / static_cast<double>(n - 1);
+  return gsl_stats_covariance(x.data(), 1, y.data(), 1, n);
 }
 
 MfmcEstimate mfmc_estimate(const std::vector<std::vector<double>>& values, double level) {

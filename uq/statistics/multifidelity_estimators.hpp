@@ -70,7 +70,7 @@ MfmcEstimate mfmc_estimate(const std::vector<std::vector<double>>& values, doubl
 /// variance is Σ_l s_l²/N_l; the interval's degrees of freedom are Welch–Satterthwaite's.
 MeanEstimate mlmc_estimate(const std::vector<std::vector<double>>& differences, double level);
 
-/// Sample mean, variance (n − 1) and covariance helpers over the first n values.
+/// Sample mean and covariance (n − 1) over the first n values (GSL's).
 double mean_of(std::span<const double> x, std::size_t n);
 double covariance_of(std::span<const double> x, std::span<const double> y, std::size_t n);
 
