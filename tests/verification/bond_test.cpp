@@ -4,6 +4,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -399,4 +400,78 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
     }
   }
 #endif
+}
+
+TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond results added in bond order") {
+  // 17 particles, 22 bonds (a chain and skips): normal lanes (the AVX2 build adds each as one
+  // 4-double row whose pad lane adds −0.0 to the next particle's x), a bond rotated by 10° (a
+  // flagged lane), one past its strength (a break candidate, not scattered), one already broken,
+  // and bonds ending on the last particle (the scalar path). f and t start at random values, ±0
+  // among them, so the pad's identity is checked on signed zeros too.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.75e-3;
+  const std::uint32_t n = 17;
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+  }
+  for (std::uint32_t k = 0; k + 1 < n; ++k) {
+    pairs.push_back({k, k + 1});
+    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
+  }
+  auto p = spheres(x, radii);
+  const auto bonds = rdea::dem::make_bonds(p, pairs, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
+    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
+  }
+  p.q[4] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * p.q[4];
+  const BondTheory th(2.0 * r, r);
+  for (std::size_t k = 9; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[0].kn;  // breaks (8, 9)
+  std::vector<std::uint8_t> broken(bonds.size(), 0);
+  broken[2] = 1;
+
+  std::vector<Vec3> f0(n), t0(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    f0[k] = Vec3(u(rng), u(rng), u(rng));
+    t0[k] = Vec3(u(rng), u(rng), u(rng));
+  }
+  f0[3].x() = -0.0;
+  f0[5].x() = 0.0;
+  f0[9].x() = -0.0;
+  t0[3].x() = -0.0;
+  t0[10].x() = 0.0;
+
+  for (const bool fma : {false, true}) {
+    if (fma && !rdea::dem::bond_loops_fma()) continue;
+    CAPTURE(fma);
+    // Reference: the threaded path's per-bond results, added in bond order.
+    std::vector<std::uint32_t> stored_candidates, candidates;
+    const rdea::dem::BondLoop store{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
+                                    p.q.data(), 0, bonds.size(), &stored_candidates, n};
+    std::vector<Vec3> force(bonds.size()), ti(bonds.size()), tj(bonds.size());
+    rdea::dem::store_bond_forces<true>(store, force.data(), ti.data(), tj.data(), fma);
+    auto f_ref = f0, t_ref = t0;
+    for (std::size_t k = 0; k < bonds.size(); ++k) {
+      if (broken[k] != 0U || std::count(stored_candidates.begin(), stored_candidates.end(), k) != 0) continue;
+      const auto& c = bonds.constants[k];
+      f_ref[c.i] += force[k];
+      f_ref[c.j] -= force[k];
+      t_ref[c.i] += ti[k];
+      t_ref[c.j] += tj[k];
+    }
+    auto f = f0, t = t0;
+    const rdea::dem::BondLoop scatter{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
+                                      p.q.data(), 0, bonds.size(), &candidates, n};
+    rdea::dem::scatter_bond_forces<true>(scatter, f.data(), t.data(), fma);
+    CHECK(candidates == stored_candidates);
+    CHECK(!candidates.empty());  // (8, 9) at least
+    CHECK(std::memcmp(f.data(), f_ref.data(), n * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(t.data(), t_ref.data(), n * sizeof(Vec3)) == 0);
+    CHECK(std::signbit(f[3].x()) == std::signbit(f_ref[3].x()));
+  }
 }
