@@ -120,11 +120,6 @@ void store_base(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define RDEA_DEM_FMA_BUILD 1
-// RDEA_DEM_NO_ROWS=1 selects the per-component scatter of the same binary (A/B, bitwise equal).
-bool rows_scatter() {
-  static const bool on = !env_flag("RDEA_DEM_NO_ROWS");
-  return on;
-}
 // The same loops for AVX2 + FMA; the library is compiled with -ffp-contract=fast, which only
 // changes code where the ISA has fused multiply-adds, i.e. here.
 template <bool Rotation>
@@ -140,78 +135,9 @@ template <bool Rotation>
   for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(l, P, k0 % kBondPack, w, e);
   bond_block_ends<kFmaBlock>(l, k0, e, o);
 }
-// One thread, AVX2: a bond's force or torque goes into the particle as one 4-double row
-// (x, y, z, −0.0) — one load, add and store instead of three of each. The fourth lane adds −0.0
-// to the next particle's x, which leaves every value unchanged (−0.0 is the exact identity of
-// IEEE addition, ±0 included), so the sums are bitwise the scalar scatter's, in the same order
-// (tested against it). A bond ending on the last particle, whose row would reach past the
-// array, and every flagged lane take the scalar path.
-template <std::size_t W>
-[[gnu::target("avx2,fma"), gnu::always_inline]] inline void rows_of(const double* x, const double* y,
-                                                                  const double* z, double (*rows)[4]) {
-  const __m256d pad = _mm256_set1_pd(-0.0);
-  for (std::size_t w = 0; w < W; w += 4) {
-    __m256d r0, r1, r2, r3;
-    avx2::transpose4(_mm256_loadu_pd(x + w), _mm256_loadu_pd(y + w), _mm256_loadu_pd(z + w), pad, r0, r1, r2, r3);
-    _mm256_store_pd(rows[w], r0);
-    _mm256_store_pd(rows[w + 1], r1);
-    _mm256_store_pd(rows[w + 2], r2);
-    _mm256_store_pd(rows[w + 3], r3);
-  }
-}
-[[gnu::target("avx2,fma"), gnu::always_inline]] inline void add_row(Vec3& a, __m256d r) {
-  double* const p = a.data();
-  _mm256_storeu_pd(p, _mm256_add_pd(_mm256_loadu_pd(p), r));
-}
-[[gnu::target("avx2,fma")]] void scatter_rows_fma(const BondLoop& l, Vec3* f, Vec3* t) {
-  constexpr std::size_t W = kFmaBlock;
-  static_assert(kBondBlock % W == 0, "thread ranges must hold whole blocks");
-  BondBlock<W> o;
-  alignas(32) double rf[W][4], ri[W][4], rj[W][4];
-  const __m256d negate = _mm256_set_pd(0.0, -0.0, -0.0, -0.0);  // flips x, y, z; the pad stays −0.0
-  for (std::size_t k0 = l.begin; k0 < l.end; k0 += W) {
-    block_fma(l, k0, o);
-    rows_of<W>(o.fx, o.fy, o.fz, rf);
-    rows_of<W>(o.tix, o.tiy, o.tiz, ri);
-    rows_of<W>(o.tjx, o.tjy, o.tjz, rj);
-    const BondPack& P = l.packs[k0 / kBondPack];
-    const std::size_t o0 = k0 % kBondPack;
-    const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
-    for (std::size_t w = 0; w < lanes; ++w) {
-      const std::size_t k = k0 + w;
-      if (l.broken[k] != 0U) continue;
-      const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];  // i < j
-      if (o.exact[w] == 0.0 && j + 1 < l.particles) {
-        const __m256d fr = _mm256_load_pd(rf[w]);
-        add_row(f[i], fr);
-        add_row(f[j], _mm256_xor_pd(fr, negate));
-        add_row(t[i], _mm256_load_pd(ri[w]));
-        add_row(t[j], _mm256_load_pd(rj[w]));
-        continue;
-      }
-      Vec3 fi, tI, tJ;
-      if (o.exact[w] != 0.0) {
-        const double crit = fma_kernel<true>(l.bonds[k], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
-        if (!(crit < 1.0)) {
-          l.candidates->push_back(static_cast<std::uint32_t>(k));
-          continue;
-        }
-      } else {
-        fi = {o.fx[w], o.fy[w], o.fz[w]};
-        tI = {o.tix[w], o.tiy[w], o.tiz[w]};
-        tJ = {o.tjx[w], o.tjy[w], o.tjz[w]};
-      }
-      f[i] += fi;
-      f[j] -= fi;
-      t[i] += tI;
-      t[j] += tJ;
-    }
-  }
-}
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
   if constexpr (Rotation) {
-    if (rows_scatter()) return scatter_rows_fma(l, f, t);
     blocked_loop<kFmaBlock, block_fma, fma_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
   } else {
     scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);

@@ -28,9 +28,6 @@ struct BondLoop {
   const Quat* q;
   std::size_t begin, end;              ///< bond range [begin, end)
   std::vector<std::uint32_t>* candidates;  ///< bonds at or past the criterion (ascending)
-  /// Particles in x (and f, t): the AVX2 scatter adds 4-double rows, so a bond ending on the last
-  /// particle takes the scalar path; 0 sends every bond there.
-  std::size_t particles = 0;
 };
 
 /// True when this CPU runs the AVX2 + FMA build and RDEA_DEM_NO_FMA is not set.

@@ -389,7 +389,7 @@ void Simulation::bond_pass() {
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
     break_candidates_[0].clear();
-    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0], n}, f, tq, fma_);
+    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, fma_);
     process_breaks<Rotation>();
     return;
   }
@@ -407,7 +407,7 @@ void Simulation::bond_pass() {
     const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand, n}, bf, bti, btj, fma_);
+    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);
   }
   process_breaks<Rotation>();
   // Gather per particle, bond ends in ascending order.

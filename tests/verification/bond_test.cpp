@@ -403,11 +403,11 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
 }
 
 TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond results added in bond order") {
-  // 17 particles, 22 bonds (a chain and skips): normal lanes (the AVX2 build adds each as one
-  // 4-double row whose pad lane adds −0.0 to the next particle's x), a bond rotated by 10° (a
-  // flagged lane), one past its strength (a break candidate, not scattered), one already broken,
-  // and bonds ending on the last particle (the scalar path). f and t start at random values, ±0
-  // among them, so the pad's identity is checked on signed zeros too.
+  // What makes 1 and T threads bitwise equal (Simulation::bond_pass): the one-thread scatter must
+  // add exactly the threaded path's per-bond results, in bond order. 17 particles, 22 bonds (a
+  // chain and skips): normal lanes, a bond rotated by 10° (a flagged lane, the scalar kernel), one
+  // past its strength (a break candidate, not scattered) and one already broken; f and t start at
+  // random values, ±0 among them.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double r = 0.75e-3;
@@ -452,7 +452,7 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
     // Reference: the threaded path's per-bond results, added in bond order.
     std::vector<std::uint32_t> stored_candidates, candidates;
     const rdea::dem::BondLoop store{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
-                                    p.q.data(), 0, bonds.size(), &stored_candidates, n};
+                                    p.q.data(), 0, bonds.size(), &stored_candidates};
     std::vector<Vec3> force(bonds.size()), ti(bonds.size()), tj(bonds.size());
     rdea::dem::store_bond_forces<true>(store, force.data(), ti.data(), tj.data(), fma);
     auto f_ref = f0, t_ref = t0;
@@ -466,7 +466,7 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
     }
     auto f = f0, t = t0;
     const rdea::dem::BondLoop scatter{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
-                                      p.q.data(), 0, bonds.size(), &candidates, n};
+                                      p.q.data(), 0, bonds.size(), &candidates};
     rdea::dem::scatter_bond_forces<true>(scatter, f.data(), t.data(), fma);
     CHECK(candidates == stored_candidates);
     CHECK(!candidates.empty());  // (8, 9) at least
