@@ -118,28 +118,24 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
     throw std::runtime_error("rdea export: " + h5_path.string() + " not found (give the output directory of a study)");
   }
   const uq::Hdf5File h5(h5_path, uq::Hdf5File::Mode::read_only);
-  if (h5.has_attribute("/", "format") && h5.read_string_attribute("/", "format") == "rdea-sweep") {
-    const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));
-    std::vector<fs::path> written;
-    for (const auto& point : summary["sweep"]["points"]) {
-      for (auto& p : export_csv(dir / point["dir"].get<std::string>())) written.push_back(std::move(p));
-    }
-    return written;
-  }
-  if (h5.has_attribute("/", "format") && h5.read_string_attribute("/", "format") == "rdea-multifidelity") {
-    // Each level's run as a study of its own, and the estimates beside them.
-    const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));
-    std::vector<fs::path> written;
-    for (const auto& run : summary["runs"]) {
-      for (auto& p : export_csv(dir / run["name"].get<std::string>())) written.push_back(std::move(p));
-    }
-    const fs::path target = out.empty() ? dir / "csv" : out;
-    fs::create_directories(target);
-    write_estimates(summary, target / "estimates.csv");
-    written.push_back(target / "estimates.csv");
-    return written;
-  }
+  const std::string format = h5.has_attribute("/", "format") ? h5.read_string_attribute("/", "format") : "";
   const fs::path target = out.empty() ? dir / "csv" : out;
+  if (format == "rdea-sweep" || format == "rdea-multifidelity") {
+    // Each point of a sweep, or each level's run, is a study of its own, in its own directory.
+    const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));
+    const bool sweep = format == "rdea-sweep";
+    std::vector<fs::path> written;
+    for (const auto& sub : sweep ? summary["sweep"]["points"] : summary["runs"]) {
+      const auto name = sub[sweep ? "dir" : "name"].get<std::string>();
+      for (auto& p : export_csv(dir / name)) written.push_back(std::move(p));
+    }
+    if (!sweep) {  // and the estimates beside them
+      fs::create_directories(target);
+      write_estimates(summary, target / "estimates.csv");
+      written.push_back(target / "estimates.csv");
+    }
+    return written;
+  }
   fs::create_directories(target / "series");
   write_samples(h5, target / "samples.csv");
   if (h5.exists("/series")) {
