@@ -29,6 +29,17 @@ if(RDEA_FUZZ)
                          -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(rdea_options INTERFACE -fsanitize=address,undefined)
 endif()
+# The fuzz build's coverage steers libFuzzer through the study validator, the .geo reader and the
+# results reader. The numeric kernels (force loops, integration, packing, field generators, ODE
+# solvers) branch on values, not on input structure: their counters and comparison traces buy the
+# fuzzers nothing and slowed the sanitizer suites' DEM tests (run in the same build) severalfold.
+# rdea_no_fuzz_coverage(files...) leaves them out; the test suites' own code is left out whole.
+set(RDEA_NO_COVERAGE_FLAG -fno-sanitize-coverage=inline-8bit-counters,indirect-calls,trace-cmp,pc-table)
+function(rdea_no_fuzz_coverage)
+  if(RDEA_FUZZ)
+    set_source_files_properties(${ARGN} PROPERTIES COMPILE_OPTIONS ${RDEA_NO_COVERAGE_FLAG})
+  endif()
+endfunction()
 if(RDEA_TSAN)
   target_compile_options(rdea_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   target_link_options(rdea_options INTERFACE -fsanitize=thread)

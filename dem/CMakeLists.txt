@@ -11,3 +11,8 @@ rdea_add_library(dem
 # Contraction into fused multiply-adds only happens where the ISA has them: the AVX2 + FMA build
 # of the bond loops (bond_loops.hpp); the baseline code is unchanged by it.
 target_compile_options(rdea_dem PRIVATE -fno-math-errno -ffp-contract=fast)
+# The numeric kernels carry no fuzz coverage (cmake/Warnings.cmake, rdea_no_fuzz_coverage).
+rdea_no_fuzz_coverage(particles.cpp bonds.cpp bond_loops.cpp integration.cpp platens.cpp simulation.cpp
+                      reference_integrator.cpp packing.cpp locality.cpp side_walls.cpp plane_traction.cpp
+                      triaxial_loading.cpp platen_loading.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
+                      models/triaxial_recorder.cpp models/brazilian_recorder.cpp models/modulus_fit.cpp)

@@ -19,3 +19,6 @@ rdea_add_library(fields
     models/probe_model.cpp
     analysis/average_variance.cpp
   DEPS rdea::uq Eigen3::Eigen PkgConfig::FFTW3)
+rdea_no_fuzz_coverage(generators/dense_cholesky.cpp generators/grid_interpolation.cpp generators/cholesky_generator.cpp
+                      generators/mlem_generator.cpp generators/fft_generator.cpp generators/kronecker_generator.cpp
+                      analysis/average_variance.cpp)

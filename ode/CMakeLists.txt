@@ -5,3 +5,4 @@ rdea_add_library(ode
   DEPS SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
        SUNDIALS::sunmatrixband_shared SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsolband_shared
        SUNDIALS::sunlinsoldense_shared SUNDIALS::sunnonlinsolfixedpoint_shared)
+rdea_no_fuzz_coverage(solvers.cpp)

@@ -32,6 +32,9 @@ function(rdea_add_test_suite name label)
                                 verification/dem_trouble_test.cpp verification/ucs_parameters_test.cpp
                                 TARGET_DIRECTORY ${name} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   endif()
+  if(RDEA_FUZZ)
+    target_compile_options(${name} PRIVATE ${RDEA_NO_COVERAGE_FLAG})  # no fuzzer runs the tests' code
+  endif()
   rdea_precompile(${name} <doctest/doctest.h>)
   # main.cpp defines DOCTEST_CONFIG_IMPLEMENT before it includes doctest.
   set_source_files_properties(main.cpp TARGET_DIRECTORY ${name} PROPERTIES SKIP_PRECOMPILE_HEADERS ON
