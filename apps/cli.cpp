@@ -229,22 +229,39 @@ void print_sweep(const uq::SweepResult& swept) {
   std::printf("\nsweep over %s: %zu design points\n", uq::join(sweep["parameters"].get<std::vector<std::string>>()).c_str(),
               sweep["points"].size());
   if (sweep["points"].empty()) return;
-  for (const auto& [output, first] : sweep["points"][0]["outputs"].items()) {
+  // Points need not have the same outputs (the uniform sample has no damage-zone Beta fit): every
+  // output any point has, in the order of first appearance, and "-" where a point has none. (A
+  // const json's operator[] on a missing key is undefined behaviour: it crashed this table.)
+  std::vector<std::string> names;
+  for (const auto& point : sweep["points"]) {
+    for (const auto& item : point["outputs"].items()) {
+      if (std::find(names.begin(), names.end(), item.key()) == names.end()) names.push_back(item.key());
+    }
+  }
+  static const nlohmann::json kNone = nlohmann::json::object();
+  auto output_of = [](const nlohmann::json& point, const std::string& name) -> const nlohmann::json& {
+    const auto& outputs = point["outputs"];
+    const auto it = outputs.find(name);
+    return it == outputs.end() ? kNone : *it;
+  };
+  for (const std::string& output : names) {
     std::printf("%-6s", "point");
     for (const auto& p : sweep["parameters"]) std::printf(" %24s", p.get<std::string>().c_str());
     // One unit per output over all points (MPa, GPa, ...; summary.json keeps SI).
     double magnitude = 0.0;
+    std::string unit;
     for (const auto& point : sweep["points"]) {
-      const auto& e = point["outputs"][output];
+      const auto& e = output_of(point, output);
       if (e.contains("mean") && e["mean"].is_number()) magnitude = std::max(magnitude, std::abs(e["mean"].get<double>()));
+      if (unit.empty()) unit = e.value("unit", std::string());
     }
-    const DisplayUnit u = display_unit(first.value("unit", std::string()), magnitude);
+    const DisplayUnit u = display_unit(unit, magnitude);
     std::printf(" %6s %12s %12s %10s   (%s%s)\n", "done", "mean", "std", "cov", output.c_str(),
                 u.unit.empty() ? "" : (", " + u.unit).c_str());
     for (const auto& point : sweep["points"]) {
       std::printf("%-6d", point["index"].get<int>());
       for (const auto& p : sweep["parameters"]) std::printf(" %24s", point["values"][p.get<std::string>()].dump().c_str());
-      const auto& e = point["outputs"][output];
+      const auto& e = output_of(point, output);
       using P = nlohmann::json::json_pointer;
       std::printf(" %6d %12s %12s %10s\n", point["n_done"].get<int>(), cell(e, P("/mean"), u.scale).c_str(),
                   cell(e, P("/std"), u.scale).c_str(), cell(e, P("/cov")).c_str());

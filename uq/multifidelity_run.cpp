@@ -369,12 +369,13 @@ void write_results(const fs::path& dir, const Multifidelity& mf, const json& sum
     file.write("/runs/cost_s", cost_s);
     file.create_group("/outputs");
     for (const auto& name : mf.outputs) {
-      const json& e = summary["outputs"][name];
-      if (e.contains("error")) continue;
+      const auto found = summary["outputs"].find(name);  // (a const json's [] on a missing key is undefined)
+      if (found == summary["outputs"].end() || found->contains("error")) continue;
+      const json& e = *found;
       const std::string g = "/outputs/" + name;
       file.create_group(g);
       for (const char* key : {"mean", "std_error", "half_width", "equivalent_plain_samples"}) {
-        file.write(g + "/" + key, std::vector<double>{e[key].is_number() ? e[key].get<double>() : NAN});
+        file.write(g + "/" + key, std::vector<double>{e.contains(key) && e[key].is_number() ? e[key].get<double>() : NAN});
       }
       if (e.contains("models")) {
         std::vector<double> alpha, rho;

@@ -24,6 +24,15 @@ TEST_CASE("dem.ucs: the paper's findings hold on a small random discrete element
   const auto run = rdea::test::run_rdea("run '" + (dir / "study.json").string() + "'");
   INFO(run.output);
   REQUIRE(run.exit_code == 0);
+  // The sweep's table has every output of any point; the uniform sample (point 1) has no
+  // damage-zone Beta fit, so its row shows "-" (reading that missing entry once crashed the table).
+  const auto header = run.output.find("(damage_zone_beta_a, 1)");
+  REQUIRE(header != std::string::npos);
+  const auto row1 = run.output.find("\n1 ", run.output.find("\n0 ", header));
+  REQUIRE(row1 != std::string::npos);
+  const std::string line = run.output.substr(row1 + 1, run.output.find('\n', row1 + 1) - row1 - 1);
+  INFO(line);
+  CHECK(line.find("            -            -          -") != std::string::npos);
   const json random = json::parse(rdea::test::read_text(dir / "out/point_000/summary.json"));
   const json uniform = json::parse(rdea::test::read_text(dir / "out/point_001/summary.json"));
   const auto& r = random["outputs"];
