@@ -151,44 +151,86 @@ template <bool Rotation>
     store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
   }
 }
+
+// The AVX-512 build: the block kernel's 8 lanes in one 512-bit register instead of two 256-bit
+// ones — fewer instructions for the same operations per lane. The gather, the scalar kernel of
+// the flagged lanes (fma_kernel, the same function) and the scatter are the AVX2 build's. FMAs
+// are formed from the same expressions in both, so both give the same bits (bond_test.cpp).
+#define RDEA_DEM_AVX512_BUILD 1
+#ifdef __clang__
+#define RDEA_AVX512 "avx512f,avx512dq,avx512vl,avx2,fma"  // (clang takes no vector-width preference here)
+#else
+#define RDEA_AVX512 "avx512f,avx512dq,avx512vl,avx2,fma,prefer-vector-width=512"
+#endif
+[[gnu::target(RDEA_AVX512), gnu::noinline]] void block_avx512(const BondLoop& l, std::size_t k0,
+                                                               BondBlock<kFmaBlock>& o) {
+  BondEnds<kFmaBlock> e;
+  const BondPack& P = l.packs[k0 / kBondPack];
+  for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(l, P, k0 % kBondPack, w, e);
+  bond_block_ends<kFmaBlock>(l, k0, e, o);
+}
+template <bool Rotation>
+[[gnu::target(RDEA_AVX512)]] void scatter_avx512(const BondLoop& l, Vec3* f, Vec3* t) {
+  if constexpr (Rotation) {
+    blocked_loop<kFmaBlock, block_avx512, fma_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+  } else {
+    scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
+  }
+}
+template <bool Rotation>
+[[gnu::target(RDEA_AVX512)]] void store_avx512(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
+  if constexpr (Rotation) {
+    blocked_loop<kFmaBlock, block_avx512, fma_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
+  } else {
+    store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
+  }
+}
 #endif
 
 }  // namespace
 
-bool bond_loops_fma() {
+BondIsa bond_loops_isa() {
 #ifdef RDEA_DEM_FMA_BUILD
-  static const bool on = [] {
-    if (env_flag("RDEA_DEM_NO_FMA")) return false;
+  static const BondIsa isa = [] {
+    if (env_flag("RDEA_DEM_NO_FMA")) return BondIsa::base;
     __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return BondIsa::base;
+    if (env_flag("RDEA_DEM_NO_AVX512") || !__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512dq") ||
+        !__builtin_cpu_supports("avx512vl"))
+      return BondIsa::avx2_fma;
+    return BondIsa::avx512;
   }();
-  return on;
+  return isa;
 #else
-  return false;
+  return BondIsa::base;
 #endif
 }
 
+bool bond_loops_fma() { return bond_loops_isa() != BondIsa::base; }
+
 template <bool Rotation>
-void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, bool fma) {
+void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, BondIsa isa) {
 #ifdef RDEA_DEM_FMA_BUILD
-  if (fma) return scatter_fma<Rotation>(loop, f, t);
+  if (isa == BondIsa::avx512) return scatter_avx512<Rotation>(loop, f, t);
+  if (isa == BondIsa::avx2_fma) return scatter_fma<Rotation>(loop, f, t);
 #endif
-  (void)fma;
+  (void)isa;
   scatter_base<Rotation>(loop, f, t);
 }
 
 template <bool Rotation>
-void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, bool fma) {
+void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, BondIsa isa) {
 #ifdef RDEA_DEM_FMA_BUILD
-  if (fma) return store_fma<Rotation>(loop, force, torque_i, torque_j);
+  if (isa == BondIsa::avx512) return store_avx512<Rotation>(loop, force, torque_i, torque_j);
+  if (isa == BondIsa::avx2_fma) return store_fma<Rotation>(loop, force, torque_i, torque_j);
 #endif
-  (void)fma;
+  (void)isa;
   store_base<Rotation>(loop, force, torque_i, torque_j);
 }
 
-template void scatter_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, bool);
-template void scatter_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, bool);
-template void store_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, Vec3*, bool);
-template void store_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, Vec3*, bool);
+template void scatter_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, BondIsa);
+template void scatter_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, BondIsa);
+template void store_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, Vec3*, BondIsa);
+template void store_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, Vec3*, BondIsa);
 
 }  // namespace rdea::dem

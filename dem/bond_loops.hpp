@@ -1,12 +1,13 @@
 #pragma once
-/// The two hot loops over the bonds (simulation.cpp, Simulation::bond_pass), compiled twice on
-/// x86-64: for the baseline ISA and for AVX2 + FMA, chosen once at run time (bond_loops_fma).
-/// With rotations they run the SIMD block kernel (bond_block.hpp: 4 bonds per block in the
-/// baseline build, 8 with AVX2) and the scalar kernel for the lanes it flags; docs/accuracy-cost.md
-/// has what each step bought (bond phase 32 → 21.6 ns per bond at 31,400 particles). Both loops
-/// of a build call the same out-of-line kernels, so 1 and T threads stay bitwise equal; results
-/// differ in the last bits between a CPU with FMA and one without (RDEA_DEM_NO_FMA=1 forces the
-/// baseline build for cross-machine bitwise comparisons).
+/// The two hot loops over the bonds (simulation.cpp, Simulation::bond_pass), compiled three times
+/// on x86-64: for the baseline ISA, for AVX2 + FMA, and with the block kernel's 8 lanes in one
+/// AVX-512 register; chosen once at run time (bond_loops_isa). With rotations they run the SIMD
+/// block kernel (bond_block.hpp: 4 bonds per block in the baseline build, 8 with AVX2 and AVX-512)
+/// and the scalar kernel for the lanes it flags; docs/accuracy-cost.md has what each step bought.
+/// Both loops of a build call the same out-of-line kernels, so 1 and T threads stay bitwise equal.
+/// The AVX-512 build is bitwise the AVX2 + FMA one (the same operations and FMAs per lane, tested);
+/// results differ in the last bits between a CPU with FMA and one without (RDEA_DEM_NO_FMA=1 forces
+/// the baseline build for cross-machine bitwise comparisons; RDEA_DEM_NO_AVX512=1 the AVX2 one).
 
 #include <cstdint>
 #include <vector>
@@ -30,14 +31,19 @@ struct BondLoop {
   std::vector<std::uint32_t>* candidates;  ///< bonds at or past the criterion (ascending)
 };
 
-/// True when this CPU runs the AVX2 + FMA build and RDEA_DEM_NO_FMA is not set.
+/// Which build of the loops runs: the baseline ISA, AVX2 + FMA, or AVX-512 (with FMA).
+enum class BondIsa : std::uint8_t { base, avx2_fma, avx512 };
+
+/// The best build this CPU runs, less what RDEA_DEM_NO_FMA / RDEA_DEM_NO_AVX512 switch off.
+BondIsa bond_loops_isa();
+/// True when the loops use fused multiply-adds (the AVX2 + FMA or the AVX-512 build).
 bool bond_loops_fma();
 
 /// One thread: forces straight into the particles' f and t (bond order), breaking bonds skipped.
 template <bool Rotation>
-void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, bool fma);
+void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, BondIsa isa);
 /// Threads: per-bond results (force on i, torques on i and j), gathered afterwards.
 template <bool Rotation>
-void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, bool fma);
+void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, BondIsa isa);
 
 }  // namespace rdea::dem

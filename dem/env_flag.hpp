@@ -1,5 +1,5 @@
 #pragma once
-/// Switches for A/B runs and tests, read from the environment (RDEA_DEM_NO_FMA, RDEA_DEM_NO_AVX2,
+/// Switches for A/B runs and tests, read from the environment (RDEA_DEM_NO_FMA, RDEA_DEM_NO_AVX512, RDEA_DEM_NO_AVX2,
 /// RDEA_DEM_NO_IDLE_CHECK: docs/accuracy-cost.md, docs/theory.md).
 
 #include <cstdlib>

@@ -77,7 +77,7 @@ std::string at(std::size_t i, const Vec3& x) {
 }  // namespace
 
 Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& options)
-    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), fma_(bond_loops_fma()), avx2_(particle_pass_avx2()) {
+    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), isa_(bond_loops_isa()), avx2_(particle_pass_avx2()) {
   const std::size_t n = p_.size();
   if (n == 0) throw std::invalid_argument("a DEM scene needs at least one particle");
   if (bonds_.end_start.size() != n + 1) {
@@ -389,7 +389,7 @@ void Simulation::bond_pass() {
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
     break_candidates_[0].clear();
-    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, fma_);
+    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, isa_);
     process_breaks<Rotation>();
     return;
   }
@@ -407,7 +407,7 @@ void Simulation::bond_pass() {
     const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand}, bf, bti, btj, fma_);
+    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand}, bf, bti, btj, isa_);
   }
   process_breaks<Rotation>();
   // Gather per particle, bond ends in ascending order.

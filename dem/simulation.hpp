@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/bond_loops.hpp"
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/particles.hpp"
@@ -284,7 +285,7 @@ class Simulation {
   SceneOptions opt_;
   int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
   std::optional<ThreadTuner> tuner_;
-  bool fma_ = false;   // bond loops built for AVX2 + FMA (bond_loops.hpp)
+  BondIsa isa_ = BondIsa::base;  // which build of the bond loops runs (bond_loops.hpp)
   bool avx2_ = false;  // the particle pass in AVX2 (integration.hpp)
   double dt_ = 0.0;
   double critical_dt_ = 0.0;

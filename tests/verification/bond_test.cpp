@@ -446,15 +446,16 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
   t0[3].x() = -0.0;
   t0[10].x() = 0.0;
 
-  for (const bool fma : {false, true}) {
-    if (fma && !rdea::dem::bond_loops_fma()) continue;
-    CAPTURE(fma);
+  using rdea::dem::BondIsa;
+  for (const BondIsa isa : {BondIsa::base, BondIsa::avx2_fma, BondIsa::avx512}) {
+    if (isa > rdea::dem::bond_loops_isa()) continue;  // what this CPU (and the environment) allows
+    CAPTURE(static_cast<int>(isa));
     // Reference: the threaded path's per-bond results, added in bond order.
     std::vector<std::uint32_t> stored_candidates, candidates;
     const rdea::dem::BondLoop store{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
                                     p.q.data(), 0, bonds.size(), &stored_candidates};
     std::vector<Vec3> force(bonds.size()), ti(bonds.size()), tj(bonds.size());
-    rdea::dem::store_bond_forces<true>(store, force.data(), ti.data(), tj.data(), fma);
+    rdea::dem::store_bond_forces<true>(store, force.data(), ti.data(), tj.data(), isa);
     auto f_ref = f0, t_ref = t0;
     for (std::size_t k = 0; k < bonds.size(); ++k) {
       if (broken[k] != 0U || std::count(stored_candidates.begin(), stored_candidates.end(), k) != 0) continue;
@@ -467,11 +468,83 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
     auto f = f0, t = t0;
     const rdea::dem::BondLoop scatter{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
                                       p.q.data(), 0, bonds.size(), &candidates};
-    rdea::dem::scatter_bond_forces<true>(scatter, f.data(), t.data(), fma);
+    rdea::dem::scatter_bond_forces<true>(scatter, f.data(), t.data(), isa);
     CHECK(candidates == stored_candidates);
     CHECK(!candidates.empty());  // (8, 9) at least
     CHECK(std::memcmp(f.data(), f_ref.data(), n * sizeof(Vec3)) == 0);
     CHECK(std::memcmp(t.data(), t_ref.data(), n * sizeof(Vec3)) == 0);
     CHECK(std::signbit(f[3].x()) == std::signbit(f_ref[3].x()));
   }
+}
+
+TEST_CASE("bond loops: the AVX-512 build gives bitwise the AVX2 + FMA build's results, flags and candidates") {
+  // 400 particles on a jittered line, each bonded to the next three: 1,197 bonds (149 full blocks
+  // of 8 and a partial one), displaced and rotated at random over four decades of amplitude, three
+  // of them turned by 0.23 rad, so lanes run the block kernel, are flagged (rotations past the
+  // series' range) or break.
+  using rdea::dem::BondIsa;
+  if (rdea::dem::bond_loops_isa() != BondIsa::avx512) {
+    MESSAGE("this CPU has no AVX-512 (or RDEA_DEM_NO_AVX512 is set): nothing to compare");
+    return;
+  }
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.75e-3;
+  const std::uint32_t n = 400;
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    x.emplace_back(1.2 * r * k, 0.3 * r * u(rng), 0.3 * r * u(rng));
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+    for (std::uint32_t d = 1; d <= 3 && k + d < n; ++d) pairs.push_back({k, k + d});
+  }
+  auto p = spheres(x, radii);
+  const auto bonds = rdea::dem::make_bonds(p, pairs, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double amp = std::pow(10.0, -3.0 - 4.0 * (0.5 + 0.5 * u(rng)));  // 1e-7 .. 1e-3
+    p.x[k] += amp * r * Vec3(u(rng), u(rng), u(rng));
+    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2.0 * amp * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
+  }
+  for (const std::size_t k : {50, 51, 300}) {  // past the series' range: flagged lanes
+    p.q[k] = rdea::dem::quaternion_from_rotation_vector(Vec3(0.05, 0.2, -0.1)) * p.q[k];
+  }
+  std::vector<std::uint8_t> broken(bonds.size(), 0);
+  broken[17] = broken[500] = 1;
+  struct Out {
+    std::vector<Vec3> force, ti, tj;
+    std::vector<std::uint32_t> candidates;
+  };
+  auto run = [&](BondIsa isa) {
+    Out o{std::vector<Vec3>(bonds.size(), Vec3::Zero()), std::vector<Vec3>(bonds.size(), Vec3::Zero()),
+          std::vector<Vec3>(bonds.size(), Vec3::Zero()), {}};
+    const rdea::dem::BondLoop loop{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
+                                   p.q.data(), 0, bonds.size(), &o.candidates};
+    rdea::dem::store_bond_forces<true>(loop, o.force.data(), o.ti.data(), o.tj.data(), isa);
+    return o;
+  };
+  const Out a = run(BondIsa::avx2_fma), b = run(BondIsa::avx512);
+  CHECK(a.candidates == b.candidates);
+  CHECK(!a.candidates.empty());                 // some bonds break ...
+  CHECK(a.candidates.size() < bonds.size() / 2);  // ... most do not
+  CHECK(std::memcmp(a.force.data(), b.force.data(), bonds.size() * sizeof(Vec3)) == 0);
+  CHECK(std::memcmp(a.ti.data(), b.ti.data(), bonds.size() * sizeof(Vec3)) == 0);
+  CHECK(std::memcmp(a.tj.data(), b.tj.data(), bonds.size() * sizeof(Vec3)) == 0);
+  // The one-thread scatter of both builds too, into the same random start.
+  std::vector<Vec3> f0(n), t0(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    f0[k] = Vec3(u(rng), u(rng), u(rng));
+    t0[k] = Vec3(u(rng), u(rng), u(rng));
+  }
+  auto scatter = [&](BondIsa isa) {
+    auto f = f0, t = t0;
+    std::vector<std::uint32_t> cand;
+    const rdea::dem::BondLoop loop{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
+                                   p.q.data(), 0, bonds.size(), &cand};
+    rdea::dem::scatter_bond_forces<true>(loop, f.data(), t.data(), isa);
+    f.insert(f.end(), t.begin(), t.end());
+    return f;
+  };
+  const auto fa = scatter(BondIsa::avx2_fma), fb = scatter(BondIsa::avx512);
+  CHECK(std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(Vec3)) == 0);
 }
