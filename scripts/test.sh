@@ -44,10 +44,14 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # here, and every DEM test here generates packings. And (stop 29) the two multi-fidelity studies over
 # many runs — 12 seeds of analytic.linear, bar.dynamic against plain Monte Carlo (2 s in release):
 # the driver's paths run here in the fields.probe and MLMC studies, the estimators in the
-# simulated-studies tests.
+# simulated-studies tests. And (stop 31, for margin under 25 min) the two heaviest left once the
+# numeric kernels lost their fuzz coverage hooks: the kronecker / fft / mlem realizations' implied
+# covariance (35 s here; every generator runs here in the fields.probe, DEM and hard-case tests) and
+# the noisy-objective calibration's interval coverage (19 s; the calibration driver runs here in the
+# kill/resume and other calibration tests).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each)"
 ./scripts/fuzz.sh 10
