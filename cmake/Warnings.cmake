@@ -60,6 +60,14 @@ function(rdea_precompile target)
   endif()
 endfunction()
 
+# The sanitizer builds (presets fuzz and tsan, clang) compile each library's files 8 to a
+# translation unit: clang spends their time generating the same json / Eigen / std code once per
+# file, and a batch does it once — the uq library's batches took 0.42-0.51 of the CPU time of its
+# files alone. Not in the release build, whose bits the golden tests pin: inlining across the
+# files of a batch could move an FMA contraction. Sources with their own COMPILE_OPTIONS (the
+# kernels without fuzz coverage) are compiled alone by CMake's rule.
+option(RDEA_UNITY_LIBS "Compile each library's sources in batches (unity build; the sanitizer presets)" OFF)
+
 # One library per folder: rdea_add_library(uq SOURCES ... DEPS ...) makes rdea::uq.
 function(rdea_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
@@ -67,4 +75,7 @@ function(rdea_add_library name)
   add_library(rdea::${name} ALIAS rdea_${name})
   target_link_libraries(rdea_${name} PUBLIC rdea_options ${ARG_DEPS} nlohmann_json::nlohmann_json Eigen3::Eigen)
   rdea_precompile(rdea_${name})
+  if(RDEA_UNITY_LIBS)
+    set_target_properties(rdea_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
 endfunction()

@@ -50,7 +50,7 @@ ParamDecl make_parameter_decl() {
   return d;
 }
 
-ParamDecl make_target_decl() {
+ParamDecl make_calibration_target_decl() {
   ParamDecl d;
   d.add("output", ParamType::string).with_unit("").with_doc("A scalar output of the model.");
   d.add("statistic", ParamType::string).with_unit("").one_of({"mean", "std", "cov", "min", "max", "p50"})
@@ -178,7 +178,7 @@ const ParamDecl& calibration_parameter_decl() {
   return d;
 }
 const ParamDecl& calibration_target_decl() {
-  static const ParamDecl d = make_target_decl();
+  static const ParamDecl d = make_calibration_target_decl();
   return d;
 }
 const ParamDecl& calibration_method_decl() {

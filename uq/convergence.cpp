@@ -28,7 +28,7 @@ ParamDecl make_decl() {
   return d;
 }
 
-ParamDecl make_target_decl() {
+ParamDecl make_convergence_target_decl() {
   ParamDecl d;
   d.add("output", ParamType::string).with_unit("").with_doc("A scalar output of the model.");
   d.add("statistic", ParamType::string).with_unit("").one_of({"mean", "percentile"}).with_default("mean").with_doc(
@@ -63,7 +63,7 @@ const ParamDecl& convergence_decl() {
   return d;
 }
 const ParamDecl& convergence_target_decl() {
-  static const ParamDecl d = make_target_decl();
+  static const ParamDecl d = make_convergence_target_decl();
   return d;
 }
 

@@ -48,7 +48,7 @@ ParamDecl make_level_decl() {
   return d;
 }
 
-ParamDecl make_target_decl() {
+ParamDecl make_multifidelity_target_decl() {
   ParamDecl d;
   d.add("output", ParamType::string).with_unit("").with_doc("Scalar output of the finest level.");
   d.add("equivalent_samples", ParamType::integer).with_unit("1").at_least(2).at_most(100000000).optional().with_doc(
@@ -78,7 +78,7 @@ const ParamDecl& multifidelity_level_decl() {
   return d;
 }
 const ParamDecl& multifidelity_target_decl() {
-  static const ParamDecl d = make_target_decl();
+  static const ParamDecl d = make_multifidelity_target_decl();
   return d;
 }
 
