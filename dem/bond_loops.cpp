@@ -128,12 +128,18 @@ template <bool Rotation>
                                                              Vec3& tj) {
   return bond_force<Rotation>(c, xi, xj, qi, qj, fi, ti, tj);
 }
-[[gnu::target("avx2,fma"), gnu::noinline]] void block_fma(const BondLoop& l, std::size_t k0,
-                                                          BondBlock<kFmaBlock>& o) {
+// The AVX2 gather and the block kernel; inlined into each build's block function, so its loop is
+// vectorised for that build's registers.
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void gathered_block(const BondLoop& l, std::size_t k0,
+                                                                         BondBlock<kFmaBlock>& o) {
   BondEnds<kFmaBlock> e;
   const BondPack& P = l.packs[k0 / kBondPack];
   for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(l, P, k0 % kBondPack, w, e);
   bond_block_ends<kFmaBlock>(l, k0, e, o);
+}
+[[gnu::target("avx2,fma"), gnu::noinline]] void block_fma(const BondLoop& l, std::size_t k0,
+                                                          BondBlock<kFmaBlock>& o) {
+  gathered_block(l, k0, o);
 }
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
@@ -164,10 +170,7 @@ template <bool Rotation>
 #endif
 [[gnu::target(RDEA_AVX512), gnu::noinline]] void block_avx512(const BondLoop& l, std::size_t k0,
                                                                BondBlock<kFmaBlock>& o) {
-  BondEnds<kFmaBlock> e;
-  const BondPack& P = l.packs[k0 / kBondPack];
-  for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(l, P, k0 % kBondPack, w, e);
-  bond_block_ends<kFmaBlock>(l, k0, e, o);
+  gathered_block(l, k0, o);
 }
 template <bool Rotation>
 [[gnu::target(RDEA_AVX512)]] void scatter_avx512(const BondLoop& l, Vec3* f, Vec3* t) {
