@@ -77,6 +77,71 @@ template <std::size_t W>
   _mm256_store_pd(e.bz + w, jz);
   _mm256_store_pd(e.bw + w, jw);
 }
+
+// The AVX-512 build's gather: the same values for all 8 lanes in 512-bit registers, lanes w and
+// w + 4 of a row in one register, so a transpose gives 8 lanes per component with half the
+// shuffles, and each component is written by one 64-byte store — the block kernel's 64-byte load
+// then takes it straight from the store (two 32-byte stores under one load cannot be forwarded,
+// and `perf annotate` put 10 % of the block kernel's samples on those loads).
+#define RDEA_AVX512_GATHER_TARGET "avx512f,avx512dq,avx512vl,avx2,fma"
+/// Rows r0..r3, each two 4-double rows (lanes w | w + 4), to columns: c_k holds component k of
+/// lanes 0 1 2 3 | 4 5 6 7 (the AVX2 transpose4 in each 256-bit half).
+[[gnu::target(RDEA_AVX512_GATHER_TARGET), gnu::always_inline]] inline void transpose4x2(
+    __m512d r0, __m512d r1, __m512d r2, __m512d r3, __m512d& c0, __m512d& c1, __m512d& c2, __m512d& c3) {
+  // (the maskz forms with a full mask: GCC 12's plain forms start from an undefined register and
+  // trip -Wuninitialized; the same instructions)
+  const __m512d t0 = _mm512_maskz_unpacklo_pd(0xFF, r0, r1);  // r0[0] r1[0] r0[2] r1[2] | r0[4] r1[4] ...
+  const __m512d t1 = _mm512_maskz_unpackhi_pd(0xFF, r0, r1);
+  const __m512d t2 = _mm512_maskz_unpacklo_pd(0xFF, r2, r3);
+  const __m512d t3 = _mm512_maskz_unpackhi_pd(0xFF, r2, r3);
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);  // (index ≥ 8: the second operand)
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  c0 = _mm512_permutex2var_pd(t0, lo, t2);
+  c1 = _mm512_permutex2var_pd(t1, lo, t3);
+  c2 = _mm512_permutex2var_pd(t0, hi, t2);
+  c3 = _mm512_permutex2var_pd(t1, hi, t3);
+}
+/// a | b in one register.
+[[gnu::target(RDEA_AVX512_GATHER_TARGET), gnu::always_inline]] inline __m512d rows2(__m256d a, __m256d b) {
+  return _mm512_maskz_insertf64x4(0xFF, _mm512_maskz_insertf64x4(0xFF, _mm512_setzero_pd(), a, 0), b, 1);
+}
+/// x of particles a | b, masked as in row_x (no byte past z).
+[[gnu::target(RDEA_AVX512_GATHER_TARGET), gnu::always_inline]] inline __m512d rows_x(const Vec3& a, const Vec3& b) {
+  return rows2(_mm256_maskz_loadu_pd(0x7, a.data()), _mm256_maskz_loadu_pd(0x7, b.data()));
+}
+[[gnu::target(RDEA_AVX512_GATHER_TARGET), gnu::always_inline]] inline __m512d rows_q(const Quat& a, const Quat& b) {
+  return rows2(_mm256_loadu_pd(a.coeffs().data()), _mm256_loadu_pd(b.coeffs().data()));
+}
+/// All 8 lanes of e from pack P (a block of 8 is a whole pack).
+[[gnu::target(RDEA_AVX512_GATHER_TARGET), gnu::always_inline]] inline void gather8_avx512(const BondLoop& l,
+                                                                                         const BondPack& P,
+                                                                                         BondEnds<8>& e) {
+  static_assert(kBondPack == 8, "one block of 8 is one pack");
+  const std::uint32_t* const I = P.i;
+  const std::uint32_t* const J = P.j;
+  const Vec3* const x = l.x;
+  const Quat* const q = l.q;
+  __m512d ix, iy, iz, iw, jx, jy, jz, jw;
+  transpose4x2(rows_x(x[I[0]], x[I[4]]), rows_x(x[I[1]], x[I[5]]), rows_x(x[I[2]], x[I[6]]),
+               rows_x(x[I[3]], x[I[7]]), ix, iy, iz, iw);
+  transpose4x2(rows_x(x[J[0]], x[J[4]]), rows_x(x[J[1]], x[J[5]]), rows_x(x[J[2]], x[J[6]]),
+               rows_x(x[J[3]], x[J[7]]), jx, jy, jz, jw);
+  _mm512_store_pd(e.dx, _mm512_sub_pd(jx, ix));
+  _mm512_store_pd(e.dy, _mm512_sub_pd(jy, iy));
+  _mm512_store_pd(e.dz, _mm512_sub_pd(jz, iz));
+  transpose4x2(rows_q(q[I[0]], q[I[4]]), rows_q(q[I[1]], q[I[5]]), rows_q(q[I[2]], q[I[6]]),
+               rows_q(q[I[3]], q[I[7]]), ix, iy, iz, iw);
+  _mm512_store_pd(e.ax, ix);
+  _mm512_store_pd(e.ay, iy);
+  _mm512_store_pd(e.az, iz);
+  _mm512_store_pd(e.aw, iw);
+  transpose4x2(rows_q(q[J[0]], q[J[4]]), rows_q(q[J[1]], q[J[5]]), rows_q(q[J[2]], q[J[6]]),
+               rows_q(q[J[3]], q[J[7]]), jx, jy, jz, jw);
+  _mm512_store_pd(e.bx, jx);
+  _mm512_store_pd(e.by, jy);
+  _mm512_store_pd(e.bz, jz);
+  _mm512_store_pd(e.bw, jw);
+}
 #endif
 
 template <std::size_t W>

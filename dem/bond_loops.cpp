@@ -159,9 +159,10 @@ template <bool Rotation>
 }
 
 // The AVX-512 build: the block kernel's 8 lanes in one 512-bit register instead of two 256-bit
-// ones — fewer instructions for the same operations per lane. The gather, the scalar kernel of
-// the flagged lanes (fma_kernel, the same function) and the scatter are the AVX2 build's. FMAs
-// are formed from the same expressions in both, so both give the same bits (bond_test.cpp).
+// ones — fewer instructions for the same operations per lane — and its gather in 512-bit rows
+// (bond_block.hpp gather8_avx512: the same values). The scalar kernel of the flagged lanes
+// (fma_kernel, the same function) and the scatter are the AVX2 build's. FMAs are formed from the
+// same expressions in both, so both give the same bits (bond_test.cpp).
 #define RDEA_DEM_AVX512_BUILD 1
 #ifdef __clang__
 #define RDEA_AVX512 "avx512f,avx512dq,avx512vl,avx2,fma"  // (clang takes no vector-width preference here)
@@ -170,7 +171,10 @@ template <bool Rotation>
 #endif
 [[gnu::target(RDEA_AVX512), gnu::noinline]] void block_avx512(const BondLoop& l, std::size_t k0,
                                                                BondBlock<kFmaBlock>& o) {
-  gathered_block(l, k0, o);
+  static_assert(kFmaBlock == kBondPack, "the 512-bit gather reads a whole pack");
+  BondEnds<kFmaBlock> e;
+  gather8_avx512(l, l.packs[k0 / kBondPack], e);
+  bond_block_ends<kFmaBlock>(l, k0, e, o);
 }
 template <bool Rotation>
 [[gnu::target(RDEA_AVX512)]] void scatter_avx512(const BondLoop& l, Vec3* f, Vec3* t) {
