@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "dem/bond_block.hpp"
 #include "dem/env_flag.hpp"
@@ -50,6 +52,24 @@ template <bool Rotation, auto kernel>
   }
 }
 
+/// True when none of the W bonds from `broken` on is broken and no lane of `o` is flagged (exact
+/// is 0.0 or 1.0, so OR-ing the bit patterns tests all lanes at once).
+template <std::size_t W>
+[[gnu::always_inline]] inline bool block_clear(const std::uint8_t* broken, const BondBlock<W>& o) {
+  std::uint64_t any = 0;
+  for (std::size_t w = 0; w < W; w += 8) {
+    std::uint64_t b = 0;
+    std::memcpy(&b, broken + w, std::min<std::size_t>(8, W - w));
+    any |= b;
+  }
+  for (std::size_t w = 0; w < W; ++w) {
+    std::uint64_t e;
+    std::memcpy(&e, &o.exact[w], sizeof e);
+    any |= e;
+  }
+  return any == 0;
+}
+
 // With rotations: blocks of kBondBlock bonds through the SIMD kernel (bond_block.hpp); the lanes
 // it flags go through the scalar kernel, which decides breakage exactly. `block_kernel` is one
 // out-of-line function per build, shared by both loops (bitwise agreement, as above).
@@ -63,6 +83,21 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
     const BondPack& P = l.packs[k0 / kBondPack];
     const std::size_t o0 = k0 % kBondPack;
     const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
+    if constexpr (Scatter) {
+      // The common case — a whole block, no lane broken or flagged — without a branch per lane:
+      // the same additions in the same order as the general loop below.
+      if (lanes == W && block_clear<W>(l.broken + k0, o)) {
+        for (std::size_t w = 0; w < W; ++w) {
+          const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+          const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
+          f[i] += fi;
+          f[j] -= fi;
+          t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
+          t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+        }
+        continue;
+      }
+    }
     for (std::size_t w = 0; w < lanes; ++w) {
       const std::size_t k = k0 + w;
       if (l.broken[k] != 0U) continue;
