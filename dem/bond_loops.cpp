@@ -52,22 +52,30 @@ template <bool Rotation, auto kernel>
   }
 }
 
-/// True when none of the W bonds from `broken` on is broken and no lane of `o` is flagged (exact
-/// is 0.0 or 1.0, so OR-ing the bit patterns tests all lanes at once).
+/// Whether any of the W bonds from `broken` on is broken, and whether an intact one is flagged
+/// (o.exact is 0.0 or 1.0, so OR-ing bit patterns tests all lanes at once).
+struct BlockState {
+  bool broken, flagged;
+};
 template <std::size_t W>
-[[gnu::always_inline]] inline bool block_clear(const std::uint8_t* broken, const BondBlock<W>& o) {
-  std::uint64_t any = 0;
+[[gnu::always_inline]] inline BlockState block_state(const std::uint8_t* broken, const BondBlock<W>& o) {
+  std::uint64_t b = 0;
   for (std::size_t w = 0; w < W; w += 8) {
-    std::uint64_t b = 0;
-    std::memcpy(&b, broken + w, std::min<std::size_t>(8, W - w));
-    any |= b;
+    std::uint64_t word = 0;
+    std::memcpy(&word, broken + w, std::min<std::size_t>(8, W - w));
+    b |= word;
   }
-  for (std::size_t w = 0; w < W; ++w) {
-    std::uint64_t e;
-    std::memcpy(&e, &o.exact[w], sizeof e);
-    any |= e;
+  std::uint64_t e = 0;
+  if (b == 0) {
+    for (std::size_t w = 0; w < W; ++w) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &o.exact[w], sizeof bits);
+      e |= bits;
+    }
+  } else {
+    for (std::size_t w = 0; w < W; ++w) e |= (broken[w] == 0U && o.exact[w] != 0.0) ? 1U : 0U;
   }
-  return any == 0;
+  return {b != 0, e != 0};
 }
 
 // With rotations: blocks of kBondBlock bonds through the SIMD kernel (bond_block.hpp); the lanes
@@ -84,18 +92,29 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
     const std::size_t o0 = k0 % kBondPack;
     const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
     if constexpr (Scatter) {
-      // The common case — a whole block, no lane broken or flagged — without a branch per lane:
-      // the same additions in the same order as the general loop below.
-      if (lanes == W && block_clear<W>(l.broken + k0, o)) {
-        for (std::size_t w = 0; w < W; ++w) {
-          const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
-          const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
-          f[i] += fi;
-          f[j] -= fi;
-          t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
-          t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+      // The common cases — a whole block, no intact lane flagged — without the scalar kernel and,
+      // when no lane is broken either, without a branch per lane: the same additions in the same
+      // order as the general loop below.
+      const auto add = [&](std::size_t w) {
+        const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+        const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
+        f[i] += fi;
+        f[j] -= fi;
+        t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
+        t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+      };
+      if (lanes == W) {
+        const BlockState b = block_state<W>(l.broken + k0, o);
+        if (!b.flagged) {
+          if (b.broken) {
+            for (std::size_t w = 0; w < W; ++w) {
+              if (l.broken[k0 + w] == 0U) add(w);
+            }
+          } else {
+            for (std::size_t w = 0; w < W; ++w) add(w);
+          }
+          continue;
         }
-        continue;
       }
     }
     for (std::size_t w = 0; w < lanes; ++w) {
