@@ -1,13 +1,17 @@
 #pragma once
 /// The step's pass over the particles (Simulation::advance): the last step's pending body forces
 /// and second half kick, this step's first half kick and drift, and the rotation by ω dt. Two
-/// builds of the same operations: per particle, and 4 particles per AVX2 register (x86-64 CPUs
-/// with AVX2) — the same multiplications and additions in the same order, no fused multiply-add,
-/// so both give the same bits (tested) and the AVX2 one is chosen wherever the CPU has it.
+/// builds of the same operations: per particle, 4 particles per AVX2 register and 8 per AVX-512
+/// register (x86-64 CPUs with them) — the same multiplications and additions in the same order,
+/// no fused multiply-add, so all give the same bits (tested) and the widest the CPU has is chosen.
 
 #include <cstddef>
 
 #include "dem/simulation.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define RDEA_DEM_AVX512_PASS 1  // the AVX-512 build (integration_avx512.cpp)
+#endif
 
 namespace rdea::dem {
 
@@ -28,11 +32,16 @@ struct ParticlePass {
   bool rotation;
 };
 
-/// True when this CPU has AVX2 and RDEA_DEM_NO_AVX2 is unset (or "0").
-bool particle_pass_avx2();
+/// PassIsa (simulation.hpp): which build of the pass runs.
 
-/// Particles [begin, end): the AVX2 build in groups of 4 (the rest, and groups whose rotation
-/// leaves the small-angle series or whose |q| drifted, per particle), or per particle.
-void run_particle_pass(const ParticlePass& p, std::size_t begin, std::size_t end, bool avx2);
+/// The widest build this CPU runs, less what RDEA_DEM_NO_AVX2 (both SIMD builds) and
+/// RDEA_DEM_NO_AVX512 switch off.
+PassIsa particle_pass_isa();
+/// True when `isa` runs on this CPU (the per-particle build always does).
+bool particle_pass_supported(PassIsa isa);
+
+/// Particles [begin, end): the SIMD builds in groups of 4 or 8 (the rest, and groups whose
+/// rotation leaves the small-angle series or whose |q| drifted, per particle), or per particle.
+void run_particle_pass(const ParticlePass& p, std::size_t begin, std::size_t end, PassIsa isa);
 
 }  // namespace rdea::dem

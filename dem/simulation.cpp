@@ -77,7 +77,7 @@ std::string at(std::size_t i, const Vec3& x) {
 }  // namespace
 
 Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& options)
-    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), isa_(bond_loops_isa()), avx2_(particle_pass_avx2()) {
+    : p_(std::move(particles)), bonds_(std::move(bonds)), opt_(options), threads_(std::max(1, options.threads)), isa_(bond_loops_isa()), pass_isa_(particle_pass_isa()) {
   const std::size_t n = p_.size();
   if (n == 0) throw std::invalid_argument("a DEM scene needs at least one particle");
   if (bonds_.end_start.size() != n + 1) {
@@ -661,7 +661,7 @@ void Simulation::advance() {
   constexpr std::size_t G = 256;  // particles per call: a multiple of the SIMD width
   const std::size_t groups = (n + G - 1) / G;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), avx2_);
+  for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), pass_isa_);
   if (opt_.platens.enabled) platens_.move(time_ + h, dt);
   if (opt_.side_walls) walls_.move(dt);
   time_ += dt;

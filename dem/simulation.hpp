@@ -112,6 +112,11 @@ struct EnergyReport {
 
 /// Gravity and viscous or local damping of one particle, which need nothing but that particle:
 /// the step applies them inside its second kick, compute_forces in a loop of their own.
+/// Which build of the particle pass runs (integration.hpp): per particle, 4 particles per AVX2
+/// register, or 8 per AVX-512 register (integration_simd.hpp: the same operations in the same
+/// order in all three).
+enum class PassIsa : std::uint8_t { scalar, avx2, avx512 };
+
 struct BodyForces {
   Vec3* f;
   Vec3* t;
@@ -286,7 +291,7 @@ class Simulation {
   int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
   std::optional<ThreadTuner> tuner_;
   BondIsa isa_ = BondIsa::base;  // which build of the bond loops runs (bond_loops.hpp)
-  bool avx2_ = false;  // the particle pass in AVX2 (integration.hpp)
+  PassIsa pass_isa_ = PassIsa::scalar;  // the particle pass's build (integration.hpp)
   double dt_ = 0.0;
   double critical_dt_ = 0.0;
   double time_ = 0.0;

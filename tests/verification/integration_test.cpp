@@ -1,5 +1,5 @@
-// The step's pass over the particles (dem/integration.hpp): its AVX2 build gives the per-particle
-// build's bits for every combination of body forces, pending kick and rotation, including the
+// The step's pass over the particles (dem/integration.hpp): its AVX2 and AVX-512 builds give the
+// per-particle build's bits for every combination of body forces, pending kick and rotation, including the
 // groups that fall back (a rotation outside the small-angle series, a drifted |q|) and a tail
 // shorter than one group; and the per-particle build is the leapfrog step written out.
 
@@ -47,6 +47,8 @@ struct State {
     w[5] = Vec3(0, -0.0, 0);
     w[9] *= 1e5;             // |ω dt|/2 beyond the series: its group takes the per-particle path
     q[14].coeffs() *= 1.01;  // |q|² off 1: renormalised by q.normalized(), per particle
+    // The same alone in a group of 8 (particles 8-15 hold both of the above).
+    if (n > 27) q[27].coeffs() *= 0.99;
   }
 
   ParticlePass pass(DampingType damping, bool gravity, bool pending, bool rotation) {
@@ -65,27 +67,34 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 }  // namespace
 
-TEST_CASE("particle pass: the AVX2 build gives the per-particle bits for every damping, gravity, pending kick and rotation") {
-  if (!rdea::dem::particle_pass_avx2()) {
-    MESSAGE("this CPU has no AVX2 (or RDEA_DEM_NO_AVX2 is set): only the per-particle build runs");
-    return;
-  }
-  const std::size_t n = 23;  // 5 groups of 4 and a tail of 3
-  for (DampingType damping : {DampingType::none, DampingType::viscous, DampingType::local}) {
-    for (int mask = 0; mask < 8; ++mask) {
-      const bool gravity = (mask & 1) != 0, pending = (mask & 2) != 0, rotation = (mask & 4) != 0;
-      CAPTURE(static_cast<int>(damping));
-      CAPTURE(mask);
-      State a(n, 7), b(n, 7);
-      rdea::dem::run_particle_pass(a.pass(damping, gravity, pending, rotation), 0, n, false);
-      rdea::dem::run_particle_pass(b.pass(damping, gravity, pending, rotation), 0, n, true);
-      CHECK(same_bits(a.x, b.x));
-      CHECK(same_bits(a.v, b.v));
-      CHECK(same_bits(a.w, b.w));
-      CHECK(same_bits(a.q, b.q));
-      CHECK(same_bits(a.f, b.f));
-      CHECK(same_bits(a.t, b.t));
-      CHECK(same_bits(a.work, b.work));
+TEST_CASE("particle pass: the AVX2 and AVX-512 builds give the per-particle bits for every damping, gravity, pending kick and rotation") {
+  using rdea::dem::PassIsa;
+  // 23: 5 groups of 4 and a tail of 3 (AVX2), 2 groups of 8 and a tail of 7 (AVX-512); 40: 5 groups of 8.
+  for (const PassIsa isa : {PassIsa::avx2, PassIsa::avx512}) {
+    if (!rdea::dem::particle_pass_supported(isa)) {
+      MESSAGE("this CPU lacks the ISA of build " << static_cast<int>(isa) << ": not compared");
+      continue;
+    }
+    for (const std::size_t n : {std::size_t{23}, std::size_t{40}}) {
+      for (DampingType damping : {DampingType::none, DampingType::viscous, DampingType::local}) {
+        for (int mask = 0; mask < 8; ++mask) {
+          const bool gravity = (mask & 1) != 0, pending = (mask & 2) != 0, rotation = (mask & 4) != 0;
+          CAPTURE(static_cast<int>(isa));
+          CAPTURE(n);
+          CAPTURE(static_cast<int>(damping));
+          CAPTURE(mask);
+          State a(n, 7), b(n, 7);
+          rdea::dem::run_particle_pass(a.pass(damping, gravity, pending, rotation), 0, n, PassIsa::scalar);
+          rdea::dem::run_particle_pass(b.pass(damping, gravity, pending, rotation), 0, n, isa);
+          CHECK(same_bits(a.x, b.x));
+          CHECK(same_bits(a.v, b.v));
+          CHECK(same_bits(a.w, b.w));
+          CHECK(same_bits(a.q, b.q));
+          CHECK(same_bits(a.f, b.f));
+          CHECK(same_bits(a.t, b.t));
+          CHECK(same_bits(a.work, b.work));
+        }
+      }
     }
   }
 }
@@ -95,10 +104,11 @@ TEST_CASE("particle pass: per particle, the kicks, drift and rotation of the lea
   // q' = exp(ω' dt/2) q with |q'| = 1 — from the formulas, to round-off.
   const std::size_t n = 16;
   const State ref(n, 11);
-  for (bool avx2 : {false, true}) {
-    if (avx2 && !rdea::dem::particle_pass_avx2()) continue;
+  using rdea::dem::PassIsa;
+  for (const PassIsa isa : {PassIsa::scalar, PassIsa::avx2, PassIsa::avx512}) {
+    if (!rdea::dem::particle_pass_supported(isa)) continue;
     State s(n, 11);
-    rdea::dem::run_particle_pass(s.pass(DampingType::none, false, false, true), 0, n, avx2);
+    rdea::dem::run_particle_pass(s.pass(DampingType::none, false, false, true), 0, n, isa);
     for (std::size_t i = 0; i < n; ++i) {
       const double dt = 1e-6;
       const Vec3 v = ref.v[i] + 0.5 * dt * ref.f[i] / ref.mass[i];
