@@ -23,14 +23,14 @@ template <bool Rotation>
 
 template <bool Rotation, auto kernel>
 [[gnu::always_inline]] inline void scatter_loop(const BondLoop& l, Vec3* f, Vec3* t) {
-  for (std::size_t k = l.begin; k < l.end; ++k) {
-    if (l.broken[k] != 0U) continue;
-    const BondConstants& c = l.bonds[k];
+  for (std::size_t s = l.begin; s < l.end; ++s) {
+    if (l.broken[s] != 0U) continue;
+    const BondConstants& c = l.bonds[l.bond_of(s)];
     Vec3 fi, ti, tj;
     const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], fi, ti, tj);
     // `!(crit < 1)` also catches NaN: the break pass then reports the non-finite force.
     if (!(crit < 1.0)) {
-      l.candidates->push_back(static_cast<std::uint32_t>(k));
+      l.candidates->push_back(static_cast<std::uint32_t>(s));
       continue;
     }
     f[c.i] += fi;
@@ -44,11 +44,12 @@ template <bool Rotation, auto kernel>
 
 template <bool Rotation, auto kernel>
 [[gnu::always_inline]] inline void store_loop(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  for (std::size_t k = l.begin; k < l.end; ++k) {
-    if (l.broken[k] != 0U) continue;
+  for (std::size_t s = l.begin; s < l.end; ++s) {
+    if (l.broken[s] != 0U) continue;
+    const std::size_t k = l.bond_of(s);
     const BondConstants& c = l.bonds[k];
     const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], force[k], ti[k], tj[k]);
-    if (!(crit < 1.0)) l.candidates->push_back(static_cast<std::uint32_t>(k));
+    if (!(crit < 1.0)) l.candidates->push_back(static_cast<std::uint32_t>(s));
   }
 }
 
@@ -118,14 +119,14 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
       }
     }
     for (std::size_t w = 0; w < lanes; ++w) {
-      const std::size_t k = k0 + w;
-      if (l.broken[k] != 0U) continue;
+      const std::size_t s = k0 + w;  // the slot; its bond is l.bond_of(s)
+      if (l.broken[s] != 0U) continue;
       const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
       Vec3 fi, tI, tJ;
       if (o.exact[w] != 0.0) {
-        const double crit = kernel(l.bonds[k], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
+        const double crit = kernel(l.bonds[l.bond_of(s)], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
         if (!(crit < 1.0)) {
-          l.candidates->push_back(static_cast<std::uint32_t>(k));
+          l.candidates->push_back(static_cast<std::uint32_t>(s));
           continue;
         }
       } else {
@@ -139,6 +140,7 @@ template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
         t[i] += tI;
         t[j] += tJ;
       } else {
+        const std::size_t k = l.bond_of(s);
         force[k] = fi;
         ti[k] = tI;
         tj[k] = tJ;

@@ -20,15 +20,20 @@ namespace rdea::dem {
 /// every bond has the same lane with any thread count.
 inline constexpr std::size_t kBondBlock = kBondPack;
 
+/// The loops run over slots: slot s holds bond `bond[s]` (live_bonds.hpp: the intact bonds with
+/// the broken ones compacted out, in ascending bond order), or bond s when `bond` is null.
 struct BondLoop {
-  const BondConstants* bonds;  ///< the scalar kernel's record (flagged lanes, no rotation)
-  const BondPack* packs;       ///< the SIMD kernel's (bonds.hpp)
+  const BondConstants* bonds;  ///< the scalar kernel's record (flagged lanes, no rotation), by bond
+  const BondPack* packs;       ///< the SIMD kernel's (bonds.hpp), by slot
   BondLaw law;
-  const std::uint8_t* broken;
+  const std::uint8_t* broken;  ///< by slot
   const Vec3* x;
   const Quat* q;
-  std::size_t begin, end;              ///< bond range [begin, end)
-  std::vector<std::uint32_t>* candidates;  ///< bonds at or past the criterion (ascending)
+  std::size_t begin, end;              ///< slot range [begin, end)
+  std::vector<std::uint32_t>* candidates;  ///< slots at or past the criterion (ascending)
+  const std::uint32_t* bond = nullptr;     ///< slot → bond (null: the identity)
+
+  [[nodiscard]] std::size_t bond_of(std::size_t slot) const { return bond != nullptr ? bond[slot] : slot; }
 };
 
 /// Which build of the loops runs: the baseline ISA, AVX2 + FMA, or AVX-512 (with FMA).
@@ -42,7 +47,7 @@ bool bond_loops_fma();
 /// One thread: forces straight into the particles' f and t (bond order), breaking bonds skipped.
 template <bool Rotation>
 void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, BondIsa isa);
-/// Threads: per-bond results (force on i, torques on i and j), gathered afterwards.
+/// Threads: per-bond results (force on i, torques on i and j; indexed by bond), gathered afterwards.
 template <bool Rotation>
 void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, BondIsa isa);
 

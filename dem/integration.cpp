@@ -43,6 +43,8 @@ void rotate_scalar(const ParticlePass& p, std::size_t i) { rotate(p, i); }
 #define RDEA_PASS_TARGET "avx2"
 #define RDEA_PASS_NS pass_avx2_build
 #include "dem/integration_simd.hpp"
+#undef RDEA_PASS_TARGET
+#undef RDEA_PASS_NS
 
 namespace rdea::dem {
 namespace {

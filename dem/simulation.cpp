@@ -86,6 +86,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   if (bonds_.packs.size() != (bonds_.size() + kBondPack - 1) / kBondPack) {
     throw std::invalid_argument("the bond set has no SIMD packs for its bonds (build it with make_bonds)");
   }
+  live_ = LiveBonds(bonds_);
   if (opt_.damping.type == DampingType::viscous && !(opt_.damping.coefficient >= 0.0)) {
     throw std::invalid_argument("viscous damping coefficient must be >= 0 [1/s]");
   }
@@ -369,10 +370,12 @@ double Simulation::overlap_energy(std::uint32_t i, std::uint32_t j) const {
 
 template <bool Rotation>
 void Simulation::bond_pass() {
-  const std::size_t m = bonds_.size();
+  // Over the live slots (live_bonds.hpp): the intact bonds in ascending order.
+  const std::size_t m = live_.size();
   const BondConstants* const bc = bonds_.constants.data();
-  const BondPack* const bp = bonds_.packs.data();
-  const std::uint8_t* const broken = bonds_.broken.data();
+  const BondPack* const bp = live_.packs();
+  const std::uint8_t* const broken = live_.broken();
+  const std::uint32_t* const slot_bond = live_.bonds();
   const Vec3* const x = p_.x.data();
   const Quat* const q = p_.q.data();
   Vec3* const bf = bonds_.force.data();
@@ -389,7 +392,8 @@ void Simulation::bond_pass() {
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
     break_candidates_[0].clear();
-    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0]}, f, tq, isa_);
+    scatter_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, 0, m, &break_candidates_[0], slot_bond}, f, tq,
+                                  isa_);
     process_breaks<Rotation>();
     return;
   }
@@ -407,7 +411,7 @@ void Simulation::bond_pass() {
     const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand}, bf, bti, btj, isa_);
+    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand, slot_bond}, bf, bti, btj, isa_);
   }
   process_breaks<Rotation>();
   // Gather per particle, bond ends in ascending order.
@@ -442,7 +446,8 @@ void Simulation::process_breaks() {
   Vec3* const btj = bonds_.torque_j.data();
   // Breakage, serially in bond order: log, release the energy, drop the force.
   for (const auto& cand : break_candidates_) {
-    for (std::uint32_t k : cand) {
+    for (const std::uint32_t slot : cand) {
+      const std::uint32_t k = live_.bond(slot);
       const BondConstants& c = bc[k];
       if (smooth_only_) {
         throw NotSmooth("bond " + std::to_string(k) + " between particles " + std::to_string(c.i) + " and " +
@@ -463,12 +468,15 @@ void Simulation::process_breaks() {
       if (opt_.log_breaks) breaks_.push_back({time_, k, 0.5 * (x[c.i] + x[c.j]), terms, e});
       bonds_.broken[k] = 1;
       ++bonds_.n_broken;
+      live_.mark_broken(slot);
       bf[k].setZero();
       bti[k].setZero();
       btj[k].setZero();
       if (opt_.contacts.enabled) fresh_.push_back(make_contact(c.i, c.j));
     }
   }
+  // Between passes: the candidate lists' slots are not read again (each pass clears them).
+  live_.compact_if_due();
 }
 
 template <bool Rotation, bool Friction>
@@ -752,7 +760,7 @@ std::size_t Simulation::memory_bytes() const {
                   bonds_.end_bond, bonds_.end_partner);
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
-  b += platens_.memory_bytes() + walls_.memory_bytes();
+  b += live_.memory_bytes() + platens_.memory_bytes() + walls_.memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;
 }

@@ -14,6 +14,7 @@
 #include "dem/bond_loops.hpp"
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
+#include "dem/live_bonds.hpp"
 #include "dem/particles.hpp"
 #include "dem/platens.hpp"
 #include "dem/side_walls.hpp"
@@ -287,6 +288,7 @@ class Simulation {
   mutable Particles p_;
   mutable bool kick_pending_ = false;
   BondSet bonds_;
+  LiveBonds live_;  // the force loops' packs: bonds_'s, broken bonds compacted out (its packs move here)
   SceneOptions opt_;
   int threads_ = 1;  // threads of the next step (≤ break_candidates_.size(), the scene's capacity)
   std::optional<ThreadTuner> tuner_;
@@ -298,7 +300,7 @@ class Simulation {
   std::uint64_t steps_ = 0;
 
   // Breakage
-  std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending bonds
+  std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending slots of live_
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
   double ejected_energy_ = 0.0;  // kinetic energy of the particles stopped outside the domain [J]

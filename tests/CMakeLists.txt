@@ -85,6 +85,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/multifidelity_test.cpp
   verification/ucs_parameters_test.cpp
   verification/bond_test.cpp
+  verification/live_bonds_test.cpp
   verification/dem_dynamics_test.cpp
   verification/integration_test.cpp
   verification/contact_test.cpp

@@ -1,0 +1,67 @@
+#include "dem/live_bonds.hpp"
+
+#include <algorithm>
+
+namespace rdea::dem {
+
+namespace {
+
+void copy_lane(const BondPack& from, std::size_t a, BondPack& to, std::size_t b) {
+  to.i[b] = from.i[a];
+  to.j[b] = from.j[a];
+  to.rest[b] = from.rest[a];
+  to.kn[b] = from.kn[a];
+  to.radius[b] = from.radius[a];
+  to.kn_per_strength[b] = from.kn_per_strength[a];
+  to.ref_x[b] = from.ref_x[a];
+  to.ref_y[b] = from.ref_y[a];
+  to.ref_z[b] = from.ref_z[a];
+}
+
+}  // namespace
+
+LiveBonds::LiveBonds(BondSet& bonds) : packs_(std::move(bonds.packs)), bond_(bonds.size()), broken_(bonds.broken) {
+  bonds.packs.clear();
+  for (std::size_t k = 0; k < bond_.size(); ++k) bond_[k] = static_cast<std::uint32_t>(k);
+  n_broken_ = static_cast<std::size_t>(std::count_if(broken_.begin(), broken_.end(), [](std::uint8_t b) { return b != 0U; }));
+  if (n_broken_ > 0) compact();
+}
+
+void LiveBonds::mark_broken(std::size_t slot) {
+  if (broken_[slot] != 0U) return;
+  broken_[slot] = 1;
+  ++n_broken_;
+}
+
+void LiveBonds::compact_if_due() {
+  if (n_broken_ >= 8 && n_broken_ * 128 >= size()) compact();
+}
+
+void LiveBonds::compact() {
+  // In place: a slot only moves down, after it has been read.
+  std::size_t w = 0;
+  for (std::size_t s = 0; s < size(); ++s) {
+    if (broken_[s] != 0U) continue;
+    if (w != s) {
+      copy_lane(packs_[s / kBondPack], s % kBondPack, packs_[w / kBondPack], w % kBondPack);
+      bond_[w] = bond_[s];
+    }
+    ++w;
+  }
+  bond_.resize(w);
+  broken_.assign(w, 0);
+  n_broken_ = 0;
+  packs_.resize((w + kBondPack - 1) / kBondPack);
+  // The last pack's lanes past the last bond repeat it (computed and ignored, as in make_bonds).
+  if (w % kBondPack != 0) {
+    BondPack& last = packs_.back();
+    for (std::size_t b = w % kBondPack; b < kBondPack; ++b) copy_lane(last, (w - 1) % kBondPack, last, b);
+  }
+}
+
+std::size_t LiveBonds::memory_bytes() const {
+  return packs_.capacity() * sizeof(BondPack) + bond_.capacity() * sizeof(std::uint32_t) +
+         broken_.capacity() * sizeof(std::uint8_t);
+}
+
+}  // namespace rdea::dem
