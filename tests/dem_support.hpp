@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "dem/bonds.hpp"
@@ -62,5 +63,35 @@ struct BondTheory {
     mt_max = J * c / R;
   }
 };
+
+/// n particles of radius ≈ 0.75 mm (± 20 %) in a wavy chain along x, each bonded to the next and
+/// every third to the one after that, then displaced and rotated at random far below breaking.
+struct Chain {
+  dem::Particles p;
+  dem::BondSet bonds;
+};
+inline Chain wavy_chain(std::uint32_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.75e-3;
+  std::vector<dem::Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+  }
+  for (std::uint32_t k = 0; k + 1 < n; ++k) {
+    pairs.push_back({k, k + 1});
+    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
+  }
+  Chain c{spheres(x, radii), {}};
+  c.bonds = dem::make_bonds(c.p, pairs, {});
+  for (std::size_t k = 0; k < c.p.size(); ++k) {
+    c.p.x[k] += 1e-7 * dem::Vec3(u(rng), u(rng), u(rng));
+    c.p.q[k] = dem::quaternion_from_rotation_vector(2e-4 * dem::Vec3(u(rng), u(rng), u(rng))) * c.p.q[k];
+  }
+  return c;
+}
 
 }  // namespace rdea::test

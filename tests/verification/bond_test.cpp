@@ -408,27 +408,13 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
   // chain and skips): normal lanes, a bond rotated by 10° (a flagged lane, the scalar kernel), one
   // past its strength (a break candidate, not scattered) and one already broken; f and t start at
   // random values, ±0 among them.
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double r = 0.75e-3;
   const std::uint32_t n = 17;
-  std::vector<Vec3> x;
-  std::vector<double> radii;
-  std::vector<std::array<std::uint32_t, 2>> pairs;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
-    radii.push_back(r * (1.0 + 0.2 * u(rng)));
-  }
-  for (std::uint32_t k = 0; k + 1 < n; ++k) {
-    pairs.push_back({k, k + 1});
-    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
-  }
-  auto p = spheres(x, radii);
-  const auto bonds = rdea::dem::make_bonds(p, pairs, {});
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
-    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
-  }
+  Chain chain = wavy_chain(n, 5);
+  auto& p = chain.p;
+  const auto& bonds = chain.bonds;
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
   p.q[4] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * p.q[4];
   const BondTheory th(2.0 * r, r);
   for (std::size_t k = 9; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[0].kn;  // breaks (8, 9)

@@ -22,35 +22,6 @@ using namespace rdea::test;
 
 namespace {
 
-/// n particles in a wavy chain, bonded to the next one and every third to the one after that.
-struct LiveScene {
-  rdea::dem::Particles p;
-  BondSet bonds;
-};
-LiveScene live_scene(std::uint32_t n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double r = 0.75e-3;
-  std::vector<Vec3> x;
-  std::vector<double> radii;
-  std::vector<std::array<std::uint32_t, 2>> pairs;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
-    radii.push_back(r * (1.0 + 0.2 * u(rng)));
-  }
-  for (std::uint32_t k = 0; k + 1 < n; ++k) {
-    pairs.push_back({k, k + 1});
-    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
-  }
-  LiveScene s{spheres(x, radii), {}};
-  s.bonds = rdea::dem::make_bonds(s.p, pairs, {});
-  for (std::size_t k = 0; k < s.p.size(); ++k) {
-    s.p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
-    s.p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * s.p.q[k];
-  }
-  return s;
-}
-
 /// The lane of `a` equals the lane of `b`, every constant bit for bit.
 bool same_lane(const BondPack& a, std::size_t la, const BondPack& b, std::size_t lb) {
   const auto eq = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
@@ -62,7 +33,7 @@ bool same_lane(const BondPack& a, std::size_t la, const BondPack& b, std::size_t
 }  // namespace
 
 TEST_CASE("live bonds: compaction keeps the intact bonds in ascending order with their constants, the tail repeating the last") {
-  LiveScene s = live_scene(31, 3);
+  Chain s = wavy_chain(31, 3);
   const std::size_t m = s.bonds.size();  // 30 + 10 = 40 bonds: 5 packs
   REQUIRE(m == 40);
   const std::vector<BondPack> packs = s.bonds.packs;
@@ -116,7 +87,7 @@ TEST_CASE("live bonds: the loops over compacted slots give bitwise the loops' re
   // 41 particles, 53 bonds; 9 broken (one whole pack's worth spread over four packs), one bond
   // rotated by 10° (a flagged lane) and the chain pulled apart past particle 20 (break
   // candidates); f and t start at random values.
-  LiveScene s = live_scene(41, 9);
+  Chain s = wavy_chain(41, 9);
   const std::size_t m = s.bonds.size();
   const std::uint32_t n = static_cast<std::uint32_t>(s.p.size());
   s.p.q[4] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * s.p.q[4];
