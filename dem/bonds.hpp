@@ -105,7 +105,8 @@ struct BreakEvent {
 /// the particle → bond-end lists used to gather them in a fixed order.
 struct BondSet {
   std::vector<BondConstants> constants;
-  std::vector<BondPack> packs;  ///< the same bonds for the SIMD loop, kBondPack per pack
+  /// The same bonds for the SIMD loop, kBondPack per pack (a Simulation takes them: live_bonds.hpp).
+  std::vector<BondPack> packs;
   BondLaw law;
   std::vector<std::uint8_t> broken;
   std::size_t n_broken = 0;

@@ -1,6 +1,6 @@
 #pragma once
 /// The step's pass over the particles (Simulation::advance): the last step's pending body forces
-/// and second half kick, this step's first half kick and drift, and the rotation by ω dt. Two
+/// and second half kick, this step's first half kick and drift, and the rotation by ω dt. Three
 /// builds of the same operations: per particle, 4 particles per AVX2 register and 8 per AVX-512
 /// register (x86-64 CPUs with them) — the same multiplications and additions in the same order,
 /// no fused multiply-add, so all give the same bits (tested) and the widest the CPU has is chosen.

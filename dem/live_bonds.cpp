@@ -23,7 +23,8 @@ void copy_lane(const BondPack& from, std::size_t a, BondPack& to, std::size_t b)
 LiveBonds::LiveBonds(BondSet& bonds) : packs_(std::move(bonds.packs)), bond_(bonds.size()), broken_(bonds.broken) {
   bonds.packs.clear();
   for (std::size_t k = 0; k < bond_.size(); ++k) bond_[k] = static_cast<std::uint32_t>(k);
-  n_broken_ = static_cast<std::size_t>(std::count_if(broken_.begin(), broken_.end(), [](std::uint8_t b) { return b != 0U; }));
+  n_broken_ = static_cast<std::size_t>(
+      std::count_if(broken_.begin(), broken_.end(), [](std::uint8_t b) { return b != 0U; }));
   if (n_broken_ > 0) compact();
 }
 

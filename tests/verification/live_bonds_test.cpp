@@ -32,7 +32,7 @@ bool same_lane(const BondPack& a, std::size_t la, const BondPack& b, std::size_t
 
 }  // namespace
 
-TEST_CASE("live bonds: compaction keeps the intact bonds in ascending order with their constants, the tail repeating the last") {
+TEST_CASE("live bonds: compaction keeps the intact bonds in order with their constants, the tail repeating the last") {
   Chain s = wavy_chain(31, 3);
   const std::size_t m = s.bonds.size();  // 30 + 10 = 40 bonds: 5 packs
   REQUIRE(m == 40);
@@ -83,7 +83,7 @@ TEST_CASE("live bonds: compaction keeps the intact bonds in ascending order with
   CHECK(none.size() == 0);
 }
 
-TEST_CASE("live bonds: the loops over compacted slots give bitwise the loops' results over every bond with broken flags") {
+TEST_CASE("live bonds: loops over compacted slots give bitwise the results over all bonds with broken flags") {
   // 41 particles, 53 bonds; 9 broken (one whole pack's worth spread over four packs), one bond
   // rotated by 10° (a flagged lane) and the chain pulled apart past particle 20 (break
   // candidates); f and t start at random values.
