@@ -6,6 +6,9 @@ namespace rdea::dem {
 
 namespace {
 
+// Two index arrays and seven double arrays of kBondPack: a field added to BondPack must be added here.
+static_assert(sizeof(BondPack) == kBondPack * (2 * sizeof(std::uint32_t) + 7 * sizeof(double)),
+              "copy_lane copies every field of BondPack");
 void copy_lane(const BondPack& from, std::size_t a, BondPack& to, std::size_t b) {
   to.i[b] = from.i[a];
   to.j[b] = from.j[a];

@@ -29,8 +29,9 @@ class LiveBonds {
 
   /// Marks the slot's bond broken (the loops skip it until the next compaction).
   void mark_broken(std::size_t slot);
-  /// Compacts once at least 1/128 of the slots (and 8) are broken: the copy costs about a third of
-  /// a step at 31,400 particles, the broken lanes then cost at most ~1 % of a step.
+  /// Compacts once at least 1/128 of the slots (and 8) are broken: the copy took 0.32–0.36 ms at
+  /// 91,031 bonds (a quarter of a 31,400-particle step; docs/accuracy-cost.md), and the broken
+  /// lanes left cost at most 1/128 of the bond phase's lanes.
   void compact_if_due();
   /// Drops every broken slot now.
   void compact();
