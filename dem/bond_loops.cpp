@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "dem/bond_block.hpp"
+#include "dem/cpu_features.hpp"
 #include "dem/env_flag.hpp"
 
 namespace rdea::dem {
@@ -255,12 +256,8 @@ template <bool Rotation>
 BondIsa bond_loops_isa() {
 #ifdef RDEA_DEM_FMA_BUILD
   static const BondIsa isa = [] {
-    if (env_flag("RDEA_DEM_NO_FMA")) return BondIsa::base;
-    __builtin_cpu_init();
-    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return BondIsa::base;
-    if (env_flag("RDEA_DEM_NO_AVX512") || !__builtin_cpu_supports("avx512f") || !__builtin_cpu_supports("avx512dq") ||
-        !__builtin_cpu_supports("avx512vl"))
-      return BondIsa::avx2_fma;
+    if (env_flag("RDEA_DEM_NO_FMA") || !cpu_has_avx2_fma()) return BondIsa::base;
+    if (env_flag("RDEA_DEM_NO_AVX512") || !cpu_has_avx512()) return BondIsa::avx2_fma;
     return BondIsa::avx512;
   }();
   return isa;

@@ -1,5 +1,6 @@
 #include "dem/integration.hpp"
 
+#include "dem/cpu_features.hpp"
 #include "dem/env_flag.hpp"
 #include "dem/simd_avx2.hpp"
 
@@ -95,11 +96,9 @@ void pass_avx512(const ParticlePass& p, std::size_t begin, std::size_t end);  //
 bool particle_pass_supported(PassIsa isa) {
   if (isa == PassIsa::scalar) return true;
 #ifdef RDEA_DEM_AVX2
-  __builtin_cpu_init();
-  if (isa == PassIsa::avx2) return __builtin_cpu_supports("avx2") != 0;
+  if (isa == PassIsa::avx2) return cpu_has_avx2();
 #ifdef RDEA_DEM_AVX512_PASS
-  return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0 &&
-         __builtin_cpu_supports("avx512vl") != 0;
+  return cpu_has_avx512();
 #endif
 #endif
   return false;
