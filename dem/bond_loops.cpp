@@ -14,16 +14,26 @@ namespace rdea::dem {
 namespace {
 
 // The kernel the loops call: inlined in the baseline build; in the FMA build one out-of-line copy
-// that both loops call, because contraction into FMAs may differ between two inlined copies and
-// the one-thread scatter must stay bitwise equal to the threaded store + gather.
+// that every loop calls, because contraction into FMAs may differ between two inlined copies and
+// the incoming and own loops (one thread or many) must give the same bits.
 template <bool Rotation>
 [[gnu::always_inline]] inline double base_kernel(const BondConstants& c, const Vec3& xi, const Vec3& xj,
                                                  const Quat& qi, const Quat& qj, Vec3& fi, Vec3& ti, Vec3& tj) {
   return bond_force<Rotation>(c, xi, xj, qi, qj, fi, ti, tj);
 }
 
+// Without rotations: bond by bond through the scalar kernel.
 template <bool Rotation, auto kernel>
 [[gnu::always_inline]] inline void scatter_loop(const BondLoop& l, Vec3* f, Vec3* t) {
+  for (std::size_t n = 0; n < l.n_incoming; ++n) {
+    const std::size_t s = l.incoming[n];
+    if (l.broken[s] != 0U) continue;
+    const BondConstants& c = l.bonds[l.bond_of(s)];
+    Vec3 fi, ti, tj;
+    if (!(kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], fi, ti, tj) < 1.0)) continue;  // its i end's owner reports it
+    f[c.j] -= fi;
+    if constexpr (Rotation) t[c.j] += tj;
+  }
   for (std::size_t s = l.begin; s < l.end; ++s) {
     if (l.broken[s] != 0U) continue;
     const BondConstants& c = l.bonds[l.bond_of(s)];
@@ -35,22 +45,11 @@ template <bool Rotation, auto kernel>
       continue;
     }
     f[c.i] += fi;
-    f[c.j] -= fi;
-    if constexpr (Rotation) {
-      t[c.i] += ti;
-      t[c.j] += tj;
+    if constexpr (Rotation) t[c.i] += ti;
+    if (c.j < l.j_end) {
+      f[c.j] -= fi;
+      if constexpr (Rotation) t[c.j] += tj;
     }
-  }
-}
-
-template <bool Rotation, auto kernel>
-[[gnu::always_inline]] inline void store_loop(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  for (std::size_t s = l.begin; s < l.end; ++s) {
-    if (l.broken[s] != 0U) continue;
-    const std::size_t k = l.bond_of(s);
-    const BondConstants& c = l.bonds[k];
-    const double crit = kernel(c, l.x[c.i], l.x[c.j], l.q[c.i], l.q[c.j], force[k], ti[k], tj[k]);
-    if (!(crit < 1.0)) l.candidates->push_back(static_cast<std::uint32_t>(s));
   }
 }
 
@@ -80,71 +79,94 @@ template <std::size_t W>
   return {b != 0, e != 0};
 }
 
-// With rotations: blocks of kBondBlock bonds through the SIMD kernel (bond_block.hpp); the lanes
-// it flags go through the scalar kernel, which decides breakage exactly. `block_kernel` is one
-// out-of-line function per build, shared by both loops (bitwise agreement, as above).
-template <std::size_t W, auto block_kernel, auto kernel, bool Scatter>
-[[gnu::always_inline]] inline void blocked_loop(const BondLoop& l, Vec3* f, Vec3* t, Vec3* force, Vec3* ti,
-                                                Vec3* tj) {
-  static_assert(kBondBlock % W == 0, "thread ranges must hold whole blocks");
+/// The terms of lane w (slot s, an intact bond): the block's, or the scalar kernel's for a lane
+/// it flagged; false when the bond is at or past its criterion (then it is a candidate, which
+/// only the loop that owns its i end reports).
+template <std::size_t W, auto kernel>
+[[gnu::always_inline]] inline bool lane_terms(const BondLoop& l, const BondBlock<W>& o, std::size_t w, std::size_t s,
+                                              std::uint32_t i, std::uint32_t j, Vec3& fi, Vec3& tI, Vec3& tJ) {
+  if (o.exact[w] != 0.0) {
+    const double crit = kernel(l.bonds[l.bond_of(s)], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
+    return crit < 1.0;
+  }
+  fi = {o.fx[w], o.fy[w], o.fz[w]};
+  tI = {o.tix[w], o.tiy[w], o.tiz[w]};
+  tJ = {o.tjx[w], o.tjy[w], o.tjz[w]};
+  return true;
+}
+
+// With rotations: blocks of W bonds through the SIMD kernel (bond_block.hpp); the lanes it flags
+// go through the scalar kernel, which decides breakage exactly. `block_kernel` is one out-of-line
+// function per build, shared by the incoming and own loops (bitwise agreement, as above).
+template <std::size_t W, auto block_kernel, auto kernel>
+[[gnu::always_inline]] inline void blocked_loop(const BondLoop& l, Vec3* f, Vec3* t) {
+  static_assert(kBondPack % W == 0, "a block lies inside one pack");
   BondBlock<W> o;
-  for (std::size_t k0 = l.begin; k0 < l.end; k0 += W) {
+  // The incoming slots' j terms, a block each time the slots enter a new one.
+  for (std::size_t n = 0; n < l.n_incoming;) {
+    const std::size_t k0 = l.incoming[n] - l.incoming[n] % W;
     block_kernel(l, k0, o);
     const BondPack& P = l.packs[k0 / kBondPack];
     const std::size_t o0 = k0 % kBondPack;
+    for (; n < l.n_incoming && l.incoming[n] < k0 + W; ++n) {
+      const std::size_t s = l.incoming[n], w = s - k0;
+      if (l.broken[s] != 0U) continue;
+      const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+      Vec3 fi, tI, tJ;
+      if (!lane_terms<W, kernel>(l, o, w, s, i, j, fi, tI, tJ)) continue;
+      f[j] -= fi;
+      t[j] += tJ;
+    }
+  }
+  const bool all_j = l.j_end == ~std::uint32_t{0};  // one thread: every j end is ours
+  for (std::size_t k0 = l.begin - l.begin % W; k0 < l.end; k0 += W) {
+    block_kernel(l, k0, o);
+    const BondPack& P = l.packs[k0 / kBondPack];
+    const std::size_t o0 = k0 % kBondPack;
+    const std::size_t lo = l.begin > k0 ? l.begin - k0 : 0;  // a range starts inside a block
     const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
-    if constexpr (Scatter) {
-      // The common cases — a whole block, no intact lane flagged — without the scalar kernel and,
-      // when no lane is broken either, without a branch per lane: the same additions in the same
-      // order as the general loop below.
-      const auto add = [&](std::size_t w) {
-        const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
-        const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
-        f[i] += fi;
-        f[j] -= fi;
-        t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
-        t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
-      };
-      if (lanes == W) {
-        const BlockState b = block_state<W>(l.broken + k0, o);
-        if (!b.flagged) {
-          if (b.broken) {
-            for (std::size_t w = 0; w < W; ++w) {
-              if (l.broken[k0 + w] == 0U) add(w);
-            }
-          } else {
-            for (std::size_t w = 0; w < W; ++w) add(w);
+    // The common cases — a whole block, every j end ours, no intact lane flagged — without the
+    // scalar kernel and, when no lane is broken either, without a branch per lane: the same
+    // additions in the same order as the general loop below.
+    const auto add = [&](std::size_t w) {
+      const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+      const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
+      f[i] += fi;
+      f[j] -= fi;
+      t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
+      t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+    };
+    if (lo == 0 && lanes == W) {
+      std::uint32_t j_max = 0;
+      if (!all_j) {
+        for (std::size_t w = 0; w < W; ++w) j_max = std::max(j_max, P.j[o0 + w]);
+      }
+      const BlockState b = block_state<W>(l.broken + k0, o);
+      if (!b.flagged && (all_j || j_max < l.j_end)) {
+        if (b.broken) {
+          for (std::size_t w = 0; w < W; ++w) {
+            if (l.broken[k0 + w] == 0U) add(w);
           }
-          continue;
+        } else {
+          for (std::size_t w = 0; w < W; ++w) add(w);
         }
+        continue;
       }
     }
-    for (std::size_t w = 0; w < lanes; ++w) {
+    for (std::size_t w = lo; w < lanes; ++w) {
       const std::size_t s = k0 + w;  // the slot; its bond is l.bond_of(s)
       if (l.broken[s] != 0U) continue;
       const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
       Vec3 fi, tI, tJ;
-      if (o.exact[w] != 0.0) {
-        const double crit = kernel(l.bonds[l.bond_of(s)], l.x[i], l.x[j], l.q[i], l.q[j], fi, tI, tJ);
-        if (!(crit < 1.0)) {
-          l.candidates->push_back(static_cast<std::uint32_t>(s));
-          continue;
-        }
-      } else {
-        fi = {o.fx[w], o.fy[w], o.fz[w]};
-        tI = {o.tix[w], o.tiy[w], o.tiz[w]};
-        tJ = {o.tjx[w], o.tjy[w], o.tjz[w]};
+      if (!lane_terms<W, kernel>(l, o, w, s, i, j, fi, tI, tJ)) {
+        l.candidates->push_back(static_cast<std::uint32_t>(s));
+        continue;
       }
-      if constexpr (Scatter) {
-        f[i] += fi;
+      f[i] += fi;
+      t[i] += tI;
+      if (j < l.j_end) {
         f[j] -= fi;
-        t[i] += tI;
         t[j] += tJ;
-      } else {
-        const std::size_t k = l.bond_of(s);
-        force[k] = fi;
-        ti[k] = tI;
-        tj[k] = tJ;
       }
     }
   }
@@ -161,17 +183,9 @@ constexpr std::size_t kBaseBlock = 4, kFmaBlock = 8;
 template <bool Rotation>
 void scatter_base(const BondLoop& l, Vec3* f, Vec3* t) {
   if constexpr (Rotation) {
-    blocked_loop<kBaseBlock, block_base, base_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+    blocked_loop<kBaseBlock, block_base, base_kernel<true>>(l, f, t);
   } else {
     scatter_loop<Rotation, base_kernel<Rotation>>(l, f, t);
-  }
-}
-template <bool Rotation>
-void store_base(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  if constexpr (Rotation) {
-    blocked_loop<kBaseBlock, block_base, base_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
-  } else {
-    store_loop<Rotation, base_kernel<Rotation>>(l, force, ti, tj);
   }
 }
 
@@ -201,17 +215,9 @@ template <bool Rotation>
 template <bool Rotation>
 [[gnu::target("avx2,fma")]] void scatter_fma(const BondLoop& l, Vec3* f, Vec3* t) {
   if constexpr (Rotation) {
-    blocked_loop<kFmaBlock, block_fma, fma_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+    blocked_loop<kFmaBlock, block_fma, fma_kernel<true>>(l, f, t);
   } else {
     scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
-  }
-}
-template <bool Rotation>
-[[gnu::target("avx2,fma")]] void store_fma(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  if constexpr (Rotation) {
-    blocked_loop<kFmaBlock, block_fma, fma_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
-  } else {
-    store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
   }
 }
 
@@ -236,17 +242,9 @@ template <bool Rotation>
 template <bool Rotation>
 [[gnu::target(RDEA_AVX512)]] void scatter_avx512(const BondLoop& l, Vec3* f, Vec3* t) {
   if constexpr (Rotation) {
-    blocked_loop<kFmaBlock, block_avx512, fma_kernel<true>, true>(l, f, t, nullptr, nullptr, nullptr);
+    blocked_loop<kFmaBlock, block_avx512, fma_kernel<true>>(l, f, t);
   } else {
     scatter_loop<Rotation, fma_kernel<Rotation>>(l, f, t);
-  }
-}
-template <bool Rotation>
-[[gnu::target(RDEA_AVX512)]] void store_avx512(const BondLoop& l, Vec3* force, Vec3* ti, Vec3* tj) {
-  if constexpr (Rotation) {
-    blocked_loop<kFmaBlock, block_avx512, fma_kernel<true>, false>(l, nullptr, nullptr, force, ti, tj);
-  } else {
-    store_loop<Rotation, fma_kernel<Rotation>>(l, force, ti, tj);
   }
 }
 #endif
@@ -278,19 +276,7 @@ void scatter_bond_forces(const BondLoop& loop, Vec3* f, Vec3* t, BondIsa isa) {
   scatter_base<Rotation>(loop, f, t);
 }
 
-template <bool Rotation>
-void store_bond_forces(const BondLoop& loop, Vec3* force, Vec3* torque_i, Vec3* torque_j, BondIsa isa) {
-#ifdef RDEA_DEM_FMA_BUILD
-  if (isa == BondIsa::avx512) return store_avx512<Rotation>(loop, force, torque_i, torque_j);
-  if (isa == BondIsa::avx2_fma) return store_fma<Rotation>(loop, force, torque_i, torque_j);
-#endif
-  (void)isa;
-  store_base<Rotation>(loop, force, torque_i, torque_j);
-}
-
 template void scatter_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, BondIsa);
 template void scatter_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, BondIsa);
-template void store_bond_forces<true>(const BondLoop&, Vec3*, Vec3*, Vec3*, BondIsa);
-template void store_bond_forces<false>(const BondLoop&, Vec3*, Vec3*, Vec3*, BondIsa);
 
 }  // namespace rdea::dem

@@ -161,9 +161,6 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
   set.law = {1.0 / (2.0 * (1.0 + options.poisson)), 0.25 * options.bending_factor, options.tan_phi};
   set.packs = pack_bonds(set.constants, radii);
   set.broken.assign(m, 0);
-  set.force.assign(m, Vec3::Zero());
-  set.torque_i.assign(m, Vec3::Zero());
-  set.torque_j.assign(m, Vec3::Zero());
   // Particle → bond ends, in ascending bond order (counting sort).
   set.end_start.assign(n + 1, 0);
   for (const BondConstants& b : set.constants) {

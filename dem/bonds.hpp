@@ -101,8 +101,8 @@ struct BreakEvent {
   double energy;              ///< strain energy the bond held [J]
 };
 
-/// The bonds of a scene: constants, broken flags, the last force pass's per-bond results and
-/// the particle → bond-end lists used to gather them in a fixed order.
+/// The bonds of a scene: constants, the SIMD packs, broken flags and the particle → bond-end
+/// lists (bonded()).
 struct BondSet {
   std::vector<BondConstants> constants;
   /// The same bonds for the SIMD loop, kBondPack per pack (a Simulation takes them: live_bonds.hpp).
@@ -110,10 +110,8 @@ struct BondSet {
   BondLaw law;
   std::vector<std::uint8_t> broken;
   std::size_t n_broken = 0;
-  // Per-bond results of the last force pass: force on i (j gets −force), torques on i and j.
-  std::vector<Vec3> force, torque_i, torque_j;
   // Bond ends of particle p: end_bond[end_start[p] .. end_start[p+1]), entry = 2·bond + side
-  // (side 0: the bond's i, side 1: its j); ascending, so the gather order is fixed.
+  // (side 0: the bond's i, side 1: its j); ascending.
   std::vector<std::uint32_t> end_start, end_bond;
   /// The particle at the other end of each entry of end_bond: bonded() reads 4 bytes per end
   /// instead of a 104-byte record (the neighbour rebuild asks it for every close pair).

@@ -42,6 +42,7 @@ void LiveBonds::compact_if_due() {
 }
 
 void LiveBonds::compact() {
+  ++generation_;
   // In place: a slot only moves down, after it has been read.
   std::size_t w = 0;
   for (std::size_t s = 0; s < size(); ++s) {

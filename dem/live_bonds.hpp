@@ -26,6 +26,8 @@ class LiveBonds {
   [[nodiscard]] std::uint32_t bond(std::size_t slot) const { return bond_[slot]; }
   /// Broken slots not yet compacted out.
   [[nodiscard]] std::size_t broken_slots() const { return n_broken_; }
+  /// Counts the compactions: the slots of a bond change only when this does.
+  [[nodiscard]] std::uint64_t generation() const { return generation_; }
 
   /// Marks the slot's bond broken (the loops skip it until the next compaction).
   void mark_broken(std::size_t slot);
@@ -43,6 +45,7 @@ class LiveBonds {
   std::vector<std::uint32_t> bond_;
   std::vector<std::uint8_t> broken_;
   std::size_t n_broken_ = 0;
+  std::uint64_t generation_ = 0;
 };
 
 }  // namespace rdea::dem

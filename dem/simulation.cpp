@@ -97,6 +97,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   if (opt_.check_interval < 1) opt_.check_interval = 1;
   break_candidates_.resize(static_cast<std::size_t>(threads_));
   for (auto& c : break_candidates_) c.reserve(64);
+  bond_shares_.resize(static_cast<std::size_t>(threads_) + 1);  // by thread count (the tuner switches)
   if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_, tuner_idle_probe());
   damping_work_.assign(n, 0.0);
   x0_ = p_.x;
@@ -378,17 +379,12 @@ void Simulation::bond_pass() {
   const std::uint32_t* const slot_bond = live_.bonds();
   const Vec3* const x = p_.x.data();
   const Quat* const q = p_.q.data();
-  Vec3* const bf = bonds_.force.data();
-  Vec3* const bti = bonds_.torque_i.data();
-  Vec3* const btj = bonds_.torque_j.data();
   const int T = threads_;
-  const std::size_t n = p_.size();
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
   if (T == 1) {
     // Hot loop, one thread: one pass over the bond constants in order, scattering straight into
-    // the particles. Each particle then receives its bond terms in ascending bond order — the
-    // same sums, in the same order, as the threaded gather below, so the results are bitwise equal.
+    // the particles: each particle receives its bond terms in ascending bond order.
     std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
     std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
     break_candidates_[0].clear();
@@ -397,43 +393,28 @@ void Simulation::bond_pass() {
     process_breaks<Rotation>();
     return;
   }
-  // Hot loop, threads: per-bond results (no scatter, so no atomics), then a gather that sums
-  // them per particle in ascending bond order.
-#pragma omp parallel num_threads(T) if (T > 1)
+  // Threads: each owns a range of particles and adds exactly their terms, in the same order as
+  // one thread (bond_shares.hpp): the same bits, with no atomics and no per-bond results.
+  BondShares& shares = bond_shares_[static_cast<std::size_t>(T)];
+  if (!shares.current(live_, T)) shares.plan(live_, p_.size(), T);
+#pragma omp parallel num_threads(T)
   {
 #ifdef _OPENMP
     const int t = omp_get_thread_num();
 #else
     const int t = 0;
 #endif
-    // Whole SIMD blocks per thread (bond_loops.hpp).
-    const auto [b0, b1] = block((m + kBondBlock - 1) / kBondBlock, t, T);
-    const std::size_t k0 = std::min(m, b0 * kBondBlock), k1 = std::min(m, b1 * kBondBlock);
+    std::fill(f + shares.first(t), f + shares.end(t), Vec3::Zero());
+    std::fill(tq + shares.first(t), tq + shares.end(t), Vec3::Zero());
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    store_bond_forces<Rotation>({bc, bp, bonds_.law, broken, x, q, k0, k1, &cand, slot_bond}, bf, bti, btj, isa_);
+    BondLoop loop{bc, bp, bonds_.law, broken, x, q, shares.slot_begin(t), shares.slot_end(t), &cand, slot_bond};
+    loop.j_end = shares.end(t);
+    loop.incoming = shares.incoming(t).data();
+    loop.n_incoming = shares.incoming(t).size();
+    scatter_bond_forces<Rotation>(loop, f, tq, isa_);
   }
   process_breaks<Rotation>();
-  // Gather per particle, bond ends in ascending order.
-  const std::uint32_t* const es = bonds_.end_start.data();
-  const std::uint32_t* const eb = bonds_.end_bond.data();
-#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 fs = Vec3::Zero();
-    Vec3 ts = Vec3::Zero();
-    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
-      const std::uint32_t k = eb[e] >> 1U;
-      if ((eb[e] & 1U) == 0U) {
-        fs += bf[k];
-        if constexpr (Rotation) ts += bti[k];
-      } else {
-        fs -= bf[k];
-        if constexpr (Rotation) ts += btj[k];
-      }
-    }
-    f[i] = fs;
-    tq[i] = ts;
-  }
 }
 
 template <bool Rotation>
@@ -441,10 +422,7 @@ void Simulation::process_breaks() {
   const BondConstants* const bc = bonds_.constants.data();
   const Vec3* const x = p_.x.data();
   const Quat* const q = p_.q.data();
-  Vec3* const bf = bonds_.force.data();
-  Vec3* const bti = bonds_.torque_i.data();
-  Vec3* const btj = bonds_.torque_j.data();
-  // Breakage, serially in bond order: log, release the energy, drop the force.
+  // Breakage, serially in bond order: log, release the energy (the loops added no term of it).
   for (const auto& cand : break_candidates_) {
     for (const std::uint32_t slot : cand) {
       const std::uint32_t k = live_.bond(slot);
@@ -469,9 +447,6 @@ void Simulation::process_breaks() {
       bonds_.broken[k] = 1;
       ++bonds_.n_broken;
       live_.mark_broken(slot);
-      bf[k].setZero();
-      bti[k].setZero();
-      btj[k].setZero();
       if (opt_.contacts.enabled) fresh_.push_back(make_contact(c.i, c.j));
     }
   }
@@ -756,8 +731,8 @@ std::size_t heap_bytes(const V&... v) {
 std::size_t Simulation::memory_bytes() const {
   std::size_t b = heap_bytes(p_.x, p_.v, p_.q, p_.w, p_.f, p_.t, p_.radius, p_.mass, p_.inv_mass, p_.inertia,
                              p_.inv_inertia, p_.young, p_.bond_strength, p_.friction, p_.alpha);
-  b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.force, bonds_.torque_i, bonds_.torque_j, bonds_.end_start,
-                  bonds_.end_bond, bonds_.end_partner);
+  b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.end_start, bonds_.end_bond, bonds_.end_partner);
+  for (const BondShares& s : bond_shares_) b += s.memory_bytes();
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
   b += live_.memory_bytes() + platens_.memory_bytes() + walls_.memory_bytes();

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "dem/bond_loops.hpp"
+#include "dem/bond_shares.hpp"
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/live_bonds.hpp"
@@ -301,6 +302,7 @@ class Simulation {
 
   // Breakage
   std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending slots of live_
+  std::vector<BondShares> bond_shares_;  // by thread count: how the threads share the bond loop
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
   double ejected_energy_ = 0.0;  // kinetic energy of the particles stopped outside the domain [J]

@@ -402,24 +402,43 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
 #endif
 }
 
-TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond results added in bond order") {
-  // What makes 1 and T threads bitwise equal (Simulation::bond_pass): the one-thread scatter must
-  // add exactly the threaded path's per-bond results, in bond order. 17 particles, 22 bonds (a
-  // chain and skips): normal lanes, a bond rotated by 10° (a flagged lane, the scalar kernel), one
-  // past its strength (a break candidate, not scattered) and one already broken; f and t start at
-  // random values, ±0 among them.
+TEST_CASE("bond scatter: T threads' shares add bitwise the one-thread sums, each only into its own particles") {
+  // What makes 1 and T threads bitwise equal (Simulation::bond_pass, bond_shares.hpp): every
+  // particle must receive the same terms in the same order, whichever thread owns it. 40 particles
+  // in a chain with skips and five long bonds that cross every thread boundary; a bond rotated by
+  // 10° (a flagged lane, the scalar kernel), bonds past their strength (break candidates, not
+  // added), one broken and compacted out, one broken and left in its pack; f and t start at random
+  // values, ±0 among them. The threads run one after another, the last first.
   const double r = 0.75e-3;
-  const std::uint32_t n = 17;
-  Chain chain = wavy_chain(n, 5);
-  auto& p = chain.p;
-  const auto& bonds = chain.bonds;
+  const std::uint32_t n = 40;
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+  }
+  for (std::uint32_t k = 0; k + 1 < n; ++k) {
+    pairs.push_back({k, k + 1});
+    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
+  }
+  for (const auto& b : {std::array<std::uint32_t, 2>{0, 39}, {3, 30}, {5, 22}, {11, 37}, {20, 35}}) pairs.push_back(b);
+  auto p = spheres(x, radii);
+  rdea::dem::BondSet bonds = rdea::dem::make_bonds(p, pairs, {});
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
+    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
+  }
   p.q[4] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * p.q[4];
   const BondTheory th(2.0 * r, r);
-  for (std::size_t k = 9; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[0].kn;  // breaks (8, 9)
-  std::vector<std::uint8_t> broken(bonds.size(), 0);
-  broken[2] = 1;
+  for (std::size_t k = 26; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[0].kn;  // (25, 26) ... break
+  bonds.broken[2] = 1;
+  bonds.n_broken = 1;
+  rdea::dem::BondSet held = bonds;
+  rdea::dem::LiveBonds live(held);  // bond 2 left out
+  live.mark_broken(7);              // and one broken lane in a pack
 
   std::vector<Vec3> f0(n), t0(n);
   for (std::uint32_t k = 0; k < n; ++k) {
@@ -428,42 +447,53 @@ TEST_CASE("bond scatter: one thread's sums into f and t are bitwise the per-bond
   }
   f0[3].x() = -0.0;
   f0[5].x() = 0.0;
-  f0[9].x() = -0.0;
+  f0[29].x() = -0.0;
   t0[3].x() = -0.0;
-  t0[10].x() = 0.0;
+  t0[30].x() = 0.0;
 
   using rdea::dem::BondIsa;
   for (const BondIsa isa : {BondIsa::base, BondIsa::avx2_fma, BondIsa::avx512}) {
     if (isa > rdea::dem::bond_loops_isa()) continue;  // what this CPU (and the environment) allows
     CAPTURE(static_cast<int>(isa));
-    // Reference: the threaded path's per-bond results, added in bond order.
-    std::vector<std::uint32_t> stored_candidates, candidates;
-    const rdea::dem::BondLoop store{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
-                                    p.q.data(), 0, bonds.size(), &stored_candidates};
-    std::vector<Vec3> force(bonds.size()), ti(bonds.size()), tj(bonds.size());
-    rdea::dem::store_bond_forces<true>(store, force.data(), ti.data(), tj.data(), isa);
+    std::vector<std::uint32_t> candidates;
     auto f_ref = f0, t_ref = t0;
-    for (std::size_t k = 0; k < bonds.size(); ++k) {
-      if (broken[k] != 0U || std::count(stored_candidates.begin(), stored_candidates.end(), k) != 0) continue;
-      const auto& c = bonds.constants[k];
-      f_ref[c.i] += force[k];
-      f_ref[c.j] -= force[k];
-      t_ref[c.i] += ti[k];
-      t_ref[c.j] += tj[k];
+    const rdea::dem::BondLoop one{bonds.constants.data(), live.packs(), bonds.law, live.broken(), p.x.data(),
+                                  p.q.data(), 0, live.size(), &candidates, live.bonds()};
+    rdea::dem::scatter_bond_forces<true>(one, f_ref.data(), t_ref.data(), isa);
+    CHECK(!candidates.empty());  // (25, 26) at least
+    for (const int T : {2, 3, 5, 7}) {
+      CAPTURE(T);
+      rdea::dem::BondShares shares;
+      shares.plan(live, n, T);
+      // The shares: particle ranges that cover all, own slots that cover all, incoming slots
+      // whose j end (only) is the thread's.
+      CHECK(shares.first(0) == 0);
+      CHECK(shares.end(T - 1) == n);
+      CHECK(shares.slot_begin(0) == 0);
+      CHECK(shares.slot_end(T - 1) == live.size());
+      std::size_t crossing = 0;
+      for (int k = 0; k < T; ++k) {
+        if (k > 0) CHECK(shares.slot_begin(k) == shares.slot_end(k - 1));
+        for (const std::uint32_t s : shares.incoming(k)) {
+          const auto& c = bonds.constants[live.bond(s)];
+          CHECK(c.i < shares.first(k));
+          CHECK((c.j >= shares.first(k) && c.j < shares.end(k)));
+        }
+        crossing += shares.incoming(k).size();
+      }
+      CHECK(crossing >= static_cast<std::size_t>(T) - 1);  // the chain crosses every boundary
+      auto f = f0, t = t0;
+      std::vector<std::uint32_t> shared;
+      rdea::test::scatter_in_shares(bonds, live, p, T, f, t, shared, isa);
+      CHECK(shared == candidates);
+      CHECK(std::memcmp(f.data(), f_ref.data(), n * sizeof(Vec3)) == 0);
+      CHECK(std::memcmp(t.data(), t_ref.data(), n * sizeof(Vec3)) == 0);
+      CHECK(std::signbit(f[3].x()) == std::signbit(f_ref[3].x()));
     }
-    auto f = f0, t = t0;
-    const rdea::dem::BondLoop scatter{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
-                                      p.q.data(), 0, bonds.size(), &candidates};
-    rdea::dem::scatter_bond_forces<true>(scatter, f.data(), t.data(), isa);
-    CHECK(candidates == stored_candidates);
-    CHECK(!candidates.empty());  // (8, 9) at least
-    CHECK(std::memcmp(f.data(), f_ref.data(), n * sizeof(Vec3)) == 0);
-    CHECK(std::memcmp(t.data(), t_ref.data(), n * sizeof(Vec3)) == 0);
-    CHECK(std::signbit(f[3].x()) == std::signbit(f_ref[3].x()));
   }
 }
 
-TEST_CASE("bond loops: the AVX-512 build gives bitwise the AVX2 + FMA build's results, flags and candidates") {
+TEST_CASE("bond loops: the AVX-512 build gives bitwise the AVX2 + FMA build's sums and candidates") {
   // 400 particles on a jittered line, each bonded to the next three: 1,197 bonds (149 full blocks
   // of 8 and a partial one), displaced and rotated at random over four decades of amplitude, three
   // of them turned by 0.23 rad, so lanes run the block kernel, are flagged (rotations past the
@@ -497,34 +527,16 @@ TEST_CASE("bond loops: the AVX-512 build gives bitwise the AVX2 + FMA build's re
   }
   std::vector<std::uint8_t> broken(bonds.size(), 0);
   broken[17] = broken[500] = 1;
-  struct Out {
-    std::vector<Vec3> force, ti, tj;
-    std::vector<std::uint32_t> candidates;
-  };
-  auto run = [&](BondIsa isa) {
-    Out o{std::vector<Vec3>(bonds.size(), Vec3::Zero()), std::vector<Vec3>(bonds.size(), Vec3::Zero()),
-          std::vector<Vec3>(bonds.size(), Vec3::Zero()), {}};
-    const rdea::dem::BondLoop loop{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
-                                   p.q.data(), 0, bonds.size(), &o.candidates};
-    rdea::dem::store_bond_forces<true>(loop, o.force.data(), o.ti.data(), o.tj.data(), isa);
-    return o;
-  };
-  const Out a = run(BondIsa::avx2_fma), b = run(BondIsa::avx512);
-  CHECK(a.candidates == b.candidates);
-  CHECK(!a.candidates.empty());                 // some bonds break ...
-  CHECK(a.candidates.size() < bonds.size() / 2);  // ... most do not
-  CHECK(std::memcmp(a.force.data(), b.force.data(), bonds.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.ti.data(), b.ti.data(), bonds.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.tj.data(), b.tj.data(), bonds.size() * sizeof(Vec3)) == 0);
-  // The one-thread scatter of both builds too, into the same random start.
+  // The one-thread scatter of both builds, into the same random start.
   std::vector<Vec3> f0(n), t0(n);
   for (std::uint32_t k = 0; k < n; ++k) {
     f0[k] = Vec3(u(rng), u(rng), u(rng));
     t0[k] = Vec3(u(rng), u(rng), u(rng));
   }
+  std::vector<std::uint32_t> ca, cb;
   auto scatter = [&](BondIsa isa) {
     auto f = f0, t = t0;
-    std::vector<std::uint32_t> cand;
+    std::vector<std::uint32_t>& cand = isa == BondIsa::avx512 ? cb : ca;
     const rdea::dem::BondLoop loop{bonds.constants.data(), bonds.packs.data(), bonds.law, broken.data(), p.x.data(),
                                    p.q.data(), 0, bonds.size(), &cand};
     rdea::dem::scatter_bond_forces<true>(loop, f.data(), t.data(), isa);
@@ -532,5 +544,8 @@ TEST_CASE("bond loops: the AVX-512 build gives bitwise the AVX2 + FMA build's re
     return f;
   };
   const auto fa = scatter(BondIsa::avx2_fma), fb = scatter(BondIsa::avx512);
+  CHECK(ca == cb);
+  CHECK(!ca.empty());                 // some bonds break ...
+  CHECK(ca.size() < bonds.size() / 2);  // ... most do not
   CHECK(std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(Vec3)) == 0);
 }

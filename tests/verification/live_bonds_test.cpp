@@ -131,18 +131,15 @@ TEST_CASE("live bonds: loops over compacted slots give bitwise the results over 
     CHECK(mapped == c_all);
     CHECK(std::memcmp(f_all.data(), f_live.data(), n * sizeof(Vec3)) == 0);
     CHECK(std::memcmp(t_all.data(), t_live.data(), n * sizeof(Vec3)) == 0);
-    // Threads: per-bond results, indexed by bond.
-    c_all.clear();
-    c_live.clear();
-    std::vector<Vec3> fa(m, Vec3::Zero()), ta(m, Vec3::Zero()), ua(m, Vec3::Zero());
-    auto fl = fa, tl = ta, ul = ua;
-    rdea::dem::store_bond_forces<true>(all, fa.data(), ta.data(), ua.data(), isa);
-    rdea::dem::store_bond_forces<true>(compacted, fl.data(), tl.data(), ul.data(), isa);
-    mapped.clear();
-    for (const std::uint32_t slot : c_live) mapped.push_back(live.bond(slot));
-    CHECK(mapped == c_all);
-    CHECK(std::memcmp(fa.data(), fl.data(), m * sizeof(Vec3)) == 0);
-    CHECK(std::memcmp(ta.data(), tl.data(), m * sizeof(Vec3)) == 0);
-    CHECK(std::memcmp(ua.data(), ul.data(), m * sizeof(Vec3)) == 0);
+    // Threads: each its own particles' terms over the compacted slots (bond_shares.hpp).
+    for (const int T : {2, 3}) {
+      CAPTURE(T);
+      auto f = f0, t = t0;
+      std::vector<std::uint32_t> c_shared;
+      rdea::test::scatter_in_shares(s.bonds, live, s.p, T, f, t, c_shared, isa);
+      CHECK(c_shared == c_live);
+      CHECK(std::memcmp(f.data(), f_all.data(), n * sizeof(Vec3)) == 0);
+      CHECK(std::memcmp(t.data(), t_all.data(), n * sizeof(Vec3)) == 0);
+    }
   }
 }
