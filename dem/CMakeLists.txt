@@ -1,6 +1,6 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp live_bonds.cpp bond_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp simulation.cpp reference_integrator.cpp
+  SOURCES particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp simulation.cpp reference_integrator.cpp
           packing.cpp locality.cpp vtk.cpp specimen.cpp experiment.cpp platen_loading.cpp break_log.cpp
           models/ucs_model.cpp models/ucs_recorder.cpp models/specimen_params.cpp models/modulus_fit.cpp models/tension_model.cpp
           side_walls.cpp triaxial_loading.cpp models/triaxial_recorder.cpp models/triaxial_model.cpp
@@ -17,7 +17,7 @@ target_compile_options(rdea_dem PRIVATE -fno-math-errno -ffp-contract=fast)
 set_property(SOURCE integration_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 set_property(SOURCE integration_avx512.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
 # The numeric kernels carry no fuzz coverage (cmake/Warnings.cmake, rdea_no_fuzz_coverage).
-rdea_no_fuzz_coverage(particles.cpp bonds.cpp live_bonds.cpp bond_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp simulation.cpp
+rdea_no_fuzz_coverage(particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp simulation.cpp
                       reference_integrator.cpp packing.cpp locality.cpp side_walls.cpp plane_traction.cpp
                       triaxial_loading.cpp platen_loading.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
                       models/triaxial_recorder.cpp models/brazilian_recorder.cpp models/modulus_fit.cpp)

@@ -4,8 +4,9 @@
 /// register; chosen once at run time (bond_loops_isa). With rotations it runs the SIMD block kernel
 /// (bond_block.hpp: 4 bonds per block in the baseline build, 8 with AVX2 and AVX-512) and the
 /// scalar kernel for the lanes it flags; docs/accuracy-cost.md has what each step bought.
-/// Threads split the particles, not the bonds (BondLoop::j_end, incoming): each adds exactly the
-/// terms of its own particles, in ascending bond order, so 1 and T threads are bitwise equal.
+/// Threads split the particles, not the bonds (BondLoop::j_end, incoming; pair_shares.hpp): each
+/// adds exactly the terms of its own particles, in ascending bond order, so 1 and T threads are
+/// bitwise equal.
 /// The AVX-512 build is bitwise the AVX2 + FMA one (the same operations and FMAs per lane, tested);
 /// results differ in the last bits between a CPU with FMA and one without (RDEA_DEM_NO_FMA=1 forces
 /// the baseline build for cross-machine bitwise comparisons; RDEA_DEM_NO_AVX512=1 the AVX2 one).

@@ -64,6 +64,13 @@ void LiveBonds::compact() {
   }
 }
 
+void LiveBonds::share(PairShares& shares, std::size_t n, int T) const {
+  if (shares.current(generation_, T)) return;
+  const BondPack* const p = packs_.data();
+  shares.plan(size(), n, T, generation_, [p](std::size_t s) { return p[s / kBondPack].i[s % kBondPack]; },
+              [p](std::size_t s) { return p[s / kBondPack].j[s % kBondPack]; });
+}
+
 std::size_t LiveBonds::memory_bytes() const {
   return packs_.capacity() * sizeof(BondPack) + bond_.capacity() * sizeof(std::uint32_t) +
          broken_.capacity() * sizeof(std::uint8_t);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dem/bonds.hpp"
+#include "dem/pair_shares.hpp"
 
 namespace rdea::dem {
 
@@ -28,6 +29,8 @@ class LiveBonds {
   [[nodiscard]] std::size_t broken_slots() const { return n_broken_; }
   /// Counts the compactions: the slots of a bond change only when this does.
   [[nodiscard]] std::uint64_t generation() const { return generation_; }
+  /// How T threads share the slots (pair_shares.hpp), n particles; only when not current already.
+  void share(PairShares& shares, std::size_t n, int T) const;
 
   /// Marks the slot's bond broken (the loops skip it until the next compaction).
   void mark_broken(std::size_t slot);

@@ -98,6 +98,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   break_candidates_.resize(static_cast<std::size_t>(threads_));
   for (auto& c : break_candidates_) c.reserve(64);
   bond_shares_.resize(static_cast<std::size_t>(threads_) + 1);  // by thread count (the tuner switches)
+  contact_shares_.resize(static_cast<std::size_t>(threads_) + 1);
   if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_, tuner_idle_probe());
   damping_work_.assign(n, 0.0);
   x0_ = p_.x;
@@ -324,23 +325,12 @@ void Simulation::rebuild_neighbours() {
 }
 
 void Simulation::index_contacts() {
-  const std::size_t n = p_.size();
   const std::size_t m = contacts_.size();
   contact_force_.resize(m);
   contact_torque_i_.resize(m);
   contact_torque_j_.resize(m);
-  contact_end_start_.assign(n + 1, 0);
-  for (const Contact& c : contacts_) {
-    ++contact_end_start_[c.i + 1];
-    ++contact_end_start_[c.j + 1];
-  }
-  for (std::size_t q = 0; q < n; ++q) contact_end_start_[q + 1] += contact_end_start_[q];
-  contact_end_.resize(2 * m);
-  std::vector<std::uint32_t> fill(contact_end_start_.begin(), contact_end_start_.end() - 1);
-  for (std::uint32_t k = 0; k < m; ++k) {
-    contact_end_[fill[contacts_[k].i]++] = 2 * k;
-    contact_end_[fill[contacts_[k].j]++] = 2 * k + 1;
-  }
+  contact_on_.resize(m);
+  ++contacts_version_;  // the threads' shares of the list are planned again
 }
 
 double Simulation::contact_stiffness(std::uint32_t i, std::uint32_t j) const {
@@ -394,9 +384,9 @@ void Simulation::bond_pass() {
     return;
   }
   // Threads: each owns a range of particles and adds exactly their terms, in the same order as
-  // one thread (bond_shares.hpp): the same bits, with no atomics and no per-bond results.
-  BondShares& shares = bond_shares_[static_cast<std::size_t>(T)];
-  if (!shares.current(live_, T)) shares.plan(live_, p_.size(), T);
+  // one thread (pair_shares.hpp): the same bits, with no atomics and no per-bond results.
+  PairShares& shares = bond_shares_[static_cast<std::size_t>(T)];
+  live_.share(shares, p_.size(), T);
 #pragma omp parallel num_threads(T)
   {
 #ifdef _OPENMP
@@ -408,7 +398,7 @@ void Simulation::bond_pass() {
     std::fill(tq + shares.first(t), tq + shares.end(t), Vec3::Zero());
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
     cand.clear();
-    BondLoop loop{bc, bp, bonds_.law, broken, x, q, shares.slot_begin(t), shares.slot_end(t), &cand, slot_bond};
+    BondLoop loop{bc, bp, bonds_.law, broken, x, q, shares.pair_begin(t), shares.pair_end(t), &cand, slot_bond};
     loop.j_end = shares.end(t);
     loop.incoming = shares.incoming(t).data();
     loop.n_incoming = shares.incoming(t).size();
@@ -471,8 +461,7 @@ void Simulation::contact_pass() {
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
   if (T == 1) {
-    // One thread: scatter in ascending contact order — per particle the same sums in the same
-    // order as the threaded gather (bitwise equal), without the per-contact results.
+    // One thread: scatter in ascending contact order.
     for (std::size_t k = 0; k < m; ++k) {
       Contact& c = cs[k];
       const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
@@ -481,41 +470,52 @@ void Simulation::contact_pass() {
       add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
     }
   } else {
-#pragma omp parallel for schedule(static) num_threads(T)
-    for (std::size_t k = 0; k < m; ++k) {
-      Contact& c = cs[k];
-      const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
-      contact_force<Rotation, Friction>(c, kin, dt, rotate, cf[k], cti[k], ctj[k]);
+    // Threads: each owns a range of particles and adds exactly their terms in contact order
+    // (pair_shares.hpp). A contact whose j end is another thread's is computed once, by its i
+    // end's thread, before the barrier (the kernel updates its shear history), into the buffers.
+    PairShares& shares = contact_shares_[static_cast<std::size_t>(T)];
+    if (!shares.current(contacts_version_, T)) {
+      shares.plan(m, p_.size(), T, contacts_version_, [cs](std::size_t k) { return cs[k].i; },
+                  [cs](std::size_t k) { return cs[k].j; });
     }
-    gather_contacts<Rotation>();
-  }
-  fresh_contacts<Rotation, Friction>();
-}
-
-template <bool Rotation>
-void Simulation::gather_contacts() {
-  const std::size_t n = p_.size();
-  const std::uint32_t* const es = contact_end_start_.data();
-  const std::uint32_t* const ce = contact_end_.data();
-  const Vec3* const cf = contact_force_.data();
-  const Vec3* const cti = contact_torque_i_.data();
-  const Vec3* const ctj = contact_torque_j_.data();
-  Vec3* const f = p_.f.data();
-  Vec3* const tq = p_.t.data();
-  const int T = threads_;
-#pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t e = es[i]; e < es[i + 1]; ++e) {
-      const std::uint32_t k = ce[e] >> 1U;
-      if ((ce[e] & 1U) == 0U) {
-        f[i] += cf[k];
-        if constexpr (Rotation) tq[i] += cti[k];
-      } else {
-        f[i] -= cf[k];
-        if constexpr (Rotation) tq[i] += ctj[k];
+    std::uint8_t* const on = contact_on_.data();
+#pragma omp parallel num_threads(T)
+    {
+#ifdef _OPENMP
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      const std::size_t k0 = shares.pair_begin(t), k1 = shares.pair_end(t);
+      const std::uint32_t own_end = shares.end(t);
+      for (std::size_t k = k0; k < k1; ++k) {
+        Contact& c = cs[k];
+        if (c.j < own_end) continue;
+        const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+        on[k] = contact_force<Rotation, Friction>(c, kin, dt, rotate, cf[k], cti[k], ctj[k]) ? 1U : 0U;
+      }
+#pragma omp barrier
+      for (const std::uint32_t k : shares.incoming(t)) {
+        if (on[k] == 0U) continue;
+        f[cs[k].j] -= cf[k];
+        if constexpr (Rotation) tq[cs[k].j] += ctj[k];
+      }
+      for (std::size_t k = k0; k < k1; ++k) {
+        Contact& c = cs[k];
+        if (c.j >= own_end) {
+          if (on[k] == 0U) continue;
+          f[c.i] += cf[k];
+          if constexpr (Rotation) tq[c.i] += cti[k];
+          continue;
+        }
+        const ContactKinematics kin{x[c.i], x[c.j], v[c.i], v[c.j], w[c.i], w[c.j], r[c.i], r[c.j]};
+        Vec3 fi, ti, tj;
+        if (!contact_force<Rotation, Friction>(c, kin, dt, rotate, fi, ti, tj)) continue;
+        add_pair<Rotation>(f, tq, c.i, c.j, fi, ti, tj);
       }
     }
   }
+  fresh_contacts<Rotation, Friction>();
 }
 
 template <bool Rotation, bool Friction>
@@ -732,9 +732,10 @@ std::size_t Simulation::memory_bytes() const {
   std::size_t b = heap_bytes(p_.x, p_.v, p_.q, p_.w, p_.f, p_.t, p_.radius, p_.mass, p_.inv_mass, p_.inertia,
                              p_.inv_inertia, p_.young, p_.bond_strength, p_.friction, p_.alpha);
   b += heap_bytes(bonds_.constants, bonds_.packs, bonds_.broken, bonds_.end_start, bonds_.end_bond, bonds_.end_partner);
-  for (const BondShares& s : bond_shares_) b += s.memory_bytes();
+  for (const PairShares& s : bond_shares_) b += s.memory_bytes();
+  for (const PairShares& s : contact_shares_) b += s.memory_bytes();
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
-                  contact_end_start_, contact_end_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
+                  contact_on_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
   b += live_.memory_bytes() + platens_.memory_bytes() + walls_.memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "dem/bond_loops.hpp"
-#include "dem/bond_shares.hpp"
 #include "dem/bonds.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/live_bonds.hpp"
@@ -245,8 +244,6 @@ class Simulation {
   void process_breaks();
   template <bool Rotation, bool Friction>
   void contact_pass();
-  template <bool Rotation>
-  void gather_contacts();
   template <bool Rotation, bool Friction>
   void fresh_contacts();
   [[nodiscard]] Contact make_contact(std::uint32_t i, std::uint32_t j) const;
@@ -270,7 +267,7 @@ class Simulation {
     return static_cast<std::size_t>(std::max(0, opt_.contacts.partial_movers));
   }
   void partial_update();
-  /// Contact → particle end lists and per-contact buffers for the current contacts_.
+  /// The per-contact buffers for the current contacts_ (and a new version of the list).
   void index_contacts();
   void check_finite();
   void advance();  // the step itself
@@ -302,7 +299,7 @@ class Simulation {
 
   // Breakage
   std::vector<std::vector<std::uint32_t>> break_candidates_;  // per thread, ascending slots of live_
-  std::vector<BondShares> bond_shares_;  // by thread count: how the threads share the bond loop
+  std::vector<PairShares> bond_shares_;  // by thread count: how the threads share the bond loop
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
   double ejected_energy_ = 0.0;  // kinetic energy of the particles stopped outside the domain [J]
@@ -314,7 +311,10 @@ class Simulation {
   // Contacts: Verlet list of unbonded pairs within r₁ + r₂ + skin, sorted by key.
   std::vector<Contact> contacts_, contacts_next_;
   std::vector<Vec3> contact_force_, contact_torque_i_, contact_torque_j_;
-  std::vector<std::uint32_t> contact_end_start_, contact_end_;
+  // The threads' buffers of the contacts computed for another thread (contact_pass), and its shares.
+  std::vector<std::uint8_t> contact_on_;  // 1: touching, its terms are in the buffers
+  std::uint64_t contacts_version_ = 0;
+  std::vector<PairShares> contact_shares_;  // by thread count
   std::vector<Vec3> x_at_build_;
   double skin_ = 0.0;
   double retired_friction_ = 0.0;

@@ -94,18 +94,18 @@ inline Chain wavy_chain(std::uint32_t n, unsigned seed) {
   return c;
 }
 
-/// The bond loop as Simulation::bond_pass splits it over T threads (bond_shares.hpp), the threads
+/// The bond loop as Simulation::bond_pass splits it over T threads (pair_shares.hpp), the threads
 /// run one after another, the last first: each may only add its own particles' terms. The
 /// candidates come out as the threads' lists in thread order.
 inline void scatter_in_shares(const dem::BondSet& set, const dem::LiveBonds& live, const dem::Particles& p, int T,
                               std::vector<dem::Vec3>& f, std::vector<dem::Vec3>& t,
                               std::vector<std::uint32_t>& candidates, dem::BondIsa isa) {
-  dem::BondShares shares;
-  shares.plan(live, p.size(), T);
+  dem::PairShares shares;
+  live.share(shares, p.size(), T);
   std::vector<std::vector<std::uint32_t>> cand(static_cast<std::size_t>(T));
   for (int k = T - 1; k >= 0; --k) {
     dem::BondLoop loop{set.constants.data(), live.packs(), set.law, live.broken(), p.x.data(), p.q.data(),
-                       shares.slot_begin(k), shares.slot_end(k), &cand[static_cast<std::size_t>(k)], live.bonds()};
+                       shares.pair_begin(k), shares.pair_end(k), &cand[static_cast<std::size_t>(k)], live.bonds()};
     loop.j_end = shares.end(k);
     loop.incoming = shares.incoming(k).data();
     loop.n_incoming = shares.incoming(k).size();

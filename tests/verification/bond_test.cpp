@@ -403,7 +403,7 @@ TEST_CASE("SIMD block: each lane equals the scalar bond kernel, and large rotati
 }
 
 TEST_CASE("bond scatter: T threads' shares add bitwise the one-thread sums, each only into its own particles") {
-  // What makes 1 and T threads bitwise equal (Simulation::bond_pass, bond_shares.hpp): every
+  // What makes 1 and T threads bitwise equal (Simulation::bond_pass, pair_shares.hpp): every
   // particle must receive the same terms in the same order, whichever thread owns it. 40 particles
   // in a chain with skips and five long bonds that cross every thread boundary; a bond rotated by
   // 10° (a flagged lane, the scalar kernel), bonds past their strength (break candidates, not
@@ -463,17 +463,17 @@ TEST_CASE("bond scatter: T threads' shares add bitwise the one-thread sums, each
     CHECK(!candidates.empty());  // (25, 26) at least
     for (const int T : {2, 3, 5, 7}) {
       CAPTURE(T);
-      rdea::dem::BondShares shares;
-      shares.plan(live, n, T);
+      rdea::dem::PairShares shares;
+      live.share(shares, n, T);
       // The shares: particle ranges that cover all, own slots that cover all, incoming slots
       // whose j end (only) is the thread's.
       CHECK(shares.first(0) == 0);
       CHECK(shares.end(T - 1) == n);
-      CHECK(shares.slot_begin(0) == 0);
-      CHECK(shares.slot_end(T - 1) == live.size());
+      CHECK(shares.pair_begin(0) == 0);
+      CHECK(shares.pair_end(T - 1) == live.size());
       std::size_t crossing = 0;
       for (int k = 0; k < T; ++k) {
-        if (k > 0) CHECK(shares.slot_begin(k) == shares.slot_end(k - 1));
+        if (k > 0) CHECK(shares.pair_begin(k) == shares.pair_end(k - 1));
         for (const std::uint32_t s : shares.incoming(k)) {
           const auto& c = bonds.constants[live.bond(s)];
           CHECK(c.i < shares.first(k));

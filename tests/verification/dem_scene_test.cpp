@@ -87,24 +87,30 @@ TEST_CASE("damping: viscous damping decays the energy as exp(-ν t) — local da
   SUBCASE("undamped reference") { CHECK(energy_ratio({}, 5) == doctest::Approx(1.0).epsilon(1e-3)); }
 }
 
-TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1 and 2 threads") {
+TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1, 2 and 3 threads") {
+  // The threads share the bonds and the contacts by particles (pair_shares.hpp); 3 threads on
+  // this 2-core machine just take turns.
   const auto packing = small_packing();
   auto one = ucs_scene(packing, 1);
   auto two = ucs_scene(packing, 2);
-  // Run both well into failure (bonds breaking, contacts active).
+  auto three = ucs_scene(packing, 3);
+  // Run them well into failure (bonds breaking, contacts active).
   while (one.bonds().n_broken < one.bonds().size() / 20 && one.platens().strain() < 0.05) {
     one.run(200);
     two.run(200);
+    three.run(200);
   }
   REQUIRE(one.bonds().n_broken > 0);
-  CHECK(one.bonds().n_broken == two.bonds().n_broken);
   CHECK(one.active_contacts() > 0);
   const auto& a = one.particles();
-  const auto& b = two.particles();
-  CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
-  CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
-  CHECK(one.platens().stress() == two.platens().stress());
+  for (const auto* other : {&two, &three}) {
+    CHECK(one.bonds().n_broken == other->bonds().n_broken);
+    const auto& b = other->particles();
+    CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
+    CHECK(one.platens().stress() == other->platens().stress());
+  }
 }
 
 TEST_CASE("neighbour lists: updating only a few fast particles' pairs gives bitwise the state of full rebuilds") {

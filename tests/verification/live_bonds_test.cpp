@@ -131,7 +131,7 @@ TEST_CASE("live bonds: loops over compacted slots give bitwise the results over 
     CHECK(mapped == c_all);
     CHECK(std::memcmp(f_all.data(), f_live.data(), n * sizeof(Vec3)) == 0);
     CHECK(std::memcmp(t_all.data(), t_live.data(), n * sizeof(Vec3)) == 0);
-    // Threads: each its own particles' terms over the compacted slots (bond_shares.hpp).
+    // Threads: each its own particles' terms over the compacted slots (pair_shares.hpp).
     for (const int T : {2, 3}) {
       CAPTURE(T);
       auto f = f0, t = t0;
