@@ -46,16 +46,6 @@ class PhaseClock {
   std::chrono::steady_clock::time_point start_;
 };
 
-// [begin, end) of the share of n items that thread t of T takes: contiguous blocks in thread
-// order, so per-thread lists concatenated in thread order are in item order.
-inline std::pair<std::size_t, std::size_t> block(std::size_t n, int t, int T) {
-  const std::size_t per = n / static_cast<std::size_t>(T);
-  const std::size_t extra = n % static_cast<std::size_t>(T);
-  const auto tt = static_cast<std::size_t>(t);
-  const std::size_t begin = tt * per + std::min(tt, extra);
-  return {begin, begin + per + (tt < extra ? 1 : 0)};
-}
-
 // Adds a pair interaction to its two particles: force f_i on i and −f_i on j, torques t_i, t_j.
 template <bool Rotation>
 inline void add_pair(Vec3* f, Vec3* tq, std::uint32_t i, std::uint32_t j, const Vec3& fi, const Vec3& ti,
