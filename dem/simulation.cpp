@@ -46,6 +46,15 @@ class PhaseClock {
   std::chrono::steady_clock::time_point start_;
 };
 
+// This thread's number in the enclosing parallel region (0 without OpenMP).
+inline int thread_num() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+
 // Adds a pair interaction to its two particles: force f_i on i and −f_i on j, torques t_i, t_j.
 template <bool Rotation>
 inline void add_pair(Vec3* f, Vec3* tq, std::uint32_t i, std::uint32_t j, const Vec3& fi, const Vec3& ti,
@@ -379,11 +388,7 @@ void Simulation::bond_pass() {
   live_.share(shares, p_.size(), T);
 #pragma omp parallel num_threads(T)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num();
-#else
-    const int t = 0;
-#endif
+    const int t = thread_num();
     std::fill(f + shares.first(t), f + shares.end(t), Vec3::Zero());
     std::fill(tq + shares.first(t), tq + shares.end(t), Vec3::Zero());
     std::vector<std::uint32_t>& cand = break_candidates_[static_cast<std::size_t>(t)];
@@ -471,11 +476,7 @@ void Simulation::contact_pass() {
     std::uint8_t* const on = contact_on_.data();
 #pragma omp parallel num_threads(T)
     {
-#ifdef _OPENMP
-      const int t = omp_get_thread_num();
-#else
-      const int t = 0;
-#endif
+      const int t = thread_num();
       const std::size_t k0 = shares.pair_begin(t), k1 = shares.pair_end(t);
       const std::uint32_t own_end = shares.end(t);
       for (std::size_t k = k0; k < k1; ++k) {

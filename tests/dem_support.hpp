@@ -65,12 +65,13 @@ struct BondTheory {
 };
 
 /// n particles of radius ≈ 0.75 mm (± 20 %) in a wavy chain along x, each bonded to the next and
-/// every third to the one after that, then displaced and rotated at random far below breaking.
+/// every third to the one after that (and the `extra` pairs), then displaced and rotated at random
+/// far below breaking.
 struct Chain {
   dem::Particles p;
   dem::BondSet bonds;
 };
-inline Chain wavy_chain(std::uint32_t n, unsigned seed) {
+inline Chain wavy_chain(std::uint32_t n, unsigned seed, const std::vector<std::array<std::uint32_t, 2>>& extra = {}) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double r = 0.75e-3;
@@ -85,6 +86,7 @@ inline Chain wavy_chain(std::uint32_t n, unsigned seed) {
     pairs.push_back({k, k + 1});
     if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
   }
+  pairs.insert(pairs.end(), extra.begin(), extra.end());
   Chain c{spheres(x, radii), {}};
   c.bonds = dem::make_bonds(c.p, pairs, {});
   for (std::size_t k = 0; k < c.p.size(); ++k) {

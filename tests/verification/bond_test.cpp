@@ -411,26 +411,11 @@ TEST_CASE("bond scatter: T threads' shares add bitwise the one-thread sums, each
   // values, ±0 among them. The threads run one after another, the last first.
   const double r = 0.75e-3;
   const std::uint32_t n = 40;
+  Chain chain = wavy_chain(n, 6, {{0, 39}, {3, 30}, {5, 22}, {11, 37}, {20, 35}});
+  auto& p = chain.p;
+  rdea::dem::BondSet& bonds = chain.bonds;
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Vec3> x;
-  std::vector<double> radii;
-  std::vector<std::array<std::uint32_t, 2>> pairs;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    x.emplace_back(2.0 * r * k, 0.3 * r * (k % 2), 0.0);
-    radii.push_back(r * (1.0 + 0.2 * u(rng)));
-  }
-  for (std::uint32_t k = 0; k + 1 < n; ++k) {
-    pairs.push_back({k, k + 1});
-    if (k % 3 == 0 && k + 2 < n) pairs.push_back({k, k + 2});
-  }
-  for (const auto& b : {std::array<std::uint32_t, 2>{0, 39}, {3, 30}, {5, 22}, {11, 37}, {20, 35}}) pairs.push_back(b);
-  auto p = spheres(x, radii);
-  rdea::dem::BondSet bonds = rdea::dem::make_bonds(p, pairs, {});
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    p.x[k] += 1e-7 * Vec3(u(rng), u(rng), u(rng));
-    p.q[k] = rdea::dem::quaternion_from_rotation_vector(2e-4 * Vec3(u(rng), u(rng), u(rng))) * p.q[k];
-  }
   p.q[4] = rdea::dem::quaternion_from_rotation_vector(Vec3(0, 0.1745, 0)) * p.q[4];
   const BondTheory th(2.0 * r, r);
   for (std::size_t k = 26; k < p.size(); ++k) p.x[k].x() += 2.0 * th.fn_max / bonds.constants[0].kn;  // (25, 26) ... break
