@@ -101,11 +101,11 @@ template <std::size_t W, auto kernel>
 template <std::size_t W, auto block_kernel, auto kernel>
 [[gnu::always_inline]] inline void blocked_loop(const BondLoop& l, Vec3* f, Vec3* t) {
   static_assert(kBondPack % W == 0, "a block lies inside one pack");
-  BondBlock<W> o;
+  BondBlock<W> in;
   // The incoming slots' j terms, a block each time the slots enter a new one.
   for (std::size_t n = 0; n < l.n_incoming;) {
     const std::size_t k0 = l.incoming[n] - l.incoming[n] % W;
-    block_kernel(l, k0, o);
+    block_kernel(l, k0, in);
     const BondPack& P = l.packs[k0 / kBondPack];
     const std::size_t o0 = k0 % kBondPack;
     for (; n < l.n_incoming && l.incoming[n] < k0 + W; ++n) {
@@ -113,14 +113,21 @@ template <std::size_t W, auto block_kernel, auto kernel>
       if (l.broken[s] != 0U) continue;
       const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
       Vec3 fi, tI, tJ;
-      if (!lane_terms<W, kernel>(l, o, w, s, i, j, fi, tI, tJ)) continue;
+      if (!lane_terms<W, kernel>(l, in, w, s, i, j, fi, tI, tJ)) continue;
       f[j] -= fi;
       t[j] += tJ;
     }
   }
   const bool all_j = l.j_end == ~std::uint32_t{0};  // one thread: every j end is ours
-  for (std::size_t k0 = l.begin - l.begin % W; k0 < l.end; k0 += W) {
-    block_kernel(l, k0, o);
+  BondBlock<W> pipe[2];
+  const std::size_t first = l.begin - l.begin % W;
+  if (first < l.end) block_kernel(l, first, pipe[0]);
+  std::size_t cur = 0;
+  for (std::size_t k0 = first; k0 < l.end; k0 += W, cur ^= 1U) {
+    // The next block's kernel before this block's scatter: its square root and division can run
+    // while this block's terms are added (they do not depend on them); the same work and order.
+    if (k0 + W < l.end) block_kernel(l, k0 + W, pipe[cur ^ 1U]);
+    const BondBlock<W>& o = pipe[cur];
     const BondPack& P = l.packs[k0 / kBondPack];
     const std::size_t o0 = k0 % kBondPack;
     const std::size_t lo = l.begin > k0 ? l.begin - k0 : 0;  // a range starts inside a block
