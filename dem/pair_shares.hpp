@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <ranges>
 #include <vector>
 
 namespace rdea::dem {
@@ -56,10 +55,13 @@ void PairShares::plan(std::size_t m, std::size_t n, int T, std::uint64_t key, En
   // A thread's own pairs: those whose i end is its (the pairs are sorted by i).
   pair_.assign(tt + 1, m);
   pair_[0] = 0;
-  for (std::size_t t = 1; t < tt; ++t) {  // the first pair with i ≥ particle_[t]
-    const auto pairs = std::views::iota(pair_[t - 1], m);
-    const auto it = std::ranges::partition_point(pairs, [&](std::size_t k) { return end_i(k) < particle_[t]; });
-    pair_[t] = pair_[t - 1] + static_cast<std::size_t>(it - pairs.begin());
+  for (std::size_t t = 1; t < tt; ++t) {
+    std::size_t lo = pair_[t - 1], hi = m;  // the first pair with i ≥ particle_[t]
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (end_i(mid) < particle_[t]) lo = mid + 1; else hi = mid;
+    }
+    pair_[t] = lo;
   }
   incoming_.resize(tt);
   for (auto& in : incoming_) in.clear();
