@@ -11,7 +11,7 @@ set -euo pipefail
 pairs=$1 a=$2 b=$3 col=${4:-10}
 scene=${AB_SCENE:---particles 31400}
 # shellcheck disable=SC2086  # the scene is a list of options
-row() { "$1" $scene --threads 1 --steps 100 --reps 3 2>&1 | grep "| intact | 1 |" | awk -F'|' -v c="$col" '{print $7, $c}'; }
+row() { "$1" $scene --phases intact --threads 1 --steps 100 --reps 3 2>&1 | grep "| intact | 1 |" | awk -F'|' -v c="$col" '{print $7, $c}'; }
 for _ in $(seq "$pairs"); do echo "$(row "$a") $(row "$b")"; done | /usr/bin/python3 -c "
 import statistics as st, sys
 r = [list(map(float, l.split())) for l in sys.stdin if l.strip()]

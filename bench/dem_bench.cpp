@@ -2,10 +2,11 @@
 // starts, with 1 and 2 threads. Prints a markdown table (docs/accuracy-cost.md).
 // Run: build/release/bench/rdea_dem_bench [--particles 5000,31400] [--threads 1,2] [--steps 200] [--reps 5]
 //        [--damping viscous|local|none] [--damping-coefficient 0.01 (viscous, 1/s) | 0.05 (local)]
-//        [--geo FILE.geo [--geo-scale 1e-3]] [--esys]
+//        [--geo FILE.geo [--geo-scale 1e-3]] [--esys] [--phases intact,failing]
 // --geo times a GenGeo/ESyS packing (coordinates × geo-scale: 1e-3 for ESyS' mm) instead of the
 // generated ones; --esys takes ESyS-Particle's conventions for the side-by-side comparison
-// (../shared/peers/esys: rest length r1 + r2, tan phi 1, local damping 0.01).
+// (../shared/peers/esys: rest length r1 + r2, tan phi 1, local damping 0.01). --phases intact
+// skips the failing sample (its loading to 5 % broken bonds takes longer than the timing).
 
 #include <algorithm>
 #include <chrono>
@@ -109,6 +110,7 @@ int main(int argc, char** argv) {
   std::string geo;
   double geo_scale = 1e-3;
   bool esys = false;
+  bool intact = true, failing = true;
   for (int a = 1; a < argc; a += 2) {
     const std::string key = argv[a];
     if (key == "--esys") {
@@ -129,6 +131,15 @@ int main(int argc, char** argv) {
     else if (key == "--damping-coefficient") coefficient = std::atof(argv[a + 1]);
     else if (key == "--geo") geo = argv[a + 1];
     else if (key == "--geo-scale") geo_scale = std::atof(argv[a + 1]);
+    else if (key == "--phases") {
+      const std::string p = argv[a + 1];
+      intact = p.find("intact") != std::string::npos;
+      failing = p.find("failing") != std::string::npos;
+      if (!intact && !failing) {
+        std::fprintf(stderr, "--phases takes intact, failing or intact,failing\n");
+        return 2;
+      }
+    }
     else {
       std::fprintf(stderr, "unknown option %s\n", key.c_str());
       return 2;
@@ -163,12 +174,12 @@ int main(int argc, char** argv) {
     }
     rdea::dem::reorder_for_locality(packing);
     for (long threads : thread_counts) {
-      {
+      if (intact) {
         Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads), damping, esys);
         sim.run(50);  // warm-up: first forces, first neighbour list
         row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
-      {
+      if (failing) {
         // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
         // near the peak of a UCS test; contacts are active and bonds keep breaking.
         Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping, esys);
