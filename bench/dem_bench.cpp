@@ -133,10 +133,10 @@ int main(int argc, char** argv) {
     else if (key == "--geo-scale") geo_scale = std::atof(argv[a + 1]);
     else if (key == "--phases") {
       const std::string p = argv[a + 1];
-      intact = p.find("intact") != std::string::npos;
-      failing = p.find("failing") != std::string::npos;
+      intact = p == "intact" || p == "intact,failing" || p == "failing,intact";
+      failing = p == "failing" || p == "intact,failing" || p == "failing,intact";
       if (!intact && !failing) {
-        std::fprintf(stderr, "--phases takes intact, failing or intact,failing\n");
+        std::fprintf(stderr, "--phases takes intact, failing or intact,failing (got '%s')\n", p.c_str());
         return 2;
       }
     }
