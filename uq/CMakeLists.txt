@@ -11,7 +11,9 @@ rdea_add_library(uq
   SOURCES
     diagnostics.cpp params.cpp stream.cpp model.cpp distribution.cpp field.cpp registry.cpp register_components.cpp
     study.cpp journal.cpp checksum.cpp series_store.cpp results.cpp runner.cpp progress.cpp hdf5_file.cpp reference_docs.cpp sweep.cpp convergence.cpp mpi_executor.cpp estimate.cpp
-    calibration.cpp calibration_run.cpp multifidelity.cpp multifidelity_run.cpp
+    calibration.cpp calibration_run.cpp multifidelity.cpp multifidelity_run.cpp display_units.cpp driver.cpp
+    drivers/tables.cpp drivers/estimate_report.cpp drivers/plain_driver.cpp drivers/sweep_driver.cpp
+    drivers/multifidelity_driver.cpp drivers/calibration_driver.cpp
     distributions/normal_distribution.cpp distributions/uniform_distribution.cpp
     distributions/lognormal_distribution.cpp
     statistics/descriptive.cpp statistics/moments_statistic.cpp statistics/percentiles_statistic.cpp

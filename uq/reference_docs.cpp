@@ -2,11 +2,8 @@
 
 #include <sstream>
 
-#include "uq/calibration.hpp"
-#include "uq/convergence.hpp"
-#include "uq/multifidelity.hpp"
+#include "uq/driver.hpp"
 #include "uq/study.hpp"
-#include "uq/sweep.hpp"
 
 namespace rdea::uq {
 
@@ -75,7 +72,7 @@ std::string describe_component(const ComponentInfo& info) {
   return out.str();
 }
 
-std::string describe_study_sections() {
+std::string describe_study_sections(const Registry& registry) {
   std::ostringstream out;
   out << "study file (top level)\n";
   text_table(out, study_decl());
@@ -87,28 +84,12 @@ std::string describe_study_sections() {
   text_table(out, field_decl());
   out << "\n/field_correlations/N\n";
   text_table(out, field_correlation_decl());
-  out << "\n/convergence\n";
-  text_table(out, convergence_decl());
-  out << "\n/convergence/targets/N\n";
-  text_table(out, convergence_target_decl());
-  out << "\n/sweep\n";
-  text_table(out, sweep_decl());
-  out << "\n/multifidelity\n";
-  text_table(out, multifidelity_decl());
-  out << "\n/multifidelity/levels/N\n";
-  text_table(out, multifidelity_level_decl());
-  out << "\n/multifidelity/target\n";
-  text_table(out, multifidelity_target_decl());
-  out << "\n/calibration\n";
-  text_table(out, calibration_decl());
-  out << "\n/calibration/parameters/N\n";
-  text_table(out, calibration_parameter_decl());
-  out << "\n/calibration/targets/N\n";
-  text_table(out, calibration_target_decl());
-  out << "\n/calibration/method\n";
-  text_table(out, calibration_method_decl());
-  out << "\n/calibration/uncertainty\n";
-  text_table(out, calibration_uncertainty_decl());
+  for (const auto& driver : registry.drivers()) {
+    for (const SectionDoc& section : driver->sections()) {
+      out << "\n" << section.pointer << "\n";
+      text_table(out, *section.decl);
+    }
+  }
   return out.str();
 }
 
@@ -131,28 +112,13 @@ std::string study_reference_markdown(const Registry& registry) {
   markdown_table(out, field_decl());
   out << "## `/field_correlations/N`\n\n";
   markdown_table(out, field_correlation_decl());
-  out << "## `/convergence`\n\n";
-  markdown_table(out, convergence_decl());
-  out << "## `/convergence/targets/N`\n\n";
-  markdown_table(out, convergence_target_decl());
-  out << "## `/sweep`\n\n";
-  markdown_table(out, sweep_decl());
-  out << "## `/multifidelity`\n\nMulti-fidelity Monte Carlo (docs/theory.md \"Multi-fidelity Monte Carlo\").\n\n";
-  markdown_table(out, multifidelity_decl());
-  out << "## `/multifidelity/levels/N`\n\n";
-  markdown_table(out, multifidelity_level_decl());
-  out << "## `/multifidelity/target`\n\n";
-  markdown_table(out, multifidelity_target_decl());
-  out << "## `/calibration`\n\nRun by `rdea calibrate` (docs/calibration.md).\n\n";
-  markdown_table(out, calibration_decl());
-  out << "## `/calibration/parameters/N`\n\n";
-  markdown_table(out, calibration_parameter_decl());
-  out << "## `/calibration/targets/N`\n\n";
-  markdown_table(out, calibration_target_decl());
-  out << "## `/calibration/method`\n\n";
-  markdown_table(out, calibration_method_decl());
-  out << "## `/calibration/uncertainty`\n\n";
-  markdown_table(out, calibration_uncertainty_decl());
+  for (const auto& driver : registry.drivers()) {
+    for (const SectionDoc& section : driver->sections()) {
+      out << "## `" << section.pointer << "`\n\n";
+      if (!section.intro.empty()) out << section.intro << "\n\n";
+      markdown_table(out, *section.decl);
+    }
+  }
   for (const Kind kind : {Kind::model, Kind::sampler, Kind::statistic, Kind::distribution, Kind::field_generator,
                           Kind::kernel}) {
     out << "## " << kind_name(kind) << "s\n\n";

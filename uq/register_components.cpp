@@ -1,4 +1,8 @@
 #include "uq/distributions/lognormal_distribution.hpp"
+#include "uq/drivers/calibration_driver.hpp"
+#include "uq/drivers/multifidelity_driver.hpp"
+#include "uq/drivers/plain_driver.hpp"
+#include "uq/drivers/sweep_driver.hpp"
 #include "uq/distributions/normal_distribution.hpp"
 #include "uq/distributions/uniform_distribution.hpp"
 #include "uq/gsl_errors.hpp"
@@ -15,6 +19,12 @@ namespace rdea::uq {
 
 void register_components(Registry& registry) {
   gsl_errors_return_codes();  // before any GSL call: errors come back as codes, never abort()
+  // Study kinds, each after the kinds it runs studies of (registry.hpp, add_driver).
+  registry.add_driver(std::make_shared<PlainDriver>());
+  registry.add_driver(std::make_shared<ConvergenceDriver>());
+  registry.add_driver(std::make_shared<SweepDriver>());
+  registry.add_driver(std::make_shared<MultifidelityDriver>());
+  registry.add_driver(std::make_shared<CalibrationDriver>());
   registry.add_distribution(NormalDistribution::info(), [](const BuildContext& c) {
     return std::make_unique<NormalDistribution>(c.params.at("mean").get<double>(),
                                                 c.params.at("std").get<double>());

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "uq/driver.hpp"
+
 namespace rdea::uq {
 
 using nlohmann::json;
@@ -58,6 +60,22 @@ void Registry::add_kernel(ComponentInfo info, Factory<CorrelationKernel> make) {
   check_new(Kind::kernel, info);
   const std::string name = info.name;
   kernels_.emplace(name, Entry<CorrelationKernel>{std::move(info), std::move(make)});
+}
+
+void Registry::add_driver(std::shared_ptr<const StudyDriver> driver) {
+  for (const auto& d : drivers_) {
+    if (d->kind() == driver->kind()) {
+      throw std::logic_error("study kind '" + std::string(driver->kind()) + "' registered twice");
+    }
+  }
+  drivers_.push_back(std::move(driver));
+}
+
+const StudyDriver& Registry::driver_for(const nlohmann::json& resolved) const {
+  for (auto it = drivers_.rbegin(); it != drivers_.rend(); ++it) {
+    if ((*it)->claims(resolved)) return **it;
+  }
+  throw std::logic_error("no study driver claims this study (is the plain driver registered?)");
 }
 
 namespace {

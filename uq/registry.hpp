@@ -35,6 +35,7 @@ struct ComponentInfo {
 };
 
 class Registry;
+class StudyDriver;
 
 /// What a factory receives: its resolved parameters (defaults filled in) and the study around it.
 struct BuildContext {
@@ -61,6 +62,13 @@ class Registry {
   void add_distribution(ComponentInfo info, Factory<Distribution> make);
   void add_field_generator(ComponentInfo info, Factory<FieldGenerator> make);
   void add_kernel(ComponentInfo info, Factory<CorrelationKernel> make);
+  /// A study kind's driver (uq/driver.hpp). Drivers resolve their sections in the order they are
+  /// added, and a study is run by the last one added that claims it: each kind runs studies of
+  /// the kinds before it (sweep points may converge, calibrations evaluate plain studies).
+  void add_driver(std::shared_ptr<const StudyDriver> driver);
+  [[nodiscard]] const std::vector<std::shared_ptr<const StudyDriver>>& drivers() const { return drivers_; }
+  /// The driver that runs a resolved study (the plain driver claims every study).
+  [[nodiscard]] const StudyDriver& driver_for(const nlohmann::json& resolved) const;
 
   /// The entry named `name` of kind `kind`, or nullptr.
   [[nodiscard]] const ComponentInfo* find(Kind kind, const std::string& name) const;
@@ -104,6 +112,7 @@ class Registry {
   Table<Distribution> distributions_;
   Table<FieldGenerator> field_generators_;
   Table<CorrelationKernel> kernels_;
+  std::vector<std::shared_ptr<const StudyDriver>> drivers_;
 };
 
 /// Registers the components of uq itself: distributions and the base statistics.

@@ -1,9 +1,6 @@
 #include "uq/study.hpp"
 
-#include "uq/convergence.hpp"
-#include "uq/calibration.hpp"
-#include "uq/multifidelity.hpp"
-#include "uq/sweep.hpp"
+#include "uq/driver.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -463,32 +460,6 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
     resolved["execution"] = execution_decl().resolve(resolved["execution"], "/execution", context,
                                                      diagnostics, {});
   }
-  if (resolved.contains("convergence") && !resolved["convergence"].is_null()) {
-    json c = convergence_decl().resolve(resolved["convergence"], "/convergence", context, diagnostics, {});
-    if (c.contains("targets")) {
-      for (std::size_t i = 0; i < c["targets"].size(); ++i) {
-        c["targets"][i] = convergence_target_decl().resolve(c["targets"][i], pointer_append("/convergence/targets", i),
-                                                           context, diagnostics, {});
-      }
-    }
-    resolved["convergence"] = c;
-  } else {
-    resolved.erase("convergence");
-  }
-  if (resolved.contains("sweep") && !resolved["sweep"].is_null()) {
-    resolved["sweep"] = sweep_decl().resolve(resolved["sweep"], "/sweep", context, diagnostics, {});
-    // A sweep that sets the count per point would silently win over --samples (the point's value
-    // is applied after the override): say so instead of running another number of samples.
-    const json& swept = resolved["sweep"];
-    if (overrides.samples && swept.is_object() && swept.contains("parameters") && swept["parameters"].is_object() &&
-        swept["parameters"].contains("/sampler/samples")) {
-      diagnostics.error(pointer_append("/sweep/parameters", "/sampler/samples"),
-                        "--samples given, but the sweep sets /sampler/samples per design point; edit that list "
-                        "instead (or run without --samples)");
-    }
-  } else {
-    resolved.erase("sweep");
-  }
   if (resolved.contains("name") && resolved["name"].is_string()) {
     // The name is the default output directory out/NAME: it must stay inside out/ (sweep points and
     // calibration evaluations are NAME/point_K, so '/' between parts is allowed).
@@ -515,17 +486,8 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
     }
     resolved["output"] = output;
   }
-  if (diagnostics.empty()) check_sweep(resolved, diagnostics);
-  if (resolved.contains("multifidelity") && !resolved["multifidelity"].is_null()) {
-    resolve_multifidelity(resolved, diagnostics);
-  } else {
-    resolved.erase("multifidelity");
-  }
-  if (resolved.contains("calibration") && !resolved["calibration"].is_null()) {
-    resolve_calibration(resolved, registry, context, diagnostics);
-  } else {
-    resolved.erase("calibration");
-  }
+  // The study kinds' sections (/convergence, /sweep, /multifidelity, /calibration): each driver resolves its own.
+  for (const auto& driver : registry.drivers()) driver->resolve(resolved, registry, context, overrides, diagnostics);
   return resolved;
 }
 
@@ -538,6 +500,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   study.resolved = resolved;
   study.model_as_written = document.is_object() && document.contains("model") ? document["model"] : json::object();
   study.registry = &registry;
+  study.overrides = overrides;
   study.name = resolved["name"].get<std::string>();
   study.seed = resolved["seed"].get<std::uint64_t>();
   ResolveContext context;
@@ -627,20 +590,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
       study.statistics.push_back(registry.make_statistic(resolved["statistics"][i], path, context));
     });
   }
-  if (study.model && resolved.contains("convergence")) {  // targets must be scalar outputs
-    const auto outputs = study.model->scalar_names();
-    for (std::size_t i = 0; i < resolved["convergence"]["targets"].size(); ++i) {
-      const json& target = resolved["convergence"]["targets"][i];
-      for (const char* key : {"output", "control"}) {
-        if (!target.contains(key) || target[key].is_null()) continue;
-        const std::string name = target[key].get<std::string>();
-        if (std::find(outputs.begin(), outputs.end(), name) == outputs.end()) {
-          diagnostics.error(pointer_append(pointer_append("/convergence/targets", i), key),
-                            "no scalar output named '" + name + "'" + did_you_mean(name, outputs) + "; outputs: " + join(outputs));
-        }
-      }
-    }
-  }
+  for (const auto& driver : registry.drivers()) driver->check_built(study, diagnostics);
   if (study.model) {  // statistics relating variables must name outputs or parameters that exist
     std::vector<std::string> known = study.model->scalar_names();
     known.insert(known.end(), study.parameter_names.begin(), study.parameter_names.end());

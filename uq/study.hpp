@@ -49,6 +49,9 @@ struct Study {
   /// The registry the study was built with: --resume resolves the journal's study with it again,
   /// so a key a newer rdea added (at its default) does not make the same study look different.
   const Registry* registry = nullptr;
+  /// The command-line values it was built with: a driver expanding the study (sweep points,
+  /// multi-fidelity levels) applies them to each part.
+  StudyOverrides overrides;
   std::string name;
   std::uint64_t seed = 0;
   std::vector<std::string> parameter_names;  ///< uncertain scalar inputs, in file order

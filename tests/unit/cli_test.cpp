@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "apps/display_units.hpp"
+#include "uq/display_units.hpp"
 #include "uq/hdf5_file.hpp"
 #include "tests/support.hpp"
 #include "uq/journal.hpp"
@@ -198,7 +198,7 @@ TEST_CASE("cli: run --estimate predicts, keeps the estimate, and the next run co
 }
 
 TEST_CASE("tables print stresses in MPa, moduli in GPa and forces in kN (summary.json keeps SI)") {
-  using rdea::app::display_unit;
+  using rdea::uq::display_unit;
   CHECK(display_unit("Pa", 1.0183e7).unit == "MPa");
   CHECK(display_unit("Pa", 1.0183e7).scale == 1e6);
   CHECK(display_unit("Pa", 1.7318e9).unit == "GPa");

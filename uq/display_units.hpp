@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace rdea::app {
+namespace rdea::uq {
 
 struct DisplayUnit {
   std::string unit;    ///< the printed unit (e.g. "MPa")
@@ -17,4 +17,4 @@ struct DisplayUnit {
 /// [1, 1000); any other unit, a zero or a non-finite magnitude as it is.
 DisplayUnit display_unit(const std::string& unit, double magnitude);
 
-}  // namespace rdea::app
+}  // namespace rdea::uq

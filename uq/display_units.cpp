@@ -1,10 +1,10 @@
-#include "apps/display_units.hpp"
+#include "uq/display_units.hpp"
 
 #include <array>
 #include <cmath>
 #include <utility>
 
-namespace rdea::app {
+namespace rdea::uq {
 
 DisplayUnit display_unit(const std::string& unit, double magnitude) {
   if (!(magnitude > 0.0) || !std::isfinite(magnitude)) return {unit, 1.0};
@@ -22,4 +22,4 @@ DisplayUnit display_unit(const std::string& unit, double magnitude) {
   return {prefixes->back().first + unit, prefixes->back().second};
 }
 
-}  // namespace rdea::app
+}  // namespace rdea::uq

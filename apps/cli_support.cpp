@@ -1,0 +1,79 @@
+#include "apps/cli_support.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+
+namespace rdea::app {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+static_assert(std::atomic<bool>::is_always_lock_free, "the interrupt handler needs a lock-free flag");
+
+extern "C" void on_interrupt(int) {
+  // Only async-signal-safe calls here: a lock-free exchange and write(2). A paper-size sample runs
+  // for minutes, so say at once what the first Ctrl-C does.
+  static constexpr char kMessage[] =
+      "\nrdea: stopping after the samples in flight (every finished sample is kept; --resume continues); "
+      "Ctrl-C again to stop now\n";
+  if (!g_stop.exchange(true)) {
+    [[maybe_unused]] const ssize_t written = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+  }
+}
+
+/// First Ctrl-C: say so, finish the samples in flight, write the results, exit 130. A second one
+/// kills (SA_RESETHAND restores the default action); nothing finished is lost either way.
+void install_interrupt_handler() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+}  // namespace
+
+uq::RunOptions interactive_options(const CliArgs& args) {
+  install_interrupt_handler();
+  uq::RunOptions options;
+  options.resume = args.resume;
+  options.retry_failed = args.retry_failed;
+  options.stop = &g_stop;
+  const std::string& p = args.progress;
+  options.progress = p == "bar"     ? uq::ProgressMode::bar
+                     : p == "lines" ? uq::ProgressMode::lines
+                     : p == "none"  ? uq::ProgressMode::none
+                                    : uq::ProgressMode::automatic;
+  return options;
+}
+
+int report_input_error(const uq::InputError& e, const std::string& source) {
+  std::fprintf(stderr, "rdea: %s: %zu problem%s:\n", source.c_str(), e.issues().size(),
+               e.issues().size() == 1 ? "" : "s");
+  for (const auto& issue : e.issues()) {
+    std::fprintf(stderr, "  %s: %s\n", issue.path.empty() ? "/" : issue.path.c_str(), issue.message.c_str());
+  }
+  return 2;
+}
+
+void write_figures(const std::filesystem::path& dir, std::string_view script_name) {
+  const std::filesystem::path script = std::filesystem::path(RDEA_SOURCE_DIR) / "scripts" / script_name;
+  const char* python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (!std::filesystem::exists(script)) {
+    std::fprintf(stderr, "rdea: warning: no figures: %s not found\n", script.c_str());
+    return;
+  }
+  const std::string command = std::string(python) + " '" + script.string() + "' '" + dir.string() + "'";
+  if (std::system(command.c_str()) != 0) {
+    std::fprintf(stderr, "rdea: warning: figures were not written (install python3-matplotlib python3-h5py, "
+                         "then run: %s)\n", command.c_str());
+  }
+}
+
+}  // namespace rdea::app
