@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <set>
 
-#include "uq/calibration_run.hpp"
 
 namespace rdea::uq {
 
@@ -285,11 +284,6 @@ double FreeParameter::value(double z) const {
 double FreeParameter::scaled(double x) const {
   if (log) return (std::log(x) - std::log(lower)) / (std::log(upper) - std::log(lower));
   return (x - lower) / (upper - lower);
-}
-
-CalibrationResult run_calibration(const Study& study, const Registry& registry, const CalibrationOptions& options) {
-  CalibrationRun run(study, registry, options);
-  return run.execute();
 }
 
 }  // namespace rdea::uq

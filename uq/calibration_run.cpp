@@ -589,4 +589,9 @@ CalibrationResult CalibrationRun::execute() {
   return result;
 }
 
+CalibrationResult run_calibration(const Study& study, const Registry& registry, const CalibrationOptions& options) {
+  CalibrationRun run(study, registry, options);
+  return run.execute();
+}
+
 }  // namespace rdea::uq

@@ -2,7 +2,6 @@
 
 #include <cstdio>
 
-#include "uq/study.hpp"
 
 namespace rdea::uq {
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "uq/journal.hpp"
+#include "uq/parallelism.hpp"
 #include "uq/progress.hpp"
 #include "uq/study.hpp"
 
@@ -73,29 +74,6 @@ void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fiel
 /// (into `fields`, their report into `report`). Throws for a non-finite parameter value.
 SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
                          FieldReport& report, unsigned threads);
-
-/// Peak resident memory of this process so far [MiB].
-double peak_rss_mb();
-
-/// Cores this process may run on (its CPU affinity mask; at least 1).
-unsigned available_cores();
-
-/// How a study's samples share the cores: `samples_at_once` workers, each sample given
-/// threads_per_sample(remaining) threads. Automatic (execution.threads 0): as many samples side by
-/// side as there are cores and samples — on a small machine that beats splitting one sample over
-/// threads (docs/accuracy-cost.md) — and cores left idle (fewer samples than cores) go to the
-/// samples of a model that splits_samples().
-struct Parallelism {
-  unsigned cores = 1;
-  std::size_t samples_at_once = 1;
-  bool automatic = false;
-  bool model_splits = false;
-  /// Threads for a sample started when `remaining` samples (it included) are still to start.
-  [[nodiscard]] unsigned threads_per_sample(std::size_t remaining) const;
-  /// One line: what was chosen and why.
-  [[nodiscard]] std::string describe(std::size_t samples) const;
-};
-Parallelism choose_parallelism(const Study& study, std::size_t pending, unsigned cores);
 
 /// Prepares the sampler and fields of a study for evaluate_sample(); returns the fields' set-up report.
 nlohmann::json prepare_study(Study& study);
