@@ -68,24 +68,6 @@ json journal_header(const Study& study) {
   return header;
 }
 
-std::string describe_differences(const json& before, const json& now) {
-  std::string text;
-  std::size_t shown = 0;
-  for (const auto& op : json::diff(before, now)) {
-    if (shown++ == 10) {
-      text += "\n  ...";
-      break;
-    }
-    const std::string path = op["path"].get<std::string>();
-    text += "\n  " + path + ": " + (before.contains(json::json_pointer(path))
-                                        ? describe_value(before[json::json_pointer(path)])
-                                        : std::string("(absent)")) +
-            " -> " + (now.contains(json::json_pointer(path)) ? describe_value(now[json::json_pointer(path)])
-                                                              : std::string("(absent)"));
-  }
-  return text;
-}
-
 std::vector<const Statistic*> statistic_views(const Study& study) {
   std::vector<const Statistic*> views;
   for (const auto& s : study.statistics) views.push_back(s.get());
@@ -204,290 +186,311 @@ json prepare_study(Study& study) {
   return field_setup;
 }
 
-json study_identity(const json& resolved) {
-  json identity = resolved;
-  identity.erase("execution");
-  identity.erase("output");
-  if (identity.contains("sampler") && identity["sampler"].is_object()) identity["sampler"].erase("samples");
-  return identity;
+namespace {
+
+/// Which pending samples the workers may take: all of them, or with /convergence one batch at a
+/// time, so every check sees exactly the samples below its boundary, whatever the threads.
+class BatchGate {
+ public:
+  BatchGate(const Study& study, const std::vector<std::size_t>& pending)
+      : settings_(convergence_settings(study.resolved)), n_(study.sampler->size()), pending_(pending) {
+    if (settings_.enabled()) boundary_ = std::min(n_, std::max(settings_.min_samples, settings_.batch));
+    limit_ = pending_below(boundary_);
+  }
+  [[nodiscard]] bool enabled() const { return settings_.enabled(); }
+  /// Workers take pending samples k < limit().
+  [[nodiscard]] std::size_t limit() const { return limit_; }
+  [[nodiscard]] bool converged() const { return converged_; }
+  /// Once `evaluated` == limit(), every sample below the boundary is in: checks the targets and
+  /// opens the next batch; true when the study stops here (targets met or budget spent).
+  bool check(const Study& study, const std::vector<SampleRecord>& records, std::size_t evaluated) {
+    json entry = check_convergence(settings_, study.model->scalar_names(), records, boundary_);
+    const bool met = entry["met"].get<bool>();
+    trace_.push_back(std::move(entry));
+    if (met || boundary_ >= n_) {
+      converged_ = met;
+      limit_ = evaluated;  // take nothing more
+      return true;
+    }
+    boundary_ = std::min(n_, boundary_ + settings_.batch);
+    limit_ = pending_below(boundary_);
+    return false;
+  }
+  [[nodiscard]] json summary() const {
+    return {{"converged", converged_}, {"samples_used", boundary_}, {"budget", n_}, {"trace", trace_}};
+  }
+
+ private:
+  [[nodiscard]] std::size_t pending_below(std::size_t b) const {
+    return static_cast<std::size_t>(std::lower_bound(pending_.begin(), pending_.end(), b) - pending_.begin());
+  }
+
+  ConvergenceSettings settings_;
+  std::size_t n_;
+  const std::vector<std::size_t>& pending_;
+  std::size_t boundary_ = n_;
+  std::size_t limit_ = 0;
+  bool converged_ = false;
+  json trace_ = json::array();
+};
+
+/// One run of a study: the records, the journal and series store, the worker threads that pull
+/// pending samples, and the calling thread that shows progress, applies the batch gate and
+/// writes checkpoints. run_study is its execute().
+class StudyRun {
+ public:
+  StudyRun(Study& study, const RunOptions& options)
+      : study_(study), options_(options), dir_(study.output.dir), n_(study.sampler->size()) {}
+  RunResult execute();
+
+ private:
+  void open_records(std::optional<JournalContents> previous);
+  void list_pending();
+  void worker(std::size_t slot);
+  /// Runs one sample, its retries under failure_policy 'retry' journaled; `started` counts the attempts.
+  void attempt_sample(SampleRecord& record, std::size_t slot, FieldValues& fields, unsigned threads, unsigned& started);
+  void record_finished(SampleRecord record, unsigned started);
+  void supervise();
+  void write_checkpoint(std::unique_lock<std::mutex>& guard);
+  StudyResults final_results();
+  RunResult result(json summary) const;
+  [[nodiscard]] bool stop_requested() const { return abort_.load() || (options_.stop != nullptr && options_.stop->load()); }
+
+  Study& study_;
+  const RunOptions& options_;
+  const fs::path dir_;
+  const std::size_t n_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::vector<SampleRecord> records_;
+  json field_setup_;
+  std::optional<Journal> journal_;
+  std::optional<SeriesStore> series_store_;
+  std::vector<std::size_t> pending_;
+  std::size_t finished_ = 0, failed_ = 0, evaluated_ = 0;
+  std::size_t next_ = 0;  // the next pending sample to take
+  std::optional<BatchGate> gate_;
+  Parallelism parallel_;
+  unsigned attempts_ = 1;
+  std::vector<SampleProgress> boards_;  // one per worker: what its sample says about itself
+  std::size_t n_threads_ = 1;
+  std::string parallel_text_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::exception_ptr fatal_;
+  std::atomic<bool> abort_{false}, aborted_by_policy_{false};
+};
+
+void StudyRun::open_records(std::optional<JournalContents> previous) {
+  records_.resize(n_);
+  for (std::size_t i = 0; i < n_; ++i) records_[i].index = i;
+  const fs::path journal_path = dir_ / "journal.jsonl";
+  if (previous) {
+    for (std::size_t i = 0; i < std::min(n_, previous->records.size()); ++i) records_[i] = std::move(previous->records[i]);
+    journal_.emplace(Journal::reopen(journal_path, previous->valid_bytes, study_.output.fsync_always));
+  } else {
+    journal_.emplace(Journal::create(journal_path, journal_header(study_), study_.output.fsync_always));
+  }
+  open_series_store(dir_ / "series.bin", records_, series_store_);
 }
 
-RunResult run_study(Study& study, const RunOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
-  const fs::path dir = study.output.dir;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output directory '" + dir.string() + "': " + ec.message());
-  DirectoryLock lock(dir);
-
-  const fs::path journal_path = dir / "journal.jsonl";
-  const std::size_t n = study.sampler->size();
-  std::vector<SampleRecord> records(n);
-  for (std::size_t i = 0; i < n; ++i) records[i].index = i;
-
-  // Everything that can reject the study happens before the journal is created, so a study that
-  // cannot start leaves the directory as it was.
-  std::optional<JournalContents> previous;
-  if (fs::exists(journal_path)) {
-    if (!options.resume) {
-      throw OutputDirError("'" + dir.string() + "' already holds a study (journal.jsonl); pass --resume "
-                           "to continue it, or choose another --out");
-    }
-    previous = Journal::read(journal_path);
-    for (const auto& [line, index] : previous->damaged) {
-      std::fprintf(stderr, "rdea: line %zu of '%s' does not match its checksum (changed on disk) and is not used; "
-                           "sample %s runs again unless an earlier line recorded it\n",
-                   line, journal_path.c_str(), index == SIZE_MAX ? "(unreadable)" : std::to_string(index).c_str());
-    }
-    json old_study = previous->header.at("study");
-    if (study.registry != nullptr) {
-      // Resolved again by this version: keys added since, at their defaults, are then the same.
-      Diagnostics again;
-      json resolved = resolve_study(old_study, *study.registry, {}, again);
-      if (again.empty()) old_study = std::move(resolved);
-    }
-    const json before = study_identity(old_study);
-    const json now = study_identity(study.resolved);
-    if (before != now) {
-      throw OutputDirError("cannot resume: the study differs from the one in '" + dir.string() + "':" +
-                           describe_differences(before, now));
-    }
-    const auto& old_sampler = previous->header["study"]["sampler"];
-    if (old_sampler.contains("samples") && old_sampler["samples"].get<std::size_t>() != n &&
-        !study.sampler->extensible()) {
-      throw OutputDirError("cannot resume with " + std::to_string(n) + " samples: sampler '" +
-                           old_sampler["type"].get<std::string>() + "' places samples by their count (" +
-                           old_sampler["samples"].dump() + " before), so they would all change");
-    }
-    if (old_sampler.contains("samples") && old_sampler["samples"].get<std::size_t>() != n && study.fields.stratified()) {
-      throw OutputDirError("cannot resume with " + std::to_string(n) + " samples: a field with \"germ\": \"lhs\" " +
-                           "stratifies its normals by the sample count (" + old_sampler["samples"].dump() +
-                           " before), so every realization would change");
-    }
-    // Fewer samples than the journal has finished would drop finished work from results.h5 without
-    // a word (`--resume --samples 10` on 50 done, or a plain --resume after an extension).
-    std::size_t beyond = 0, highest = 0;
-    for (const auto& r : previous->records) {
-      if (r.index >= n && r.status != SampleStatus::pending) {
-        ++beyond;
-        highest = std::max(highest, r.index + 1);
-      }
-    }
-    if (beyond > 0) {
-      throw OutputDirError("cannot resume with " + std::to_string(n) + " samples: the journal in '" + dir.string() +
-                           "' holds " + std::to_string(beyond) + " finished samples beyond them (up to sample " +
-                           std::to_string(highest) + "); resume with --samples " + std::to_string(highest) +
-                           " or more to keep them, or choose another --out");
-    }
-  } else if (fs::exists(dir / "results.h5")) {
-    throw OutputDirError("'" + dir.string() + "' already holds results.h5 but no journal; choose another --out");
-  }
-
-  const json field_setup = prepare_study(study);
-
-  std::optional<Journal> journal;
-  if (previous) {
-    for (std::size_t i = 0; i < std::min(n, previous->records.size()); ++i) records[i] = std::move(previous->records[i]);
-    journal.emplace(Journal::reopen(journal_path, previous->valid_bytes, study.output.fsync_always));
-  } else {
-    journal.emplace(Journal::create(journal_path, journal_header(study), study.output.fsync_always));
-  }
-  std::optional<SeriesStore> series_store;
-  open_series_store(dir / "series.bin", records, series_store);
-
-  std::vector<std::size_t> pending;
-  std::size_t finished = 0, failed = 0;
-  for (auto& r : records) {
-    if (options.retry_failed && r.status == SampleStatus::failed) {
+void StudyRun::list_pending() {
+  for (auto& r : records_) {
+    if (options_.retry_failed && r.status == SampleStatus::failed) {
       r.status = SampleStatus::pending;
       r.error.clear();
     }
     if (r.status == SampleStatus::pending) {
-      if (!options.only || *options.only == r.index) pending.push_back(r.index);
+      if (!options_.only || *options_.only == r.index) pending_.push_back(r.index);
     } else {
-      ++finished;
-      if (r.status == SampleStatus::failed) ++failed;
+      ++finished_;
+      if (r.status == SampleStatus::failed) ++failed_;
     }
   }
+}
 
-  std::mutex mutex;
-  std::condition_variable changed;
-  std::size_t evaluated = 0;
-  std::exception_ptr fatal;
-  std::atomic<bool> abort{false};
-  // Workers take pending samples in index order, up to `limit` of them: all of them normally; with
-  // convergence control one batch at a time, so every check sees exactly the samples below its
-  // boundary, whatever the threads.
-  std::size_t next = 0;
-  const ConvergenceSettings convergence = convergence_settings(study.resolved);
-  std::size_t boundary = n;
-  auto pending_below = [&](std::size_t b) {
-    return static_cast<std::size_t>(std::lower_bound(pending.begin(), pending.end(), b) - pending.begin());
-  };
-  if (convergence.enabled()) boundary = std::min(n, std::max(convergence.min_samples, convergence.batch));
-  std::size_t limit = pending_below(boundary);
-  bool converged = false;
-  json convergence_trace = json::array();
-  const auto stop_requested = [&] { return abort.load() || (options.stop != nullptr && options.stop->load()); };
-
-  const Parallelism parallel = choose_parallelism(study, pending.size(), available_cores());
-  const unsigned attempts = study.execution.failure_policy == FailurePolicy::retry ? 1 + study.execution.retries : 1;
-  std::atomic<bool> aborted_by_policy{false};
-  // One board per worker: what the sample it runs says about itself (SampleProgress).
-  std::vector<SampleProgress> boards(std::max<std::size_t>(1, parallel.samples_at_once));
-  auto worker = [&](std::size_t thread_slot) {
-    FieldValues fields;
-    SampleProgress& board = boards[std::min(thread_slot, boards.size() - 1)];
-    while (true) {
-      std::size_t k = 0;
-      {
-        std::unique_lock guard(mutex);
-        changed.wait(guard, [&] { return stop_requested() || next < limit || next >= pending.size(); });
-        if (stop_requested() || next >= pending.size()) break;
-        k = next++;
-      }
-      const unsigned sample_threads = parallel.threads_per_sample(limit - k);
-      SampleRecord record;
-      record.index = pending[k];
-      unsigned started = 0;
-      try {
-        for (unsigned attempt = 0; attempt < attempts; ++attempt) {
-          if (attempt > 0) {
-            journal->finished(record);  // the failed attempt stays on record
-            record = SampleRecord{};
-            record.index = pending[k];
-          }
-          journal->started(record.index);
-          ++started;
-          if (options.remote) {
-            options.remote(record, thread_slot);
-          } else {
-            board.start(record.index);
-            evaluate_sample(study, record, fields, sample_threads, &board);
-            board.start(record.index);  // finished: nothing more to say
-          }
-          if (record.status == SampleStatus::done) break;
-        }
-        if (!record.series.empty()) {
-          // The curves go to series.bin before the journal line that names them.
-          record.series_at = series_store->append(record.series);
-          record.series = {};
-          if (study.output.fsync_always) series_store->sync();
-        }
-        journal->finished(record);
-      } catch (...) {  // the journal could not be written: nothing more can be recorded safely
-        std::lock_guard guard(mutex);
-        if (!fatal) fatal = std::current_exception();
-        abort = true;
-        changed.notify_all();
-        return;
-      }
-      std::lock_guard guard(mutex);
-      record.evaluations = records[record.index].evaluations + started;
-      const bool sample_failed = record.status == SampleStatus::failed;
-      records[record.index] = std::move(record);
-      ++finished;
-      ++evaluated;
-      if (sample_failed) {
-        ++failed;
-        if (study.execution.failure_policy == FailurePolicy::abort) {
-          aborted_by_policy = true;
-          abort = true;
-        }
-      }
-      changed.notify_all();
+void StudyRun::attempt_sample(SampleRecord& record, std::size_t slot, FieldValues& fields, unsigned threads,
+                              unsigned& started) {
+  const std::size_t index = record.index;
+  SampleProgress& board = boards_[std::min(slot, boards_.size() - 1)];
+  for (unsigned attempt = 0; attempt < attempts_; ++attempt) {
+    if (attempt > 0) {
+      journal_->finished(record);  // the failed attempt stays on record
+      record = SampleRecord{};
+      record.index = index;
     }
-  };
+    journal_->started(record.index);
+    ++started;
+    if (options_.remote) {
+      options_.remote(record, slot);
+    } else {
+      board.start(record.index);
+      evaluate_sample(study_, record, fields, threads, &board);
+      board.start(record.index);  // finished: nothing more to say
+    }
+    if (record.status == SampleStatus::done) break;
+  }
+  if (!record.series.empty()) {
+    // The curves go to series.bin before the journal line that names them.
+    record.series_at = series_store_->append(record.series);
+    record.series = {};
+    if (study_.output.fsync_always) series_store_->sync();
+  }
+  journal_->finished(record);
+}
 
-  const std::size_t n_threads =
-      options.remote ? std::max<std::size_t>(1, std::min(options.remote_workers, pending.size())) : parallel.samples_at_once;
-  const std::string parallel_text = options.remote ? std::to_string(n_threads) + " samples at once on MPI ranks"
-                                                   : parallel.describe(pending.size());
-  if (options.progress != ProgressMode::none && !pending.empty()) std::fprintf(stderr, "rdea: %s\n", parallel_text.c_str());
-  Progress progress(n, finished, options.progress);
+void StudyRun::record_finished(SampleRecord record, unsigned started) {
+  std::lock_guard guard(mutex_);
+  record.evaluations = records_[record.index].evaluations + started;
+  const bool sample_failed = record.status == SampleStatus::failed;
+  records_[record.index] = std::move(record);
+  ++finished_;
+  ++evaluated_;
+  if (sample_failed) {
+    ++failed_;
+    if (study_.execution.failure_policy == FailurePolicy::abort) {
+      aborted_by_policy_ = true;
+      abort_ = true;
+    }
+  }
+  changed_.notify_all();
+}
+
+void StudyRun::worker(std::size_t slot) {
+  FieldValues fields;
+  while (true) {
+    std::size_t k = 0;
+    {
+      std::unique_lock guard(mutex_);
+      changed_.wait(guard, [&] { return stop_requested() || next_ < gate_->limit() || next_ >= pending_.size(); });
+      if (stop_requested() || next_ >= pending_.size()) break;
+      k = next_++;
+    }
+    const unsigned sample_threads = parallel_.threads_per_sample(gate_->limit() - k);
+    SampleRecord record;
+    record.index = pending_[k];
+    unsigned started = 0;
+    try {
+      attempt_sample(record, slot, fields, sample_threads, started);
+    } catch (...) {  // the journal could not be written: nothing more can be recorded safely
+      std::lock_guard guard(mutex_);
+      if (!fatal_) fatal_ = std::current_exception();
+      abort_ = true;
+      changed_.notify_all();
+      return;
+    }
+    record_finished(std::move(record), started);
+  }
+}
+
+void StudyRun::write_checkpoint(std::unique_lock<std::mutex>& guard) {
+  std::vector<SampleRecord> snapshot = records_;
+  guard.unlock();
+  StudyResults checkpoint = make_results(study_, std::move(snapshot));
+  checkpoint.series_store = &*series_store_;
+  write_results_h5(dir_ / "results.h5", checkpoint);
+  guard.lock();
+}
+
+void StudyRun::supervise() {
+  Progress progress(n_, finished_, options_.progress);
   auto last_checkpoint = std::chrono::steady_clock::now();
   {
     std::vector<std::jthread> threads;
-    for (std::size_t t = 0; t < n_threads && !pending.empty(); ++t) threads.emplace_back(worker, t);
-    std::unique_lock guard(mutex);
-    while (evaluated < pending.size() && !stop_requested()) {
-      changed.wait_for(guard, std::chrono::milliseconds(100));
-      progress.update(finished, failed, boards.front().line());
-      if (convergence.enabled() && evaluated == limit) {  // every sample below the boundary is in
-        json entry = check_convergence(convergence, study.model->scalar_names(), records, boundary);
-        const bool met = entry["met"].get<bool>();
-        convergence_trace.push_back(std::move(entry));
-        if (met || boundary >= n) {
-          converged = met;
-          limit = evaluated;  // take nothing more
-          changed.notify_all();
-          break;
-        }
-        boundary = std::min(n, boundary + convergence.batch);
-        limit = pending_below(boundary);
-        changed.notify_all();
+    for (std::size_t t = 0; t < n_threads_ && !pending_.empty(); ++t) threads.emplace_back([this, t] { worker(t); });
+    std::unique_lock guard(mutex_);
+    while (evaluated_ < pending_.size() && !stop_requested()) {
+      changed_.wait_for(guard, std::chrono::milliseconds(100));
+      progress.update(finished_, failed_, boards_.front().line());
+      if (gate_->enabled() && evaluated_ == gate_->limit()) {  // every sample below the boundary is in
+        const bool over = gate_->check(study_, records_, evaluated_);
+        changed_.notify_all();
+        if (over) break;
       }
       const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last_checkpoint).count() >= study.output.checkpoint_s) {
-        std::vector<SampleRecord> snapshot = records;
-        guard.unlock();
-        StudyResults checkpoint = make_results(study, std::move(snapshot));
-        checkpoint.series_store = &*series_store;
-        write_results_h5(dir / "results.h5", checkpoint);
-        guard.lock();
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >= study_.output.checkpoint_s) {
+        write_checkpoint(guard);
         last_checkpoint = now;
       }
     }
-    if (convergence.enabled()) next = pending.size();  // release waiting workers: the study is over
-    changed.notify_all();
+    if (gate_->enabled()) next_ = pending_.size();  // release waiting workers: the study is over
+    changed_.notify_all();
     guard.unlock();
   }  // workers finish their current sample and join here
-  progress.finish(finished, failed);
+  progress.finish(finished_, failed_);
+}
 
-  StudyResults results = make_results(study, records);
-  results.series_store = &*series_store;
-  if (!field_setup.empty()) results.summary["field_setup"] = field_setup;
-  results.summary["failure_policy"] = study.resolved["execution"]["failure_policy"];
-  if (convergence.enabled()) {
-    results.summary["convergence"] = {{"converged", converged}, {"samples_used", boundary}, {"budget", n},
-                                      {"trace", convergence_trace}};
-  }
-  if (aborted_by_policy) results.summary["aborted"] = "failure_policy 'abort': stopped after the first failed sample";
-  results.summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  results.summary["execution"] = {{"parallelism", parallel_text}, {"cores", parallel.cores},
-                                  {"samples_at_once", n_threads}, {"peak_rss_mb", peak_rss_mb()}};
-  if (json compared = compare_with_estimate(dir, evaluated, results.summary["wall_time_s"].get<double>(), peak_rss_mb());
+StudyResults StudyRun::final_results() {
+  StudyResults results = make_results(study_, records_);
+  results.series_store = &*series_store_;
+  json& s = results.summary;
+  if (!field_setup_.empty()) s["field_setup"] = field_setup_;
+  s["failure_policy"] = study_.resolved["execution"]["failure_policy"];
+  if (gate_->enabled()) s["convergence"] = gate_->summary();
+  if (aborted_by_policy_) s["aborted"] = "failure_policy 'abort': stopped after the first failed sample";
+  s["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  s["execution"] = {{"parallelism", parallel_text_}, {"cores", parallel_.cores},
+                    {"samples_at_once", n_threads_}, {"peak_rss_mb", peak_rss_mb()}};
+  if (json compared = compare_with_estimate(dir_, evaluated_, s["wall_time_s"].get<double>(), peak_rss_mb());
       !compared.is_null()) {
-    results.summary["estimate"] = std::move(compared);
+    s["estimate"] = std::move(compared);
   }
-  if (fatal) {
-    // Keep what is known, then report the failure that stopped the study.
-    try {
-      write_results_h5(dir / "results.h5", results);
-    } catch (...) {
-    }
-    std::rethrow_exception(fatal);
-  }
-  series_store->sync();
-  journal->sync();
-  write_results_h5(dir / "results.h5", results);
-  write_summary_json(dir / "summary.json", results.summary);
+  return results;
+}
 
+RunResult StudyRun::result(json summary) const {
   RunResult result;
-  result.dir = dir;
-  result.parallelism = parallel_text;
-  result.n_samples = n;
-  result.n_failed = failed;
-  result.n_done = finished - failed;
-  result.n_pending = n - finished;
-  result.evaluated = evaluated;
-  result.aborted = aborted_by_policy.load();
-  result.converged = converged;
+  result.dir = dir_;
+  result.parallelism = parallel_text_;
+  result.n_samples = n_;
+  result.n_failed = failed_;
+  result.n_done = finished_ - failed_;
+  result.n_pending = n_ - finished_;
+  result.evaluated = evaluated_;
+  result.aborted = aborted_by_policy_.load();
+  result.converged = gate_->converged();
   result.interrupted = result.n_pending > 0 && !result.aborted && !result.converged &&
-                       !(options.only && records[*options.only].status != SampleStatus::pending);
-  result.wall_s = results.summary["wall_time_s"].get<double>();
-  result.summary = std::move(results.summary);
+                       !(options_.only && records_[*options_.only].status != SampleStatus::pending);
+  result.wall_s = summary["wall_time_s"].get<double>();
+  result.summary = std::move(summary);
   return result;
 }
 
+RunResult StudyRun::execute() {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error("cannot create output directory '" + dir_.string() + "': " + ec.message());
+  DirectoryLock lock(dir_);
+  std::optional<JournalContents> previous = check_output_dir(study_, dir_, options_.resume);
+  field_setup_ = prepare_study(study_);
+  open_records(std::move(previous));
+  list_pending();
+  gate_.emplace(study_, pending_);
+  parallel_ = choose_parallelism(study_, pending_.size(), available_cores());
+  attempts_ = study_.execution.failure_policy == FailurePolicy::retry ? 1 + study_.execution.retries : 1;
+  boards_ = std::vector<SampleProgress>(std::max<std::size_t>(1, parallel_.samples_at_once));
+  n_threads_ = options_.remote ? std::max<std::size_t>(1, std::min(options_.remote_workers, pending_.size()))
+                               : parallel_.samples_at_once;
+  parallel_text_ = options_.remote ? std::to_string(n_threads_) + " samples at once on MPI ranks"
+                                   : parallel_.describe(pending_.size());
+  if (options_.progress != ProgressMode::none && !pending_.empty()) std::fprintf(stderr, "rdea: %s\n", parallel_text_.c_str());
+  supervise();
+  StudyResults results = final_results();
+  if (fatal_) {
+    // Keep what is known, then report the failure that stopped the study.
+    try {
+      write_results_h5(dir_ / "results.h5", results);
+    } catch (...) {
+    }
+    std::rethrow_exception(fatal_);
+  }
+  series_store_->sync();
+  journal_->sync();
+  write_results_h5(dir_ / "results.h5", results);
+  write_summary_json(dir_ / "summary.json", results.summary);
+  return result(std::move(results.summary));
+}
+
+}  // namespace
+
+RunResult run_study(Study& study, const RunOptions& options) { return StudyRun(study, options).execute(); }
 }  // namespace rdea::uq

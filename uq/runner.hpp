@@ -14,6 +14,7 @@
 #include "uq/journal.hpp"
 #include "uq/parallelism.hpp"
 #include "uq/progress.hpp"
+#include "uq/resume_check.hpp"
 #include "uq/study.hpp"
 
 namespace rdea::uq {
@@ -55,13 +56,6 @@ struct RunResult {
   nlohmann::json summary;
 };
 
-/// Output directory already holds a study and --resume was not given, or the study to resume
-/// differs from the one given: the CLI maps it to exit code 2 like other bad input.
-class OutputDirError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 RunResult run_study(Study& study, const RunOptions& options);
 
 /// Inputs, fields and model of one sample into `record` (index set); a problem with this sample (a
@@ -77,9 +71,5 @@ SampleInput sample_input(const Study& study, std::size_t index, std::vector<doub
 
 /// Prepares the sampler and fields of a study for evaluate_sample(); returns the fields' set-up report.
 nlohmann::json prepare_study(Study& study);
-
-/// The resolved study without the keys that may change between runs of the same study
-/// (execution, output, sampler sample count): what --resume compares.
-nlohmann::json study_identity(const nlohmann::json& resolved);
 
 }  // namespace rdea::uq
