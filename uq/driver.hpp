@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -54,6 +55,16 @@ struct StudyOutcome {
   RunEnd end = RunEnd::finished;
   bool has_results = true;    ///< something to plot (a study whose samples all failed has none)
   std::size_t pending = 0;    ///< samples left when interrupted or aborted
+
+  /// A run that either finished or was interrupted (resumable), with results to plot if `has_results`.
+  static StudyOutcome of(std::filesystem::path dir, nlohmann::json summary, bool interrupted, bool has_results = true) {
+    StudyOutcome o;
+    o.dir = std::move(dir);
+    o.summary = std::move(summary);
+    o.end = interrupted ? RunEnd::interrupted : RunEnd::finished;
+    o.has_results = has_results;
+    return o;
+  }
 };
 
 class StudyDriver {

@@ -91,12 +91,7 @@ StudyOutcome CalibrationDriver::run(Study& study, const RunOptions& options) con
   copt.progress = options.progress;
   const CalibrationResult result = run_calibration(study, *study.registry, copt);
   print_calibration(result);
-  StudyOutcome o;
-  o.dir = result.dir;
-  o.summary = result.summary;
-  o.end = result.interrupted ? RunEnd::interrupted : RunEnd::finished;
-  o.has_results = result.summary.contains("best");
-  return o;
+  return StudyOutcome::of(result.dir, result.summary, result.interrupted, result.summary.contains("best"));
 }
 
 }  // namespace rdea::uq

@@ -118,14 +118,9 @@ int MultifidelityDriver::estimate(Study& study) const {
 StudyOutcome MultifidelityDriver::run(Study& study, const RunOptions& options) const {
   const Multifidelity mf = expand_multifidelity(study.resolved, *study.registry, study.overrides);
   const MultifidelityResult result = run_multifidelity(mf, *study.registry, options);
-  StudyOutcome o;
-  o.dir = result.dir;
-  o.summary = result.summary;
   // An interrupted run has no estimates to print; the CLI says how to continue.
-  o.end = result.interrupted ? RunEnd::interrupted : RunEnd::finished;
-  o.has_results = !result.interrupted;
   if (!result.interrupted) print_multifidelity(result);
-  return o;
+  return StudyOutcome::of(result.dir, result.summary, result.interrupted, !result.interrupted);
 }
 
 }  // namespace rdea::uq

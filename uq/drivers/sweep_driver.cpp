@@ -138,11 +138,7 @@ StudyOutcome SweepDriver::run(Study& study, const RunOptions& options) const {
   const Sweep sweep = expand_sweep(study.resolved, *study.registry, study.overrides);
   const SweepResult swept = run_sweep(sweep, *study.registry, options);
   print_sweep(swept);
-  StudyOutcome o;
-  o.dir = sweep.dir;
-  o.summary = swept.summary;
-  o.end = swept.interrupted ? RunEnd::interrupted : RunEnd::finished;
-  return o;
+  return StudyOutcome::of(sweep.dir, swept.summary, swept.interrupted);
 }
 
 }  // namespace rdea::uq
