@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
         // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
         // near the peak of a UCS test; contacts are active and bonds keep breaking.
         Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping, esys);
-        while (sim.bonds().n_broken < sim.bonds().size() / 20 && sim.platens().strain() < 0.05) sim.run(50);
+        while (sim.bonds().n_broken < sim.bonds().size() / 20 && sim.boundary<rdea::dem::Platens>().state().strain() < 0.05) sim.run(50);
         row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
       }
     }

@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
   const double t_end = 0.5 * probe.time();
   std::printf("%zu particles, %zu bonds; stability limit %.4g s; first breakage at t = %.4g s (strain %.4f %%); "
               "compared at t = %.4g s\n\n",
-              particles, probe.bonds().size(), critical, probe.time(), 100 * probe.platens().strain(), t_end);
+              particles, probe.bonds().size(), critical, probe.time(), 100 * probe.boundary<Platens>().state().strain(), t_end);
 
   Simulation ref = make();
   auto t0 = std::chrono::steady_clock::now();
@@ -168,12 +168,12 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < s.particles().size(); ++i) e += (s.particles().x[i] - ref.particles().x[i]).squaredNorm();
     return std::sqrt(e / static_cast<double>(s.particles().size())) / r_min;
   };
-  const double stress_ref = ref.platens().stress();
+  const double stress_ref = ref.boundary<Platens>().state().stress();
   const double work = ref.energy().platen_work;
   std::printf("reference (ARKODE Verner 6(5), rtol %.0e): platen stress %.6f MPa, %ld steps, %ld force evaluations, %.1f s; "
               "at rtol %.0e the stress differs by %.2e relative, positions by %.2e r_min\n\n",
               rtol, stress_ref / 1e6, st.steps, st.rhs_evaluations, ref_wall, 100 * rtol,
-              std::abs(loose.platens().stress() - stress_ref) / stress_ref, position_error(loose));
+              std::abs(loose.boundary<Platens>().state().stress() - stress_ref) / stress_ref, position_error(loose));
 
   std::printf("| dt [s] | dt / limit | stress error | order | RMS position error [r_min] | order | energy error [platen work] | order | steps | wall [s] |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
     t0 = std::chrono::steady_clock::now();
     s.run(n);
     const double wall = seconds_since(t0);
-    const double es = std::abs(s.platens().stress() - stress_ref) / stress_ref;
+    const double es = std::abs(s.boundary<Platens>().state().stress() - stress_ref) / stress_ref;
     const double ex = position_error(s);
     const double ee = std::abs(mechanical(s) - mechanical(ref)) / work;
     auto order = [&](double e, double prev) {

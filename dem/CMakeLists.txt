@@ -1,10 +1,11 @@
 # The bonded DEM engine (docs/theory.md "DEM engine") and the dem.ucs model that joins it to uq.
+# The lab tests (models/) are globbed: a new test adds its files there and one registration line
+# in register_components.cpp, nothing here (dem/README.md "Adding a lab test").
+file(GLOB RDEA_DEM_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cpp)
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp simulation.cpp reference_integrator.cpp
+  SOURCES particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp boundary.cpp simulation.cpp reference_integrator.cpp
           packing.cpp locality.cpp vtk.cpp specimen.cpp experiment.cpp platen_loading.cpp break_log.cpp
-          models/ucs_model.cpp models/ucs_recorder.cpp models/specimen_params.cpp models/modulus_fit.cpp models/tension_model.cpp
-          side_walls.cpp triaxial_loading.cpp models/triaxial_recorder.cpp models/triaxial_model.cpp
-          plane_traction.cpp models/brazilian_geometry.cpp models/brazilian_recorder.cpp models/brazilian_model.cpp
+          side_walls.cpp triaxial_loading.cpp plane_traction.cpp ${RDEA_DEM_MODELS}
           register_components.cpp
   DEPS rdea::uq rdea::ode Eigen3::Eigen OpenMP::OpenMP_CXX)
 # The force loops call std::sqrt; without errno (never read here) it is one instruction.
@@ -17,7 +18,7 @@ target_compile_options(rdea_dem PRIVATE -fno-math-errno -ffp-contract=fast)
 set_property(SOURCE integration_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 set_property(SOURCE integration_avx512.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
 # The numeric kernels carry no fuzz coverage (cmake/Warnings.cmake, rdea_no_fuzz_coverage).
-rdea_no_fuzz_coverage(particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp simulation.cpp
+rdea_no_fuzz_coverage(particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp boundary.cpp simulation.cpp
                       reference_integrator.cpp packing.cpp locality.cpp side_walls.cpp plane_traction.cpp
-                      triaxial_loading.cpp platen_loading.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
+                      triaxial_loading.cpp platen_loading.cpp models/lab_test.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
                       models/triaxial_recorder.cpp models/brazilian_recorder.cpp models/modulus_fit.cpp)

@@ -59,10 +59,11 @@ void run_test(Simulation& sim, LoadingProtocol& protocol, Recorder& recorder, st
 
 double checked_energy_residual(const Simulation& sim, double max_residual) {
   const EnergyReport energy = sim.energy();
-  const double residual = std::abs(energy.residual) / std::max(energy.platen_work, 1e-300);
+  // Σ |work| over the boundaries: a pulling platen's work is negative, a servo wall's either sign.
+  const double residual = std::abs(energy.residual) / std::max(energy.boundary_work_magnitude, 1e-300);
   if (!(residual <= max_residual)) {
     throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
-                           " of the platen work (max_energy_residual " + std::to_string(max_residual) +
+                           " of the boundaries' work (max_energy_residual " + std::to_string(max_residual) +
                            "): the time step is probably too large");
   }
   return residual;

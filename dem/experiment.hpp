@@ -37,8 +37,9 @@ class Recorder {
 void run_test(Simulation& sim, LoadingProtocol& protocol, Recorder& recorder, std::uint64_t max_steps,
               const std::string& goal, uq::SampleProgress* progress = nullptr);
 
-/// |energy balance residual| / platen work at the end of a test; above `max_residual` a
-/// NumericalFailure (the time step is probably too large).
+/// The energy check every test ends with: |energy balance residual| / Σ |work of the boundaries|
+/// (EnergyReport::boundary_work_magnitude); above `max_residual` a NumericalFailure (the time
+/// step is probably too large).
 double checked_energy_residual(const Simulation& sim, double max_residual);
 
 }  // namespace rdea::dem

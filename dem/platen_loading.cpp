@@ -13,7 +13,7 @@ PlatenLoading::PlatenLoading(Simulation& sim, const PlatenLoadingSpec& spec, dou
   const Particles& P = sim.particles();
   double young_sum = 0.0;
   for (double e : P.young) young_sum += e;
-  transit_ = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(P.size()) / density);
+  transit_ = sim.boundary<Platens>().state().height0 / std::sqrt(young_sum / static_cast<double>(P.size()) / density);
   const double erf = spec.elastic_rate_factor;
   const double per_transit = erf * std::abs(spec.strain_rate) * transit_;  // the realization's own fastest rate
   if (per_transit > spec.max_strain_per_transit) {
@@ -33,11 +33,11 @@ PlatenLoading::PlatenLoading(Simulation& sim, const PlatenLoadingSpec& spec, dou
                  ? std::clamp(spec.calibration_per_transit / strain_per_transit_, 1.0, spec.rate_factor)
                  : 1.0;
   base_rate_ = spec.strain_rate * speedup_;
-  sim.set_strain_rate(base_rate_, spec.ramp_time / speedup_);
+  sim.boundary<Platens>().set_rate(base_rate_, spec.ramp_time / speedup_);
   // A calibration run loads its elastic phase at the faster of its own rate and the
   // realization's elastic rate, so it is never more dynamic than either.
   elastic_factor_ = std::max(1.0, erf / speedup_);
-  if (elastic_factor_ > 1.0) sim.set_strain_rate(elastic_factor_ * base_rate_);
+  if (elastic_factor_ > 1.0) sim.boundary<Platens>().set_rate(elastic_factor_ * base_rate_);
 }
 
 void PlatenLoading::after_step(Simulation& sim) {
@@ -48,7 +48,7 @@ void PlatenLoading::after_step(Simulation& sim) {
   if (slow_from_ < 0.0 && sim.bonds().n_broken > 0) slow_from_ = sim.time();
   if (slow_from_ >= 0.0) {
     const double left = std::max(0.0, 1.0 - (sim.time() - slow_from_) / transit_);
-    sim.set_strain_rate(base_rate_ * (1.0 + (elastic_factor_ - 1.0) * left));
+    sim.boundary<Platens>().set_rate(base_rate_ * (1.0 + (elastic_factor_ - 1.0) * left));
   }
 }
 

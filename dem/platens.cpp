@@ -1,31 +1,14 @@
 #include "dem/platens.hpp"
 
 #include <cmath>
-#include <limits>
-#include <numbers>
 #include <stdexcept>
+
+#include "dem/simulation.hpp"  // EnergyReport
 
 namespace rdea::dem {
 
-Box surface_extent(const Particles& p) {
-  Box b{Vec3::Constant(std::numeric_limits<double>::infinity()), Vec3::Constant(-std::numeric_limits<double>::infinity())};
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    b.lo = b.lo.cwiseMin(p.x[i] - Vec3::Constant(p.radius[i]));
-    b.hi = b.hi.cwiseMax(p.x[i] + Vec3::Constant(p.radius[i]));
-  }
-  return b;
-}
-
-std::vector<double> wall_stiffness(const Particles& p, double radius_multiplier) {
-  std::vector<double> k(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double R = radius_multiplier * p.radius[i];
-    k[i] = p.young[i] * std::numbers::pi * R * R / p.radius[i];
-  }
-  return k;
-}
-
-Platens::Platens(const Particles& p, const PlatenOptions& options, double radius_multiplier) : opt_(options) {
+Platens::Platens(const Particles& p, const PlatenOptions& options, double radius_multiplier)
+    : ClosingPair(p, radius_multiplier), opt_(options) {
   if (!std::isfinite(opt_.strain_rate) || opt_.strain_rate == 0.0) {
     throw std::invalid_argument("platen strain rate must be finite and non-zero (negative: the platens move apart)");
   }
@@ -36,7 +19,7 @@ Platens::Platens(const Particles& p, const PlatenOptions& options, double radius
   s_.z_top = hi.z();
   s_.height0 = hi.z() - lo.z();
   s_.area = (hi.x() - lo.x()) * (hi.y() - lo.y());
-  k_ = wall_stiffness(p, radius_multiplier);
+  set_rate(opt_.strain_rate, opt_.ramp_time);
   if (opt_.glue_band > 0.0) {
     is_glued_.assign(n, 0);
     const double x_mid = 0.5 * (lo.x() + hi.x());
@@ -57,23 +40,10 @@ Platens::Platens(const Particles& p, const PlatenOptions& options, double radius
   }
 }
 
-double Platens::travel(double t) const {
-  // The integral of speed(): quadratic during the ramp, linear after it.
-  const double v = 0.5 * opt_.strain_rate * s_.height0;
-  const double ramp = opt_.ramp_time;
-  if (ramp > 0.0 && t < ramp) return v * t * t / (2.0 * ramp);
-  return v * (t - 0.5 * ramp);
-}
-
-void Platens::move(double t_mid, double dt) {
-  fb_old_ = s_.force_bottom;
-  ft_old_ = s_.force_top;
-  zb_old_ = s_.z_bottom;
-  zt_old_ = s_.z_top;
-  const double v = speed(t_mid);
-  s_.z_bottom += v * dt;
-  s_.z_top -= v * dt;
-  travel_since_list_ += std::abs(v) * dt;  // the Verlet criterion's margin: either way
+void Platens::set_rate(double strain_rate, double ramp_time) {
+  opt_.strain_rate = strain_rate;
+  opt_.ramp_time = ramp_time;
+  ramp_ = {0.5 * strain_rate * s_.height0, ramp_time};
 }
 
 void Platens::apply(Particles& p) {
@@ -134,20 +104,17 @@ void Platens::list_near(const Particles& p, double skin) {
   }
 }
 
-void Platens::list_near_both(std::uint32_t i) {
+void Platens::list_mover(std::uint32_t i) {
   if (!is_glued_.empty() && is_glued_[i] != 0U) return;
   for (auto* near : {&near_bottom_, &near_top_}) {
     if (std::find(near->begin(), near->end(), i) == near->end()) near->push_back(i);
   }
 }
 
-double Platens::max_stiffness() const {
-  double k_max = 0.0;
-  for (double k : k_) k_max = std::max(k_max, k);
-  return k_max;
-}
+void Platens::report_work(EnergyReport& e) const { e.platen_work += work_; }
 
 std::size_t Platens::memory_bytes() const {
+  // k_ with the rest (RigidBoundary::memory_bytes is that one term).
   return (near_bottom_.capacity() + near_top_.capacity() + glued_bottom_.capacity() + glued_top_.capacity()) *
              sizeof(std::uint32_t) +
          (k_.capacity() + rest_bottom_.capacity() + rest_top_.capacity()) * sizeof(double) + is_glued_.capacity();

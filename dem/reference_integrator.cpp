@@ -4,11 +4,13 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <utility>
 
 namespace rdea::dem {
 
 ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions& options) : sim_(sim) {
-  const SceneOptions& o = sim.opt_;
+  const SceneOptions& o = sim.options();
   if (o.damping.type != DampingType::none && o.damping.coefficient != 0.0) {
     throw std::invalid_argument("reference integration: damping is not supported (its work is integrated per step)");
   }
@@ -17,37 +19,27 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
         "reference integration: frictional contacts are not supported (their shear force is built up step by step); "
         "disable friction or contacts");
   }
-  if (o.side_walls) {
-    throw std::invalid_argument(
-        "reference integration: side walls are not supported (a servo sets their speed step by step)");
+  for (std::size_t k = 0; k < sim.boundary_count(); ++k) {
+    const std::string refusal = sim.boundary_at(k).reference_refusal();
+    if (!refusal.empty()) throw std::invalid_argument("reference integration: " + refusal);
   }
   if (!(options.relative > 0.0)) throw std::invalid_argument("reference integration: relative tolerance must be > 0");
-  sim.finish_kick();  // the state at the end of the last Verlet step
-  Particles& p = sim.p_;
+  Particles& p = sim.particles();  // the state at the end of the last Verlet step
   const std::size_t n = p.size();
   per_ = o.rotation ? 13 : 6;
   work_index_ = n * per_;
-  if (o.platens.enabled) {
-    const double s = sim.platens_.travel(sim.time_);
-    zb0_ = sim.platens_.state().z_bottom - s;
-    zt0_ = sim.platens_.state().z_top + s;
-    travel_at_build_ = s - sim.platens_.travel_since_list();
-  }
-  if (!sim.started_) {
-    // As the production step: the initial state's forces and energy, before any time passes.
-    sim.initial_pass_ = true;
-    sim.compute_forces();
-    sim.initial_pass_ = false;
-    sim.initial_energy_ = sim.stored_and_kinetic();
-    sim.started_ = true;
-  }
+  for (std::size_t k = 0; k < sim.boundary_count(); ++k) sim.boundary_at(k).reference_begin(sim.time());
+  sim.start();  // as the production step: the initial state's forces and energy
 
-  std::vector<double> y(work_index_ + 1), absolute(work_index_ + 1);
+  // One work component per boundary (at least one, so that a scene without boundaries has the
+  // same error norm as one with platens).
+  const std::size_t works = std::max<std::size_t>(1, sim.boundary_count());
+  std::vector<double> y(work_index_ + works, 0.0), absolute(work_index_ + works);
   const double r_min = *std::min_element(p.radius.begin(), p.radius.end());
-  const double tau = std::isfinite(sim.critical_dt_) ? 0.5 * sim.critical_dt_ : 1.0;
+  const double tau = std::isfinite(sim.critical_time_step()) ? 0.5 * sim.critical_time_step() : 1.0;
   double k_max = 0.0;
-  for (const BondConstants& b : sim.bonds_.constants) k_max = std::max(k_max, b.kn);
-  if (o.platens.enabled) k_max = std::max(k_max, sim.platens_.max_stiffness());
+  for (const BondConstants& b : sim.bonds().constants) k_max = std::max(k_max, b.kn);
+  for (std::size_t k = 0; k < sim.boundary_count(); ++k) k_max = std::max(k_max, sim.boundary_at(k).max_stiffness());
   const double rel = options.relative;
   for (std::size_t i = 0; i < n; ++i) {
     double* s = y.data() + i * per_;
@@ -70,8 +62,10 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
       }
     }
   }
-  y[work_index_] = sim.platens_.work();
-  absolute[work_index_] = rel * std::max(k_max * r_min * r_min, std::numeric_limits<double>::min());
+  for (std::size_t k = 0; k < sim.boundary_count(); ++k) y[work_index_ + k] = sim.boundary_at(k).work();
+  for (std::size_t k = 0; k < works; ++k) {
+    absolute[work_index_ + k] = rel * std::max(k_max * r_min * r_min, std::numeric_limits<double>::min());
+  }
 
   ode::ExplicitOptions eo;
   eo.table = options.table;
@@ -79,13 +73,13 @@ ReferenceIntegrator::ReferenceIntegrator(Simulation& sim, const ReferenceOptions
   eo.tolerances.absolute_each = std::move(absolute);
   eo.max_steps = options.max_steps;
   erk_ = std::make_unique<ode::ExplicitRungeKutta>(
-      [this](double t, std::span<const double> s, std::span<double> ds) { derivative(t, s, ds); }, sim.time_, y, eo);
+      [this](double t, std::span<const double> s, std::span<double> ds) { derivative(t, s, ds); }, sim.time(), y, eo);
 }
 
 ReferenceIntegrator::~ReferenceIntegrator() = default;
 
 void ReferenceIntegrator::load(std::span<const double> y, double t) {
-  Particles& p = sim_.p_;
+  Particles& p = sim_.particles();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double* s = y.data() + i * per_;
@@ -98,28 +92,18 @@ void ReferenceIntegrator::load(std::span<const double> y, double t) {
       p.w[i] = Vec3(s[10], s[11], s[12]);
     }
   }
-  if (sim_.opt_.platens.enabled) {
-    // The production step's midpoint speed integrates the same travel exactly except over the
-    // step that contains the end of the ramp.
-    const double s = sim_.platens_.travel(t);
-    sim_.platens_.place(zb0_, zt0_, s, std::abs(s - travel_at_build_));
-  }
-  sim_.time_ = t;
+  for (std::size_t k = 0; k < sim_.boundary_count(); ++k) sim_.boundary_at(k).place(t);
+  sim_.set_time(t);
 }
 
 void ReferenceIntegrator::derivative(double t, std::span<const double> y, std::span<double> dy) {
   load(y, t);
-  const std::uint64_t rebuilds = sim_.rebuilds_;
-  sim_.smooth_only_ = true;
-  try {
-    sim_.compute_forces();
-  } catch (...) {
-    sim_.smooth_only_ = false;
-    throw;
+  const std::uint64_t rebuilds = sim_.neighbour_rebuilds();
+  sim_.compute_smooth_forces();
+  if (sim_.neighbour_rebuilds() != rebuilds) {
+    for (std::size_t k = 0; k < sim_.boundary_count(); ++k) sim_.boundary_at(k).relisted(t);
   }
-  sim_.smooth_only_ = false;
-  if (sim_.rebuilds_ != rebuilds) travel_at_build_ = sim_.opt_.platens.enabled ? sim_.platens_.travel(t) : 0.0;
-  const Particles& p = sim_.p_;
+  const Particles& p = std::as_const(sim_).particles();
   const std::size_t n = p.size();
   for (std::size_t i = 0; i < n; ++i) {
     const double* s = y.data() + i * per_;
@@ -141,29 +125,24 @@ void ReferenceIntegrator::derivative(double t, std::span<const double> y, std::s
       for (int c = 0; c < 3; ++c) d[10 + c] = alpha[c];
     }
   }
-  double power = 0.0;
-  if (sim_.opt_.platens.enabled) {
-    power = (sim_.platens_.state().force_bottom + sim_.platens_.state().force_top) * sim_.platens_.speed(t);
-  }
-  dy[work_index_] = power;
+  dy[work_index_] = 0.0;  // a scene without boundaries keeps one work component
+  for (std::size_t k = 0; k < sim_.boundary_count(); ++k) dy[work_index_ + k] = sim_.boundary_at(k).power(t);
 }
 
 void ReferenceIntegrator::advance(double t) {
-  if (t < sim_.time_) {
+  if (t < sim_.time()) {
     std::ostringstream m;
-    m << "reference integration: cannot go back from t = " << sim_.time_ << " s to " << t << " s";
+    m << "reference integration: cannot go back from t = " << sim_.time() << " s to " << t << " s";
     throw std::invalid_argument(m.str());
   }
   const auto y = erk_->advance(t);
   // The scene at the reference state: positions, forces, platens, energy bookkeeping.
   load(y, t);
-  sim_.smooth_only_ = true;
-  sim_.compute_forces();
-  sim_.smooth_only_ = false;
-  sim_.platens_.set_work(y[work_index_]);
+  sim_.compute_smooth_forces();
+  for (std::size_t k = 0; k < sim_.boundary_count(); ++k) sim_.boundary_at(k).set_work(y[work_index_ + k]);
   drift_ = 0.0;
   if (per_ == 13) {
-    for (std::size_t i = 0; i < sim_.p_.size(); ++i) {
+    for (std::size_t i = 0; i < work_index_ / per_; ++i) {
       const double* s = y.data() + i * per_;
       drift_ = std::max(drift_, std::abs(std::sqrt(s[6] * s[6] + s[7] * s[7] + s[8] * s[8] + s[9] * s[9]) - 1.0));
     }

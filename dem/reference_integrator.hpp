@@ -45,9 +45,7 @@ class ReferenceIntegrator {
 
   Simulation& sim_;
   std::size_t per_ = 0;         // state components per particle: 6, or 13 with rotation
-  std::size_t work_index_ = 0;  // index of the platen work W in the state
-  double zb0_ = 0.0, zt0_ = 0.0;
-  double travel_at_build_ = 0.0;
+  std::size_t work_index_ = 0;  // index of the first boundary's work W in the state (one per boundary)
   double drift_ = 0.0;
   std::unique_ptr<ode::ExplicitRungeKutta> erk_;
 };

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dem/platens.hpp"  // surface_extent, wall_stiffness
+#include "dem/simulation.hpp"  // EnergyReport
 
 namespace rdea::dem {
 
@@ -13,12 +13,12 @@ constexpr int axis_of(int k) { return k / 2; }
 constexpr double inward(int k) { return k % 2 == 0 ? 1.0 : -1.0; }
 }  // namespace
 
-SideWalls::SideWalls(const Particles& p, double radius_multiplier) : k_(wall_stiffness(p, radius_multiplier)) {
+SideWalls::SideWalls(const Particles& p, double radius_multiplier) : RigidBoundary(p, radius_multiplier) {
   const Box extent = surface_extent(p);
   s_.position = {extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y()};
 }
 
-void SideWalls::move(double dt) {
+void SideWalls::move(double /*t_mid*/, double dt) {
   old_position_ = s_.position;
   old_force_ = s_.force;
   for (int k = 0; k < kSideWalls; ++k) {
@@ -73,14 +73,16 @@ void SideWalls::list_near(const Particles& p, double skin) {
   }
 }
 
-void SideWalls::list_near_all(std::uint32_t i) {
+void SideWalls::list_mover(std::uint32_t i) {
   for (auto& near : near_) {
     if (std::find(near.begin(), near.end(), i) == near.end()) near.push_back(i);
   }
 }
 
+void SideWalls::report_work(EnergyReport& e) const { e.wall_work += work_; }
+
 std::size_t SideWalls::memory_bytes() const {
-  std::size_t b = k_.capacity() * sizeof(double);
+  std::size_t b = RigidBoundary::memory_bytes();
   for (const auto& list : near_) b += list.capacity() * sizeof(std::uint32_t);
   return b;
 }

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "dem/boundary.hpp"
 #include "dem/particles.hpp"
 
 namespace rdea::dem {
@@ -25,7 +26,7 @@ struct SideWallState {
   [[nodiscard]] double width_y() const { return position[3] - position[2]; }
 };
 
-class SideWalls {
+class SideWalls final : public RigidBoundary {
  public:
   SideWalls() = default;
   /// Walls touching the particles' extent in x and y. Particle i meets a wall through the same
@@ -33,40 +34,34 @@ class SideWalls {
   SideWalls(const Particles& p, double radius_multiplier);
 
   [[nodiscard]] const SideWallState& state() const { return s_; }
-  /// Wall k moves inward (toward the specimen) at `speed` from the next move on [m/s].
+  /// Wall k moves inward (toward the specimen) at `speed` from the next move on [m/s] (a servo).
   void set_speed(int k, double speed) { speed_[static_cast<std::size_t>(k)] = speed; }
   [[nodiscard]] double speed(int k) const { return speed_[static_cast<std::size_t>(k)]; }
 
-  /// Every wall moves by its speed × dt; the state before is kept for the work (add_work).
-  void move(double dt);
+  /// Every wall moves by its speed × dt (t_mid unused: a protocol sets the speeds); the state
+  /// before is kept for the work (add_work).
+  void move(double t_mid, double dt) override;
   /// Adds the walls' forces on the listed particles to p.f; sets the forces, stiffnesses, energy.
-  void apply(Particles& p);
+  void apply(Particles& p) override;
   /// Trapezoidal work of the wall forces over the last move, once apply() has the new forces.
-  void add_work();
+  void add_work() override;
 
   /// Lists the particles within `skin` of each wall and restarts the travel since listing.
-  void list_near(const Particles& p, double skin);
+  void list_near(const Particles& p, double skin) override;
   /// Lists particle i near every wall (a particle that moved far; apply() checks the overlap).
-  void list_near_all(std::uint32_t i);
-  /// The largest travel of a wall since the last list_near, either way [m].
-  [[nodiscard]] double travel_since_list() const { return travel_since_list_; }
-
-  [[nodiscard]] double stiffness(std::size_t i) const { return k_[i]; }
-  /// Work done by the walls on the particles so far [J].
-  [[nodiscard]] double work() const { return work_; }
-  /// Elastic energy of the particle–wall contacts at the last apply() [J].
-  [[nodiscard]] double energy() const { return energy_; }
-  [[nodiscard]] std::size_t memory_bytes() const;
+  void list_mover(std::uint32_t i) override;
+  // travel_since_list(): the largest travel of a wall since the last list_near, either way.
+  void report_work(EnergyReport& e) const override;
+  [[nodiscard]] std::size_t memory_bytes() const override;
+  [[nodiscard]] std::string reference_refusal() const override {
+    return "side walls are not supported (a servo sets their speed step by step)";
+  }
 
  private:
   SideWallState s_;
   std::array<double, kSideWalls> speed_{};
   std::array<double, kSideWalls> old_position_{}, old_force_{}, travel_{};
-  double travel_since_list_ = 0.0;
-  double work_ = 0.0;
-  double energy_ = 0.0;
   std::array<std::vector<std::uint32_t>, kSideWalls> near_;
-  std::vector<double> k_;
 };
 
 }  // namespace rdea::dem

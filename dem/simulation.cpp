@@ -105,8 +105,7 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   const double min_radius = *std::min_element(p_.radius.begin(), p_.radius.end());
   skin_ = opt_.contacts.skin * min_radius;
 
-  if (opt_.platens.enabled) platens_ = Platens(p_, opt_.platens, opt_.contacts.radius_multiplier);
-  if (opt_.side_walls) walls_ = SideWalls(p_, opt_.contacts.radius_multiplier);
+  boundaries_ = scene_boundaries(p_, opt_);
   if (has_neighbour_lists()) rebuild_neighbours();
   critical_dt_ = compute_critical_dt();
   // A scene without any stiffness (free particles) has no limit; its step must be set.
@@ -148,13 +147,16 @@ double Simulation::compute_critical_dt() const {
     add_rows(c.i, c.j, ktt, shear * arm, shear * li * arm);
     add_rows(c.j, c.i, ktt, shear * arm, shear * lj * arm);
   }
-  // A particle's platen and wall springs act along z, x and y: their block diag(k_x, k_y, k_z)
-  // has norm max(k) = the one spring π E R²/r they all share, whatever it touches.
-  const bool boundary = opt_.platens.enabled || opt_.side_walls;
+  // A particle's boundary springs act along different axes (platens z, walls x and y): their
+  // block diag(k_x, k_y, k_z) has norm max(k) (for platens and walls the one spring π E R²/r).
   double lambda = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     double t = row_t[i];
-    if (boundary) t += (opt_.platens.enabled ? platens_.stiffness(i) : walls_.stiffness(i)) / p_.mass[i];
+    if (!boundaries_.empty()) {
+      double k = 0.0;
+      for (const auto& b : boundaries_) k = std::max(k, b->stiffness(i));
+      t += k / p_.mass[i];
+    }
     lambda = std::max({lambda, t, row_r[i]});
   }
   if (!(lambda > 0.0)) return std::numeric_limits<double>::infinity();
@@ -189,7 +191,9 @@ std::size_t Simulation::active_contacts() const {
 
 bool Simulation::find_movers() {
   movers_.clear();
-  const double limit = 0.5 * skin_ - std::max(platens_.travel_since_list(), walls_.travel_since_list());
+  double travel = 0.0;
+  for (const auto& b : boundaries_) travel = std::max(travel, b->travel_since_list());
+  const double limit = 0.5 * skin_ - travel;
   const std::size_t n = p_.size();
   if (limit <= 0.0) {
     for (std::uint32_t i = 0; i < n; ++i) movers_.push_back(i);
@@ -255,10 +259,9 @@ void Simulation::partial_update() {
         added.push_back(make_contact(i, j));
       }
     }
-    // A mover may now be anywhere relative to the platens: it joins both lists (being listed is
-    // always safe: the platen pass checks the overlap).
-    if (opt_.platens.enabled) platens_.list_near_both(p);
-    if (opt_.side_walls) walls_.list_near_all(p);
+    // A mover may now be anywhere relative to the boundaries: it joins their lists (being listed
+    // is always safe: their force passes check the overlap).
+    for (const auto& b : boundaries_) b->list_mover(p);
     x_at_build_[p] = x[p];
   }
   if (added.empty()) return;
@@ -273,8 +276,7 @@ void Simulation::rebuild_neighbours() {
   ++rebuilds_;
   mover_scans_ = 0;
   x_at_build_ = p_.x;
-  if (opt_.platens.enabled) platens_.list_near(p_, skin_);
-  if (opt_.side_walls) walls_.list_near(p_, skin_);
+  for (const auto& b : boundaries_) b->list_near(p_, skin_);
   if (!opt_.contacts.enabled) return;
 
   Box box{Vec3::Constant(std::numeric_limits<double>::infinity()),
@@ -583,8 +585,7 @@ void Simulation::interaction_forces() {
     }
   }
   clock.lap(times_.contacts);
-  if (opt_.platens.enabled) platens_.apply(p_);
-  if (opt_.side_walls) walls_.apply(p_);
+  for (const auto& b : boundaries_) b->apply(p_);
   for (const auto& [i, force] : external_) p_.f[i] += force;
   clock.lap(times_.other);
 }
@@ -610,15 +611,7 @@ void Simulation::use_threads(int t) {
 
 void Simulation::advance() {
   if (!(dt_ > 0.0)) throw std::logic_error("Simulation::step: no stiffness limits this scene's step; call set_time_step");
-  if (!started_) {
-    // Forces of the initial state: no time has passed, so contacts take no shear increment.
-    initial_pass_ = true;
-    compute_forces();
-    initial_pass_ = false;
-    std::fill(damping_work_.begin(), damping_work_.end(), 0.0);  // no step taken yet
-    initial_energy_ = stored_and_kinetic();
-    started_ = true;
-  }
+  start();
   const std::size_t n = p_.size();
   const double h = 0.5 * dt_;
   const double dt = dt_;
@@ -636,15 +629,13 @@ void Simulation::advance() {
   const std::size_t groups = (n + G - 1) / G;
 #pragma omp parallel for schedule(static) num_threads(T) if (T > 1)
   for (std::size_t g = 0; g < groups; ++g) run_particle_pass(pass, g * G, std::min(n, g * G + G), pass_isa_);
-  if (opt_.platens.enabled) platens_.move(time_ + h, dt);
-  if (opt_.side_walls) walls_.move(dt);
+  for (const auto& b : boundaries_) b->move(time_ + h, dt);
   time_ += dt;
   ++steps_;
   clock.lap(times_.integrate);
   interaction_forces();
   PhaseClock kick(opt_.profile);
-  if (opt_.platens.enabled) platens_.add_work();
-  if (opt_.side_walls) walls_.add_work();
+  for (const auto& b : boundaries_) b->add_work();
   // Gravity, damping and the second kick wait for the next step's first pass (or a reader).
   kick_pending_ = true;
   kick.lap(times_.integrate);
@@ -652,6 +643,28 @@ void Simulation::advance() {
     finish_kick();
     check_finite();
   }
+}
+
+void Simulation::start() {
+  if (started_) return;
+  // Forces of the initial state: no time has passed, so contacts take no shear increment.
+  initial_pass_ = true;
+  compute_forces();
+  initial_pass_ = false;
+  std::fill(damping_work_.begin(), damping_work_.end(), 0.0);  // no step taken yet
+  initial_energy_ = stored_and_kinetic();
+  started_ = true;
+}
+
+void Simulation::compute_smooth_forces() {
+  smooth_only_ = true;
+  try {
+    compute_forces();
+  } catch (...) {
+    smooth_only_ = false;
+    throw;
+  }
+  smooth_only_ = false;
 }
 
 void Simulation::finish_kick() const {
@@ -727,7 +740,8 @@ std::size_t Simulation::memory_bytes() const {
   for (const PairShares& s : contact_shares_) b += s.memory_bytes();
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_on_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
-  b += live_.memory_bytes() + platens_.memory_bytes() + walls_.memory_bytes();
+  b += live_.memory_bytes();
+  for (const auto& boundary : boundaries_) b += boundary->memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;
 }
@@ -761,14 +775,20 @@ EnergyReport Simulation::energy() const {
       e.friction += c.dissipated;
     }
   }
-  e.contacts += platens_.energy() + walls_.energy();
+  // The boundaries' contact energy is summed first, then added (the order of every report so far).
+  double boundary_energy = 0.0;
+  for (const auto& b : boundaries_) {
+    boundary_energy += b->energy();
+    b->report_work(e);
+    e.boundary_work_magnitude += std::abs(b->work());
+  }
+  e.contacts += boundary_energy;
   e.broken = broken_energy_;
   e.ejected = ejected_energy_;
-  e.platen_work = platens_.work();
-  e.wall_work = walls_.work();
   const double now = e.kinetic + e.bonds + e.contacts + e.gravity;
-  e.residual = now + e.damping + e.friction + e.broken + e.ejected - initial_energy_ - e.platen_work - e.wall_work;
-  const double scale = std::max({std::abs(e.platen_work) + std::abs(e.wall_work), std::abs(initial_energy_), std::abs(now),
+  e.residual = now + e.damping + e.friction + e.broken + e.ejected - initial_energy_;
+  for (const auto& b : boundaries_) e.residual -= b->work();
+  const double scale = std::max({e.boundary_work_magnitude, std::abs(initial_energy_), std::abs(now),
                                  std::numeric_limits<double>::min()});
   e.relative_residual = std::abs(e.residual) / scale;
   return e;

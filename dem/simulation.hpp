@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <typeinfo>
+#include <utility>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,11 +16,11 @@
 
 #include "dem/bond_loops.hpp"
 #include "dem/bonds.hpp"
+#include "dem/boundary.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/live_bonds.hpp"
 #include "dem/particles.hpp"
 #include "dem/platens.hpp"
-#include "dem/side_walls.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
@@ -58,6 +61,9 @@ struct SceneOptions {
   PlatenOptions platens;
   /// Four frictionless walls normal to x and y whose speeds a protocol sets (side_walls.hpp).
   bool side_walls = false;
+  /// Further boundaries a test brings (indenters, grips), built at construction in this order
+  /// after the platens and the side walls (scene_boundaries).
+  std::vector<BoundaryFactory> boundaries;
   int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
   /// With threads > 1: switch between them and one thread as measured step times say is faster
   /// (dem/thread_tuner.hpp: threads sharing their cores with other work can be far slower).
@@ -71,6 +77,11 @@ struct SceneOptions {
   Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
   bool profile = false;         ///< time each phase of the step (bench/dem_bench)
 };
+
+/// The boundaries `options` asks for, built for the particles `p` in the order the step walks
+/// them: the platens (PlatenOptions::enabled), the side walls, then SceneOptions::boundaries.
+/// The one place that maps the built-in options to boundary types (boundary.cpp).
+std::vector<std::unique_ptr<Boundary>> scene_boundaries(const Particles& p, const SceneOptions& options);
 
 /// Wall time spent in each phase of the step so far (SceneOptions::profile) [s].
 struct PhaseTimes {
@@ -107,8 +118,10 @@ struct EnergyReport {
   double ejected = 0.0;       ///< kinetic energy of fragments stopped outside the domain [J]
   double platen_work = 0.0;   ///< work done by the platens on the particles [J]
   double wall_work = 0.0;     ///< work done by the side walls on the particles [J]
-  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − platen and wall work [J]
-  double relative_residual = 0.0;  ///< |residual| / max(platen work, initial energy, stored + kinetic)
+  /// Σ |work| of every boundary (platens, walls, a test's own) [J]: the energy check's scale.
+  double boundary_work_magnitude = 0.0;
+  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − the boundaries' work [J]
+  double relative_residual = 0.0;  ///< |residual| / max(boundary work, initial energy, stored + kinetic)
 };
 
 /// Gravity and viscous or local damping of one particle, which need nothing but that particle:
@@ -204,27 +217,28 @@ class Simulation {
   [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
   [[nodiscard]] std::size_t active_contacts() const;
   [[nodiscard]] const std::vector<BreakEvent>& breaks() const { return breaks_; }
-  [[nodiscard]] const PlatenState& platens() const { return platens_.state(); }
   [[nodiscard]] const SceneOptions& options() const { return opt_; }
-  /// Particles glued to the platens (PlatenOptions::glue_band).
-  [[nodiscard]] std::size_t glued_particles() const { return platens_.glued(); }
   /// Times a moving fragment particle was stopped outside the domain so far (SceneOptions::domain_lo).
   [[nodiscard]] std::size_t ejected_particles() const { return ejected_; }
-  /// Changes the platens' strain rate from the next step on (a loading protocol) [1/s].
-  void set_strain_rate(double rate) {
-    opt_.platens.strain_rate = rate;
-    platens_.set_rate(rate);
+  /// The scene's boundary of type B (Platens, SideWalls, a test's own): a protocol sets its
+  /// motion, a recorder reads its state. Throws std::logic_error when the scene has none.
+  template <class B>
+  [[nodiscard]] B& boundary() {
+    return const_cast<B&>(std::as_const(*this).boundary<B>());
   }
-  /// Strain rate [1/s] and the time its initial ramp takes [s].
-  void set_strain_rate(double rate, double ramp_time) {
-    opt_.platens.strain_rate = rate;
-    opt_.platens.ramp_time = ramp_time;
-    platens_.set_rate(rate, ramp_time);
+  template <class B>
+  [[nodiscard]] const B& boundary() const {
+    if (const B* b = find_boundary<B>()) return *b;
+    throw std::logic_error(std::string("this DEM scene has no boundary of type ") + typeid(B).name());
   }
-  /// The side walls (SceneOptions::side_walls).
-  [[nodiscard]] const SideWallState& side_walls() const { return walls_.state(); }
-  /// Side wall k moves inward at `speed` from the next step on [m/s] (a servo).
-  void set_wall_speed(int k, double speed) { walls_.set_speed(k, speed); }
+  /// The scene's first boundary of type B, or null.
+  template <class B>
+  [[nodiscard]] const B* find_boundary() const {
+    for (const auto& b : boundaries_) {
+      if (const auto* typed = dynamic_cast<const B*>(b.get())) return typed;
+    }
+    return nullptr;
+  }
   [[nodiscard]] EnergyReport energy() const;
   [[nodiscard]] std::uint64_t neighbour_rebuilds() const { return rebuilds_; }
   /// Verlet-list updates for a few fast particles instead of a rebuild (partial_movers).
@@ -235,8 +249,21 @@ class Simulation {
   /// A constant external force on particle i (a load; its work enters the energy balance).
   void set_external_force(std::uint32_t i, const Vec3& force);
 
+  // What the reference integrator (reference_integrator.hpp) needs beyond the above: it writes
+  // the state through particles() and the boundaries, and moves the clock.
+  /// The initial state's forces and energy, if no step has been taken yet (the first step does
+  /// this itself): no time has passed, so contacts take no shear increment.
+  void start();
+  /// Puts the scene's clock at t [s] (its state is the reference solution's at t).
+  void set_time(double t) { time_ = t; }
+  /// compute_forces for a state that must be smooth: a bond reaching its strength throws NotSmooth.
+  void compute_smooth_forces();
+  /// The boundaries in the order the step walks them.
+  [[nodiscard]] std::size_t boundary_count() const { return boundaries_.size(); }
+  [[nodiscard]] Boundary& boundary_at(std::size_t k) { return *boundaries_[k]; }
+  [[nodiscard]] const Boundary& boundary_at(std::size_t k) const { return *boundaries_[k]; }
+
  private:
-  friend class ReferenceIntegrator;  // sets the state and time it integrates (reference_integrator.hpp)
 
   template <bool Rotation>
   void bond_pass();
@@ -254,11 +281,9 @@ class Simulation {
   [[nodiscard]] bool has_body_forces() const;
   [[nodiscard]] BodyForces body_force_terms() const;
   void rebuild_neighbours();
-  /// Contacts, platens or walls need the Verlet lists (and their updates).
-  [[nodiscard]] bool has_neighbour_lists() const {
-    return opt_.contacts.enabled || opt_.platens.enabled || opt_.side_walls;
-  }
-  /// The Verlet criterion: particles that moved more than half the skin (less the platen travel)
+  /// Contacts or boundaries need the Verlet lists (and their updates).
+  [[nodiscard]] bool has_neighbour_lists() const { return opt_.contacts.enabled || !boundaries_.empty(); }
+  /// The Verlet criterion: particles that moved more than half the skin (less the boundaries' travel)
   /// since their last update, into movers_; true when there are any.
   [[nodiscard]] bool find_movers();
   /// Updates the lists for a few movers only (partial_update), else rebuilds them.
@@ -324,8 +349,8 @@ class Simulation {
   std::size_t mover_scans_ = 0;  // movers updated partially since the last rebuild
   double max_radius_ = 0.0;
 
-  Platens platens_;  // with opt_.platens.enabled
-  SideWalls walls_;  // with opt_.side_walls
+  // Platens, side walls, a test's own: walked in this order by every pass (no per-kind branch).
+  std::vector<std::unique_ptr<Boundary>> boundaries_;
 
   // Energy bookkeeping
   mutable std::vector<double> damping_work_;  // per particle [J]

@@ -8,23 +8,27 @@
 namespace rdea::dem {
 
 namespace {
-double height(const Simulation& sim) { return sim.platens().z_top - sim.platens().z_bottom; }
+double height(const Simulation& sim) {
+  const PlatenState& p = sim.boundary<Platens>().state();
+  return p.z_top - p.z_bottom;
+}
 }  // namespace
 
 double wall_stress(const Simulation& sim, int k) {
-  const SideWallState& w = sim.side_walls();
+  const SideWallState& w = sim.boundary<SideWalls>().state();
   const double other = k < 2 ? w.width_y() : w.width_x();
   return w.force[static_cast<std::size_t>(k)] / (height(sim) * other);
 }
 
 double axial_stress(const Simulation& sim) {
-  const SideWallState& w = sim.side_walls();
-  return 0.5 * (sim.platens().force_bottom + sim.platens().force_top) / (w.width_x() * w.width_y());
+  const SideWallState& w = sim.boundary<SideWalls>().state();
+  const PlatenState& p = sim.boundary<Platens>().state();
+  return 0.5 * (p.force_bottom + p.force_top) / (w.width_x() * w.width_y());
 }
 
 TriaxialLoading::TriaxialLoading(Simulation& sim, const TriaxialLoadingSpec& spec, double density)
     : spec_(spec), density_(density) {
-  if (!sim.options().platens.enabled || !sim.options().side_walls) {
+  if (sim.find_boundary<Platens>() == nullptr || sim.find_boundary<SideWalls>() == nullptr) {
     throw std::invalid_argument("a triaxial test needs platens and side walls in its scene");
   }
   if (!(spec.confining_stress >= 0.0) || !std::isfinite(spec.confining_stress)) {
@@ -33,15 +37,15 @@ TriaxialLoading::TriaxialLoading(Simulation& sim, const TriaxialLoadingSpec& spe
   const Particles& P = sim.particles();
   double young_sum = 0.0;
   for (double e : P.young) young_sum += e;
-  transit_ = sim.platens().height0 / std::sqrt(young_sum / static_cast<double>(P.size()) / density);
+  transit_ = sim.boundary<Platens>().state().height0 / std::sqrt(young_sum / static_cast<double>(P.size()) / density);
   v_limit_ = spec.axial.max_strain_per_transit / transit_;
-  const SideWallState& w = sim.side_walls();
+  const SideWallState& w = sim.boundary<SideWalls>().state();
   volume0_ = height(sim) * w.width_x() * w.width_y();
   ramp_end_ = spec.confining_time;
   if (spec.confining_stress == 0.0) {
     begin_axial(sim);
   } else {
-    sim.set_strain_rate(0.0, 0.0);  // the servo moves the platens from the first step on
+    sim.boundary<Platens>().set_rate(0.0, 0.0);  // the servo moves the platens from the first step on
   }
 }
 
@@ -55,7 +59,7 @@ double TriaxialLoading::servo_speed(double error, double integral, double area, 
 }
 
 void TriaxialLoading::servo_walls(Simulation& sim, double target) {
-  const SideWallState& w = sim.side_walls();
+  const SideWallState& w = sim.boundary<SideWalls>().state();
   const double dt = sim.time_step(), h = height(sim);
   for (int k = 0; k < kSideWalls; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -65,13 +69,13 @@ void TriaxialLoading::servo_walls(Simulation& sim, double target) {
     const double v = servo_speed(error, integral_[i], h * (k < 2 ? w.width_y() : w.width_x()),
                                  w.contact_stiffness[i], limit, dt);
     if (std::abs(v) < limit) integral_[i] += error * dt;  // no wind-up while the speed is at its limit
-    sim.set_wall_speed(k, v);
+    sim.boundary<SideWalls>().set_speed(k, v);
   }
 }
 
 void TriaxialLoading::servo_platens(Simulation& sim, double target) {
-  const SideWallState& w = sim.side_walls();
-  const PlatenState& p = sim.platens();
+  const SideWallState& w = sim.boundary<SideWalls>().state();
+  const PlatenState& p = sim.boundary<Platens>().state();
   const double dt = sim.time_step();
   const double error = target - axial_stress(sim);
   const double limit = 0.5 * v_limit_ * height(sim);
@@ -79,11 +83,11 @@ void TriaxialLoading::servo_platens(Simulation& sim, double target) {
   const double v = servo_speed(error, integral_[4], w.width_x() * w.width_y(),
                                0.5 * (p.stiffness_bottom + p.stiffness_top), limit, dt);
   if (std::abs(v) < limit) integral_[4] += error * dt;
-  sim.set_strain_rate(2.0 * v / p.height0);  // each platen moves at ½ ε̇ H₀
+  sim.boundary<Platens>().set_rate(2.0 * v / p.height0);  // each platen moves at ½ ε̇ H₀
 }
 
 void TriaxialLoading::begin_axial(Simulation& sim) {
-  const SideWallState& w = sim.side_walls();
+  const SideWallState& w = sim.boundary<SideWalls>().state();
   h0_ = height(sim);
   wx0_ = w.width_x();
   wy0_ = w.width_y();

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "dem/platen_loading.hpp"
+#include "dem/side_walls.hpp"
 
 namespace rdea::dem {
 

@@ -134,9 +134,8 @@ uq::ComponentInfo BrazilianModel::info() {
 }
 
 BrazilianModel::BrazilianModel(const uq::BuildContext& context)
-    : uq::Model(info().outputs), packing_(disc_packing(context.params)), config_(context) {
+    : LabTestModel(info().outputs, disc_packing(context.params), context) {
   const json& p = context.params;
-  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
   double r_max = 0.0;
   Box extent{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
   for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
@@ -146,12 +145,8 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   }
   disc_ = {0.5 * (packing_.box.lo.x() + packing_.box.hi.x()), 0.5 * (packing_.box.lo.z() + packing_.box.hi.z()),
            extent.size().z(), extent.size().y()};
-  scene_ = config_.scene;
-  scene_.platens.enabled = true;
-  const double rate = p.at("strain_rate").get<double>();
-  scene_.platens.strain_rate = rate;
-  ramp_strain_ = p.at("ramp_strain").get<double>();
-  scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / rate : 0.0;
+  loading_ = LabTestLoading::from(p);
+  loading_.configure_platens(scene_);
   jaw_alpha_ = 0.5 * p.at("jaw_arc").get<double>() * std::numbers::pi / 180.0;
   // A jaw of the disc's radius R touches the rim within α of the loaded point, where the rim lies
   // R(1 − cos α) below the platen; the particles of the outer layer lie up to r_max deeper.
@@ -162,8 +157,6 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   // fragment (Simulation::check_finite); the thin axis gets the same room.
   scene_.domain_lo = packing_.box.lo - Vec3::Constant(2.0 * disc_.diameter);
   scene_.domain_hi = packing_.box.hi + Vec3::Constant(2.0 * disc_.diameter);
-  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
-  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
@@ -186,23 +179,17 @@ void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulati
 
 void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
   Simulation sim = config_.specimen(packing_, input, scene_);
-  if (sim.glued_particles() < 2) {
-    throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.glued_particles()) +
+  if (sim.boundary<Platens>().glued() < 2) {
+    throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.boundary<Platens>().glued()) +
                              " particles: widen the arc or use more particles");
   }
-  PlatenLoadingSpec loading;
-  loading.strain_rate = scene_.platens.strain_rate;
-  loading.ramp_time = scene_.platens.ramp_time;
-  loading.elastic_rate_factor = elastic_rate_factor_;
-  loading.max_strain_per_transit = max_strain_per_transit_;
-  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  PlatenLoading protocol(sim, loading_.spec(), config_.material(input).density);
   const Particles& P = sim.particles();
   // No stop within the first 10 grid points (as dem.tension: the jaws' first steps ring).
   BrazilianRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3},
                         disc_, kCentreBand);
-  const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) / protocol.base_rate() /
-                                                    sim.time_step());
-  run_test(sim, protocol, rec, max_steps, "max_strain", input.progress);
+  run_test(sim, protocol, rec, loading_.max_steps(max_strain_, protocol.base_rate(), sim.time_step()), "max_strain",
+           input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
   write_strength(rec, sim, out);
@@ -211,7 +198,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   const std::size_t n = P.size();
   write_end_state(sim, out);
   out.set("energy_residual", residual);
-  out.set("stop_strain", sim.platens().strain());
+  out.set("stop_strain", sim.boundary<Platens>().state().strain());
   out.set_series("stress", rec.nominal(sim));
   out.set_series("centre_stress", rec.centre_stress());
   out.set_series("damage", rec.curves().damage());
@@ -224,7 +211,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   write_break_log(broken, out);
   out.diagnostic("diameter", disc_.diameter);
   out.diagnostic("thickness", disc_.thickness);
-  out.diagnostic("jaw_particles", static_cast<double>(sim.glued_particles()));
+  out.diagnostic("jaw_particles", static_cast<double>(sim.boundary<Platens>().glued()));
   out.diagnostic("particles", static_cast<double>(n));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   write_run_diagnostics(sim, out);

@@ -3,6 +3,7 @@
 #include <span>
 #include <vector>
 
+#include "dem/models/lab_test.hpp"
 #include "dem/models/brazilian_recorder.hpp"
 #include "dem/models/specimen_params.hpp"
 #include "uq/model.hpp"
@@ -16,13 +17,10 @@ namespace rdea::dem {
 /// peak force, the hoop stress measured across the centre against Hondros' solution, the fracture
 /// pattern, with the same material, fields and conventions as dem.ucs (specimen_params.hpp).
 /// docs/theory.md ("Brazilian test").
-class BrazilianModel final : public uq::Model {
+class BrazilianModel final : public LabTestModel {
  public:
   explicit BrazilianModel(const uq::BuildContext& context);
   static uq::ComponentInfo info();
-
-  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
-  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
@@ -31,13 +29,10 @@ class BrazilianModel final : public uq::Model {
   /// 2F/(πDt) at the peak, the peak force and strain, the centre's hoop stress and its theory.
   void write_strength(const BrazilianRecorder& rec, const Simulation& sim, uq::Outputs& out) const;
 
-  Packing packing_;  ///< the disc, axis along y
-  std::vector<uq::Point3> points_;
-  SpecimenConfig config_;
-  SceneOptions scene_;  ///< config_'s, with the platens (and jaws)
+  // packing_: the disc, axis along y; scene_: config_'s, with the platens (and jaws)
   DiscShape disc_;
   double jaw_alpha_;  ///< half the jaw arc [rad]
-  double elastic_rate_factor_, max_strain_per_transit_, ramp_strain_;
+  LabTestLoading loading_;
   double stop_fraction_, max_strain_, strain_step_;
 };
 

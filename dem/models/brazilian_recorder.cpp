@@ -27,14 +27,14 @@ std::string BrazilianRecorder::status(const Simulation& sim) const {
   const double f = nominal_per_platen_stress(sim);
   std::ostringstream m;
   m.precision(3);
-  m << "diametral strain " << 100.0 * sim.platens().strain() << " %, 2F/(pi D t) " << f * sim.platens().stress() / 1e6
+  m << "diametral strain " << 100.0 * sim.boundary<Platens>().state().strain() << " %, 2F/(pi D t) " << f * sim.boundary<Platens>().state().stress() / 1e6
     << " MPa (peak " << f * inner_.peak() / 1e6 << "), " << sim.bonds().n_broken << " bonds broken";
   return m.str();
 }
 
 double BrazilianRecorder::nominal_per_platen_stress(const Simulation& sim) const {
   // F = stress · area and area = extent_x · t, so 2F/(πDt) = stress · 2 area / (π D t).
-  return 2.0 * sim.platens().area / (std::numbers::pi * disc_.diameter * disc_.thickness);
+  return 2.0 * sim.boundary<Platens>().state().area / (std::numbers::pi * disc_.diameter * disc_.thickness);
 }
 
 std::vector<double> BrazilianRecorder::nominal(const Simulation& sim) const {

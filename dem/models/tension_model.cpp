@@ -105,18 +105,13 @@ Packing trim_ends(const Packing& packing, double trim) {
 }
 
 TensionModel::TensionModel(const uq::BuildContext& context)
-    : uq::Model(info().outputs),
-      packing_(trim_ends(make_packing(context.params, context.params.at("aspect").get<double>()),
-                         context.params.at("end_trim").get<double>())),
-      config_(context) {
+    : LabTestModel(info().outputs,
+                   trim_ends(make_packing(context.params, context.params.at("aspect").get<double>()),
+                             context.params.at("end_trim").get<double>()),
+                   context) {
   const json& p = context.params;
-  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
-  scene_ = config_.scene;
-  scene_.platens.enabled = true;
-  scene_.platens.strain_rate = -p.at("strain_rate").get<double>();
-  const double ramp_strain = p.at("ramp_strain").get<double>();
-  scene_.platens.ramp_time = ramp_strain > 0 ? 2.0 * ramp_strain / p.at("strain_rate").get<double>() : 0.0;
-  ramp_strain_ = ramp_strain;
+  loading_ = LabTestLoading::from(p, -1.0);  // the platens move apart
+  loading_.configure_platens(scene_);
   scene_.platens.glue_band =
       p.at("grip_band").get<double>() * *std::max_element(packing_.radius.begin(), packing_.radius.end());
   const Vec3 size = packing_.box.size();
@@ -124,8 +119,6 @@ TensionModel::TensionModel(const uq::BuildContext& context)
   scene_.domain_hi = packing_.box.hi + size;
   const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
   modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
-  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
-  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
@@ -134,24 +127,13 @@ TensionModel::TensionModel(const uq::BuildContext& context)
 
 void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
   Simulation sim = config_.specimen(packing_, input, scene_);
-  PlatenLoadingSpec loading;
-  loading.strain_rate = scene_.platens.strain_rate;
-  loading.ramp_time = scene_.platens.ramp_time;
-  loading.elastic_rate_factor = elastic_rate_factor_;
-  loading.max_strain_per_transit = max_strain_per_transit_;
-  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  PlatenLoading protocol(sim, loading_.spec(), config_.material(input).density);
   const Particles& P = sim.particles();
   // The UCS recorder with extension and tension positive; its stop rule waits 10 grid steps.
   UcsRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3, -1.0});
-  const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) /
-                                                    std::abs(protocol.base_rate()) / sim.time_step());
-  run_test(sim, protocol, rec, max_steps, "max_strain", input.progress);
-  const EnergyReport e = sim.energy();  // the platens' work is negative in extension: compare magnitudes
-  const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work), 1e-300);
-  if (!(residual <= config_.max_energy_residual)) {
-    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
-                           " of the platen work (max_energy_residual): the time step is probably too large");
-  }
+  run_test(sim, protocol, rec, loading_.max_steps(max_strain_, protocol.base_rate(), sim.time_step()), "max_strain",
+           input.progress);
+  const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   out.set("tensile_strength", rec.peak());
   out.set("strain_at_peak", rec.peak_strain());
   out.set("young_modulus", fit_modulus(rec.stress(), strain_step_, rec.peak(), rec.peak_strain(), modulus_));
@@ -162,11 +144,11 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   out.set("end_break_share", broken.z.empty() ? 0.0 : static_cast<double>(at_ends) / static_cast<double>(broken.z.size()));
   write_end_state(sim, out);
   out.set("energy_residual", residual);
-  out.set("stop_strain", -sim.platens().strain());
+  out.set("stop_strain", -sim.boundary<Platens>().state().strain());
   out.set_series("stress", rec.stress());
   out.set_series("damage", rec.damage());
   write_break_log(rec.breaks(), out);
-  out.diagnostic("glued_particles", static_cast<double>(sim.glued_particles()));
+  out.diagnostic("glued_particles", static_cast<double>(sim.boundary<Platens>().glued()));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   write_run_diagnostics(sim, out);
 }

@@ -3,6 +3,7 @@
 #include <span>
 #include <vector>
 
+#include "dem/models/lab_test.hpp"
 #include "dem/models/modulus_fit.hpp"
 #include "dem/models/specimen_params.hpp"
 #include "uq/model.hpp"
@@ -14,25 +15,19 @@ namespace rdea::dem {
 /// (PlatenOptions::glue_band), pulled apart at a strain rate; tensile strength (the peak tensile
 /// stress), strain there, Young's modulus in tension and the break log, with the same material,
 /// fields and conventions as dem.ucs (specimen_params.hpp). docs/theory.md ("Direct tension").
-class TensionModel final : public uq::Model {
+class TensionModel final : public LabTestModel {
  public:
   explicit TensionModel(const uq::BuildContext& context);
   static uq::ComponentInfo info();
-
-  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
-  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
-  Packing packing_;
-  std::vector<uq::Point3> points_;
-  SpecimenConfig config_;
-  SceneOptions scene_;  ///< config_'s, with the glued platens moving apart
+  // scene_: config_'s, with the glued platens moving apart
   ModulusRule modulus_;
-  double elastic_rate_factor_, max_strain_per_transit_;
-  double stop_fraction_, max_strain_, strain_step_, ramp_strain_;
+  LabTestLoading loading_;
+  double stop_fraction_, max_strain_, strain_step_;
 };
 
 /// The particles of `packing` lying wholly between trim × the largest radius below its box's top

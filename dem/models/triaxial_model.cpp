@@ -94,12 +94,8 @@ uq::ComponentInfo TriaxialModel::info() {
 }
 
 TriaxialModel::TriaxialModel(const uq::BuildContext& context)
-    : uq::Model(info().outputs),
-      packing_(make_packing(context.params, context.params.at("aspect").get<double>())),
-      config_(context) {
+    : LabTestModel(info().outputs, make_packing(context.params, context.params.at("aspect").get<double>()), context) {
   const json& p = context.params;
-  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
-  scene_ = config_.scene;
   scene_.platens.enabled = true;
   scene_.platens.strain_rate = p.at("strain_rate").get<double>();
   scene_.side_walls = true;
@@ -156,12 +152,7 @@ void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out
   const double seconds = loading.confining_time + (loading.max_settle_transits + 10.0) * protocol.transit() +
                          10.0 * max_strain_ / loading.axial.strain_rate;
   run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain", input.progress);
-  const EnergyReport e = sim.energy();
-  const double residual = std::abs(e.residual) / std::max(std::abs(e.platen_work) + std::abs(e.wall_work), 1e-300);
-  if (!(residual <= config_.max_energy_residual)) {
-    throw NumericalFailure("the energy balance is off by " + std::to_string(residual) +
-                           " of the platen and wall work (max_energy_residual): the time step is probably too large");
-  }
+  const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   const std::vector<double>& q = rec.deviator();
   const double peak = rec.peak_deviator(), peak_strain = rec.peak_strain();
   const auto peak_k = std::min(q.size() - 1, static_cast<std::size_t>(std::lround(peak_strain / strain_step_)));

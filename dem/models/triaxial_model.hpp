@@ -3,6 +3,7 @@
 #include <span>
 #include <vector>
 
+#include "dem/models/lab_test.hpp"
 #include "dem/models/modulus_fit.hpp"
 #include "dem/models/specimen_params.hpp"
 #include "dem/triaxial_loading.hpp"
@@ -18,22 +19,16 @@ namespace rdea::dem {
 /// same material, fields and conventions as dem.ucs (specimen_params.hpp). A study sweeping
 /// /model/confining_stress with common seeds gives each realization its strength envelope
 /// (/sweep/envelope). docs/theory.md ("Triaxial compression").
-class TriaxialModel final : public uq::Model {
+class TriaxialModel final : public LabTestModel {
  public:
   explicit TriaxialModel(const uq::BuildContext& context);
   static uq::ComponentInfo info();
-
-  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
-  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;
 
  private:
-  Packing packing_;
-  std::vector<uq::Point3> points_;
-  SpecimenConfig config_;
-  SceneOptions scene_;  ///< config_'s, with platens and side walls
+  // scene_: config_'s, with platens and side walls
   TriaxialLoadingSpec loading_;  ///< all but the confining time, which depends on the sample's E
   ModulusRule modulus_;
   double confining_rate_;

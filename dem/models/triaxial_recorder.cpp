@@ -12,8 +12,9 @@ TriaxialRecorder::TriaxialRecorder(const TriaxialLoading& loading, const std::ve
     : loading_(loading), spec_(spec), n_bonds_(static_cast<double>(bonds)), log_(alpha) {}
 
 TriaxialRecorder::Point TriaxialRecorder::measure(const Simulation& sim) const {
-  const SideWallState& w = sim.side_walls();
-  const double h = sim.platens().z_top - sim.platens().z_bottom;
+  const SideWallState& w = sim.boundary<SideWalls>().state();
+  const PlatenState& platens = sim.boundary<Platens>().state();
+  const double h = platens.z_top - platens.z_bottom;
   Point p;
   p.axial = 1.0 - h / loading_.height0();
   p.deviator = axial_stress(sim) - spec_.confining_stress;

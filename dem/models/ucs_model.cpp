@@ -155,19 +155,12 @@ std::vector<uq::OutputSpec> outputs_of(const json& p) {
 }  // namespace
 
 UcsModel::UcsModel(const uq::BuildContext& context)
-    : uq::Model(outputs_of(context.params)),
-      packing_(make_packing(context.params, context.params.at("aspect").get<double>())),
-      config_(context) {
+    : LabTestModel(outputs_of(context.params), make_packing(context.params, context.params.at("aspect").get<double>()),
+                   context) {
   const json& p = context.params;
   packing_porosity_ = std::isfinite(packing_.porosity()) ? packing_.porosity() : -1.0;  // -1: no box
-  for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
-    points_.push_back({packing_.centre[i].x(), packing_.centre[i].y(), packing_.centre[i].z()});
-  }
-  scene_ = config_.scene;
-  scene_.platens.enabled = true;
-  scene_.platens.strain_rate = p.at("strain_rate").get<double>();
-  ramp_strain_ = p.at("ramp_strain").get<double>();
-  scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / scene_.platens.strain_rate : 0.0;
+  loading_ = LabTestLoading::from(p);
+  loading_.configure_platens(scene_);
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();
   strain_step_ = p.at("strain_step").get<double>();
@@ -184,8 +177,6 @@ UcsModel::UcsModel(const uq::BuildContext& context)
     beta_bounds_ = std::pair{b[0], b[1]};
   }
   store_alpha_ = p.at("store_alpha").get<bool>();
-  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
-  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
   // Fragments of a stable run stay near the sample; a particle a sample size beyond its box is an
   // instability, and stops the realization (Simulation::check_finite).
   const Vec3 size = packing_.box.size();
@@ -245,28 +236,19 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   if (cost != nullptr) cost->setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Particles& P = sim.particles();
 
-  PlatenLoadingSpec loading;
-  loading.strain_rate = scene_.platens.strain_rate;
-  loading.ramp_time = scene_.platens.ramp_time;
-  loading.elastic_rate_factor = elastic_rate_factor_;
-  loading.max_strain_per_transit = max_strain_per_transit_;
-  loading.rate_factor = rate_factor;
-  loading.calibration_per_transit = kCalibrationPerTransit;
-  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  PlatenLoading protocol(sim, loading_.spec(rate_factor, kCalibrationPerTransit), config_.material(input).density);
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   UcsRecorder recorder(P.alpha, sim.bonds().size(), {strain_step_, modulus_strain_, stop_fraction_, max_strain_, onset_damage_});
-  const double base_rate = protocol.base_rate();
-  const auto max_steps = static_cast<std::uint64_t>(
-      10.0 * (max_strain_ / base_rate + 2.0 * ramp_strain_ / base_rate) / sim.time_step());
+  const std::uint64_t max_steps = loading_.max_steps(max_strain_, protocol.base_rate(), sim.time_step());
   run_test(sim, protocol, recorder, max_steps, "max_strain", input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
   if (cost != nullptr) {
     cost->steps = sim.steps();
     cost->elastic_steps = protocol.elastic_steps() > 0 ? protocol.elastic_steps() : sim.steps();
-    cost->elastic_rate = protocol.elastic_factor() * protocol.speedup() / elastic_rate_factor_;
+    cost->elastic_rate = protocol.elastic_factor() * protocol.speedup() / loading_.elastic_rate_factor;
     cost->speedup = protocol.speedup();
-    cost->stop_strain = sim.platens().strain();
+    cost->stop_strain = sim.boundary<Platens>().state().strain();
     // Scalars and diagnostics stay in memory per realization (about 20 + 25 values); curves go to series.bin.
     cost->record_bytes = 8.0 * 45.0 + uq::kRecordOverheadBytes;
     cost->largest_series_bytes = 8.0 * static_cast<double>(recorder.longest_series(store_alpha_));

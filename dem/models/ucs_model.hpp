@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dem/bonds.hpp"
+#include "dem/models/lab_test.hpp"
 #include "dem/models/modulus_fit.hpp"
 #include "dem/packing.hpp"
 #include "dem/simulation.hpp"
@@ -19,15 +20,11 @@ namespace rdea::dem {
 /// random discrete element analysis). One packing per study (built or read once, cached); each
 /// realization evaluates the fields at the particle centres, builds bonds and runs the test
 /// past the peak. docs/theory.md ("UCS test") defines every output.
-class UcsModel final : public uq::Model {
+class UcsModel final : public LabTestModel {
  public:
   explicit UcsModel(const uq::BuildContext& context);
   static uq::ComponentInfo info();
 
-  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
-  [[nodiscard]] const Packing& packing() const { return packing_; }
-  /// With `threads` 0 a realization uses the cores the runner leaves to it.
-  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
   /// The realization loaded kCalibrationSpeedup × faster, its stepping time scaled back.
   [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
   /// 2.5: the faster loading carries the sample further past the peak before the stop, so the
@@ -56,17 +53,13 @@ class UcsModel final : public uq::Model {
   void run(const uq::SampleInput& input, uq::Outputs& outputs, double rate_factor, RunCost* cost) const;
   void write_diagnostics(const Simulation& sim, std::uint64_t elastic_steps, uq::Outputs& out) const;
 
-  Packing packing_;
-  std::vector<uq::Point3> points_;
   double packing_porosity_ = 0.0;  // of the packing's box (a .geo file's bounding box)
-  SpecimenConfig config_;  ///< material, fields, bond conventions, contacts, damping, time step
-  SceneOptions scene_;     ///< config_'s, with the platens
-  double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_, ramp_strain_;
+  // scene_: config_'s, with the platens
+  double stop_fraction_, max_strain_, strain_step_, modulus_strain_, onset_damage_;
+  LabTestLoading loading_;  ///< rate, ramp, elastic fast start, quasi-static limit
   ModulusRule modulus_;  ///< which points of the curve E is fitted to
   std::optional<std::pair<double, double>> beta_bounds_;  // known α range for the damage-zone Beta fit
   bool store_alpha_;
-  double max_strain_per_transit_;
-  double elastic_rate_factor_;  ///< platen rate × this until the first bond breaks
   double section_y_;      // mid-plane of the section figures [m]
   double section_half_;   // half-thickness of the section slab [m]
 };

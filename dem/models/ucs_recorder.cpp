@@ -15,8 +15,8 @@ UcsRecorder::UcsRecorder(const std::vector<double>& alpha, std::size_t bonds, co
       log_(alpha) {}
 
 bool UcsRecorder::observe(const Simulation& sim) {
-  const double strain = spec_.sign * sim.platens().strain();
-  const double s = spec_.sign * sim.platens().stress();
+  const double strain = spec_.sign * sim.boundary<Platens>().state().strain();
+  const double s = spec_.sign * sim.boundary<Platens>().state().stress();
   if (!std::isfinite(s)) throw NumericalFailure("the platen stress became non-finite at strain " + std::to_string(strain));
   if (s > peak_) {
     peak_ = s;
@@ -118,7 +118,7 @@ void UcsRecorder::write(const Simulation& sim, const std::vector<Vec3>& centres,
   out.set("ucs", peak_);
   out.set("strain_at_ucs", peak_strain_);
   out.set("young_modulus", young);
-  out.set("onset_strain", onset_strain_ >= 0 ? onset_strain_ : sim.platens().strain());
+  out.set("onset_strain", onset_strain_ >= 0 ? onset_strain_ : sim.boundary<Platens>().state().strain());
   out.set("initiation_ratio", onset_strain_ >= 0 ? onset_stress_ / peak_ : 1.0);
   out.set("damage_ratio", static_cast<double>(sim.bonds().n_broken) / n_bonds_);
   out.set("weak_share_all", static_cast<double>(n_weak) / static_cast<double>(n));
@@ -129,7 +129,7 @@ void UcsRecorder::write(const Simulation& sim, const std::vector<Vec3>& centres,
   out.set("fragments", static_cast<double>(frag.count));
   out.set("largest_fragment", static_cast<double>(frag.largest) / static_cast<double>(n));
   out.set("energy_residual", residual);
-  out.set("stop_strain", sim.platens().strain());
+  out.set("stop_strain", sim.boundary<Platens>().state().strain());
   if (o.beta_bounds) {
     std::string why;
     const auto fit = zone.size() >= 3 ? uq::fit_family("beta", zone, beta_fit_bounds(zone, *o.beta_bounds), why) : nullptr;

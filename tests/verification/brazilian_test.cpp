@@ -27,7 +27,7 @@ namespace {
 class UntilStrain final : public dem::Recorder {
  public:
   explicit UntilStrain(double target) : target_(target) {}
-  bool observe(const dem::Simulation& sim) override { return sim.platens().strain() >= target_; }
+  bool observe(const dem::Simulation& sim) override { return sim.boundary<dem::Platens>().state().strain() >= target_; }
 
  private:
   double target_;
@@ -97,7 +97,7 @@ TEST_CASE("the Brazilian disc: cut from its box with the thickness ratio asked, 
   } none;
   UntilStrain until(1.5e-3);
   dem::run_test(sim, none, until, 100'000'000, "the target strain");
-  const double P = 0.5 * (sim.platens().force_bottom + sim.platens().force_top);
+  const double P = 0.5 * (sim.boundary<dem::Platens>().state().force_bottom + sim.boundary<dem::Platens>().state().force_top);
   REQUIRE(P > 0.0);
   // Equilibrium of the lower half: the whole horizontal diameter carries the platen force
   // (compression: the upper half pushes down, -z), the whole vertical diameter no net horizontal force.
@@ -108,7 +108,7 @@ TEST_CASE("the Brazilian disc: cut from its box with the thickness ratio asked, 
   // ... and the vertical diameter's central half is in tension: the split's driving stress.
   const dem::PlanePatch centre{0, xc, 2, zc - 0.5 * R, zc + 0.5 * R};
   CHECK(dem::force_across(sim, centre).x() > 0.0);
-  const double D = sim.platens().height0, t = hi_y - lo_y;
+  const double D = sim.boundary<dem::Platens>().state().height0, t = hi_y - lo_y;
   const double measured = dem::force_across(sim, centre).x() / (R * t) / (2 * P / (pi * D * t));
   // Hondros (plane stress, uniform pressure over the jaw arcs) averaged over the same central half
   // of the loaded diameter; a disc 11 particles across measured 0.944 against 0.926.

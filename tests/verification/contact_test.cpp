@@ -117,7 +117,7 @@ TEST_CASE("platen: a particle pressed by a platen feels π E r × overlap — st
   o.platens.enabled = true;
   o.platens.strain_rate = 1.0;
   rdea::dem::Simulation sim(p, rdea::dem::make_bonds(p, {}, {}), o);
-  const auto& pl = sim.platens();
+  const auto& pl = sim.boundary<rdea::dem::Platens>().state();
   CHECK(pl.height0 == doctest::Approx(2 * r));
   CHECK(pl.area == doctest::Approx(4 * r * r));
   const double dt = 0.25 * sim.critical_time_step();

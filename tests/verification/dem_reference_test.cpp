@@ -64,7 +64,9 @@ std::vector<Errors> verlet_errors(const std::function<Simulation()>& make, const
     Errors e;
     e.state = state_error(s, reference);
     e.energy = std::abs(mechanical_energy(s) - mechanical_energy(reference)) / e_scale;
-    if (s.platens().area > 0.0) e.stress = std::abs(s.platens().stress() - reference.platens().stress());
+    if (const auto* platens = s.find_boundary<rdea::dem::Platens>()) {
+      e.stress = std::abs(platens->state().stress() - reference.boundary<rdea::dem::Platens>().state().stress());
+    }
     e.residual = s.energy().relative_residual;
     out.push_back(e);
   }
@@ -220,7 +222,7 @@ TEST_CASE("reference integrator: the elastic part of a UCS loading — Verlet's 
   rdea::dem::ReferenceIntegrator ref(reference, {rdea::ode::ExplicitTable::verner_6_5, 1e-11, 10'000'000});
   ref.advance(t_elastic);
   CHECK(reference.bonds().n_broken == 0);
-  CHECK(reference.platens().stress() > 0.0);
+  CHECK(reference.boundary<rdea::dem::Platens>().state().stress() > 0.0);
   const auto e = verlet_errors(make, reference, t_elastic, {0.1, 0.05, 0.025});
   INFO(describe(e));
   CHECK(std::abs(reference.energy().relative_residual - e.back().residual) < 1e-6);

@@ -95,7 +95,7 @@ TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1, 2 and 3 
   auto two = ucs_scene(packing, 2);
   auto three = ucs_scene(packing, 3);
   // Run them well into failure (bonds breaking, contacts active).
-  while (one.bonds().n_broken < one.bonds().size() / 20 && one.platens().strain() < 0.05) {
+  while (one.bonds().n_broken < one.bonds().size() / 20 && one.boundary<rdea::dem::Platens>().state().strain() < 0.05) {
     one.run(200);
     two.run(200);
     three.run(200);
@@ -109,7 +109,7 @@ TEST_CASE("determinism: a failing UCS scene is bitwise the same with 1, 2 and 3 
     CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
     CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
     CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
-    CHECK(one.platens().stress() == other->platens().stress());
+    CHECK(one.boundary<rdea::dem::Platens>().state().stress() == other->boundary<rdea::dem::Platens>().state().stress());
   }
 }
 
@@ -180,10 +180,10 @@ TEST_CASE("energy balance: platen work equals stored + kinetic + dissipated ener
   const auto packing = small_packing();
   auto sim = ucs_scene(packing, 1);
   double peak = 0;
-  while (sim.platens().strain() < 0.03) {
+  while (sim.boundary<rdea::dem::Platens>().state().strain() < 0.03) {
     sim.run(100);
-    peak = std::max(peak, sim.platens().stress());
-    if (sim.platens().stress() < 0.5 * peak) break;
+    peak = std::max(peak, sim.boundary<rdea::dem::Platens>().state().stress());
+    if (sim.boundary<rdea::dem::Platens>().state().stress() < 0.5 * peak) break;
   }
   const auto e = sim.energy();
   CAPTURE(e.platen_work);

@@ -33,9 +33,9 @@ class StrainTarget final : public dem::Recorder {
  public:
   explicit StrainTarget(double target) : target_(target) {}
   bool observe(const dem::Simulation& sim) override {
-    strains.push_back(sim.platens().strain());
+    strains.push_back(sim.boundary<dem::Platens>().state().strain());
     breaks.push_back(sim.bonds().n_broken);
-    return sim.platens().strain() >= target_;
+    return sim.boundary<dem::Platens>().state().strain() >= target_;
   }
   std::vector<double> strains;
   std::vector<std::size_t> breaks;
@@ -96,7 +96,7 @@ TEST_CASE("platen loading: k × the rate until the first break, back to the rate
   spec.elastic_rate_factor = 3.0;
   spec.max_strain_per_transit = 1.0;  // dynamic on purpose: the loading law is under test, not the rock
   dem::PlatenLoading loading(sim, spec, mat.density);
-  const double transit = sim.platens().height0 / std::sqrt(test::kYoung / test::kDensity);
+  const double transit = sim.boundary<dem::Platens>().state().height0 / std::sqrt(test::kYoung / test::kDensity);
   CHECK(loading.strain_per_transit() == doctest::Approx(50.0 * transit).epsilon(1e-14));
   CHECK(loading.elastic_factor() == 3.0);
   StrainTarget recorder(0.05);

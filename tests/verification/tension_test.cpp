@@ -36,7 +36,7 @@ dem::SceneOptions glued_platens(double strain_rate, double band) {
 class UntilStrain final : public dem::Recorder {
  public:
   explicit UntilStrain(double target) : target_(target) {}
-  bool observe(const dem::Simulation& sim) override { return std::abs(sim.platens().strain()) >= target_; }
+  bool observe(const dem::Simulation& sim) override { return std::abs(sim.boundary<dem::Platens>().state().strain()) >= target_; }
 
  private:
   double target_;
@@ -47,7 +47,7 @@ class UntilFirstBreak final : public dem::Recorder {
  public:
   bool observe(const dem::Simulation& sim) override {
     if (sim.bonds().n_broken > 0) return true;
-    peak = std::max(peak, -0.5 * (sim.platens().force_bottom + sim.platens().force_top));
+    peak = std::max(peak, -0.5 * (sim.boundary<dem::Platens>().state().force_bottom + sim.boundary<dem::Platens>().state().force_top));
     return false;
   }
   double peak = 0.0;
@@ -74,7 +74,7 @@ TEST_CASE("dem.tension: a bonded chain pulled by glued end platens breaks at the
     mat.bond.tan_phi = tan_phi;
     // Only the end particles lie within half a radius of a platen: they are the grips.
     dem::Simulation sim = dem::make_specimen(chain, mat, {}, glued_platens(-1.0, 0.5 * r), 1, std::nullopt, 0.5);
-    REQUIRE(sim.glued_particles() == 2);
+    REQUIRE(sim.boundary<dem::Platens>().glued() == 2);
     dem::PlatenLoading loading(sim, {-1.0, 0.0, 1.0, 1e-3, 1.0, 2.5e-4}, mat.density);
     UntilFirstBreak rec;
     dem::run_test(sim, loading, rec, 100'000'000, "the first break");
@@ -109,7 +109,7 @@ TEST_CASE("glued platens: a bonded prism is as stiff pulled as pushed at small s
     UntilStrain until(2e-4);
     dem::run_test(sim, none, until, 10'000'000, "the target strain");
     REQUIRE(sim.bonds().n_broken == 0);
-    stiffness[k++] = sim.platens().stress() / sim.platens().strain();
+    stiffness[k++] = sim.boundary<dem::Platens>().state().stress() / sim.boundary<dem::Platens>().state().strain();
   }
   CHECK(stiffness[0] > 0.0);
   CHECK(stiffness[1] == doctest::Approx(stiffness[0]).epsilon(2e-3));  // geometric nonlinearity: O(strain)

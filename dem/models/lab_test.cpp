@@ -1,0 +1,49 @@
+#include "dem/models/lab_test.hpp"
+
+#include <utility>
+
+#include <cmath>
+
+#include "dem/boundary.hpp"
+
+namespace rdea::dem {
+
+LabTestModel::LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing, const uq::BuildContext& context)
+    : uq::Model(std::move(outputs)), packing_(std::move(packing)), config_(context) {
+  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
+  scene_ = config_.scene;
+}
+
+LabTestLoading LabTestLoading::from(const nlohmann::json& params, double sign) {
+  LabTestLoading l;
+  l.strain_rate = sign * params.at("strain_rate").get<double>();
+  l.ramp_strain = params.at("ramp_strain").get<double>();
+  l.elastic_rate_factor = params.at("elastic_rate_factor").get<double>();
+  l.max_strain_per_transit = params.at("max_strain_per_transit").get<double>();
+  return l;
+}
+
+void LabTestLoading::configure_platens(SceneOptions& scene) const {
+  scene.platens.enabled = true;
+  scene.platens.strain_rate = strain_rate;
+  scene.platens.ramp_time = ramp_time();
+}
+
+double LabTestLoading::ramp_time() const { return LoadingRamp::time_for(ramp_strain, std::abs(strain_rate)); }
+
+PlatenLoadingSpec LabTestLoading::spec(double rate_factor, double calibration_per_transit) const {
+  PlatenLoadingSpec s;
+  s.strain_rate = strain_rate;
+  s.ramp_time = ramp_time();
+  s.elastic_rate_factor = elastic_rate_factor;
+  s.max_strain_per_transit = max_strain_per_transit;
+  s.rate_factor = rate_factor;
+  s.calibration_per_transit = calibration_per_transit;
+  return s;
+}
+
+std::uint64_t LabTestLoading::max_steps(double max_strain, double base_rate, double dt) const {
+  return static_cast<std::uint64_t>(10.0 * (max_strain + 2.0 * ramp_strain) / std::abs(base_rate) / dt);
+}
+
+}  // namespace rdea::dem

@@ -1,0 +1,62 @@
+#pragma once
+/// The lab-test base: what the DEM laboratory tests share. LabTestModel holds the packing, its
+/// field points, the specimen config and the scene of every dem.* test; LabTestLoading the
+/// loading parameters the platen tests declare (dem.ucs, dem.tension, dem.brazilian, the example
+/// dem.point_load; dem.triaxial wraps the same loading in its servo), the ONE ramp law
+/// (LoadingRamp::time_for), the platen protocol's spec and the step budget. The energy check they
+/// all end with is checked_energy_residual (experiment.hpp). docs/theory.md ("The experiment seam").
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "dem/models/specimen_params.hpp"
+#include "dem/platen_loading.hpp"
+#include "uq/model.hpp"
+
+namespace rdea::dem {
+
+struct LabTestLoading {
+  double strain_rate = 1.0;             ///< of the loading boundary [1/s]; negative: extension
+  double ramp_strain = 0.0;             ///< the speed ramps up from 0 over this strain [-]
+  double elastic_rate_factor = 1.0;     ///< × faster until the first bond breaks [-]
+  double max_strain_per_transit = 1e-3; ///< the quasi-static limit (PlatenLoading) [-]
+
+  /// From a model's resolved parameters strain_rate, ramp_strain, elastic_rate_factor and
+  /// max_strain_per_transit; `sign` −1 for a test that pulls (the declared rate is positive).
+  static LabTestLoading from(const nlohmann::json& params, double sign = 1.0);
+  /// Platens in `scene` at this rate and ramp (their starting rate; the protocol sets the rest).
+  void configure_platens(SceneOptions& scene) const;
+  /// The time the ramp takes at this rate (LoadingRamp::time_for: 2 ε_ramp / |ε̇|) [s].
+  [[nodiscard]] double ramp_time() const;
+  /// The platen loading protocol's spec; `rate_factor` > 1 for a calibration run.
+  [[nodiscard]] PlatenLoadingSpec spec(double rate_factor = 1.0, double calibration_per_transit = 2.5e-4) const;
+  /// The step budget of a test to `max_strain` at `base_rate` [1/s] (PlatenLoading::base_rate)
+  /// and step `dt` [s]: 10 × the steps the strain and twice the ramp strain take. A run past it
+  /// is a NumericalFailure (run_test).
+  [[nodiscard]] std::uint64_t max_steps(double max_strain, double base_rate, double dt) const;
+};
+
+/// A lab test's model: one packing per study (built or read once), the field points at its
+/// centres, the specimen's parameters (specimen_params.hpp) and the scene each realization gets.
+class LabTestModel : public uq::Model {
+ public:
+  [[nodiscard]] std::span<const uq::Point3> field_points() const override { return points_; }
+  [[nodiscard]] const Packing& packing() const { return packing_; }
+  /// With `threads` 0 a realization uses the cores the runner leaves to it.
+  [[nodiscard]] bool splits_samples() const override { return scene_.threads == 0; }
+
+ protected:
+  /// `scene_` starts as the config's (rotation, contacts, damping, threads); the test adds its
+  /// boundaries.
+  LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing, const uq::BuildContext& context);
+
+  Packing packing_;
+  std::vector<uq::Point3> points_;
+  SpecimenConfig config_;  ///< material, fields, bond conventions, contacts, damping, time step
+  SceneOptions scene_;
+};
+
+}  // namespace rdea::dem
