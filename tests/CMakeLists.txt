@@ -77,6 +77,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/tension_test.cpp
   verification/triaxial_test.cpp
   verification/brazilian_test.cpp
+  verification/point_load_test.cpp
   verification/strength_envelope_test.cpp
   verification/sobol_indices_test.cpp
   verification/relations_test.cpp
