@@ -47,6 +47,14 @@ void write_break_zones(const BreakLog& broken, const DiscShape& disc, uq::Output
 
 }  // namespace
 
+namespace {
+// The stop rule's doc: why the first sharp drop.
+const char* const kStopDoc =
+    "Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain): the "
+    "first sharp drop is the disc's primary fracture, and a small disc loaded on reloads its halves to a "
+    "second, higher peak (a 2,500-particle box: 2.65 MPa, a drop to 2.00, then 2.85).";
+}  // namespace
+
 uq::ComponentInfo BrazilianModel::info() {
   uq::ComponentInfo info;
   info.kind = uq::Kind::model;
@@ -79,18 +87,9 @@ uq::ComponentInfo BrazilianModel::info() {
   d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(1e-4)
       .with_doc("Diametral strain over which the platen speed ramps up from zero (glued jaws take the disc from the "
                 "first step; a sudden start rings it).");
-  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
-      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
-                "elastic wave transit (as dem.ucs).");
+  declare_elastic_rate_param(d);
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.8)
-      .with_doc("Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain): the "
-                "first sharp drop is the disc's primary fracture, and a small disc loaded on reloads its halves to a "
-                "second, higher peak (a 2,500-particle box: 2.65 MPa, a drop to 2.00, then 2.85).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
-      .with_doc("Stop at this diametral strain at the latest.");
-  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
-      .with_doc("Spacing of the output grid of diametral strain.");
+  declare_run_control(d, 0.8, kStopDoc, 0.03, "Stop at this diametral strain at the latest.", 1e-5, "diametral strain");
   declare_energy_param(d);
   d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
       .with_doc("A realization whose platens strain the disc by more than this during one elastic wave transit (D / "
@@ -98,9 +97,7 @@ uq::ComponentInfo BrazilianModel::info() {
   declare_output_and_thread_params(d);
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_specimen_params(p, path, study, diag);
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
-      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
-    }
+    check_curve_grid(p, path, diag);
   });
   info.outputs = {
       {"tensile_strength", uq::OutputKind::scalar, "Pa", "2 F / (pi D t) at the peak platen force F"},
@@ -157,9 +154,7 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   // fragment (Simulation::check_finite); the thin axis gets the same room.
   scene_.domain_lo = packing_.box.lo - Vec3::Constant(2.0 * disc_.diameter);
   scene_.domain_hi = packing_.box.hi + Vec3::Constant(2.0 * disc_.diameter);
-  stop_fraction_ = p.at("stop_fraction").get<double>();
-  max_strain_ = p.at("max_strain").get<double>();
-  strain_step_ = p.at("strain_step").get<double>();
+  run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
@@ -172,7 +167,7 @@ void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulati
   out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
   out.set("strain_at_peak", rec.curves().peak_strain());
   out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
-  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / strain_step_));
+  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / run_.strain_step));
   out.set("centre_stress_at_peak", rec.centre_stress()[std::min(at_peak, rec.centre_stress().size() - 1)]);
   out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
 }
@@ -186,9 +181,9 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   PlatenLoading protocol(sim, loading_.spec(), config_.material(input).density);
   const Particles& P = sim.particles();
   // No stop within the first 10 grid points (as dem.tension: the jaws' first steps ring).
-  BrazilianRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3},
+  BrazilianRecorder rec(P.alpha, sim.bonds().size(), {run_.strain_step, 10 * run_.strain_step, run_.stop_fraction, run_.max_strain, 2e-3},
                         disc_, kCentreBand);
-  run_test(sim, protocol, rec, loading_.max_steps(max_strain_, protocol.base_rate(), sim.time_step()), "max_strain",
+  run_test(sim, protocol, rec, loading_.max_steps(run_.max_strain, protocol.base_rate(), sim.time_step()), "max_strain",
            input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 

@@ -33,7 +33,7 @@ class BrazilianModel final : public LabTestModel {
   DiscShape disc_;
   double jaw_alpha_;  ///< half the jaw arc [rad]
   LabTestLoading loading_;
-  double stop_fraction_, max_strain_, strain_step_;
+  RunControl run_;  ///< stop_fraction, max_strain, strain_step
 };
 
 }  // namespace rdea::dem

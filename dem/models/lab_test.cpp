@@ -14,6 +14,25 @@ LabTestModel::LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing,
   scene_ = config_.scene;
 }
 
+RunControl RunControl::from(const nlohmann::json& params) {
+  return {params.at("stop_fraction").get<double>(), params.at("max_strain").get<double>(),
+          params.at("strain_step").get<double>()};
+}
+
+void declare_run_control(uq::ParamDecl& d, double stop, const std::string& stop_doc, double max,
+                         const std::string& max_doc, double step, const std::string& load) {
+  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(stop).with_doc(stop_doc);
+  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(max).with_doc(max_doc);
+  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(step)
+      .with_doc("Spacing of the output grid of " + load + ".");
+}
+
+void declare_elastic_rate_param(uq::ParamDecl& d) {
+  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
+      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
+                "elastic wave transit (as dem.ucs).");
+}
+
 LabTestLoading LabTestLoading::from(const nlohmann::json& params, double sign) {
   LabTestLoading l;
   l.strain_rate = sign * params.at("strain_rate").get<double>();

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -38,6 +39,21 @@ struct LabTestLoading {
   /// is a NumericalFailure (run_test).
   [[nodiscard]] std::uint64_t max_steps(double max_strain, double base_rate, double dt) const;
 };
+
+/// When a test stops and the grid its curves are on (stop_fraction, max_strain, strain_step).
+struct RunControl {
+  double stop_fraction = 0.0;  ///< past the peak, stop below this × the peak (0: at max_strain) [-]
+  double max_strain = 0.0;     ///< stop here at the latest [-]
+  double strain_step = 0.0;    ///< spacing of the output grid [-]
+  static RunControl from(const nlohmann::json& params);
+};
+/// stop_fraction [0, 1) with `stop` and `stop_doc`, max_strain (0, 0.2] with `max` and `max_doc`,
+/// strain_step > 0 with `step` and "Spacing of the output grid of <load>.": declared once for the
+/// tests whose curves are on a strain grid (dem.ucs keeps its own wider max_strain).
+void declare_run_control(uq::ParamDecl& d, double stop, const std::string& stop_doc, double max,
+                         const std::string& max_doc, double step, const std::string& load);
+/// elastic_rate_factor [1, 100] as the tests after dem.ucs declare it.
+void declare_elastic_rate_param(uq::ParamDecl& d);
 
 /// A lab test's model: one packing per study (built or read once), the field points at its
 /// centres, the specimen's parameters (specimen_params.hpp) and the scene each realization gets.

@@ -32,13 +32,10 @@ uq::ComponentInfo PointLoadModel::info() {
   d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(1e-4)
       .with_doc("Closure strain over which the tips' speed ramps up from zero.");
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.5)
-      .with_doc("Stop once past the peak, with bonds broken, the force falls below this fraction of the peak (0: run to "
-                "max_strain).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.05)
-      .with_doc("Stop at this closure strain at the latest.");
-  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
-      .with_doc("Spacing of the output grid of closure strain.");
+  declare_run_control(d, 0.5,
+                      "Stop once past the peak, with bonds broken, the force falls below this fraction of the peak (0: run "
+                      "to max_strain).",
+                      0.05, "Stop at this closure strain at the latest.", 1e-5, "closure strain");
   declare_energy_param(d);
   d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
       .with_doc("A realization whose tips close by more than this strain during one elastic wave transit fails: its "
@@ -46,9 +43,7 @@ uq::ComponentInfo PointLoadModel::info() {
   declare_output_and_thread_params(d);
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_specimen_params(p, path, study, diag);
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
-      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
-    }
+    check_curve_grid(p, path, diag);
   });
   info.outputs = {
       {"peak_force", uq::OutputKind::scalar, "N", "the peak force P between the tips"},
@@ -80,9 +75,7 @@ PointLoadModel::PointLoadModel(const uq::BuildContext& context)
   });
   scene_.domain_lo = packing_.box.lo - size;
   scene_.domain_hi = packing_.box.hi + size;
-  stop_fraction_ = p.at("stop_fraction").get<double>();
-  max_strain_ = p.at("max_strain").get<double>();
-  strain_step_ = p.at("strain_step").get<double>();
+  run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
@@ -145,8 +138,8 @@ void PointLoadModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
                              " s exceeds max_strain_per_transit; lower strain_rate");
   }
   ConstantRate protocol;
-  PointLoadRecorder rec(strain_step_, stop_fraction_, max_strain_);
-  run_test(sim, protocol, rec, loading_.max_steps(max_strain_, loading_.strain_rate, sim.time_step()), "max_strain",
+  PointLoadRecorder rec(run_.strain_step, run_.stop_fraction, run_.max_strain);
+  run_test(sim, protocol, rec, loading_.max_steps(run_.max_strain, loading_.strain_rate, sim.time_step()), "max_strain",
            input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   const double de2 = 4.0 * width_ * D / std::numbers::pi;  // ISRM block test: De² = 4 W D / π

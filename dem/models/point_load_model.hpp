@@ -28,7 +28,7 @@ class PointLoadModel final : public LabTestModel {
   LabTestLoading loading_;
   double tip_radius_ = 0.0;  ///< [m]
   double width_ = 0.0;       ///< W: the specimen's smaller lateral extent [m]
-  double stop_fraction_, max_strain_, strain_step_;
+  RunControl run_;  ///< stop_fraction, max_strain, strain_step
 };
 
 }  // namespace rdea::dem

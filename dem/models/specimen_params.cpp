@@ -229,9 +229,13 @@ void check_curve_params(const json& p, const std::string& path, uq::Diagnostics&
     if (r.size() != 2 || !(r[0] >= 0 && r[0] < r[1] && r[1] <= 1)) {
       diag.error(uq::pointer_append(path, "modulus_stress_range"), "must be [lower, upper] with 0 <= lower < upper <= 1");
     }
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
-      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
-    }
+    check_curve_grid(p, path, diag);
+}
+
+void check_curve_grid(const json& p, const std::string& path, uq::Diagnostics& diag) {
+  if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
+    diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
+  }
 }
 
 namespace {

@@ -34,6 +34,8 @@ void check_specimen_params(const nlohmann::json& p, const std::string& path, con
 /// A test's curve keys: modulus_stress_range [lower, upper] within [0, 1], and no more than 1e6
 /// points of strain_step up to max_strain.
 void check_curve_params(const nlohmann::json& p, const std::string& path, uq::Diagnostics& diag);
+/// Only the points: no more than 1e6 of strain_step up to max_strain.
+void check_curve_grid(const nlohmann::json& p, const std::string& path, uq::Diagnostics& diag);
 
 /// The packing the parameters name: a .geo file (packing_file) or a generated box (cached), in
 /// locality order; `aspect` is the generated box's height / width.

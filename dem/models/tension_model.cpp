@@ -38,16 +38,10 @@ uq::ComponentInfo TensionModel::info() {
       .with_doc("Extension over which the platen speed ramps up from zero. Glued ends take the whole sample from the "
                 "first step: a sudden start rings its axial mode (about 1.5 % of the stress on the paper's sample at "
                 "1 /s); a ramp over a few of its periods does not.");
-  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
-      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
-                "elastic wave transit (as dem.ucs).");
+  declare_elastic_rate_param(d);
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.3)
-      .with_doc("Stop once past the peak the tensile stress falls below this fraction of the peak (0: run to max_strain).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.01)
-      .with_doc("Stop at this axial extension at the latest.");
-  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
-      .with_doc("Spacing of the output grid of axial extension.");
+  declare_run_control(d, 0.3, "Stop once past the peak the tensile stress falls below this fraction of the peak (0: run to max_strain).",
+                      0.01, "Stop at this axial extension at the latest.", 1e-5, "axial extension");
   d.add("modulus_stress_range", uq::ParamType::number_list).with_unit("1").with_default(json::array({0.1, 0.5}))
       .with_doc("[lower, upper] tensile stress levels as fractions of the tensile strength between which E is the "
                 "least-squares slope of the rising branch.");
@@ -119,9 +113,7 @@ TensionModel::TensionModel(const uq::BuildContext& context)
   scene_.domain_hi = packing_.box.hi + size;
   const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
   modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
-  stop_fraction_ = p.at("stop_fraction").get<double>();
-  max_strain_ = p.at("max_strain").get<double>();
-  strain_step_ = p.at("strain_step").get<double>();
+  run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
@@ -130,13 +122,13 @@ void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out)
   PlatenLoading protocol(sim, loading_.spec(), config_.material(input).density);
   const Particles& P = sim.particles();
   // The UCS recorder with extension and tension positive; its stop rule waits 10 grid steps.
-  UcsRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3, -1.0});
-  run_test(sim, protocol, rec, loading_.max_steps(max_strain_, protocol.base_rate(), sim.time_step()), "max_strain",
+  UcsRecorder rec(P.alpha, sim.bonds().size(), {run_.strain_step, 10 * run_.strain_step, run_.stop_fraction, run_.max_strain, 2e-3, -1.0});
+  run_test(sim, protocol, rec, loading_.max_steps(run_.max_strain, protocol.base_rate(), sim.time_step()), "max_strain",
            input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   out.set("tensile_strength", rec.peak());
   out.set("strain_at_peak", rec.peak_strain());
-  out.set("young_modulus", fit_modulus(rec.stress(), strain_step_, rec.peak(), rec.peak_strain(), modulus_));
+  out.set("young_modulus", fit_modulus(rec.stress(), run_.strain_step, rec.peak(), rec.peak_strain(), modulus_));
   const BreakLog& broken = rec.breaks();
   const double lo = packing_.box.lo.z(), height = packing_.box.size().z();
   std::size_t at_ends = 0;

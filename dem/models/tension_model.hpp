@@ -27,7 +27,7 @@ class TensionModel final : public LabTestModel {
   // scene_: config_'s, with the glued platens moving apart
   ModulusRule modulus_;
   LabTestLoading loading_;
-  double stop_fraction_, max_strain_, strain_step_;
+  RunControl run_;  ///< stop_fraction, max_strain, strain_step
 };
 
 /// The particles of `packing` lying wholly between trim × the largest radius below its box's top

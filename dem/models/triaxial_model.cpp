@@ -40,17 +40,10 @@ uq::ComponentInfo TriaxialModel::info() {
                 "lags behind a dilating specimen).");
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0)
       .with_doc("Axial strain rate of the platens after the hydrostatic stage.");
-  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
-      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
-                "elastic wave transit (as dem.ucs).");
+  declare_elastic_rate_param(d);
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.8)
-      .with_doc("Stop once past the peak the deviator stress falls below this fraction of its peak (0: run to "
-                "max_strain).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
-      .with_doc("Stop at this axial strain (from the end of the hydrostatic stage) at the latest.");
-  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5)
-      .with_doc("Spacing of the output grid of axial strain.");
+  declare_run_control(d, 0.8, "Stop once past the peak the deviator stress falls below this fraction of its peak (0: run to max_strain).",
+                      0.03, "Stop at this axial strain (from the end of the hydrostatic stage) at the latest.", 5e-5, "axial strain");
   d.add("modulus_stress_range", uq::ParamType::number_list).with_unit("1").with_default(json::array({0.1, 0.5}))
       .with_doc("[lower, upper] deviator levels as fractions of its peak between which E and Poisson's ratio are the "
                 "least-squares slopes of the rising branch.");
@@ -112,9 +105,7 @@ TriaxialModel::TriaxialModel(const uq::BuildContext& context)
   confining_rate_ = p.at("confining_rate").get<double>();
   const auto range = p.at("modulus_stress_range").get<std::vector<double>>();
   modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
-  stop_fraction_ = p.at("stop_fraction").get<double>();
-  max_strain_ = p.at("max_strain").get<double>();
-  strain_step_ = p.at("strain_step").get<double>();
+  run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
@@ -148,23 +139,23 @@ void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out
   loading.confining_time = loading.confining_stress / (young_mean * confining_rate_);
   TriaxialLoading protocol(sim, loading, config_.material(input).density);
   const double s3 = loading.confining_stress;
-  TriaxialRecorder rec(protocol, P.alpha, sim.bonds().size(), {s3, strain_step_, 3e-3, stop_fraction_, max_strain_});
+  TriaxialRecorder rec(protocol, P.alpha, sim.bonds().size(), {s3, run_.strain_step, 3e-3, run_.stop_fraction, run_.max_strain});
   const double seconds = loading.confining_time + (loading.max_settle_transits + 10.0) * protocol.transit() +
-                         10.0 * max_strain_ / loading.axial.strain_rate;
+                         10.0 * run_.max_strain / loading.axial.strain_rate;
   run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain", input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   const std::vector<double>& q = rec.deviator();
   const double peak = rec.peak_deviator(), peak_strain = rec.peak_strain();
-  const auto peak_k = std::min(q.size() - 1, static_cast<std::size_t>(std::lround(peak_strain / strain_step_)));
+  const auto peak_k = std::min(q.size() - 1, static_cast<std::size_t>(std::lround(peak_strain / run_.strain_step)));
   const std::vector<double>& vol = rec.volumetric();
   const auto least = static_cast<std::size_t>(std::max_element(vol.begin(), vol.begin() + static_cast<std::ptrdiff_t>(peak_k) + 1) - vol.begin());
   out.set("peak_stress", s3 + peak);
   out.set("peak_deviator", peak);
   out.set("strain_at_peak", peak_strain);
-  out.set("young_modulus", fit_modulus(q, strain_step_, peak, peak_strain, modulus_));
-  out.set("poisson_ratio", poisson_ratio(q, rec.lateral(), strain_step_, peak, peak_strain, modulus_));
+  out.set("young_modulus", fit_modulus(q, run_.strain_step, peak, peak_strain, modulus_));
+  out.set("poisson_ratio", poisson_ratio(q, rec.lateral(), run_.strain_step, peak, peak_strain, modulus_));
   out.set("volumetric_strain_at_peak", vol[peak_k]);
-  out.set("dilatancy_strain", static_cast<double>(least) * strain_step_);
+  out.set("dilatancy_strain", static_cast<double>(least) * run_.strain_step);
   out.set("dilatancy_ratio", peak > 0 ? q[least] / peak : 0.0);
   out.set("bulk_modulus", s3 > 0 ? s3 / protocol.hydrostatic_strain() : 0.0);
   out.set("confinement_error", rec.confinement_error());

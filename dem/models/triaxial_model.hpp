@@ -32,7 +32,7 @@ class TriaxialModel final : public LabTestModel {
   TriaxialLoadingSpec loading_;  ///< all but the confining time, which depends on the sample's E
   ModulusRule modulus_;
   double confining_rate_;
-  double stop_fraction_, max_strain_, strain_step_;
+  RunControl run_;  ///< stop_fraction, max_strain, strain_step
 };
 
 }  // namespace rdea::dem
