@@ -56,17 +56,15 @@ const char* const kStopDoc =
 }  // namespace
 
 uq::ComponentInfo BrazilianModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.brazilian";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.brazilian",
       "Brazilian test: a disc cut from a bonded sphere packing, compressed across a diameter between platens (flat or "
       "with curved jaws), with random-field micro-properties: tensile strength 2F/(pi D t), the hoop stress across the "
-      "centre against Hondros' solution, and the fracture pattern.";
+      "centre against Hondros' solution, and the fracture pattern.",
+      "Number of spheres of the generated box the disc is cut from (the disc keeps about "
+      "pi/4 of them; ignored with packing_file, whose box's x-y square the disc is cut from, "
+      "axis along its z).", false);
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated box the disc is cut from (the disc keeps about "
-                            "pi/4 of them; ignored with packing_file, whose box's x-y square the disc is cut from, "
-                            "axis along its z).", false);
   d.add("thickness_ratio", uq::ParamType::number).with_unit("1").above(0).at_most(2).with_default(0.5)
       .with_doc("Disc thickness / diameter (ISRM: about 0.5) of a generated packing: the box is generated with the "
                 "aspect that gives it after rim_trim (to about 1 %: the drawn radii; the outputs' diagnostics give "

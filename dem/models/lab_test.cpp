@@ -14,6 +14,16 @@ LabTestModel::LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing,
   scene_ = config_.scene;
 }
 
+uq::ComponentInfo lab_test_info(const std::string& name, const std::string& summary, const std::string& particles_doc,
+                                bool with_aspect) {
+  uq::ComponentInfo info;
+  info.kind = uq::Kind::model;
+  info.name = name;
+  info.summary = summary;
+  declare_packing_params(info.params, particles_doc, with_aspect);
+  return info;
+}
+
 RunControl RunControl::from(const nlohmann::json& params) {
   return {params.at("stop_fraction").get<double>(), params.at("max_strain").get<double>(),
           params.at("strain_step").get<double>()};

@@ -40,6 +40,13 @@ struct LabTestLoading {
   [[nodiscard]] std::uint64_t max_steps(double max_strain, double base_rate, double dt) const;
 };
 
+/// The start of a lab test's declaration: a model `name` with `summary` and the packing
+/// parameters (declare_packing_params with `particles_doc`; the aspect for a prism).
+uq::ComponentInfo lab_test_info(const std::string& name, const std::string& summary,
+                                const std::string& particles_doc = "Number of spheres of the generated packing (ignored "
+                                                                   "with packing_file).",
+                                bool with_aspect = true);
+
 /// When a test stops and the grid its curves are on (stop_fraction, max_strain, strain_step).
 struct RunControl {
   double stop_fraction = 0.0;  ///< past the peak, stop below this × the peak (0: at max_strain) [-]

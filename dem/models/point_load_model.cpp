@@ -15,15 +15,12 @@ namespace rdea::dem {
 using nlohmann::json;
 
 uq::ComponentInfo PointLoadModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.point_load";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.point_load",
       "Point-load test (ISRM block test) of a bonded sphere packing between two rigid spherical tips on its axis, with "
       "random-field micro-properties: peak force, point-load index P / De^2 and its size-corrected Is(50). The "
-      "example of a lab test added by its own files.";
+      "example of a lab test added by its own files.");
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
   d.add("tip_ratio", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.1)
       .with_doc("Radius of the spherical loading tips / the specimen's height (ISRM: 5 mm tips on a 50 mm specimen).");
   declare_material_params(d);

@@ -14,14 +14,11 @@ namespace rdea::dem {
 using nlohmann::json;
 
 uq::ComponentInfo TensionModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.tension";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.tension",
       "Direct tension of a bonded sphere packing through end platens glued to its end layers, with random-field "
-      "micro-properties: tensile strength, strain at it and Young's modulus in tension.";
+      "micro-properties: tensile strength, strain at it and Young's modulus in tension.");
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
   d.add("end_trim", uq::ParamType::number).with_unit("1").at_least(0).with_default(4.0)
       .with_doc("Cut away the particles within end_trim x the largest radius of the packing's top and bottom faces "
                 "before gluing: the layers a generated packing has next to its box walls are looser (coordination "

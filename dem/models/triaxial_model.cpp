@@ -14,15 +14,12 @@ namespace rdea::dem {
 using nlohmann::json;
 
 uq::ComponentInfo TriaxialModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.triaxial";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.triaxial",
       "Confined compression of a bonded sphere packing between platens inside four servo-controlled frictionless "
       "walls, with random-field micro-properties: peak axial stress at a confining stress, E, Poisson's ratio, "
-      "volumetric strain, dilatancy onset and the bulk modulus of the hydrostatic stage.";
+      "volumetric strain, dilatancy onset and the bulk modulus of the hydrostatic stage.");
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
   declare_material_params(d);
   d.add("confining_stress", uq::ParamType::number).with_unit("Pa").at_least(0).at_most(1e9).with_default(1e6)
       .with_doc("sigma_3: the stress the side walls hold on the specimen (0: they only follow it, a UCS test in a "

@@ -26,14 +26,11 @@ constexpr double kMaxCurvePoints = 1e6;
 }  // namespace
 
 uq::ComponentInfo UcsModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.ucs";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.ucs",
       "Uniaxial compression of a bonded sphere packing (parallel bonds, frictional contacts, rigid platens) "
-      "with random-field micro-properties: the paper's random discrete element analysis.";
+      "with random-field micro-properties: the paper's random discrete element analysis.");
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated packing (ignored with packing_file).", true);
   declare_material_params(d);
   // Loading and run control
   d.add("strain_rate", uq::ParamType::number).with_unit("1/s").above(0).with_default(1.0).with_doc("Axial strain rate of the platens.");
