@@ -47,18 +47,24 @@ void write_break_zones(const BreakLog& broken, const DiscShape& disc, uq::Output
 
 }  // namespace
 
+namespace {
+// The stop rule's doc: why the first sharp drop.
+const char* const kStopDoc =
+    "Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain): the "
+    "first sharp drop is the disc's primary fracture, and a small disc loaded on reloads its halves to a "
+    "second, higher peak (a 2,500-particle box: 2.65 MPa, a drop to 2.00, then 2.85).";
+}  // namespace
+
 uq::ComponentInfo BrazilianModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "dem.brazilian";
-  info.summary =
+  uq::ComponentInfo info = lab_test_info(
+      "dem.brazilian",
       "Brazilian test: a disc cut from a bonded sphere packing, compressed across a diameter between platens (flat or "
       "with curved jaws), with random-field micro-properties: tensile strength 2F/(pi D t), the hoop stress across the "
-      "centre against Hondros' solution, and the fracture pattern.";
+      "centre against Hondros' solution, and the fracture pattern.",
+      "Number of spheres of the generated box the disc is cut from (the disc keeps about "
+      "pi/4 of them; ignored with packing_file, whose box's x-y square the disc is cut from, "
+      "axis along its z).", false);
   auto& d = info.params;
-  declare_packing_params(d, "Number of spheres of the generated box the disc is cut from (the disc keeps about "
-                            "pi/4 of them; ignored with packing_file, whose box's x-y square the disc is cut from, "
-                            "axis along its z).", false);
   d.add("thickness_ratio", uq::ParamType::number).with_unit("1").above(0).at_most(2).with_default(0.5)
       .with_doc("Disc thickness / diameter (ISRM: about 0.5) of a generated packing: the box is generated with the "
                 "aspect that gives it after rim_trim (to about 1 %: the drawn radii; the outputs' diagnostics give "
@@ -79,18 +85,9 @@ uq::ComponentInfo BrazilianModel::info() {
   d.add("ramp_strain", uq::ParamType::number).with_unit("1").at_least(0).with_default(1e-4)
       .with_doc("Diametral strain over which the platen speed ramps up from zero (glued jaws take the disc from the "
                 "first step; a sudden start rings it).");
-  d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
-      .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
-                "elastic wave transit (as dem.ucs).");
+  declare_elastic_rate_param(d);
   declare_time_step_params(d);
-  d.add("stop_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.8)
-      .with_doc("Stop once past the peak the force falls below this fraction of the peak (0: run to max_strain): the "
-                "first sharp drop is the disc's primary fracture, and a small disc loaded on reloads its halves to a "
-                "second, higher peak (a 2,500-particle box: 2.65 MPa, a drop to 2.00, then 2.85).");
-  d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.2).with_default(0.03)
-      .with_doc("Stop at this diametral strain at the latest.");
-  d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(1e-5)
-      .with_doc("Spacing of the output grid of diametral strain.");
+  declare_run_control(d, 0.8, kStopDoc, 0.03, "Stop at this diametral strain at the latest.", 1e-5, "diametral strain");
   declare_energy_param(d);
   d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)
       .with_doc("A realization whose platens strain the disc by more than this during one elastic wave transit (D / "
@@ -98,9 +95,7 @@ uq::ComponentInfo BrazilianModel::info() {
   declare_output_and_thread_params(d);
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_specimen_params(p, path, study, diag);
-    if (p.at("max_strain").get<double>() / p.at("strain_step").get<double>() > 1e6) {
-      diag.error(uq::pointer_append(path, "strain_step"), "gives more than 1e6 curve points up to max_strain: raise it");
-    }
+    check_curve_grid(p, path, diag);
   });
   info.outputs = {
       {"tensile_strength", uq::OutputKind::scalar, "Pa", "2 F / (pi D t) at the peak platen force F"},
@@ -134,9 +129,8 @@ uq::ComponentInfo BrazilianModel::info() {
 }
 
 BrazilianModel::BrazilianModel(const uq::BuildContext& context)
-    : uq::Model(info().outputs), packing_(disc_packing(context.params)), config_(context) {
+    : LabTestModel(info().outputs, disc_packing(context.params), context) {
   const json& p = context.params;
-  for (const auto& c : packing_.centre) points_.push_back({c.x(), c.y(), c.z()});
   double r_max = 0.0;
   Box extent{Vec3::Constant(1e300), Vec3::Constant(-1e300)};
   for (std::size_t i = 0; i < packing_.centre.size(); ++i) {
@@ -146,12 +140,8 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   }
   disc_ = {0.5 * (packing_.box.lo.x() + packing_.box.hi.x()), 0.5 * (packing_.box.lo.z() + packing_.box.hi.z()),
            extent.size().z(), extent.size().y()};
-  scene_ = config_.scene;
-  scene_.platens.enabled = true;
-  const double rate = p.at("strain_rate").get<double>();
-  scene_.platens.strain_rate = rate;
-  ramp_strain_ = p.at("ramp_strain").get<double>();
-  scene_.platens.ramp_time = ramp_strain_ > 0 ? 2.0 * ramp_strain_ / rate : 0.0;
+  loading_ = LabTestLoading::from(p);
+  loading_.configure_platens(scene_);
   jaw_alpha_ = 0.5 * p.at("jaw_arc").get<double>() * std::numbers::pi / 180.0;
   // A jaw of the disc's radius R touches the rim within α of the loaded point, where the rim lies
   // R(1 − cos α) below the platen; the particles of the outer layer lie up to r_max deeper.
@@ -162,11 +152,7 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   // fragment (Simulation::check_finite); the thin axis gets the same room.
   scene_.domain_lo = packing_.box.lo - Vec3::Constant(2.0 * disc_.diameter);
   scene_.domain_hi = packing_.box.hi + Vec3::Constant(2.0 * disc_.diameter);
-  elastic_rate_factor_ = p.at("elastic_rate_factor").get<double>();
-  max_strain_per_transit_ = p.at("max_strain_per_transit").get<double>();
-  stop_fraction_ = p.at("stop_fraction").get<double>();
-  max_strain_ = p.at("max_strain").get<double>();
-  strain_step_ = p.at("strain_step").get<double>();
+  run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
 }
 
@@ -179,30 +165,24 @@ void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulati
   out.set("peak_force", peak * std::numbers::pi * disc_.diameter * disc_.thickness / 2.0);
   out.set("strain_at_peak", rec.curves().peak_strain());
   out.set("centre_stress_ratio", k < nominal.size() && nominal[k] > 0 ? rec.centre_stress()[k] / nominal[k] : NAN);
-  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / strain_step_));
+  const auto at_peak = static_cast<std::size_t>(std::llround(rec.curves().peak_strain() / run_.strain_step));
   out.set("centre_stress_at_peak", rec.centre_stress()[std::min(at_peak, rec.centre_stress().size() - 1)]);
   out.set("hondros_ratio", hondros_band_mean(kCentreBand, jaw_alpha_));
 }
 
 void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {
   Simulation sim = config_.specimen(packing_, input, scene_);
-  if (sim.glued_particles() < 2) {
-    throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.glued_particles()) +
+  if (sim.boundary<Platens>().glued() < 2) {
+    throw std::runtime_error("/model/jaw_arc: the jaws hold " + std::to_string(sim.boundary<Platens>().glued()) +
                              " particles: widen the arc or use more particles");
   }
-  PlatenLoadingSpec loading;
-  loading.strain_rate = scene_.platens.strain_rate;
-  loading.ramp_time = scene_.platens.ramp_time;
-  loading.elastic_rate_factor = elastic_rate_factor_;
-  loading.max_strain_per_transit = max_strain_per_transit_;
-  PlatenLoading protocol(sim, loading, config_.material(input).density);
+  PlatenLoading protocol(sim, loading_.spec(), config_.material(input).density);
   const Particles& P = sim.particles();
   // No stop within the first 10 grid points (as dem.tension: the jaws' first steps ring).
-  BrazilianRecorder rec(P.alpha, sim.bonds().size(), {strain_step_, 10 * strain_step_, stop_fraction_, max_strain_, 2e-3},
+  BrazilianRecorder rec(P.alpha, sim.bonds().size(), {run_.strain_step, 10 * run_.strain_step, run_.stop_fraction, run_.max_strain, 2e-3},
                         disc_, kCentreBand);
-  const auto max_steps = static_cast<std::uint64_t>(10.0 * (max_strain_ + 2.0 * ramp_strain_) / protocol.base_rate() /
-                                                    sim.time_step());
-  run_test(sim, protocol, rec, max_steps, "max_strain", input.progress);
+  run_test(sim, protocol, rec, loading_.max_steps(run_.max_strain, protocol.base_rate(), sim.time_step()), "max_strain",
+           input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
 
   write_strength(rec, sim, out);
@@ -211,7 +191,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   const std::size_t n = P.size();
   write_end_state(sim, out);
   out.set("energy_residual", residual);
-  out.set("stop_strain", sim.platens().strain());
+  out.set("stop_strain", sim.boundary<Platens>().state().strain());
   out.set_series("stress", rec.nominal(sim));
   out.set_series("centre_stress", rec.centre_stress());
   out.set_series("damage", rec.curves().damage());
@@ -224,7 +204,7 @@ void BrazilianModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& ou
   write_break_log(broken, out);
   out.diagnostic("diameter", disc_.diameter);
   out.diagnostic("thickness", disc_.thickness);
-  out.diagnostic("jaw_particles", static_cast<double>(sim.glued_particles()));
+  out.diagnostic("jaw_particles", static_cast<double>(sim.boundary<Platens>().glued()));
   out.diagnostic("particles", static_cast<double>(n));
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   write_run_diagnostics(sim, out);
