@@ -3,13 +3,14 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "uq/hdf5_file.hpp"
+#include "uq/safe_file.hpp"
 
 namespace rdea::app {
 
@@ -37,13 +38,7 @@ std::string with_unit(const uq::Hdf5File& h5, const std::string& object, const s
   return quoted(unit.empty() ? name : name + " [" + unit + "]");
 }
 
-std::ofstream open_csv(const fs::path& path) {
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error("rdea export: cannot write " + path.string());
-  return f;
-}
-
-void write_samples(const uq::Hdf5File& h5, const fs::path& path) {
+void write_samples(const uq::Hdf5File& h5, std::ostream& f) {
   const std::vector<double> status = h5.read_doubles("/samples/status");
   const std::vector<std::uint64_t> seed = h5.read_uint64("/samples/seed");  // 64 bits: not through a double
   const std::vector<double> wall = h5.read_doubles("/samples/wall_time");
@@ -58,7 +53,6 @@ void write_samples(const uq::Hdf5File& h5, const fs::path& path) {
       columns.push_back(h5.read_doubles(object));
     }
   }
-  std::ofstream f = open_csv(path);
   for (std::size_t c = 0; c < header.size(); ++c) f << (c > 0 ? "," : "") << header[c];
   f << ",error\n";
   static const char* const kStatus[] = {"pending", "done", "failed"};
@@ -71,14 +65,13 @@ void write_samples(const uq::Hdf5File& h5, const fs::path& path) {
   }
 }
 
-void write_series(const uq::Hdf5File& h5, const std::string& name, const fs::path& path) {
+void write_series(const uq::Hdf5File& h5, const std::string& name, std::ostream& f) {
   const std::string values_path = "/series/" + name + "/values";
   const std::vector<double> lengths = h5.read_doubles("/series/" + name + "/length");
   const std::vector<double> values = h5.read_doubles(values_path);
   const std::size_t width = lengths.empty() ? 0 : values.size() / lengths.size();
   const bool axis = h5.has_attribute(values_path, "axis") && h5.has_attribute(values_path, "axis_step");
   const double step = axis ? h5.read_double_attribute(values_path, "axis_step") : 0.0;
-  std::ofstream f = open_csv(path);
   f << "index,k";
   if (axis) f << "," << quoted(h5.read_string_attribute(values_path, "axis"));
   f << "," << with_unit(h5, values_path, name) << "\n";
@@ -92,9 +85,7 @@ void write_series(const uq::Hdf5File& h5, const std::string& name, const fs::pat
 }
 
 /// A multi-fidelity study's estimates, one row per output.
-void write_estimates(const nlohmann::json& summary, const fs::path& path) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+void write_estimates(const nlohmann::json& summary, std::ostream& out) {
   out << "output,unit,estimate,std_error,half_width,lower,upper,dof,equivalent_plain_samples,finest_samples,"
          "finest_mean,finest_half_width\n";
   auto cell = [](const nlohmann::json& e, const nlohmann::json::json_pointer& at) {
@@ -131,16 +122,26 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
     }
     if (!sweep) {  // and the estimates beside them
       fs::create_directories(target);
-      write_estimates(summary, target / "estimates.csv");
+      uq::AtomicFile file(target / "estimates.csv");
+      write_estimates(summary, file.stream());
+      file.commit();
       written.push_back(target / "estimates.csv");
     }
     return written;
   }
+  // Every file goes to its temporary first and the previous export is replaced only when all are
+  // complete: a full disk, a file-size limit or a kill part way leaves the last export whole.
   fs::create_directories(target / "series");
-  write_samples(h5, target / "samples.csv");
+  uq::AtomicFileSet files;
+  write_samples(h5, files.add(target / "samples.csv").stream());
   if (h5.exists("/series")) {
-    for (const auto& name : h5.list("/series")) write_series(h5, name, target / "series" / (name + ".csv"));
+    for (const auto& name : h5.list("/series")) {
+      auto& file = files.add(target / "series" / (name + ".csv"));
+      write_series(h5, name, file.stream());
+      file.finish();  // closes it: a study with many curves does not hold a descriptor per curve
+    }
   }
+  files.commit_all();
   return {target};
 }
 

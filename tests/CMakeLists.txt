@@ -26,7 +26,7 @@ function(rdea_add_test_suite name label)
   # their own. RDEA_UNITY_TESTS=OFF compiles every file alone (to find such a clash).
   if(RDEA_UNITY_TESTS)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
-    set_source_files_properties(unit/faults_test.cpp verification/calibration_test.cpp verification/field_set_test.cpp
+    set_source_files_properties(unit/faults_test.cpp unit/safe_write_test.cpp verification/calibration_test.cpp verification/field_set_test.cpp
                                 verification/relations_test.cpp verification/packing_test.cpp verification/brazilian_test.cpp
                                 verification/control_variate_test.cpp verification/convergence_test.cpp
                                 verification/dem_trouble_test.cpp verification/ucs_parameters_test.cpp
@@ -56,6 +56,7 @@ rdea_add_test_suite(rdea_unit_tests unit
   unit/cli_test.cpp
   unit/estimate_test.cpp
   unit/faults_test.cpp
+  unit/safe_write_test.cpp
   unit/fuzz_replay_test.cpp)
 
 rdea_add_test_suite(rdea_verification_tests verification

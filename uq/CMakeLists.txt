@@ -10,7 +10,7 @@ configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/rdea_version.hpp @
 rdea_add_library(uq
   SOURCES
     diagnostics.cpp params.cpp stream.cpp model.cpp distribution.cpp field.cpp registry.cpp register_components.cpp
-    study.cpp journal.cpp checksum.cpp series_store.cpp results.cpp runner.cpp progress.cpp hdf5_file.cpp reference_docs.cpp sweep.cpp convergence.cpp mpi_executor.cpp estimate.cpp
+    study.cpp journal.cpp checksum.cpp safe_file.cpp series_store.cpp results.cpp runner.cpp progress.cpp hdf5_file.cpp reference_docs.cpp sweep.cpp convergence.cpp mpi_executor.cpp estimate.cpp
     calibration.cpp calibration_run.cpp multifidelity.cpp multifidelity_run.cpp
     distributions/normal_distribution.cpp distributions/uniform_distribution.cpp
     distributions/lognormal_distribution.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "uq/calibration_run.hpp"
@@ -247,12 +248,20 @@ void resolve_calibration(json& resolved, const Registry& registry, const Resolve
     diagnostics.error("/calibration/method/type", "bobyqa needs at least 2 free parameters; use cobyla or sbplx "
                                                   "(or auto) for one");
   }
+  std::map<std::string, std::size_t> written_as;  // DIR/calibrated/NAME: one file per basename
   for (std::size_t i = 0; i < c["write"].size(); ++i) {
     std::error_code ec;
     const std::string file = c["write"][i].get<std::string>();
     if (!std::filesystem::is_regular_file(file, ec)) {
       diagnostics.error(pointer_append("/calibration/write", i), "no such study file '" + file +
                                                                       "' (relative paths are from the working directory)");
+    }
+    const std::string name = std::filesystem::path(file).filename().string();
+    if (const auto [at, fresh] = written_as.emplace(name, i); !fresh) {
+      diagnostics.error(pointer_append("/calibration/write", i),
+                        "'" + file + "' would be written as calibrated/" + name + ", as /calibration/write/" +
+                            std::to_string(at->second) + " ('" + c["write"][at->second].get<std::string>() +
+                            "') is: each file's name must differ (rename or copy one of them)");
     }
   }
   if (!c["uncertainty"].is_null()) {

@@ -17,7 +17,9 @@
 #include <nlopt.hpp>
 
 #include "rdea_version.hpp"
+#include "uq/checksum.hpp"
 #include "uq/results.hpp"
+#include "uq/safe_file.hpp"
 
 namespace rdea::uq {
 
@@ -100,45 +102,86 @@ EvaluationRecord evaluation_from_json(const json& j) {
   return r;
 }
 
+namespace {
+
+/// The complete lines of calibration.jsonl (a last line without its newline was torn by a kill
+/// and is cut off).
+std::vector<std::string> complete_lines(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::string> lines;
+  std::string line;
+  while (std::getline(in, line) && !in.eof()) lines.push_back(line);
+  return lines;
+}
+
+/// Whether an evaluation line's "crc" is the CRC-32 of its text without that key (as the sample
+/// journal's result lines).
+bool evaluation_checksum_matches(const json& j) {
+  json body = j;
+  body.erase("crc");
+  const std::string text = body.dump();
+  return j["crc"].is_number_unsigned() && crc32_of(text.data(), text.size()) == j["crc"].get<std::uint32_t>();
+}
+
+}  // namespace
+
+std::size_t CalibrationJournal::read_previous(const fs::path& path, const json& header,
+                                              std::vector<EvaluationRecord>& previous) {
+  const std::vector<std::string> lines = complete_lines(path);
+  std::vector<json> parsed;
+  bool checksummed = false;  // files written before the checksums have none on any line
+  for (const auto& line : lines) {
+    try {
+      parsed.push_back(json::parse(line));
+    } catch (const json::exception&) {
+      break;  // damaged: this and what follows are redone
+    }
+    checksummed = checksummed || (parsed.size() > 1 && parsed.back().is_object() && parsed.back().contains("crc"));
+  }
+  std::size_t valid = 0;
+  for (std::size_t n = 0; n < parsed.size(); ++n) {
+    const json& j = parsed[n];
+    if (n == 0 && j != header) {
+      throw OutputDirError("'" + path.parent_path().string() + "' holds a calibration of a different study or "
+                           "calibration; choose another --out (or restore the file it was started with)");
+    }
+    if (n > 0) {
+      const bool has_crc = j.is_object() && j.contains("crc");
+      if ((has_crc && !evaluation_checksum_matches(j)) || (checksummed && !has_crc)) {
+        // Evaluations are replayed in order (the search depends on each), so this one and those
+        // after it run again rather than trusting a changed value.
+        std::fprintf(stderr, "rdea: line %zu of '%s' does not match its checksum (changed on disk): it and the %zu "
+                             "evaluations after it are not used and run again\n", n + 1, path.c_str(),
+                     parsed.size() - n - 1);
+        break;
+      }
+      try {
+        previous.push_back(evaluation_from_json(j));
+      } catch (const json::exception&) {
+        break;
+      }
+    }
+    valid += lines[n].size() + 1;
+  }
+  return valid;
+}
+
 CalibrationJournal::CalibrationJournal(const fs::path& path, const json& header, bool resume,
                                        std::vector<EvaluationRecord>& previous)
     : path_(path) {
-  const bool exists = fs::exists(path);
+  const bool exists = fs::exists(fs::symlink_status(path));
   if (exists && !resume) {
     throw OutputDirError("'" + path.parent_path().string() + "' already holds a calibration (calibration.jsonl); pass "
                          "--resume to continue it, or choose another --out");
   }
+  fd_ = open_no_follow(path, O_WRONLY | O_CREAT, 0644, "the calibration journal");
   std::size_t valid = 0;
-  if (exists) {
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    bool first = true;
-    while (std::getline(in, line)) {
-      if (in.eof()) break;  // no newline: torn by a kill, cut off below
-      json j;
-      try {
-        j = json::parse(line);
-      } catch (const json::exception&) {
-        break;  // damaged: this and what follows are redone
-      }
-      if (first) {
-        if (j != header) {
-          throw OutputDirError("'" + path.parent_path().string() + "' holds a calibration of a different study or "
-                               "calibration; choose another --out (or restore the file it was started with)");
-        }
-        first = false;
-      } else {
-        try {
-          previous.push_back(evaluation_from_json(j));
-        } catch (const json::exception&) {
-          break;
-        }
-      }
-      valid += line.size() + 1;
-    }
+  try {
+    valid = exists ? read_previous(path, header, previous) : 0;
+  } catch (...) {
+    ::close(fd_);  // the destructor does not run for a constructor that throws
+    throw;
   }
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot open " + path.string() + ": " + std::strerror(errno));
   if (::ftruncate(fd_, static_cast<off_t>(valid)) != 0 || ::lseek(fd_, static_cast<off_t>(valid), SEEK_SET) < 0) {
     throw std::runtime_error("cannot truncate " + path.string() + ": " + std::strerror(errno));
   }
@@ -149,7 +192,12 @@ CalibrationJournal::~CalibrationJournal() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void CalibrationJournal::append(const EvaluationRecord& record) { write_all(fd_, evaluation_to_json(record).dump() + "\n", path_); }
+void CalibrationJournal::append(const EvaluationRecord& record) {
+  json line = evaluation_to_json(record);
+  const std::string text = line.dump();
+  line["crc"] = crc32_of(text.data(), text.size());  // as the sample journal's result lines
+  write_all(fd_, line.dump() + "\n", path_);
+}
 
 CalibrationRun::CalibrationRun(const Study& study, const Registry& registry, const CalibrationOptions& options)
     : study_(study), registry_(registry), options_(options) {
@@ -547,7 +595,7 @@ void CalibrationRun::write_outputs(const json& summary) const {
     }
     csv << ',' << r.objective << ',' << (r.ok ? 1 : 0) << ',' << r.wall_s << '\n';
   }
-  std::ofstream(dir_ / "evaluations.csv") << csv.str();
+  write_file_atomically(dir_ / "evaluations.csv", csv.str());
   json calibrated = calibrated_document(base_);
   calibrated["output"]["dir"] = (dir_ / "calibrated_run").string();
   calibrated["description"] = "Calibrated by rdea calibrate (" + dir_.string() + "/calibration.json). " +
@@ -563,7 +611,7 @@ void CalibrationRun::write_outputs(const json& summary) const {
       doc[nlohmann::ordered_json::json_pointer(parameters_[j].pointer)] = b->x[j];
     }
     fs::create_directories(dir_ / "calibrated");
-    std::ofstream(dir_ / "calibrated" / source.filename()) << doc.dump(2) << '\n';
+    write_file_atomically(dir_ / "calibrated" / source.filename(), doc.dump(2) + '\n');
   }
 }
 

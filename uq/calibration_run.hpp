@@ -43,6 +43,10 @@ class CalibrationJournal {
   void append(const EvaluationRecord& record);
 
  private:
+  /// Reads the records of an earlier run into `previous` (the header must be `header`) and returns
+  /// the bytes to keep: up to the first torn, unparseable or checksum-failing line.
+  static std::size_t read_previous(const std::filesystem::path& path, const nlohmann::json& header,
+                                   std::vector<EvaluationRecord>& previous);
   std::filesystem::path path_;
   int fd_ = -1;
 };

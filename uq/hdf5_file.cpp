@@ -1,6 +1,7 @@
 #include "uq/hdf5_file.hpp"
 
 #include <hdf5.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -113,9 +114,15 @@ void write_attribute(hid_t file, const std::string& object, const std::string& n
 
 Hdf5File::Hdf5File(const std::filesystem::path& path, Mode mode) : path_(path.string()) {
   disable_auto_print();
-  id_ = mode == Mode::create_truncate
-            ? H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT)
-            : H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (mode == Mode::create_truncate) {
+    // A new file, never one reached through whatever sits at the name: what is there (an old
+    // file, a stale temporary, a planted symlink — unlink removes the link, not its target) goes,
+    // and H5F_ACC_EXCL is open(O_CREAT | O_EXCL), which refuses to follow a symlink.
+    ::unlink(path_.c_str());
+    id_ = H5Fcreate(path_.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+  } else {
+    id_ = H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  }
   check(id_, (mode == Mode::create_truncate ? "cannot create '" : "cannot open '") + path_ + "'");
 }
 

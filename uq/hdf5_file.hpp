@@ -12,6 +12,8 @@ namespace rdea::uq {
 
 class Hdf5File {
  public:
+  /// create_truncate: a new file at `path`, replacing (not writing into) what is there; never
+  /// follows a symbolic link at `path`.
   enum class Mode { create_truncate, read_only };
   Hdf5File(const std::filesystem::path& path, Mode mode);
   ~Hdf5File();

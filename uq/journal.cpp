@@ -8,6 +8,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "uq/safe_file.hpp"
+
 namespace rdea::uq {
 
 using nlohmann::json;
@@ -16,6 +18,28 @@ namespace {
 
 std::runtime_error system_error(const std::string& what, const std::filesystem::path& path) {
   return std::runtime_error(what + " '" + path.string() + "': " + std::strerror(errno));
+}
+
+/// Whether any line of the journal has a "crc" key. Written lines are sorted-key JSON whose
+/// strings are escaped, so the text `"crc":` appears in a line exactly where an object has that
+/// key. Journals written before the checksums have none, and are read as they are.
+/// The header (first line) is skipped: its study may have a parameter named "crc".
+bool has_checksums(std::istream& in) {
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    if (line.find("\"crc\":") != std::string::npos) return true;
+  }
+  return false;
+}
+
+/// The text a result line's checksum covers: the line without its "crc" key.
+bool checksum_matches(const json& value) {
+  const json& crc = value["crc"];
+  json body = value;
+  body.erase("crc");
+  const std::string text = body.dump();
+  return crc.is_number_unsigned() && crc32_of(text.data(), text.size()) == crc.get<std::uint32_t>();
 }
 
 }  // namespace
@@ -81,6 +105,9 @@ SampleRecord record_from_json(const json& value) {
 JournalContents Journal::read(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw system_error("cannot read journal", path);
+  const bool checksummed = has_checksums(in);
+  in.clear();
+  in.seekg(0);
   JournalContents contents;
   std::string line;
   std::size_t line_number = 0;
@@ -113,17 +140,14 @@ JournalContents Journal::read(const std::filesystem::path& path) {
     }
     // A result line carries the CRC-32 of its text without it (written by finished()); one that
     // does not match was changed on disk and is not used (not even its sample index): the sample
-    // it names runs again.
-    if (value.is_object() && value.contains("crc")) {
-      const json crc = value["crc"];
-      json body = value;
-      body.erase("crc");
-      const std::string text = body.dump();
-      if (!crc.is_number_unsigned() || crc32_of(text.data(), text.size()) != crc.get<std::uint32_t>()) {
-        const json i = value.value("i", json());
-        contents.damaged.push_back({line_number, i.is_number_unsigned() ? i.get<std::size_t>() : SIZE_MAX});
-        continue;
-      }
+    // it names runs again. In a journal whose lines have checksums, a result line without one
+    // (its key removed) is just as untrustworthy; start lines ("s") never have one.
+    const bool is_result = value.is_object() && !value.contains("s");
+    const bool has_crc = value.is_object() && value.contains("crc");
+    if ((has_crc && !checksum_matches(value)) || (checksummed && is_result && !has_crc)) {
+      const json i = value.is_object() ? value.value("i", json()) : json();
+      contents.damaged.push_back({line_number, i.is_number_unsigned() ? i.get<std::size_t>() : SIZE_MAX});
+      continue;
     }
     const std::size_t index = value.contains("s") ? value["s"].get<std::size_t>() : value.at("i").get<std::size_t>();
     if (index >= contents.records.size()) {
@@ -148,8 +172,8 @@ JournalContents Journal::read(const std::filesystem::path& path) {
 }
 
 Journal Journal::create(const std::filesystem::path& path, const json& header, bool fsync_always) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0644);
-  if (fd < 0) throw system_error("cannot create journal", path);
+  // O_EXCL already refuses a symlink at the name; open_no_follow says so in words.
+  const int fd = open_no_follow(path, O_WRONLY | O_CREAT | O_EXCL | O_APPEND, 0644, "the journal");
   Journal journal(fd, path.string(), fsync_always);
   journal.append(header.dump() + '\n');
   journal.sync();
@@ -157,8 +181,7 @@ Journal Journal::create(const std::filesystem::path& path, const json& header, b
 }
 
 Journal Journal::reopen(const std::filesystem::path& path, std::uintmax_t valid_bytes, bool fsync_always) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-  if (fd < 0) throw system_error("cannot open journal", path);
+  const int fd = open_no_follow(path, O_WRONLY | O_APPEND, 0, "the journal");
   if (::ftruncate(fd, static_cast<off_t>(valid_bytes)) != 0) {
     ::close(fd);
     throw system_error("cannot cut the torn last line of journal", path);

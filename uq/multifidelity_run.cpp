@@ -397,8 +397,9 @@ void write_results(const fs::path& dir, const Multifidelity& mf, const json& sum
         file.write(g + "/level_correlation", rho);  // of each difference's two models (NaN for level 0)
       }
     }
+    file.close();  // HDF5 writes its metadata here: a full disk is an error, not a broken file
   }
-  fs::rename(tmp, dir / "results.h5");
+  commit_hdf5_file(tmp, dir / "results.h5");
 }
 
 /// summary.json of a finished study: the runs, the estimates per output, and the model time spent

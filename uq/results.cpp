@@ -6,12 +6,14 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <iomanip>
 #include <map>
+#include <new>
 #include <stdexcept>
 
 #include "rdea_version.hpp"
 #include "uq/hdf5_file.hpp"
+#include "uq/safe_file.hpp"
 #include "uq/statistics/descriptive.hpp"
 
 namespace rdea::uq {
@@ -22,18 +24,10 @@ namespace {
 
 constexpr std::size_t kMaxListedFailures = 100;
 
-std::filesystem::path temporary_beside(const std::filesystem::path& path) {
-  // Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on "." + std::string.
-  std::string name = ".";
-  name += path.filename().string();
-  name += ".tmp";
-  return path.parent_path() / name;
-}
-
 /// 0 or the errno of opening or syncing `path` (a disk that fills while the kernel writes back
 /// the file reports it here, ENOSPC or EIO).
 int fsync_path(const std::filesystem::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) return errno;
   const int failed = ::fsync(fd) != 0 ? errno : 0;
   ::close(fd);
@@ -47,19 +41,13 @@ void commit(const std::filesystem::path& tmp, const std::filesystem::path& path)
     std::filesystem::remove(tmp, ignored);
     throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(failed));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error("cannot replace '" + path.string() + "': " + ec.message());
-  }
+  commit_file(tmp, path);
 }
 
-}  // namespace
-
-json summarize(const std::string& study_name, const std::vector<std::string>& parameter_names,
-               const std::vector<OutputSpec>& outputs, const std::vector<SampleRecord>& records,
-               const std::vector<const Statistic*>& statistics) {
+/// summarize() without its std::bad_alloc guard.
+json summarize_unguarded(const std::string& study_name, const std::vector<std::string>& parameter_names,
+                         const std::vector<OutputSpec>& outputs, const std::vector<SampleRecord>& records,
+                         const std::vector<const Statistic*>& statistics) {
   json summary;
   summary["study"] = study_name;
   summary["rdea_version"] = RDEA_VERSION_STRING;
@@ -149,6 +137,22 @@ json summarize(const std::string& study_name, const std::vector<std::string>& pa
   }
   if (!relations.empty()) summary["relations"] = relations;
   return summary;
+}
+
+}  // namespace
+
+json summarize(const std::string& study_name, const std::vector<std::string>& parameter_names,
+               const std::vector<OutputSpec>& outputs, const std::vector<SampleRecord>& records,
+               const std::vector<const Statistic*>& statistics) {
+  try {
+    return summarize_unguarded(study_name, parameter_names, outputs, records, statistics);
+  } catch (const std::bad_alloc&) {
+    // Reached after every sample has run: say what is kept and what to do, not "std::bad_alloc".
+    throw std::runtime_error("not enough memory for the summary statistics of study '" + study_name + "' (" +
+                             std::to_string(records.size()) + " samples, " + std::to_string(statistics.size()) +
+                             " statistics): the journal keeps every sample; remove statistics or name fewer "
+                             "variables, or give it more memory, and run again with --resume");
+  }
 }
 
 namespace {
@@ -296,20 +300,13 @@ void write_results_h5(const std::filesystem::path& path, const StudyResults& res
   commit(tmp, path);
 }
 
-void write_file_atomically(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = temporary_beside(path);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "': " + std::strerror(errno));
-  }
-  commit(tmp, path);
-}
+void commit_hdf5_file(const std::filesystem::path& tmp, const std::filesystem::path& path) { commit(tmp, path); }
 
 void write_summary_json(const std::filesystem::path& path, const json& summary) {
-  write_file_atomically(path, summary.dump(2) + '\n');
+  // Streamed: a large summary is not held twice (the JSON and its text).
+  AtomicFile file(path);
+  file.stream() << std::setw(2) << summary << '\n';
+  file.commit();
 }
 
 }  // namespace rdea::uq

@@ -11,6 +11,7 @@
 
 #include "uq/journal.hpp"
 #include "uq/model.hpp"
+#include "uq/safe_file.hpp"  // write_file_atomically, for the callers
 #include "uq/statistic.hpp"
 
 namespace rdea::uq {
@@ -35,7 +36,8 @@ nlohmann::json summarize(const std::string& study_name, const std::vector<std::s
 void write_results_h5(const std::filesystem::path& path, const StudyResults& results);
 void write_summary_json(const std::filesystem::path& path, const nlohmann::json& summary);
 
-/// Writes `text` to `path` through a temporary file in the same directory and rename().
-void write_file_atomically(const std::filesystem::path& path, const std::string& text);
+/// Writes a finished HDF5 temporary `tmp` (closed with Hdf5File::close) to disk and renames it
+/// over `path` (sweeps' and multi-fidelity studies' results.h5).
+void commit_hdf5_file(const std::filesystem::path& tmp, const std::filesystem::path& path);
 
 }  // namespace rdea::uq

@@ -38,7 +38,7 @@ class DirectoryLock {
  public:
   explicit DirectoryLock(const fs::path& dir) {
     const fs::path path = dir / ".lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);  // not a planted symlink
     if (fd_ < 0) {
       throw std::runtime_error("cannot create lock file '" + path.string() + "': " + std::strerror(errno));
     }

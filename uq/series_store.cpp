@@ -9,6 +9,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "uq/safe_file.hpp"
+
 namespace rdea::uq {
 
 namespace {
@@ -18,8 +20,8 @@ std::runtime_error io_error(const std::string& what, const std::string& path) {
 }  // namespace
 
 SeriesStore::SeriesStore(const std::filesystem::path& path, std::uint64_t keep_values) : path_(path.string()) {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw io_error("cannot open the series store", path_);
+  // Never through a symlink planted at the name: it could point outside the output directory.
+  fd_ = open_no_follow(path, O_RDWR | O_CREAT, 0644, "the series store");
   struct stat st {};
   if (::fstat(fd_, &st) != 0) throw io_error("cannot stat the series store", path_);
   const std::uint64_t have = static_cast<std::uint64_t>(st.st_size) / sizeof(double);

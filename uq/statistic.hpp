@@ -35,6 +35,13 @@ class Statistic {
     (void)columns;
     return nullptr;
   }
+  /// What is wrong with this statistic's size over a study of `n_variables` scalar outputs and
+  /// parameters (empty: nothing); checked when the study is built, so validate refuses a statistic
+  /// that would exhaust memory after the samples have run.
+  [[nodiscard]] virtual std::string size_problem(std::size_t n_variables) const {
+    (void)n_variables;
+    return {};
+  }
   /// Key of this statistic's block in "relations" (its type and variables).
   [[nodiscard]] virtual std::string relation_key() const { return {}; }
 };

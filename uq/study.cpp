@@ -645,6 +645,9 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
     std::vector<std::string> known = study.model->scalar_names();
     known.insert(known.end(), study.parameter_names.begin(), study.parameter_names.end());
     for (std::size_t i = 0; i < study.statistics.size(); ++i) {
+      if (const std::string size = study.statistics[i]->size_problem(known.size()); !size.empty()) {
+        diagnostics.error(pointer_append("/statistics", i), size);
+      }
       for (const auto& name : study.statistics[i]->variables()) {
         if (std::find(known.begin(), known.end(), name) == known.end()) {
           diagnostics.error(pointer_append("/statistics", i), "no scalar output or parameter named '" + name + "'" +

@@ -390,8 +390,9 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
         file.write("/envelope/" + term, d["values"].get<std::vector<double>>());
       }
     }
+    file.close();  // HDF5 writes its metadata here: a full disk is an error, not a broken file
   }
-  fs::rename(tmp, fs::path(sweep.dir) / "results.h5");
+  commit_hdf5_file(tmp, fs::path(sweep.dir) / "results.h5");
   return result;
 }
 

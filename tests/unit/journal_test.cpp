@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "tests/support.hpp"
 #include "uq/journal.hpp"
@@ -90,4 +91,66 @@ TEST_CASE("journal: create refuses to overwrite an existing journal") {
   const auto path = dir / "journal.jsonl";
   { Journal j = Journal::create(path, {{"rdea_journal", 1}}, false); }
   CHECK_THROWS_AS(Journal::create(path, {{"rdea_journal", 1}}, false), std::runtime_error);
+}
+
+namespace {
+/// The journal's lines with the "crc" key removed from line `line` (1-based), or from every
+/// result line if `line` is 0.
+std::string without_crc(const std::filesystem::path& path, std::size_t line) {
+  std::istringstream in(rdea::test::read_text(path));
+  std::string text, l;
+  for (std::size_t n = 1; std::getline(in, l); ++n) {
+    if (line == 0 || n == line) {
+      nlohmann::json value = nlohmann::json::parse(l);
+      value.erase("crc");
+      l = value.dump();
+    }
+    text += l + "\n";
+  }
+  return text;
+}
+}  // namespace
+
+TEST_CASE("journal: a result line without its crc in a checksummed journal is corrupt; a journal without any is read as before") {
+  // Before: a line whose "crc" key had been removed was trusted (results.h5 then held an edited
+  // value). Lines with checksums elsewhere mean this one lost its own.
+  const auto dir = rdea::test::fresh_dir("journal-missing-crc");
+  const auto path = dir / "journal.jsonl";
+  {
+    Journal j = Journal::create(path, {{"rdea_journal", 1}}, false);
+    for (std::size_t i = 0; i < 3; ++i) {
+      j.started(i);
+      j.finished(done_record(i, static_cast<double>(i) + 0.5));
+    }
+  }
+  const std::string intact = rdea::test::read_text(path);
+  rdea::test::write_text(path, without_crc(path, 5));  // header, s0, r0, s1, r1: sample 1's result
+  JournalContents c = Journal::read(path);
+  REQUIRE(c.damaged.size() == 1);
+  CHECK(c.damaged[0].first == 5);
+  CHECK(c.damaged[0].second == 1);
+  REQUIRE(c.records.size() == 3);
+  CHECK(c.records[1].status == SampleStatus::pending);  // runs again
+  CHECK(c.records[1].evaluations == 1);
+  CHECK(c.records[2].status == SampleStatus::done);
+  // Written before the checksums (no line has one): every record is used.
+  rdea::test::write_text(path, intact);
+  rdea::test::write_text(path, without_crc(path, 0));
+  c = Journal::read(path);
+  CHECK(c.damaged.empty());
+  CHECK(c.records[1].status == SampleStatus::done);
+  CHECK(c.records[1].scalars[0] == 1.5);
+}
+
+TEST_CASE("journal: a symlink at the journal's name is refused with the path named, never followed") {
+  const auto dir = rdea::test::fresh_dir("journal-symlink");
+  const auto victim = dir / "victim.txt";
+  rdea::test::write_text(victim, "keep me\n");
+  std::filesystem::create_symlink(victim, dir / "journal.jsonl");
+  CHECK_THROWS_WITH_AS(Journal::reopen(dir / "journal.jsonl", 0, false), doctest::Contains("symbolic link"), std::runtime_error);
+  CHECK(rdea::test::read_text(victim) == "keep me\n");
+  std::filesystem::create_symlink(dir / "nowhere.txt", dir / "dangling.jsonl");
+  CHECK_THROWS_WITH_AS(Journal::create(dir / "dangling.jsonl", {{"rdea_journal", 1}}, false),
+                       doctest::Contains("dangling.jsonl"), std::runtime_error);
+  CHECK_FALSE(std::filesystem::exists(dir / "nowhere.txt"));
 }

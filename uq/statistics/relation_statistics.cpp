@@ -74,6 +74,18 @@ ComponentInfo CorrelationStatistic::info() {
   return info;
 }
 
+std::string CorrelationStatistic::size_problem(std::size_t n_variables) const {
+  const std::size_t k = variables_.empty() ? n_variables : variables_.size();
+  const std::size_t pairs = k < 2 ? 0 : k * (k - 1) / 2;
+  if (pairs <= kMaxPairs) return {};
+  std::size_t most = 2;  // the most variables whose pairs fit the limit
+  while ((most + 1) * most / 2 <= kMaxPairs) ++most;
+  return "correlation of " + std::to_string(k) + (variables_.empty() ? " variables (every scalar output and parameter)" : " variables") +
+         " is " + std::to_string(pairs) + " pairs, above the limit of " + std::to_string(kMaxPairs) +
+         " (each pair is two blocks of summary.json); list at most " + std::to_string(most) +
+         " outputs and parameters in its \"variables\"";
+}
+
 json CorrelationStatistic::compute_variables(const std::vector<std::pair<std::string, std::vector<double>>>& columns) const {
   std::vector<std::string> names = variables_;
   if (names.empty()) {

@@ -21,6 +21,11 @@ class CorrelationStatistic final : public Statistic {
   [[nodiscard]] bool per_output() const override { return false; }
   [[nodiscard]] std::vector<std::string> variables() const override { return variables_; }
   [[nodiscard]] std::string relation_key() const override { return "correlation"; }
+  /// At most kMaxPairs pairs (docs/study-reference.md): every pair is a Pearson and a Spearman
+  /// block of summary.json, ~0.4 KB together — 1,500 variables gave 1.1e6 pairs, 2.8 GB in memory
+  /// and a 417 MB summary.json.
+  static constexpr std::size_t kMaxPairs = 50000;
+  [[nodiscard]] std::string size_problem(std::size_t n_variables) const override;
   [[nodiscard]] nlohmann::json compute_variables(
       const std::vector<std::pair<std::string, std::vector<double>>>& columns) const override;
 
