@@ -133,7 +133,9 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
   // complete: a full disk, a file-size limit or a kill part way leaves the last export whole.
   fs::create_directories(target / "series");
   uq::AtomicFileSet files;
-  write_samples(h5, files.add(target / "samples.csv").stream());
+  auto& samples = files.add(target / "samples.csv");
+  write_samples(h5, samples.stream());
+  samples.finish();  // a full disk is reported here, naming samples.csv, before the curves are formatted
   if (h5.exists("/series")) {
     for (const auto& name : h5.list("/series")) {
       auto& file = files.add(target / "series" / (name + ".csv"));

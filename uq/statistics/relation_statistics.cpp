@@ -68,7 +68,8 @@ ComponentInfo CorrelationStatistic::info() {
   info.name = "correlation";
   info.summary = "Pearson and Spearman correlation between outputs and parameters, with Fisher-z intervals.";
   info.params.add("variables", ParamType::string_list).with_unit("").with_default(json::array()).with_doc(
-      "Outputs and parameters to correlate (empty: all scalar outputs and parameters).");
+      "Outputs and parameters to correlate (empty: all scalar outputs and parameters). At most 50000 pairs "
+      "(316 variables): a study with more is refused at validation.");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
   return info;
