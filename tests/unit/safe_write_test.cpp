@@ -64,7 +64,7 @@ int wait_for(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-int rdea(const std::vector<std::string>& args, const fs::path& log, rlim_t file_limit = 0) {
+int exit_of(const std::vector<std::string>& args, const fs::path& log, rlim_t file_limit = 0) {
   return wait_for(spawn(args, log, file_limit));
 }
 
@@ -140,7 +140,7 @@ TEST_CASE("safe writes: a symlink planted at series.bin or journal.jsonl is refu
     const auto file = study_file(dir, study, 20);
     fs::create_directories(dir / study);
     fs::create_symlink(name == std::string("journal.jsonl") ? dir / "absent.txt" : target, dir / study / name);
-    const int code = rdea(run_args(file), dir / (study + ".log"));
+    const int code = exit_of(run_args(file), dir / (study + ".log"));
     const std::string log = test::read_text(dir / (study + ".log"));
     CAPTURE(log);
     CHECK(code == 1);
@@ -152,7 +152,7 @@ TEST_CASE("safe writes: a symlink planted at series.bin or journal.jsonl is refu
   const auto file = study_file(dir, "summary", 20);
   fs::create_directories(dir / "summary");
   fs::create_symlink(target, dir / "summary" / "summary.json");
-  REQUIRE(rdea(run_args(file), dir / "summary.log") == 0);
+  REQUIRE(exit_of(run_args(file), dir / "summary.log") == 0);
   CHECK(test::read_text(target) == "not rdea's\n");
   CHECK_FALSE(fs::is_symlink(dir / "summary" / "summary.json"));
   CHECK(nlohmann::json::parse(test::read_text(dir / "summary" / "summary.json"))["n_done"] == 20);
@@ -161,10 +161,10 @@ TEST_CASE("safe writes: a symlink planted at series.bin or journal.jsonl is refu
 TEST_CASE("safe writes: rdea export replaces a symlink planted at csv/samples.csv instead of writing through it") {
   const auto dir = test::fresh_dir("safe-symlink-export");
   const auto target = victim(dir);
-  REQUIRE(rdea(run_args(study_file(dir, "study", 20)), dir / "run.log") == 0);
+  REQUIRE(exit_of(run_args(study_file(dir, "study", 20)), dir / "run.log") == 0);
   fs::create_directories(dir / "study" / "csv");
   fs::create_symlink(target, dir / "study" / "csv" / "samples.csv");
-  REQUIRE(rdea({"export", (dir / "study").string(), "--csv"}, dir / "export.log") == 0);
+  REQUIRE(exit_of({"export", (dir / "study").string(), "--csv"}, dir / "export.log") == 0);
   CHECK(test::read_text(target) == "not rdea's\n");
   CHECK_FALSE(fs::is_symlink(dir / "study" / "csv" / "samples.csv"));
   CHECK(test::read_text(dir / "study" / "csv" / "samples.csv").rfind("index,status,seed,", 0) == 0);
@@ -208,7 +208,7 @@ TEST_CASE("safe writes: rdea calibrate replaces a symlink planted at evaluations
   test::write_text(dir / "cal.json", calibration_study(dir / "cal").dump());
   fs::create_directories(dir / "cal");
   fs::create_symlink(target, dir / "cal" / "evaluations.csv");
-  const int code = rdea(calibrate_args(dir / "cal.json"), dir / "cal.log");
+  const int code = exit_of(calibrate_args(dir / "cal.json"), dir / "cal.log");
   CAPTURE(test::read_text(dir / "cal.log"));
   REQUIRE(code == 0);
   CHECK(test::read_text(target) == "not rdea's\n");
@@ -222,7 +222,7 @@ TEST_CASE("safe writes: two /calibration/write files with one basename are refus
   for (const char* sub : {"a", "b"}) test::write_text(dir / sub / "s.json", test::linear_study(5, dir / "x").dump());
   const auto study = calibration_study(dir / "cal", {(dir / "a" / "s.json").string(), (dir / "b" / "s.json").string()});
   test::write_text(dir / "cal.json", study.dump());
-  const int code = rdea({"validate", (dir / "cal.json").string()}, dir / "validate.log");
+  const int code = exit_of({"validate", (dir / "cal.json").string()}, dir / "validate.log");
   const std::string log = test::read_text(dir / "validate.log");
   CAPTURE(log);
   CHECK(code == 2);
@@ -234,17 +234,17 @@ TEST_CASE("safe writes: under a file-size limit run and export exit 1 'cannot wr
   // Before: the process died by SIGXFSZ (exit 153) part way through a write.
   const auto dir = test::fresh_dir("safe-sigxfsz");
   const auto file = study_file(dir, "study", 2000);
-  int code = rdea(run_args(file), dir / "run.log", 64 * 1024);
+  int code = exit_of(run_args(file), dir / "run.log", 64 * 1024);
   std::string log = test::read_text(dir / "run.log");
   CAPTURE(log);
   CHECK(code == 1);
   CHECK(log.find("cannot write") != std::string::npos);
   CHECK(log.find("File too large") != std::string::npos);
-  REQUIRE(rdea({"run", file.string(), "--resume", "--no-figures", "--progress", "none"}, dir / "resume.log") == 0);
-  REQUIRE(rdea({"export", (dir / "study").string(), "--csv"}, dir / "export.log") == 0);
+  REQUIRE(exit_of({"run", file.string(), "--resume", "--no-figures", "--progress", "none"}, dir / "resume.log") == 0);
+  REQUIRE(exit_of({"export", (dir / "study").string(), "--csv"}, dir / "export.log") == 0);
   const auto before = tree(dir / "study" / "csv");
   REQUIRE(before.at("samples.csv").size() > 64 * 1024);
-  code = rdea({"export", (dir / "study").string(), "--csv"}, dir / "limited.log", 32 * 1024);
+  code = exit_of({"export", (dir / "study").string(), "--csv"}, dir / "limited.log", 32 * 1024);
   log = test::read_text(dir / "limited.log");
   CHECK(code == 1);
   CHECK(log.find("cannot write") != std::string::npos);
@@ -257,8 +257,8 @@ TEST_CASE("safe writes: an export onto a full file system exits 1 and leaves no 
   // A small tmpfs where this process may mount one (root in a container); elsewhere the file-size
   // limit of the case above stands in for it. Before: exit 0, "csv: X", samples.csv cut mid-row.
   const auto dir = test::fresh_dir("safe-full-disk");
-  REQUIRE(rdea(run_args(study_file(dir, "study", 4000)), dir / "run.log") == 0);
-  REQUIRE(rdea({"export", (dir / "study").string(), "--csv", "--to", (dir / "probe").string()}, dir / "probe.log") == 0);
+  REQUIRE(exit_of(run_args(study_file(dir, "study", 4000)), dir / "run.log") == 0);
+  REQUIRE(exit_of({"export", (dir / "study").string(), "--csv", "--to", (dir / "probe").string()}, dir / "probe.log") == 0);
   std::size_t bytes = 0;
   for (const auto& [name, text] : tree(dir / "probe")) bytes += text.size();
   REQUIRE(bytes > 256 * 1024);
@@ -270,7 +270,7 @@ TEST_CASE("safe writes: an export onto a full file system exits 1 and leaves no 
   }
   const auto to = dir / "disk" / "csv";
   const auto export_to = [&](const std::string& log) {
-    return rdea({"export", (dir / "study").string(), "--csv", "--to", to.string()}, dir / log);
+    return exit_of({"export", (dir / "study").string(), "--csv", "--to", to.string()}, dir / log);
   };
   test::write_text(dir / "disk" / "ballast", std::string(bytes, 'x'));  // half an export free
   CHECK(export_to("full.log") == 1);
@@ -295,8 +295,8 @@ TEST_CASE("safe writes: a SIGKILL during a re-export leaves the previous complet
   // The kill is triggered by the export's first write into the csv directory (inotify), not by a
   // clock: before, that write truncated samples.csv in place.
   const auto dir = test::fresh_dir("safe-kill-export");
-  REQUIRE(rdea(run_args(study_file(dir, "study", 20000)), dir / "run.log") == 0);
-  REQUIRE(rdea({"export", (dir / "study").string(), "--csv"}, dir / "first.log") == 0);
+  REQUIRE(exit_of(run_args(study_file(dir, "study", 20000)), dir / "run.log") == 0);
+  REQUIRE(exit_of({"export", (dir / "study").string(), "--csv"}, dir / "first.log") == 0);
   const auto csv = dir / "study" / "csv";
   const auto before = tree(csv);
   bool tried = false;
@@ -320,7 +320,7 @@ TEST_CASE("safe writes: a SIGKILL during a re-export leaves the previous complet
 TEST_CASE("safe writes: a calibration journal line changed on disk or without its crc is not used; an old journal without any resumes as it is") {
   const auto dir = test::fresh_dir("safe-calibration-journal");
   test::write_text(dir / "cal.json", calibration_study(dir / "cal").dump());
-  REQUIRE(rdea(calibrate_args(dir / "cal.json"), dir / "first.log") == 0);
+  REQUIRE(exit_of(calibrate_args(dir / "cal.json"), dir / "first.log") == 0);
   const auto journal = dir / "cal" / "calibration.jsonl";
   const std::string intact = test::read_text(journal);
   const auto best = [&] { return nlohmann::json::parse(test::read_text(dir / "cal" / "calibration.json"))["best"]; };
@@ -346,7 +346,7 @@ TEST_CASE("safe writes: a calibration journal line changed on disk or without it
   SUBCASE("its crc key removed") {
     rewrite(3, [](nlohmann::json& v) { v.erase("crc"); });
   }
-  const int code = rdea(calibrate_args(dir / "cal.json", true), dir / "resume.log");
+  const int code = exit_of(calibrate_args(dir / "cal.json", true), dir / "resume.log");
   const std::string log = test::read_text(dir / "resume.log");
   CAPTURE(log);
   REQUIRE(code == 0);
@@ -356,7 +356,7 @@ TEST_CASE("safe writes: a calibration journal line changed on disk or without it
   // Written before the checksums (no evaluation line has one): replayed as it is, nothing reruns.
   rewrite(0, [](nlohmann::json& v) { v.erase("crc"); });
   const std::string old = test::read_text(journal);
-  REQUIRE(rdea(calibrate_args(dir / "cal.json", true), dir / "old.log") == 0);
+  REQUIRE(exit_of(calibrate_args(dir / "cal.json", true), dir / "old.log") == 0);
   CHECK(test::read_text(dir / "old.log").find("checksum") == std::string::npos);
   CHECK(test::read_text(journal) == old);
   CHECK(best() == expected);
@@ -374,7 +374,7 @@ TEST_CASE("limits: an all-pairs correlation over too many variables is refused b
   }
   study["statistics"] = {{{"type", "moments"}}, {{"type", "correlation"}}};
   test::write_text(dir / "wide.json", study.dump());
-  const int code = rdea({"validate", (dir / "wide.json").string()}, dir / "wide.log");
+  const int code = exit_of({"validate", (dir / "wide.json").string()}, dir / "wide.log");
   const std::string log = test::read_text(dir / "wide.log");
   CAPTURE(log);
   CHECK(code == 2);
@@ -383,7 +383,7 @@ TEST_CASE("limits: an all-pairs correlation over too many variables is refused b
   CHECK(log.find("\"variables\"") != std::string::npos);
   study["statistics"][1]["variables"] = {"y", "x1", "p0"};
   test::write_text(dir / "chosen.json", study.dump());
-  CHECK(rdea({"validate", (dir / "chosen.json").string()}, dir / "chosen.log") == 0);
+  CHECK(exit_of({"validate", (dir / "chosen.json").string()}, dir / "chosen.log") == 0);
 }
 
 namespace {
