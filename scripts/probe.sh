@@ -47,34 +47,35 @@ run() { "$RDEA" run "$1.json" --no-figures --progress none "${@:2}"; }
 # limited KB CMD...: CMD under RLIMIT_FSIZE with SIGXFSZ at its default action (env resets it
 # even where this script's parent ignored it).
 limited() { local kb=$1; shift; env --default-signal=XFSZ bash -c 'ulimit -f "$0"; exec "$@"' "$kb" "$@"; }
-same() { cmp -s "$1" "$2"; }
-echo "not rdea's" > victim.txt
+# A file outside every output directory that a planted symlink points to: it must never change
+# (written afresh before each case, so one case's damage does not fail the next).
+victim() { echo "not rdea's" > "$WORK/victim.txt"; }
 
 # 1-3: symlinks in a study's output directory.
 for name in series.bin journal.jsonl; do
-  study "s_$name" 20 && mkdir "s_$name"
+  study "s_$name" 20 && mkdir "s_$name" && victim
   if [ "$name" = journal.jsonl ]; then ln -s "$WORK/absent.txt" "s_$name/$name"; else ln -s "$WORK/victim.txt" "s_$name/$name"; fi
   run "s_$name" > "s_$name.log" 2>&1; code=$?
   if [ $code -eq 1 ] && grep -q "symbolic link" "s_$name.log" && [ "$(cat victim.txt)" = "not rdea's" ] && [ ! -e absent.txt ]; then
     ok "symlink at $name refused"
-  else fail "symlink at $name" "exit $code, victim '$(cat victim.txt | head -c 40)'"; fi
+  else fail "symlink at $name" "exit $code, victim.txt $(stat -c %s victim.txt) bytes (11 intact)"; fi
 done
-study summary 20 && mkdir summary && ln -s "$WORK/victim.txt" summary/summary.json
+study summary 20 && mkdir summary && victim && ln -s "$WORK/victim.txt" summary/summary.json
 run summary > summary.log 2>&1; code=$?
 if [ $code -eq 0 ] && [ "$(cat victim.txt)" = "not rdea's" ] && [ ! -L summary/summary.json ]; then ok "symlink at summary.json replaced"
-else fail "symlink at summary.json" "exit $code, victim '$(head -c 40 victim.txt)'"; fi
+else fail "symlink at summary.json" "exit $code, victim.txt $(stat -c %s victim.txt) bytes (11 intact)"; fi
 
 # 4: evaluations.csv of a calibration.
-study cal 20 "$CAL" && mkdir cal && ln -s "$WORK/victim.txt" cal/evaluations.csv
+study cal 20 "$CAL" && mkdir cal && victim && ln -s "$WORK/victim.txt" cal/evaluations.csv
 "$RDEA" calibrate cal.json --no-figures --progress none > cal.log 2>&1; code=$?
 if [ $code -eq 0 ] && [ "$(cat victim.txt)" = "not rdea's" ] && [ ! -L cal/evaluations.csv ]; then ok "symlink at evaluations.csv replaced"
-else fail "symlink at evaluations.csv" "exit $code, victim '$(head -c 40 victim.txt)'"; fi
+else fail "symlink at evaluations.csv" "exit $code, victim.txt $(stat -c %s victim.txt) bytes (11 intact)"; fi
 
 # 5: csv/samples.csv of an export.
-study exp 20 && run exp > /dev/null 2>&1 && mkdir -p exp/csv && ln -s "$WORK/victim.txt" exp/csv/samples.csv
+study exp 20 && run exp > /dev/null 2>&1 && mkdir -p exp/csv && victim && ln -s "$WORK/victim.txt" exp/csv/samples.csv
 "$RDEA" export exp --csv > exp.log 2>&1; code=$?
 if [ $code -eq 0 ] && [ "$(cat victim.txt)" = "not rdea's" ] && [ ! -L exp/csv/samples.csv ]; then ok "symlink at csv/samples.csv replaced"
-else fail "symlink at csv/samples.csv" "exit $code, victim '$(head -c 40 victim.txt)'"; fi
+else fail "symlink at csv/samples.csv" "exit $code, victim.txt $(stat -c %s victim.txt) bytes (11 intact)"; fi
 
 # 6-7: a file-size limit of 64 KiB (run) and 32 KiB (a re-export over a complete one).
 study big 4000
