@@ -111,7 +111,7 @@ std::string without_crc(const std::filesystem::path& path, std::size_t line) {
 }
 }  // namespace
 
-TEST_CASE("journal: a result line without its crc in a checksummed journal is corrupt; a journal without any is read as before") {
+TEST_CASE("journal: a result line without its crc in a checksummed journal is corrupt — a journal without any is read as before") {
   // Before: a line whose "crc" key had been removed was trusted (results.h5 then held an edited
   // value). Lines with checksums elsewhere mean this one lost its own.
   const auto dir = rdea::test::fresh_dir("journal-missing-crc");

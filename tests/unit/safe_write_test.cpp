@@ -131,7 +131,7 @@ bool no_temporaries(const fs::path& dir) {
 
 using namespace safe_write;
 
-TEST_CASE("safe writes: a symlink planted at series.bin or journal.jsonl is refused, naming it; one at summary.json is replaced, never written through") {
+TEST_CASE("safe writes: a symlink planted at series.bin or journal.jsonl is refused, naming it — one at summary.json is replaced, never written through") {
   // Before: `run` wrote the curves through a series.bin symlink into the file it pointed to.
   const auto dir = test::fresh_dir("safe-symlink-run");
   const auto target = victim(dir);
@@ -317,7 +317,7 @@ TEST_CASE("safe writes: a SIGKILL during a re-export leaves the previous complet
   CHECK(tried);
 }
 
-TEST_CASE("safe writes: a calibration journal line changed on disk or without its crc is not used; an old journal without any resumes as it is") {
+TEST_CASE("safe writes: a calibration journal line changed on disk or without its crc is not used — an old journal without any resumes as it is") {
   const auto dir = test::fresh_dir("safe-calibration-journal");
   test::write_text(dir / "cal.json", calibration_study(dir / "cal").dump());
   REQUIRE(exit_of(calibrate_args(dir / "cal.json"), dir / "first.log") == 0);
