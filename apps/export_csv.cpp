@@ -101,6 +101,19 @@ void write_estimates(const nlohmann::json& summary, std::ostream& out) {
   }
 }
 
+/// The default DIR/csv (and its series/) must be rdea's own directories: a symlink planted there
+/// would send the export outside the study's directory. An explicit --to is the user's choice.
+void refuse_planted_link(const fs::path& dir, const fs::path& target) {
+  if (target != dir / "csv") return;
+  for (const fs::path& p : {target, target / "series"}) {
+    std::error_code ec;
+    if (fs::is_symlink(fs::symlink_status(p, ec))) {
+      throw std::runtime_error("rdea export: '" + p.string() + "' is a symbolic link, and rdea does not write " +
+                               "through one; remove it, or give the directory to write with --to");
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
@@ -111,6 +124,7 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
   const uq::Hdf5File h5(h5_path, uq::Hdf5File::Mode::read_only);
   const std::string format = h5.has_attribute("/", "format") ? h5.read_string_attribute("/", "format") : "";
   const fs::path target = out.empty() ? dir / "csv" : out;
+  refuse_planted_link(dir, target);
   if (format == "rdea-sweep" || format == "rdea-multifidelity") {
     // Each point of a sweep, or each level's run, is a study of its own, in its own directory.
     const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));

@@ -168,6 +168,13 @@ TEST_CASE("safe writes: rdea export replaces a symlink planted at csv/samples.cs
   CHECK(test::read_text(target) == "not rdea's\n");
   CHECK_FALSE(fs::is_symlink(dir / "study" / "csv" / "samples.csv"));
   CHECK(test::read_text(dir / "study" / "csv" / "samples.csv").rfind("index,status,seed,", 0) == 0);
+  // The csv directory itself a link (to a directory outside): refused, nothing written there.
+  fs::create_directories(dir / "elsewhere");
+  fs::remove_all(dir / "study" / "csv");
+  fs::create_directory_symlink(dir / "elsewhere", dir / "study" / "csv");
+  CHECK(exit_of({"export", (dir / "study").string(), "--csv"}, dir / "linked.log") == 1);
+  CHECK(test::read_text(dir / "linked.log").find("is a symbolic link") != std::string::npos);
+  CHECK(fs::is_empty(dir / "elsewhere"));
 }
 
 namespace {
