@@ -64,8 +64,9 @@ inline CommandResult run_rdea_in(const std::filesystem::path& cwd, const std::st
 
 /// Starts `rdea ARGS...` as a child process; returns its pid (-1 if fork failed). For tests that
 /// kill it part way. Its stdout and stderr go to `log` (empty: discarded); `file_limit` > 0 caps
-/// the size of any file it writes (RLIMIT_FSIZE, SIGXFSZ ignored: writes past it fail with EFBIG,
-/// as on a full disk).
+/// the size of any file it writes (RLIMIT_FSIZE, as on a full disk). SIGXFSZ is left at its
+/// default action: rdea itself must ignore it so that writes past the limit fail with EFBIG (the
+/// harness used to ignore it, which hid rdea's death by SIGXFSZ).
 inline pid_t start_rdea(const std::vector<std::string>& args, const std::filesystem::path& log = {},
                         rlim_t file_limit = 0) {
   const pid_t pid = ::fork();
@@ -74,7 +75,7 @@ inline pid_t start_rdea(const std::vector<std::string>& args, const std::filesys
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     if (file_limit > 0) {
-      ::signal(SIGXFSZ, SIG_IGN);
+      ::signal(SIGXFSZ, SIG_DFL);
       const rlimit limit{file_limit, file_limit};
       ::setrlimit(RLIMIT_FSIZE, &limit);
     }
