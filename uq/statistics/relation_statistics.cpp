@@ -68,10 +68,23 @@ ComponentInfo CorrelationStatistic::info() {
   info.name = "correlation";
   info.summary = "Pearson and Spearman correlation between outputs and parameters, with Fisher-z intervals.";
   info.params.add("variables", ParamType::string_list).with_unit("").with_default(json::array()).with_doc(
-      "Outputs and parameters to correlate (empty: all scalar outputs and parameters).");
+      "Outputs and parameters to correlate (empty: all scalar outputs and parameters). At most 50000 pairs "
+      "(316 variables): a study with more is refused at validation.");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
   return info;
+}
+
+std::string CorrelationStatistic::size_problem(std::size_t n_variables) const {
+  const std::size_t k = variables_.empty() ? n_variables : variables_.size();
+  const std::size_t pairs = k < 2 ? 0 : k * (k - 1) / 2;
+  if (pairs <= kMaxPairs) return {};
+  std::size_t most = 2;  // the most variables whose pairs fit the limit
+  while ((most + 1) * most / 2 <= kMaxPairs) ++most;
+  return "correlation of " + std::to_string(k) + (variables_.empty() ? " variables (every scalar output and parameter)" : " variables") +
+         " is " + std::to_string(pairs) + " pairs, above the limit of " + std::to_string(kMaxPairs) +
+         " (each pair is two blocks of summary.json); list at most " + std::to_string(most) +
+         " outputs and parameters in its \"variables\"";
 }
 
 json CorrelationStatistic::compute_variables(const std::vector<std::pair<std::string, std::vector<double>>>& columns) const {
