@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstddef>
 
-#include "dem/bond_loops.hpp"
+#include "dem/bond_loop.hpp"
 #include "dem/simd_avx2.hpp"
 
 namespace rdea::dem {

@@ -7,30 +7,11 @@
 
 #include <cstddef>
 
-#include "dem/simulation.hpp"
+#include "dem/particle_pass.hpp"
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define RDEA_DEM_AVX512_PASS 1  // the AVX-512 build (integration_avx512.cpp)
-#endif
 
 namespace rdea::dem {
 
-struct ParticlePass {
-  Vec3* x;
-  Vec3* v;
-  Vec3* w;
-  Quat* q;
-  Vec3* f;
-  Vec3* t;
-  const double* inv_mass;
-  const double* inv_inertia;
-  BodyForces body;  ///< applied first, when `body_on`
-  double h;         ///< half step [s]
-  double dt;        ///< step [s]
-  bool pending;     ///< the last step's second half kick is still to be applied
-  bool body_on;     ///< the pending half has gravity or damping
-  bool rotation;
-};
 
 /// PassIsa (simulation.hpp): which build of the pass runs.
 

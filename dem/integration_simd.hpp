@@ -10,13 +10,8 @@
 
 #include <cstddef>
 
-#include "dem/integration.hpp"
+#include "dem/particle_pass.hpp"
 
-namespace rdea::dem::detail {
-/// The per-particle build (integration.cpp): the tail of a range and the groups that fall back.
-void pass_scalar(const ParticlePass& p, std::size_t begin, std::size_t end);
-void rotate_scalar(const ParticlePass& p, std::size_t i);
-}  // namespace rdea::dem::detail
 
 #if !defined(RDEA_PASS_TARGET) || !defined(RDEA_PASS_NS)
 #error "define RDEA_PASS_TARGET and RDEA_PASS_NS before including dem/integration_simd.hpp"

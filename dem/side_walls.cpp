@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "dem/simulation.hpp"  // EnergyReport
+#include "dem/energy_report.hpp"
 
 namespace rdea::dem {
 

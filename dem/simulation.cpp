@@ -12,6 +12,7 @@
 #include "dem/cell_list.hpp"
 #include "dem/cpu_idle.hpp"
 #include "dem/integration.hpp"
+#include "dem/scene_boundaries.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -20,68 +20,19 @@
 #include "dem/contact_kernels.hpp"
 #include "dem/live_bonds.hpp"
 #include "dem/particles.hpp"
-#include "dem/platens.hpp"
+#include "dem/body_forces.hpp"
+#include "dem/energy_report.hpp"
+#include "dem/scene_options.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
 namespace rdea::dem {
 
-enum class DampingType {
-  none,
-  viscous,  ///< F = −ν m v, M = −ν I ω (ESyS LinDamping/RotDamping, absolute velocity) — ν in 1/s
-  local,    ///< F_k = −λ |F_k| sign(v_k) per component (Cundall's non-viscous local damping) — λ in [0, 1)
-};
 DampingType parse_damping(const std::string& name);
 
-struct DampingOptions {
-  DampingType type = DampingType::none;
-  double coefficient = 0.0;  ///< ν [1/s] for viscous, λ [-] for local
-};
 
-struct ContactOptions {
-  bool enabled = true;         ///< contacts between unbonded (never bonded or broken) pairs
-  bool friction = true;        ///< shear spring with Coulomb limit; off: normal spring only
-  bool rotate_history = true;  ///< turn the stored shear force into the current tangent plane
-  double skin = 0.3;           ///< Verlet skin as a fraction of the smallest radius [-]
-  /// When at most this many particles broke the Verlet criterion, only their pairs are searched
-  /// again (a loose particle rattling at m/s would otherwise force a full rebuild every ~100
-  /// steps); 0: always rebuild. The lists stay complete either way (docs/theory.md).
-  int partial_movers = 8;
-  double poisson = 0.25;       ///< ν of the particles for the contact shear stiffness [-]
-  BondRadius radius = BondRadius::half_distance;  ///< contact radius rule, as for bonds (L = r₁ + r₂)
-  double radius_multiplier = 1.0;
-  PairRule stiffness_rule = PairRule::mean;  ///< E of the contact from E₁, E₂
-};
 
-struct SceneOptions {
-  bool rotation = true;  ///< integrate orientations and apply torques
-  ContactOptions contacts;
-  DampingOptions damping;
-  Vec3 gravity = Vec3::Zero();  ///< [m/s²]
-  PlatenOptions platens;
-  /// Four frictionless walls normal to x and y whose speeds a protocol sets (side_walls.hpp).
-  bool side_walls = false;
-  /// Further boundaries a test brings (indenters, grips), built at construction in this order
-  /// after the platens and the side walls (scene_boundaries).
-  std::vector<BoundaryFactory> boundaries;
-  int threads = 1;              ///< OpenMP threads inside the step; results are the same for any value
-  /// With threads > 1: switch between them and one thread as measured step times say is faster
-  /// (dem/thread_tuner.hpp: threads sharing their cores with other work can be far slower).
-  bool adapt_threads = false;
-  bool log_breaks = true;       ///< keep a BreakEvent per broken bond
-  int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
-  /// With hi > lo: a particle whose centre leaves this box [m] faster than its elastic wave speed
-  /// √(E/ρ) stops the run (NumericalFailure) at the next check — an instability; a slower one is
-  /// a fragment a break shot away: it is stopped where it is, its kinetic energy booked as
-  /// EnergyReport::ejected.
-  Vec3 domain_lo = Vec3::Zero(), domain_hi = Vec3::Zero();
-  bool profile = false;         ///< time each phase of the step (bench/dem_bench)
-};
 
-/// The boundaries `options` asks for, built for the particles `p` in the order the step walks
-/// them: the platens (PlatenOptions::enabled), the side walls, then SceneOptions::boundaries.
-/// The one place that maps the built-in options to boundary types (boundary.cpp).
-std::vector<std::unique_ptr<Boundary>> scene_boundaries(const Particles& p, const SceneOptions& options);
 
 /// Wall time spent in each phase of the step so far (SceneOptions::profile) [s].
 struct PhaseTimes {
@@ -106,77 +57,7 @@ class NotSmooth : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Terms of the energy balance; work of the platens = change of (kinetic + stored) + dissipated.
-struct EnergyReport {
-  double kinetic = 0.0;       ///< ½mv² + ½Iω² [J]
-  double bonds = 0.0;         ///< elastic energy of intact bonds [J]
-  double contacts = 0.0;      ///< elastic energy of contacts and platen contacts [J]
-  double gravity = 0.0;       ///< potential of gravity and external loads −Σ (m g + F)·(x − x₀) [J]
-  double damping = 0.0;       ///< dissipated by damping so far [J]
-  double friction = 0.0;      ///< dissipated by contact slip (and shear released at separation) [J]
-  double broken = 0.0;        ///< elastic energy released by bond breakage [J]
-  double ejected = 0.0;       ///< kinetic energy of fragments stopped outside the domain [J]
-  double platen_work = 0.0;   ///< work done by the platens on the particles [J]
-  double wall_work = 0.0;     ///< work done by the side walls on the particles [J]
-  /// Σ |work| of every boundary (platens, walls, a test's own) [J]: the energy check's scale.
-  double boundary_work_magnitude = 0.0;
-  double residual = 0.0;      ///< (stored + kinetic + dissipated) − initial − the boundaries' work [J]
-  double relative_residual = 0.0;  ///< |residual| / max(boundary work, initial energy, stored + kinetic)
-};
 
-/// Gravity and viscous or local damping of one particle, which need nothing but that particle:
-/// the step applies them inside its second kick, compute_forces in a loop of their own.
-/// Which build of the particle pass runs (integration.hpp): per particle, 4 particles per AVX2
-/// register, or 8 per AVX-512 register (integration_simd.hpp: the same operations in the same
-/// order in all three).
-enum class PassIsa : std::uint8_t { scalar, avx2, avx512 };
-
-struct BodyForces {
-  Vec3* f;
-  Vec3* t;
-  const Vec3* v;  ///< half-step velocities: the damping's work over the step is F_d·v dt
-  const Vec3* w;
-  const double* mass;
-  const double* inertia;
-  double* damping_work;
-  Vec3 gravity;
-  double nu;  ///< damping coefficient
-  double dt;
-  DampingType damping;
-  bool rotation;
-  bool has_gravity;
-
-  /// Adds them to particle i, once every other force on it is in f[i] (local damping opposes it).
-  [[gnu::always_inline]] inline void apply(std::size_t i) const {
-    if (has_gravity) f[i] += mass[i] * gravity;
-    if (damping == DampingType::viscous) {
-      const Vec3 fd = (-nu * mass[i]) * v[i];
-      f[i] += fd;
-      double work = -fd.dot(v[i]);
-      if (rotation) {
-        const Vec3 td = (-nu * inertia[i]) * w[i];
-        t[i] += td;
-        work -= td.dot(w[i]);
-      }
-      damping_work[i] += work * dt;
-    } else if (damping == DampingType::local) {
-      // sign(v) from two comparisons as masks (Eigen arrays, no branch): the signs of a resting
-      // sample's velocities are random, and branches on them doubled the step's integration
-      // (docs/accuracy-cost.md "Damping"). Same values as a sign function with sign(0) = 0.
-      const auto damp = [this](const Vec3& load, const Vec3& velocity, double& work) {
-        const Eigen::Array3d l = load.array(), u = velocity.array();
-        const Eigen::Array3d sg = (u > 0.0).cast<double>() - (u < 0.0).cast<double>();
-        const Eigen::Array3d d = (-nu) * l.abs() * sg;
-        work -= (d * u).sum();
-        return Vec3((l + d).matrix());
-      };
-      double work = 0.0;
-      f[i] = damp(f[i], v[i], work);
-      if (rotation) t[i] = damp(t[i], w[i], work);
-      damping_work[i] += work * dt;
-    }
-  }
-};
 
 class Simulation {
  public:

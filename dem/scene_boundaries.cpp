@@ -1,0 +1,17 @@
+#include "dem/scene_boundaries.hpp"
+
+#include "dem/platens.hpp"
+#include "dem/side_walls.hpp"
+
+namespace rdea::dem {
+
+std::vector<std::unique_ptr<Boundary>> scene_boundaries(const Particles& p, const SceneOptions& options) {
+  std::vector<std::unique_ptr<Boundary>> list;
+  const double multiplier = options.contacts.radius_multiplier;
+  if (options.platens.enabled) list.push_back(std::make_unique<Platens>(p, options.platens, multiplier));
+  if (options.side_walls) list.push_back(std::make_unique<SideWalls>(p, multiplier));
+  for (const BoundaryFactory& make : options.boundaries) list.push_back(make(p, multiplier));
+  return list;
+}
+
+}  // namespace rdea::dem
