@@ -125,6 +125,10 @@ std::vector<fs::path> export_csv(const fs::path& dir, const fs::path& out) {
   const std::string format = h5.has_attribute("/", "format") ? h5.read_string_attribute("/", "format") : "";
   const fs::path target = out.empty() ? dir / "csv" : out;
   refuse_planted_link(dir, target);
+  if (format == "rdea-sweep" && !out.empty()) {
+    throw std::invalid_argument("--to names one study's export; a sweep writes each design point's into its own "
+                                "DIR/point_KKK/csv (export a point's directory with --to instead)");
+  }
   if (format == "rdea-sweep" || format == "rdea-multifidelity") {
     // Each point of a sweep, or each level's run, is a study of its own, in its own directory.
     const auto summary = nlohmann::json::parse(h5.read_string_attribute("/", "summary"));

@@ -1,6 +1,7 @@
 // The commands that run no study: list, describe, report, export.
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include "apps/cli.hpp"
 #include "apps/cli_support.hpp"
@@ -69,7 +70,12 @@ int report_command(const CliArgs& args) {
 
 int export_command(const CliArgs& args) {
   if (!is_output_dir(args.dir, "export")) return bad_input;
-  for (const auto& written : export_csv(args.dir, args.export_to)) std::printf("csv: %s\n", written.c_str());
+  try {
+    for (const auto& written : export_csv(args.dir, args.export_to)) std::printf("csv: %s\n", written.c_str());
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "rdea export: %s\n", e.what());
+    return bad_input;
+  }
   return ok;
 }
 

@@ -19,20 +19,17 @@
 #include "dem/boundary.hpp"
 #include "dem/contact_kernels.hpp"
 #include "dem/live_bonds.hpp"
-#include "dem/particles.hpp"
 #include "dem/body_forces.hpp"
 #include "dem/energy_report.hpp"
+#include "dem/particles.hpp"
 #include "dem/scene_options.hpp"
 #include "dem/thread_tuner.hpp"
 #include "dem/types.hpp"
 
 namespace rdea::dem {
 
+/// "none", "viscous" or "local"; std::invalid_argument otherwise.
 DampingType parse_damping(const std::string& name);
-
-
-
-
 
 /// Wall time spent in each phase of the step so far (SceneOptions::profile) [s].
 struct PhaseTimes {

@@ -123,6 +123,15 @@ bool evaluation_checksum_matches(const json& j) {
   return j["crc"].is_number_unsigned() && crc32_of(text.data(), text.size()) == j["crc"].get<std::uint32_t>();
 }
 
+// The journal's header names the same calibration: the same resolved study but for /output, which
+// only says where it is (a directory spelled ./out or absolutely, or moved, is the same run).
+bool same_calibration(json before, json now) {
+  for (json* h : {&before, &now}) {
+    if (h->is_object() && h->contains("study") && (*h)["study"].is_object()) (*h)["study"].erase("output");
+  }
+  return before == now;
+}
+
 }  // namespace
 
 std::size_t CalibrationJournal::read_previous(const fs::path& path, const json& header,
@@ -141,7 +150,7 @@ std::size_t CalibrationJournal::read_previous(const fs::path& path, const json& 
   std::size_t valid = 0;
   for (std::size_t n = 0; n < parsed.size(); ++n) {
     const json& j = parsed[n];
-    if (n == 0 && j != header) {
+    if (n == 0 && !same_calibration(j, header)) {
       throw OutputDirError("'" + path.parent_path().string() + "' holds a calibration of a different study or "
                            "calibration; choose another --out (or restore the file it was started with)");
     }

@@ -297,3 +297,70 @@ TEST_CASE("rdea run --estimate warns when the predicted memory exceeds the machi
   CHECK(rdea::test::run_rdea("run '" + (dir / "small.json").string() + "' --estimate").output.find("warning: ") ==
         std::string::npos);
 }
+
+TEST_CASE("cli: each command takes only its own study kinds, and the driver refuses what its kind cannot do") {
+  const auto dir = rdea::test::fresh_dir("cli-kinds");
+  auto plain = rdea::test::linear_study(5, dir / "out");
+  auto calibration = plain;
+  calibration["calibration"] = {
+      {"parameters", {{{"pointer", "/model/intercept"}, {"lower", -5.0}, {"upper", 5.0}}}},
+      {"targets", {{{"output", "y"}, {"value", 1.0}, {"tolerance", 0.01}}}},
+      {"method", {{"type", "cobyla"}}}};
+  auto sweep = plain;
+  sweep["sweep"] = {{"design", "zip"}, {"parameters", {{"/model/intercept", {0.0, 1.0}}}}};
+  rdea::test::write_text(dir / "plain.json", plain.dump());
+  rdea::test::write_text(dir / "calibration.json", calibration.dump());
+  rdea::test::write_text(dir / "sweep.json", sweep.dump());
+  const auto run_cal = run_rdea("run '" + (dir / "calibration.json").string() + "'");
+  CHECK(run_cal.exit_code == 2);
+  CHECK(run_cal.output.find("is a calibration (it has /calibration); run it with: rdea calibrate") != std::string::npos);
+  const auto cal_plain = run_rdea("calibrate '" + (dir / "plain.json").string() + "'");
+  CHECK(cal_plain.exit_code == 2);
+  CHECK(cal_plain.output.find("has no /calibration section") != std::string::npos);
+  const auto sweep_sample = run_rdea("run '" + (dir / "sweep.json").string() + "' --sample 0");
+  CHECK(sweep_sample.exit_code == 2);
+  CHECK(sweep_sample.output.find("a sweep has one study per design point") != std::string::npos);
+  // validate names the kind the registry's drivers chose
+  CHECK(run_rdea("validate '" + (dir / "calibration.json").string() + "'").output.find("ok — calibration of 1 parameters") !=
+        std::string::npos);
+  CHECK(run_rdea("validate '" + (dir / "sweep.json").string() + "'").output.find("ok — sweep of 2 design points") !=
+        std::string::npos);
+  CHECK(run_rdea("validate '" + (dir / "plain.json").string() + "'").output.find("ok — study 'linear'") != std::string::npos);
+}
+
+TEST_CASE("cli: export --to on a sweep is refused (each point exports into its own directory)") {
+  const auto dir = rdea::test::fresh_dir("cli-export-sweep");
+  auto sweep = rdea::test::linear_study(4, dir / "out");
+  sweep["sweep"] = {{"design", "zip"}, {"parameters", {{"/model/intercept", {0.0, 1.0}}}}};
+  rdea::test::write_text(dir / "sweep.json", sweep.dump());
+  REQUIRE(run_rdea("run '" + (dir / "sweep.json").string() + "' --progress none").exit_code == 0);
+  const auto to = run_rdea("export '" + (dir / "out").string() + "' --to '" + (dir / "elsewhere").string() + "'");
+  CAPTURE(to.output);
+  CHECK(to.exit_code == 2);
+  CHECK(to.output.find("a sweep writes each design point's") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "elsewhere"));
+  CHECK(run_rdea("export '" + (dir / "out").string() + "'").exit_code == 0);
+  CHECK(std::filesystem::exists(dir / "out/point_000/csv/samples.csv"));
+}
+
+TEST_CASE("cli: calibrate --resume continues its own directory however --out is spelled") {
+  const auto dir = rdea::test::fresh_dir("cli-calibrate-out");
+  auto study = rdea::test::linear_study(20, dir / "unused");
+  study["calibration"] = {
+      {"parameters", {{{"pointer", "/model/intercept"}, {"lower", -5.0}, {"upper", 5.0}}}},
+      {"targets", {{{"output", "y"}, {"value", 1.0}, {"tolerance", 0.01}}}},
+      {"method", {{"type", "cobyla"}}},
+      {"max_evaluations", 6}};
+  rdea::test::write_text(dir / "cal.json", study.dump());
+  const auto first = rdea::test::run_rdea_in(dir, "calibrate cal.json --out out --no-figures");
+  CAPTURE(first.output);
+  REQUIRE(std::filesystem::exists(dir / "out/calibration.jsonl"));
+  const auto again = rdea::test::run_rdea_in(dir, "calibrate cal.json --out ./out --resume --no-figures");
+  CAPTURE(again.output);
+  CHECK(again.exit_code == 0);
+  const auto absolute = run_rdea("calibrate '" + (dir / "cal.json").string() + "' --out '" + (dir / "out").string() +
+                                 "' --resume --no-figures");
+  CAPTURE(absolute.output);
+  CHECK(absolute.exit_code == 0);
+  CHECK(absolute.output.find("different study") == std::string::npos);
+}
