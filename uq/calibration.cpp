@@ -167,6 +167,103 @@ void check_target(const json& t, const std::string& path, const ComponentInfo* m
   }
 }
 
+/// The free parameters, each resolved and checked; their pointers go into `pointers`.
+void resolve_parameters(json& c, const json& resolved, const ResolveContext& context, std::set<std::string>& pointers,
+                        Diagnostics& diagnostics) {
+  for (std::size_t i = 0; i < c["parameters"].size(); ++i) {
+    const std::string path = pointer_append("/calibration/parameters", i);
+    const std::size_t n0 = diagnostics.size();
+    json p = calibration_parameter_decl().resolve(c["parameters"][i], path, context, diagnostics, {});
+    if (diagnostics.size() == n0) {
+      check_parameter(resolved, p, path, diagnostics);
+      if (!pointers.insert(p["pointer"].get<std::string>()).second) {
+        diagnostics.error(pointer_append(path, "pointer"), "names the same value as an earlier parameter");
+      }
+    }
+    c["parameters"][i] = p;
+  }
+}
+
+/// A target's 'with' values; returns the model its test runs (another one where it sets /model/type).
+const ComponentInfo* check_with(const json& t, const std::string& path, const ComponentInfo* model,
+                                const Registry& registry, const std::set<std::string>& pointers,
+                                Diagnostics& diagnostics) {
+  const ComponentInfo* target_model = model;
+  for (const auto& [pointer, value] : t["with"].items()) {
+    const std::string wpath = pointer_append(pointer_append(path, "with"), pointer);
+    if (pointer.empty() || pointer[0] != '/') {
+      diagnostics.error(wpath, "must be a JSON pointer such as /model/type");
+    } else if (pointer.rfind("/calibration", 0) == 0 || pointer.rfind("/output", 0) == 0 ||
+               pointer.rfind("/execution", 0) == 0 || pointer.rfind("/sweep", 0) == 0) {
+      diagnostics.error(wpath, "cannot set /calibration, /output, /execution or /sweep");
+    } else if (pointers.count(pointer) != 0) {
+      diagnostics.error(wpath, "is a calibrated parameter; 'with' sets the other values of a target's test");
+    } else if (pointer == "/model/type") {
+      target_model = value.is_string() ? registry.find(Kind::model, value.get<std::string>()) : nullptr;
+      if (target_model == nullptr) diagnostics.error(wpath, "names no model type (rdea describe lists them)");
+    }
+  }
+  return target_model;
+}
+
+void resolve_targets(json& c, json& resolved, const Registry& registry, const ResolveContext& context,
+                     const std::set<std::string>& pointers, Diagnostics& diagnostics) {
+  const ComponentInfo* model =
+      resolved.contains("model") && resolved["model"].contains("type") && resolved["model"]["type"].is_string()
+          ? registry.find(Kind::model, resolved["model"]["type"].get<std::string>())
+          : nullptr;
+  for (std::size_t i = 0; i < c["targets"].size(); ++i) {
+    const std::string path = pointer_append("/calibration/targets", i);
+    const std::size_t n0 = diagnostics.size();
+    json t = calibration_target_decl().resolve(c["targets"][i], path, context, diagnostics, {});
+    if (diagnostics.size() == n0) {
+      check_target(t, path, check_with(t, path, model, registry, pointers, diagnostics), diagnostics);
+    }
+    c["targets"][i] = t;
+  }
+}
+
+/// The files of /calibration/write must exist and have distinct names (DIR/calibrated/NAME).
+void check_write(json& c, Diagnostics& diagnostics) {
+  std::map<std::string, std::size_t> written_as;  // DIR/calibrated/NAME: one file per basename
+  for (std::size_t i = 0; i < c["write"].size(); ++i) {
+    std::error_code ec;
+    const std::string file = c["write"][i].get<std::string>();
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      diagnostics.error(pointer_append("/calibration/write", i), "no such study file '" + file +
+                                                                      "' (relative paths are from the working directory)");
+    }
+    const std::string name = std::filesystem::path(file).filename().string();
+    if (const auto [at, fresh] = written_as.emplace(name, i); !fresh) {
+      diagnostics.error(pointer_append("/calibration/write", i),
+                        "'" + file + "' would be written as calibrated/" + name + ", as /calibration/write/" +
+                            std::to_string(at->second) + " ('" + c["write"][at->second].get<std::string>() +
+                            "') is: each file's name must differ (rename or copy one of them)");
+    }
+  }
+}
+
+/// /calibration/uncertainty: each replicate changes values of the study that are not calibrated.
+json resolve_uncertainty(json& c, const json& resolved, const ResolveContext& context,
+                         const std::set<std::string>& pointers, Diagnostics& diagnostics) {
+  json u = calibration_uncertainty_decl().resolve(c["uncertainty"], "/calibration/uncertainty", context, diagnostics, {});
+  if (u.contains("replicates")) {
+    for (std::size_t r = 0; r < u["replicates"].size(); ++r) {
+      const std::string path = pointer_append("/calibration/uncertainty/replicates", r);
+      if (u["replicates"][r].empty()) diagnostics.error(path, "must change at least one value");
+      for (const auto& [pointer, value] : u["replicates"][r].items()) {
+        (void)value;
+        if (pointers.count(pointer) != 0) {
+          diagnostics.error(pointer_append(path, pointer), "is a calibrated parameter; a replicate changes the noise only");
+        } else {
+          (void)value_at(resolved, pointer, pointer_append(path, pointer), diagnostics, true);
+        }
+      }
+    }
+  }
+  return u;
+}
+
 }  // namespace
 
 const ParamDecl& calibration_decl() {
@@ -202,85 +299,15 @@ void resolve_calibration(json& resolved, const Registry& registry, const Resolve
                                 "point's study on its own)");
   }
   std::set<std::string> pointers;
-  for (std::size_t i = 0; i < c["parameters"].size(); ++i) {
-    const std::string path = pointer_append("/calibration/parameters", i);
-    const std::size_t n0 = diagnostics.size();
-    json p = calibration_parameter_decl().resolve(c["parameters"][i], path, context, diagnostics, {});
-    if (diagnostics.size() == n0) {
-      check_parameter(resolved, p, path, diagnostics);
-      if (!pointers.insert(p["pointer"].get<std::string>()).second) {
-        diagnostics.error(pointer_append(path, "pointer"), "names the same value as an earlier parameter");
-      }
-    }
-    c["parameters"][i] = p;
-  }
-  const ComponentInfo* model =
-      resolved.contains("model") && resolved["model"].contains("type") && resolved["model"]["type"].is_string()
-          ? registry.find(Kind::model, resolved["model"]["type"].get<std::string>())
-          : nullptr;
-  for (std::size_t i = 0; i < c["targets"].size(); ++i) {
-    const std::string path = pointer_append("/calibration/targets", i);
-    const std::size_t n0 = diagnostics.size();
-    json t = calibration_target_decl().resolve(c["targets"][i], path, context, diagnostics, {});
-    if (diagnostics.size() == n0) {
-      const ComponentInfo* target_model = model;
-      for (const auto& [pointer, value] : t["with"].items()) {
-        const std::string wpath = pointer_append(pointer_append(path, "with"), pointer);
-        if (pointer.empty() || pointer[0] != '/') {
-          diagnostics.error(wpath, "must be a JSON pointer such as /model/type");
-        } else if (pointer.rfind("/calibration", 0) == 0 || pointer.rfind("/output", 0) == 0 ||
-                   pointer.rfind("/execution", 0) == 0 || pointer.rfind("/sweep", 0) == 0) {
-          diagnostics.error(wpath, "cannot set /calibration, /output, /execution or /sweep");
-        } else if (pointers.count(pointer) != 0) {
-          diagnostics.error(wpath, "is a calibrated parameter; 'with' sets the other values of a target's test");
-        } else if (pointer == "/model/type") {
-          target_model = value.is_string() ? registry.find(Kind::model, value.get<std::string>()) : nullptr;
-          if (target_model == nullptr) diagnostics.error(wpath, "names no model type (rdea describe lists them)");
-        }
-      }
-      check_target(t, path, target_model, diagnostics);
-    }
-    c["targets"][i] = t;
-  }
+  resolve_parameters(c, resolved, context, pointers, diagnostics);
+  resolve_targets(c, resolved, registry, context, pointers, diagnostics);
   c["method"] = calibration_method_decl().resolve(c["method"], "/calibration/method", context, diagnostics, {});
   if (c["method"].contains("type") && c["method"]["type"] == "bobyqa" && c["parameters"].size() < 2) {
     diagnostics.error("/calibration/method/type", "bobyqa needs at least 2 free parameters; use cobyla or sbplx "
                                                   "(or auto) for one");
   }
-  std::map<std::string, std::size_t> written_as;  // DIR/calibrated/NAME: one file per basename
-  for (std::size_t i = 0; i < c["write"].size(); ++i) {
-    std::error_code ec;
-    const std::string file = c["write"][i].get<std::string>();
-    if (!std::filesystem::is_regular_file(file, ec)) {
-      diagnostics.error(pointer_append("/calibration/write", i), "no such study file '" + file +
-                                                                      "' (relative paths are from the working directory)");
-    }
-    const std::string name = std::filesystem::path(file).filename().string();
-    if (const auto [at, fresh] = written_as.emplace(name, i); !fresh) {
-      diagnostics.error(pointer_append("/calibration/write", i),
-                        "'" + file + "' would be written as calibrated/" + name + ", as /calibration/write/" +
-                            std::to_string(at->second) + " ('" + c["write"][at->second].get<std::string>() +
-                            "') is: each file's name must differ (rename or copy one of them)");
-    }
-  }
-  if (!c["uncertainty"].is_null()) {
-    json u = calibration_uncertainty_decl().resolve(c["uncertainty"], "/calibration/uncertainty", context, diagnostics, {});
-    if (u.contains("replicates")) {
-      for (std::size_t r = 0; r < u["replicates"].size(); ++r) {
-        const std::string path = pointer_append("/calibration/uncertainty/replicates", r);
-        if (u["replicates"][r].empty()) diagnostics.error(path, "must change at least one value");
-        for (const auto& [pointer, value] : u["replicates"][r].items()) {
-          (void)value;
-          if (pointers.count(pointer) != 0) {
-            diagnostics.error(pointer_append(path, pointer), "is a calibrated parameter; a replicate changes the noise only");
-          } else {
-            (void)value_at(resolved, pointer, pointer_append(path, pointer), diagnostics, true);
-          }
-        }
-      }
-    }
-    c["uncertainty"] = u;
-  }
+  check_write(c, diagnostics);
+  if (!c["uncertainty"].is_null()) c["uncertainty"] = resolve_uncertainty(c, resolved, context, pointers, diagnostics);
   resolved["calibration"] = c;
 }
 

@@ -454,6 +454,50 @@ std::string CalibrationRun::search() {
   return reason;
 }
 
+namespace {
+
+json matrix_json(const Eigen::MatrixXd& a) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    json row = json::array();
+    for (Eigen::Index j = 0; j < a.cols(); ++j) row.push_back(a(i, j));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+/// Each target's replicate mean, std and cov, back in the output's units (`mean`, `cov` are relative).
+json replicate_outputs(const std::vector<Target>& targets, const Eigen::VectorXd& mean, const Eigen::MatrixXd& cov) {
+  json outputs = json::array();
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    outputs.push_back({{"output", targets[i].output}, {"statistic", targets[i].statistic},
+                       {"replicate_mean", mean(ii) * std::abs(targets[i].value)},
+                       {"replicate_std", std::sqrt(cov(ii, ii)) * std::abs(targets[i].value)},
+                       {"replicate_cov", std::sqrt(cov(ii, ii)) / std::abs(mean(ii))}});
+  }
+  return outputs;
+}
+
+/// Value, std and 95 % interval of parameter `p` at `x`, from the std `sz` of its scaled value and Student's `t`.
+json parameter_interval(const FreeParameter& p, double sz, double x, double t) {
+  json e = {{"value", x}};
+  if (p.log) {
+    const double su = sz * (std::log(p.upper) - std::log(p.lower));  // std of ln x
+    e["std"] = x * su;
+    e["lower_95"] = x * std::exp(-t * su);
+    e["upper_95"] = x * std::exp(t * su);
+  } else {
+    const double sx = sz * (p.upper - p.lower);
+    e["std"] = sx;
+    e["lower_95"] = x - t * sx;
+    e["upper_95"] = x + t * sx;
+  }
+  return e;
+}
+
+}  // namespace
+
 json CalibrationRun::uncertainty() {
   const json& u = spec_["uncertainty"];
   const EvaluationRecord base = *best();  // a copy: records_ grows below
@@ -483,13 +527,7 @@ json CalibrationRun::uncertainty() {
     }
     jac.col(static_cast<Eigen::Index>(j)) = (relative(r) - y0) / h;
   }
-  json jac_json = json::array();
-  for (Eigen::Index i = 0; i < jac.rows(); ++i) {
-    json row = json::array();
-    for (Eigen::Index j = 0; j < jac.cols(); ++j) row.push_back(jac(i, j));
-    jac_json.push_back(row);
-  }
-  out["jacobian"] = jac_json;
+  out["jacobian"] = matrix_json(jac);
   out["jacobian_note"] = "d(output / |target|) / d(scaled parameter), rows: targets, columns: parameters";
   std::vector<Eigen::VectorXd> ys{y0};
   for (const auto& changes : u["replicates"]) {
@@ -513,33 +551,11 @@ json CalibrationRun::uncertainty() {
   const Eigen::MatrixXd pinv = jac.completeOrthogonalDecomposition().pseudoInverse();
   const Eigen::MatrixXd cov_z = pinv * cov * pinv.transpose();
   const double t = gsl_cdf_tdist_Pinv(0.975, static_cast<double>(dof));
-  json outputs = json::array();
-  for (std::size_t i = 0; i < m; ++i) {
-    const auto ii = static_cast<Eigen::Index>(i);
-    outputs.push_back({{"output", targets_[i].output}, {"statistic", targets_[i].statistic},
-                       {"replicate_mean", mean(ii) * std::abs(targets_[i].value)},
-                       {"replicate_std", std::sqrt(cov(ii, ii)) * std::abs(targets_[i].value)},
-                       {"replicate_cov", std::sqrt(cov(ii, ii)) / std::abs(mean(ii))}});
-  }
-  out["outputs"] = outputs;
+  out["outputs"] = replicate_outputs(targets_, mean, cov);
   json params = json::object();
   for (std::size_t j = 0; j < n; ++j) {
-    const FreeParameter& p = parameters_[j];
     const double sz = std::sqrt(std::max(cov_z(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j)), 0.0));
-    const double x = base.x[j];
-    json e = {{"value", x}};
-    if (p.log) {
-      const double su = sz * (std::log(p.upper) - std::log(p.lower));  // std of ln x
-      e["std"] = x * su;
-      e["lower_95"] = x * std::exp(-t * su);
-      e["upper_95"] = x * std::exp(t * su);
-    } else {
-      const double sx = sz * (p.upper - p.lower);
-      e["std"] = sx;
-      e["lower_95"] = x - t * sx;
-      e["upper_95"] = x + t * sx;
-    }
-    params[p.pointer] = e;
+    params[parameters_[j].pointer] = parameter_interval(parameters_[j], sz, base.x[j], t);
   }
   out["parameters"] = params;
   out["interval_note"] = "95 % Student-t interval with " + std::to_string(dof) +

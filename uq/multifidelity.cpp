@@ -147,9 +147,11 @@ void resolve_multifidelity(json& resolved, Diagnostics& diagnostics) {
   resolved["multifidelity"] = m;
 }
 
-Multifidelity expand_multifidelity(const json& resolved, const Registry& registry, const StudyOverrides& overrides) {
+namespace {
+
+/// The estimator, its sample counts and its target from /multifidelity.
+void read_options(Multifidelity& mf, const json& resolved) {
   const json& m = resolved["multifidelity"];
-  Multifidelity mf;
   mf.estimator = m["estimator"] == "mlmc" ? MfEstimator::mlmc : MfEstimator::mfmc;
   mf.pilot = m["pilot_samples"].get<std::size_t>();
   mf.max_samples = m["max_samples"].get<std::size_t>();
@@ -168,7 +170,12 @@ Multifidelity expand_multifidelity(const json& resolved, const Registry& registr
   if (mf.pilot > mf.max_samples) {
     throw InputError("/multifidelity/pilot_samples", "is above max_samples (" + std::to_string(mf.max_samples) + ")");
   }
+}
 
+/// Each level's set and cost, and the study runs: one per level (MFMC), or level 0 and then
+/// levels l and l - 1 on a shared seed for each correction (MLMC).
+void add_runs(Multifidelity& mf, const json& resolved) {
+  const json& m = resolved["multifidelity"];
   json base = resolved;
   base.erase("multifidelity");
   base["output"]["figures"] = false;  // the level runs' figures would be of one level each
@@ -197,12 +204,16 @@ Multifidelity expand_multifidelity(const json& resolved, const Registry& registr
       mf.runs.push_back({l - 1, level_dir(l, true), document(l - 1, seed + l, level_dir(l, true))});
     }
   }
+}
 
-  // Build each level once: its study must be valid, declare the target, and give its field points.
+/// Builds each level once: its study must be valid, declare the target, and give its field
+/// points. Returns each level's scalar outputs; `units` gets their units.
+std::vector<std::vector<std::string>> build_levels(Multifidelity& mf, std::size_t levels, const Registry& registry,
+                                                   const StudyOverrides& overrides,
+                                                   std::map<std::string, std::string>& units) {
   Diagnostics diagnostics;
   std::map<Point3, std::uint32_t> seen;
   std::vector<std::vector<std::string>> scalars(levels);
-  std::map<std::string, std::string> units;
   mf.rows.resize(levels);
   StudyOverrides level_overrides = overrides;
   level_overrides.out_dir.reset();
@@ -230,6 +241,12 @@ Multifidelity expand_multifidelity(const json& resolved, const Registry& registr
     }
   }
   diagnostics.throw_if_any();
+  return scalars;
+}
+
+/// The scalar outputs every level has (in the last level's order); the target must be one.
+void set_common_outputs(Multifidelity& mf, const std::vector<std::vector<std::string>>& scalars,
+                        std::map<std::string, std::string>& units) {
   for (const auto& name : scalars.back()) {
     bool everywhere = true;
     for (const auto& s : scalars) everywhere = everywhere && std::find(s.begin(), s.end(), name) != s.end();
@@ -242,6 +259,18 @@ Multifidelity expand_multifidelity(const json& resolved, const Registry& registr
                                                          did_you_mean(mf.target.output, mf.outputs) +
                                                          " (common scalar outputs: " + join(mf.outputs) + ")");
   }
+}
+
+}  // namespace
+
+Multifidelity expand_multifidelity(const json& resolved, const Registry& registry, const StudyOverrides& overrides) {
+  Multifidelity mf;
+  read_options(mf, resolved);
+  add_runs(mf, resolved);
+  std::map<std::string, std::string> units;
+  const auto scalars =
+      build_levels(mf, resolved["multifidelity"]["levels"].size(), registry, overrides, units);
+  set_common_outputs(mf, scalars, units);
   return mf;
 }
 

@@ -103,54 +103,82 @@ std::string ParamSpec::allowed() const {
   return "";
 }
 
+namespace {
+
+void wrong_type(const ParamSpec& spec, const json& value, const std::string& path, Diagnostics& diagnostics) {
+  diagnostics.error(path, "must be " + type_name(spec.type) + "; got " + json_kind(value) + " " +
+                              describe_value(value));
+}
+
+/// A list, map or matrix: false (reported) unless `value` is that container (`is_container`);
+/// reports fewer entries than min_items.
+bool check_container(const ParamSpec& spec, const json& value, bool is_container, const std::string& path,
+                     Diagnostics& diagnostics) {
+  if (!is_container) {
+    wrong_type(spec, value, path, diagnostics);
+    return false;
+  }
+  const std::size_t n = value.size();
+  if (spec.min_items && n < *spec.min_items) {
+    diagnostics.error(path, "must have at least " + std::to_string(*spec.min_items) +
+                                " entries; got " + std::to_string(n));
+  }
+  return true;
+}
+
+void check_string(const ParamSpec& spec, const json& value, const std::string& path, Diagnostics& diagnostics) {
+  if (!value.is_string()) {
+    wrong_type(spec, value, path, diagnostics);
+  } else if (!spec.choices.empty() &&
+             std::find(spec.choices.begin(), spec.choices.end(), value.get<std::string>()) == spec.choices.end()) {
+    diagnostics.error(path, "must be " + spec.allowed() + "; got " + describe_value(value) +
+                                did_you_mean(value.get<std::string>(), spec.choices));
+  }
+}
+
+/// The rows of a number_matrix: arrays of numbers, each as long as row 0.
+void check_matrix_rows(const ParamSpec& spec, const json& value, const std::string& path, Diagnostics& diagnostics) {
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string row_path = pointer_append(path, i);
+    if (!value[i].is_array()) {
+      diagnostics.error(row_path, "must be an array of numbers (a matrix row); got " + describe_value(value[i]));
+      continue;
+    }
+    if (value[i].size() != value[0].size()) {
+      diagnostics.error(row_path, "has " + std::to_string(value[i].size()) + " entries; row 0 has " +
+                                      std::to_string(value[0].size()));
+    }
+    for (std::size_t j = 0; j < value[i].size(); ++j) {
+      check_number(spec, value[i][j], pointer_append(row_path, j), false, diagnostics);
+    }
+  }
+}
+
+}  // namespace
+
 bool check_value(const ParamSpec& spec, const json& value, const std::string& path,
                  Diagnostics& diagnostics) {
   if (value.is_null() && spec.nullable) return true;
   const std::size_t before = diagnostics.size();
-  auto wrong_type = [&] {
-    diagnostics.error(path, "must be " + type_name(spec.type) + "; got " + json_kind(value) + " " +
-                                describe_value(value));
-  };
-  auto check_items = [&](std::size_t n) {
-    if (spec.min_items && n < *spec.min_items) {
-      diagnostics.error(path, "must have at least " + std::to_string(*spec.min_items) +
-                                  " entries; got " + std::to_string(n));
-    }
-  };
   switch (spec.type) {
     case ParamType::number:
     case ParamType::integer:
       check_number(spec, value, path, spec.type == ParamType::integer, diagnostics);
       break;
     case ParamType::boolean:
-      if (!value.is_boolean()) wrong_type();
+      if (!value.is_boolean()) wrong_type(spec, value, path, diagnostics);
       break;
     case ParamType::string:
-      if (!value.is_string()) {
-        wrong_type();
-      } else if (!spec.choices.empty() &&
-                 std::find(spec.choices.begin(), spec.choices.end(), value.get<std::string>()) ==
-                     spec.choices.end()) {
-        diagnostics.error(path, "must be " + spec.allowed() + "; got " + describe_value(value) +
-                                    did_you_mean(value.get<std::string>(), spec.choices));
-      }
+      check_string(spec, value, path, diagnostics);
       break;
     case ParamType::number_list:
-      if (!value.is_array()) {
-        wrong_type();
-        break;
-      }
-      check_items(value.size());
+      if (!check_container(spec, value, value.is_array(), path, diagnostics)) break;
       for (std::size_t i = 0; i < value.size(); ++i) {
         check_number(spec, value[i], pointer_append(path, i), false, diagnostics);
       }
       break;
     case ParamType::string_list:
-      if (!value.is_array()) {
-        wrong_type();
-        break;
-      }
-      check_items(value.size());
+      if (!check_container(spec, value, value.is_array(), path, diagnostics)) break;
       for (std::size_t i = 0; i < value.size(); ++i) {
         if (!value[i].is_string()) {
           diagnostics.error(pointer_append(path, i), "must be a string; got " + json_kind(value[i]));
@@ -158,50 +186,25 @@ bool check_value(const ParamSpec& spec, const json& value, const std::string& pa
       }
       break;
     case ParamType::number_map:
-      if (!value.is_object()) {
-        wrong_type();
-        break;
-      }
-      check_items(value.size());
+      if (!check_container(spec, value, value.is_object(), path, diagnostics)) break;
       for (const auto& [key, item] : value.items()) {
         check_number(spec, item, pointer_append(path, key), false, diagnostics);
       }
       break;
     case ParamType::number_matrix:
-      if (!value.is_array()) {
-        wrong_type();
-        break;
-      }
-      check_items(value.size());
-      for (std::size_t i = 0; i < value.size(); ++i) {
-        const std::string row_path = pointer_append(path, i);
-        if (!value[i].is_array()) {
-          diagnostics.error(row_path, "must be an array of numbers (a matrix row); got " + describe_value(value[i]));
-          continue;
-        }
-        if (value[i].size() != value[0].size()) {
-          diagnostics.error(row_path, "has " + std::to_string(value[i].size()) + " entries; row 0 has " +
-                                          std::to_string(value[0].size()));
-        }
-        for (std::size_t j = 0; j < value[i].size(); ++j) {
-          check_number(spec, value[i][j], pointer_append(row_path, j), false, diagnostics);
-        }
+      if (check_container(spec, value, value.is_array(), path, diagnostics)) {
+        check_matrix_rows(spec, value, path, diagnostics);
       }
       break;
     case ParamType::object:
-      if (!value.is_object()) wrong_type();
+      if (!value.is_object()) wrong_type(spec, value, path, diagnostics);
       break;
     case ParamType::object_list:
-      if (!value.is_array()) {
-        wrong_type();
-        break;
-      }
-      check_items(value.size());
+      if (!check_container(spec, value, value.is_array(), path, diagnostics)) break;
       for (std::size_t i = 0; i < value.size(); ++i) {
         if (!value[i].is_object()) {
           diagnostics.error(pointer_append(path, i),
-                            "must be an object; got " + json_kind(value[i]) + " " +
-                                describe_value(value[i]));
+                            "must be an object; got " + json_kind(value[i]) + " " + describe_value(value[i]));
         }
       }
       break;

@@ -256,41 +256,31 @@ const ParamDecl& field_correlation_decl() {
   return d;
 }
 
-json parse_json_text(std::string_view text, const std::string& source_name) {
-  // Tracks the path being parsed to report duplicate keys, which nlohmann-json (like most
-  // parsers) resolves silently by keeping the last one.
-  struct TooDeep {};
-  struct Frame {
-    bool array = false;
-    std::size_t next_index = 0;
-    std::string key;
-    std::set<std::string> keys;
-  };
-  std::vector<Frame> frames;
-  std::vector<InputIssue> duplicates;
-  auto token = [](const Frame& f) {
-    return f.array ? std::to_string(f.next_index == 0 ? 0 : f.next_index - 1) : f.key;
-  };
-  auto begin_element = [&] {
-    if (!frames.empty() && frames.back().array) ++frames.back().next_index;
-  };
-  json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
+namespace {
+
+/// Thrown by the parser callback at kMaxJsonDepth levels.
+struct TooDeep {};
+
+/// Tracks the path being parsed to report duplicate keys, which nlohmann-json (like most
+/// parsers) resolves silently by keeping the last one.
+class KeyTracker {
+ public:
+  /// The parser callback's work; every value is kept.
+  bool on_event(json::parse_event_t event, json& parsed) {
     switch (event) {
       case json::parse_event_t::object_start:
       case json::parse_event_t::array_start:
         begin_element();
         // Bounded here, while parsing: copying or printing a value nested 10^5 deep overflows the stack.
-        if (frames.size() >= kMaxJsonDepth) throw TooDeep{};
-        frames.push_back(Frame{event == json::parse_event_t::array_start, 0, {}, {}});
+        if (frames_.size() >= kMaxJsonDepth) throw TooDeep{};
+        frames_.push_back(Frame{event == json::parse_event_t::array_start, 0, {}, {}});
         break;
       case json::parse_event_t::key: {
-        Frame& top = frames.back();
+        Frame& top = frames_.back();
         top.key = parsed.get<std::string>();
         if (!top.keys.insert(top.key).second) {
-          std::string path;
-          for (std::size_t i = 0; i + 1 < frames.size(); ++i) path = pointer_append(path, token(frames[i]));
-          duplicates.push_back({pointer_append(path, top.key),
-                                "duplicate key '" + top.key + "': JSON keeps only the last one"});
+          duplicates_.push_back({pointer_append(path(frames_.size() - 1), top.key),
+                                 "duplicate key '" + top.key + "': JSON keeps only the last one"});
         }
         break;
       }
@@ -299,47 +289,82 @@ json parse_json_text(std::string_view text, const std::string& source_name) {
         break;
       case json::parse_event_t::object_end:
       case json::parse_event_t::array_end:
-        frames.pop_back();
+        frames_.pop_back();
         break;
     }
     return true;
-  };
-  auto current_path = [&] {
+  }
+
+  /// JSON pointer made of the first `levels` open containers' tokens.
+  std::string path(std::size_t levels) const {
     std::string path;
-    for (const auto& f : frames) path = pointer_append(path, token(f));
+    for (std::size_t i = 0; i < frames_.size() && i < levels; ++i) path = pointer_append(path, token(frames_[i]));
     return path;
+  }
+  std::string current_path() const { return path(frames_.size()); }
+  const std::vector<InputIssue>& duplicates() const { return duplicates_; }
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t next_index = 0;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  static std::string token(const Frame& f) {
+    return f.array ? std::to_string(f.next_index == 0 ? 0 : f.next_index - 1) : f.key;
+  }
+  void begin_element() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().next_index;
+  }
+  std::vector<Frame> frames_;
+  std::vector<InputIssue> duplicates_;
+};
+
+/// "SOURCE:LINE:COLUMN: malformed JSON: ...", with the line and a caret under the column.
+[[noreturn]] void throw_malformed(std::string_view text, const std::string& source_name,
+                                  const json::parse_error& e) {
+  // nlohmann's byte is 1-based and points at the last character read.
+  const auto [line, column] = line_column(text, e.byte == 0 ? 0 : e.byte - 1);
+  // Drop nlohmann's "[json.exception...] parse error at line L, column C: " prefix.
+  std::string detail = e.what();
+  const auto at = detail.find("column ");
+  const auto colon = at == std::string::npos ? at : detail.find(": ", at);
+  if (colon != std::string::npos) detail = detail.substr(colon + 2);
+  std::ostringstream msg;
+  msg << source_name << ":" << line << ":" << column << ": malformed JSON: " << detail;
+  const std::string source_line = line_text(text, line);
+  if (!source_line.empty()) {
+    msg << "\n    " << source_line << "\n    " << std::string(column > 0 ? column - 1 : 0, ' ') << "^";
+  }
+  throw InputError("", msg.str());
+}
+
+}  // namespace
+
+json parse_json_text(std::string_view text, const std::string& source_name) {
+  KeyTracker tracker;
+  json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
+    return tracker.on_event(event, parsed);
   };
   json document;
   try {
     document = json::parse(text.begin(), text.end(), callback);
   } catch (const json::parse_error& e) {
-    // nlohmann's byte is 1-based and points at the last character read.
-    const auto [line, column] = line_column(text, e.byte == 0 ? 0 : e.byte - 1);
-    // Drop nlohmann's "[json.exception...] parse error at line L, column C: " prefix.
-    std::string detail = e.what();
-    const auto at = detail.find("column ");
-    const auto colon = at == std::string::npos ? at : detail.find(": ", at);
-    if (colon != std::string::npos) detail = detail.substr(colon + 2);
-    std::ostringstream msg;
-    msg << source_name << ":" << line << ":" << column << ": malformed JSON: " << detail;
-    const std::string source_line = line_text(text, line);
-    if (!source_line.empty()) {
-      msg << "\n    " << source_line << "\n    " << std::string(column > 0 ? column - 1 : 0, ' ') << "^";
-    }
-    throw InputError("", msg.str());
+    throw_malformed(text, source_name, e);
   } catch (const TooDeep&) {
-    std::string path;
-    for (std::size_t i = 0; i < frames.size() && i < 4; ++i) path = pointer_append(path, token(frames[i]));
-    throw InputError(path, "JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
-                               " levels (a study needs fewer than 10); the value starting here is refused");
+    throw InputError(tracker.path(4), "JSON nested deeper than " + std::to_string(kMaxJsonDepth) +
+                                          " levels (a study needs fewer than 10); the value starting here is refused");
   } catch (const json::out_of_range& e) {
     // A number too large for a double (1e999): the callback has seen its key, so name the path.
-    throw InputError(current_path(), "must be a finite number; got a value beyond the range of a double (" +
-                                         std::string(e.what()).substr(std::string(e.what()).find(']') + 2) + ")");
+    throw InputError(tracker.current_path(), "must be a finite number; got a value beyond the range of a double (" +
+                                                 std::string(e.what()).substr(std::string(e.what()).find(']') + 2) +
+                                                 ")");
   }
-  if (!duplicates.empty()) throw InputError(duplicates);
+  if (!tracker.duplicates().empty()) throw InputError(tracker.duplicates());
   return document;
 }
+
 
 json read_study_file(const std::filesystem::path& path) {
   // A study is a small text file: a device, pipe or directory (/dev/zero) would be read forever.
@@ -360,12 +385,10 @@ json read_study_file(const std::filesystem::path& path) {
   return parse_json_text(text.str(), path.string());
 }
 
-json resolve_study(const json& document, const Registry& registry, const StudyOverrides& overrides,
-                   Diagnostics& diagnostics) {
-  if (!document.is_object()) {
-    diagnostics.error("", "a study must be a JSON object; got " + describe_value(document));
-    return json::object();
-  }
+namespace {
+
+/// The command line's --samples, --threads, --out and --vtk-dir written into the document.
+json apply_overrides(const json& document, const StudyOverrides& overrides) {
   json doc = document;
   auto override_key = [&](const char* section, const char* key, const json& value) {
     if (!doc.contains(section)) doc[section] = json::object();
@@ -375,7 +398,11 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   if (overrides.threads) override_key("execution", "threads", *overrides.threads);
   if (overrides.out_dir) override_key("output", "dir", *overrides.out_dir);
   if (overrides.vtk_dir) override_key("model", "vtk_dir", *overrides.vtk_dir);
+  return doc;
+}
 
+/// The parameter and field names, as written, that components may refer to while resolving.
+ResolveContext names_context(const json& doc) {
   ResolveContext context;
   if (doc.contains("parameters") && doc["parameters"].is_object()) {
     for (const auto& [key, value] : doc["parameters"].items()) context.parameter_names.push_back(key);
@@ -383,126 +410,147 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   if (doc.contains("fields") && doc["fields"].is_object()) {
     for (const auto& [key, value] : doc["fields"].items()) context.field_names.push_back(key);
   }
+  return context;
+}
+
+void resolve_sampler(json& resolved, const Registry& registry, const StudyOverrides& overrides,
+                     const ResolveContext& context, Diagnostics& diagnostics) {
+  resolved["sampler"] = registry.resolve(Kind::sampler, resolved["sampler"], "/sampler", context, diagnostics);
+  if (overrides.samples && !resolved["sampler"].empty() && !resolved["sampler"].contains("samples")) {
+    diagnostics.error("/sampler", "--samples given, but sampler '" + resolved["sampler"].value("type", std::string()) +
+                                      "' takes no 'samples'");
+  }
+}
+
+/// One /fields entry: its own keys, then its kernel, generator and marginal.
+json resolve_field(const json& value, const std::string& path, const Registry& registry,
+                   const ResolveContext& context, Diagnostics& diagnostics) {
+  json field = field_decl().resolve(value, path, context, diagnostics, {});
+  if (field.contains("kernel")) {
+    field["kernel"] = registry.resolve(Kind::kernel, field["kernel"], pointer_append(path, "kernel"), context,
+                                       diagnostics);
+  }
+  if (field.contains("generator")) {
+    field["generator"] = registry.resolve(Kind::field_generator, field["generator"],
+                                          pointer_append(path, "generator"), context, diagnostics);
+  }
+  if (field.contains("marginal")) {
+    field["marginal"] = registry.resolve(Kind::distribution, field["marginal"], pointer_append(path, "marginal"),
+                                         context, diagnostics);
+  }
+  return field;
+}
+
+void resolve_field_correlations(json& resolved, const ResolveContext& context, Diagnostics& diagnostics) {
+  std::set<std::string> used;
+  for (std::size_t i = 0; i < resolved["field_correlations"].size(); ++i) {
+    const std::string path = pointer_append("/field_correlations", i);
+    json& c = resolved["field_correlations"][i];
+    const std::size_t before = diagnostics.size();
+    c = field_correlation_decl().resolve(c, path, context, diagnostics, {});
+    if (diagnostics.size() != before) continue;
+    check_field_correlation(c, path, resolved["fields"], diagnostics);
+    for (const auto& name : c["fields"]) {
+      if (!used.insert(name.get<std::string>()).second) {
+        diagnostics.error(pointer_append(path, "fields"),
+                          "field '" + name.get<std::string>() + "' is in two correlation groups; merge them");
+      }
+    }
+  }
+}
+
+void resolve_statistics(json& statistics, const Registry& registry, const ResolveContext& context,
+                        Diagnostics& diagnostics) {
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < statistics.size(); ++i) {
+    const std::string path = pointer_append("/statistics", i);
+    json& stat = statistics[i];
+    stat = registry.resolve(Kind::statistic, stat, path, context, diagnostics);
+    if (stat.contains("type") && !seen.insert(stat["type"].get<std::string>()).second) {
+      diagnostics.error(pointer_append(path, "type"), "statistic '" + stat["type"].get<std::string>() +
+                                                          "' is listed twice; give it once with all its options");
+    }
+  }
+}
+
+/// The name is the default output directory out/NAME: it must stay inside out/ (sweep points and
+/// calibration evaluations are NAME/point_K, so '/' between parts is allowed).
+void check_study_name(const std::string& name, Diagnostics& diagnostics) {
+  bool escapes = name.empty() || name.front() == '/';
+  for (std::size_t at = 0; at <= name.size() && !escapes;) {
+    const std::size_t end = std::min(name.find('/', at), name.size());
+    const std::string part = name.substr(at, end - at);
+    escapes = part == ".." || part == "." || part.empty();
+    at = end + 1;
+  }
+  if (escapes) {
+    diagnostics.error("/name", "'" + name + "' is not a relative path inside out/ (it names the default output "
+                               "directory out/NAME): no leading '/', no empty, '.' or '..' parts");
+  }
+}
+
+void resolve_output(json& resolved, const ResolveContext& context, Diagnostics& diagnostics) {
+  json output = output_decl().resolve(resolved["output"], "/output", context, diagnostics, {});
+  if (output.contains("dir") && output["dir"].is_null() && resolved.contains("name")) {
+    output["dir"] = "out/" + resolved["name"].get<std::string>();
+  }
+  if (output.contains("dir") && output["dir"].is_string() && output["dir"].get<std::string>().empty()) {
+    diagnostics.error("/output/dir", "must not be empty");
+  }
+  resolved["output"] = output;
+}
+
+}  // namespace
+
+json resolve_study(const json& document, const Registry& registry, const StudyOverrides& overrides,
+                   Diagnostics& diagnostics) {
+  if (!document.is_object()) {
+    diagnostics.error("", "a study must be a JSON object; got " + describe_value(document));
+    return json::object();
+  }
+  json doc = apply_overrides(document, overrides);
+  ResolveContext context = names_context(doc);
 
   json resolved = study_decl().resolve(doc, "", context, diagnostics, {});
   // Sections that passed their type check are now resolved one level deeper.
   if (resolved.contains("parameters")) {
     check_names(resolved["parameters"], "/parameters", "parameter", diagnostics);
     for (auto& [key, value] : resolved["parameters"].items()) {
-      value = registry.resolve(Kind::distribution, value, pointer_append("/parameters", key),
-                               context, diagnostics);
+      value = registry.resolve(Kind::distribution, value, pointer_append("/parameters", key), context, diagnostics);
     }
   }
-  if (resolved.contains("sampler")) {
-    resolved["sampler"] = registry.resolve(Kind::sampler, resolved["sampler"], "/sampler", context,
-                                           diagnostics);
-    if (overrides.samples && !resolved["sampler"].empty() && !resolved["sampler"].contains("samples")) {
-      diagnostics.error("/sampler", "--samples given, but sampler '" +
-                                        resolved["sampler"].value("type", std::string()) +
-                                        "' takes no 'samples'");
-    }
-  }
+  if (resolved.contains("sampler")) resolve_sampler(resolved, registry, overrides, context, diagnostics);
   if (resolved.contains("fields")) {
     check_names(resolved["fields"], "/fields", "field", diagnostics);
     for (auto& [key, value] : resolved["fields"].items()) {
-      const std::string path = pointer_append("/fields", key);
-      json field = field_decl().resolve(value, path, context, diagnostics, {});
-      if (field.contains("kernel")) {
-        field["kernel"] = registry.resolve(Kind::kernel, field["kernel"], pointer_append(path, "kernel"), context,
-                                           diagnostics);
-      }
-      if (field.contains("generator")) {
-        field["generator"] = registry.resolve(Kind::field_generator, field["generator"],
-                                              pointer_append(path, "generator"), context, diagnostics);
-      }
-      if (field.contains("marginal")) {
-        field["marginal"] = registry.resolve(Kind::distribution, field["marginal"],
-                                             pointer_append(path, "marginal"), context, diagnostics);
-      }
-      value = field;
+      value = resolve_field(value, pointer_append("/fields", key), registry, context, diagnostics);
     }
   }
   if (resolved.contains("field_correlations") && resolved.contains("fields")) {
-    std::set<std::string> used;
-    for (std::size_t i = 0; i < resolved["field_correlations"].size(); ++i) {
-      const std::string path = pointer_append("/field_correlations", i);
-      json& c = resolved["field_correlations"][i];
-      const std::size_t before = diagnostics.size();
-      c = field_correlation_decl().resolve(c, path, context, diagnostics, {});
-      if (diagnostics.size() != before) continue;
-      check_field_correlation(c, path, resolved["fields"], diagnostics);
-      for (const auto& name : c["fields"]) {
-        if (!used.insert(name.get<std::string>()).second) {
-          diagnostics.error(pointer_append(path, "fields"),
-                            "field '" + name.get<std::string>() + "' is in two correlation groups; merge them");
-        }
-      }
-    }
+    resolve_field_correlations(resolved, context, diagnostics);
   }
   if (resolved.contains("model")) {
     resolved["model"] = registry.resolve(Kind::model, resolved["model"], "/model", context, diagnostics);
   }
   if (resolved.contains("sampler")) context.sampler = resolved["sampler"];
-  if (resolved.contains("statistics")) {
-    std::set<std::string> seen;
-    for (std::size_t i = 0; i < resolved["statistics"].size(); ++i) {
-      const std::string path = pointer_append("/statistics", i);
-      json& stat = resolved["statistics"][i];
-      stat = registry.resolve(Kind::statistic, stat, path, context, diagnostics);
-      if (stat.contains("type") && !seen.insert(stat["type"].get<std::string>()).second) {
-        diagnostics.error(pointer_append(path, "type"),
-                          "statistic '" + stat["type"].get<std::string>() +
-                              "' is listed twice; give it once with all its options");
-      }
-    }
-  }
+  if (resolved.contains("statistics")) resolve_statistics(resolved["statistics"], registry, context, diagnostics);
   if (resolved.contains("execution")) {
-    resolved["execution"] = execution_decl().resolve(resolved["execution"], "/execution", context,
-                                                     diagnostics, {});
+    resolved["execution"] = execution_decl().resolve(resolved["execution"], "/execution", context, diagnostics, {});
   }
   if (resolved.contains("name") && resolved["name"].is_string()) {
-    // The name is the default output directory out/NAME: it must stay inside out/ (sweep points and
-    // calibration evaluations are NAME/point_K, so '/' between parts is allowed).
-    const std::string name = resolved["name"].get<std::string>();
-    bool escapes = name.empty() || name.front() == '/';
-    for (std::size_t at = 0; at <= name.size() && !escapes;) {
-      const std::size_t end = std::min(name.find('/', at), name.size());
-      const std::string part = name.substr(at, end - at);
-      escapes = part == ".." || part == "." || part.empty();
-      at = end + 1;
-    }
-    if (escapes) {
-      diagnostics.error("/name", "'" + name + "' is not a relative path inside out/ (it names the default output "
-                                 "directory out/NAME): no leading '/', no empty, '.' or '..' parts");
-    }
+    check_study_name(resolved["name"].get<std::string>(), diagnostics);
   }
-  if (resolved.contains("output")) {
-    json output = output_decl().resolve(resolved["output"], "/output", context, diagnostics, {});
-    if (output.contains("dir") && output["dir"].is_null() && resolved.contains("name")) {
-      output["dir"] = "out/" + resolved["name"].get<std::string>();
-    }
-    if (output.contains("dir") && output["dir"].is_string() && output["dir"].get<std::string>().empty()) {
-      diagnostics.error("/output/dir", "must not be empty");
-    }
-    resolved["output"] = output;
-  }
+  if (resolved.contains("output")) resolve_output(resolved, context, diagnostics);
   // The study kinds' sections (/convergence, /sweep, /multifidelity, /calibration): each driver resolves its own.
   for (const auto& driver : registry.drivers()) driver->resolve(resolved, registry, context, overrides, diagnostics);
   return resolved;
 }
 
-Study build_study(const json& document, const Registry& registry, const StudyOverrides& overrides) {
-  Diagnostics diagnostics;
-  json resolved = resolve_study(document, registry, overrides, diagnostics);
-  diagnostics.throw_if_any();
 
-  Study study;
-  study.resolved = resolved;
-  study.model_as_written = document.is_object() && document.contains("model") ? document["model"] : json::object();
-  study.registry = &registry;
-  study.overrides = overrides;
-  study.name = resolved["name"].get<std::string>();
-  study.seed = resolved["seed"].get<std::uint64_t>();
+namespace {
+
+/// What factories may look up: the resolved names, sampler and output directory.
+ResolveContext built_context(json& resolved) {
   ResolveContext context;
   for (const auto& [key, value] : resolved["parameters"].items()) context.parameter_names.push_back(key);
   for (const auto& [key, value] : resolved["fields"].items()) context.field_names.push_back(key);
@@ -510,32 +558,43 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   if (resolved.contains("output") && resolved["output"].contains("dir") && resolved["output"]["dir"].is_string()) {
     context.output_dir = resolved["output"]["dir"].get<std::string>();
   }
+  return context;
+}
 
-  // Factories may still reject a combination only they can judge; collect those too.
-  auto build = [&](const std::string& path, auto&& make) {
-    try {
-      make();
-    } catch (const InputError& e) {
-      for (const auto& issue : e.issues()) diagnostics.error(issue.path.empty() ? path : issue.path, issue.message);
-    }
-  };
-  // Named copies, not structured bindings: lambdas capture those only from C++20 compilers that
-  // implement P1091 (not clang 14, which builds the fuzz and tsan presets).
+/// Runs `make`; factories may still reject a combination only they can judge, so their input
+/// errors are collected (under `path` where they name none) rather than thrown.
+template <class Make>
+void collecting(const std::string& path, Diagnostics& diagnostics, Make&& make) {
+  try {
+    make();
+  } catch (const InputError& e) {
+    for (const auto& issue : e.issues()) diagnostics.error(issue.path.empty() ? path : issue.path, issue.message);
+  }
+}
+
+// Named copies, not structured bindings, in the loops below: lambdas capture those only from
+// C++20 compilers that implement P1091 (not clang 14, which builds the fuzz and tsan presets).
+
+void build_parameters(Study& study, json& resolved, const Registry& registry, const ResolveContext& context,
+                      Diagnostics& diagnostics) {
   for (const auto& item : resolved["parameters"].items()) {
     const std::string key = item.key();
     const json& value = item.value();
     const std::string path = pointer_append("/parameters", key);
-    build(path, [&] {
+    collecting(path, diagnostics, [&] {
       study.parameter_names.push_back(key);
       study.parameters.push_back(registry.make_distribution(value, path, context));
     });
   }
-  build("/sampler", [&] { study.sampler = registry.make_sampler(resolved["sampler"], "/sampler", context); });
+}
+
+void build_fields(Study& study, json& resolved, const Registry& registry, const ResolveContext& context,
+                  Diagnostics& diagnostics) {
   for (const auto& item : resolved["fields"].items()) {
     const std::string key = item.key();
     const json& value = item.value();
     const std::string path = pointer_append("/fields", key);
-    build(path, [&] {
+    collecting(path, diagnostics, [&] {
       FieldDefinition field;
       field.name = key;
       field.kernel = registry.make_kernel(value["kernel"], pointer_append(path, "kernel"), context);
@@ -545,6 +604,10 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
       study.fields.add(std::move(field));
     });
   }
+}
+
+/// The correlation groups, checked when resolved: field indices and the Cholesky factor.
+void build_field_correlations(Study& study, json& resolved) {
   const auto field_names = study.fields.names();
   for (const auto& c : resolved["field_correlations"]) {
     FieldCorrelation correlation;
@@ -559,23 +622,25 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
     correlation.cholesky = cholesky_factor(a, correlation.fields.size());
     study.fields.add(std::move(correlation));
   }
-  if (study.sampler) study.fields.set_sample_count(study.sampler->size());
-  build("/model", [&] { study.model = registry.make_model(resolved["model"], "/model", context); });
-  if (study.model) {
-    // Correlation and regression look variables up by name among parameters and outputs: a shared
-    // name would silently stand for the parameter.
-    for (const auto& o : study.model->outputs()) {
-      if (std::find(study.parameter_names.begin(), study.parameter_names.end(), o.name) != study.parameter_names.end()) {
-        diagnostics.error(pointer_append("/parameters", o.name),
-                          "is also the name of an output of model '" + resolved["model"]["type"].get<std::string>() +
-                              "'; statistics could not tell them apart: rename the parameter");
-      }
+}
+
+/// Correlation and regression look variables up by name among parameters and outputs: a shared
+/// name would silently stand for the parameter.
+void check_output_names(const Study& study, json& resolved, Diagnostics& diagnostics) {
+  for (const auto& o : study.model->outputs()) {
+    if (std::find(study.parameter_names.begin(), study.parameter_names.end(), o.name) != study.parameter_names.end()) {
+      diagnostics.error(pointer_append("/parameters", o.name),
+                        "is also the name of an output of model '" + resolved["model"]["type"].get<std::string>() +
+                            "'; statistics could not tell them apart: rename the parameter");
     }
   }
-  if (study.model && !study.fields.empty() && study.model->field_points().empty()) {
+}
+
+void check_model_fields(const Study& study, json& resolved, Diagnostics& diagnostics) {
+  if (study.model->field_points().empty()) {
     diagnostics.error("/fields", "model '" + resolved["model"]["type"].get<std::string>() +
                                      "' takes no random fields; remove /fields or choose a model that uses them");
-  } else if (study.model && !study.fields.empty()) {
+  } else {
     // What the generators would refuse at the model's points (sizes, kernels), found here so that
     // validate refuses it too.
     try {
@@ -584,30 +649,26 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
       for (const auto& issue : e.issues()) diagnostics.error(issue.path, issue.message);
     }
   }
-  for (std::size_t i = 0; i < resolved["statistics"].size(); ++i) {
-    const std::string path = pointer_append("/statistics", i);
-    build(path, [&] {
-      study.statistics.push_back(registry.make_statistic(resolved["statistics"][i], path, context));
-    });
-  }
-  for (const auto& driver : registry.drivers()) driver->check_built(study, diagnostics);
-  if (study.model) {  // statistics relating variables must name outputs or parameters that exist
-    std::vector<std::string> known = study.model->scalar_names();
-    known.insert(known.end(), study.parameter_names.begin(), study.parameter_names.end());
-    for (std::size_t i = 0; i < study.statistics.size(); ++i) {
-      if (const std::string size = study.statistics[i]->size_problem(known.size()); !size.empty()) {
-        diagnostics.error(pointer_append("/statistics", i), size);
-      }
-      for (const auto& name : study.statistics[i]->variables()) {
-        if (std::find(known.begin(), known.end(), name) == known.end()) {
-          diagnostics.error(pointer_append("/statistics", i), "no scalar output or parameter named '" + name + "'" +
-                                                                  did_you_mean(name, known) + "; known: " + join(known));
-        }
+}
+
+/// Statistics relating variables must name outputs or parameters that exist.
+void check_statistic_variables(const Study& study, Diagnostics& diagnostics) {
+  std::vector<std::string> known = study.model->scalar_names();
+  known.insert(known.end(), study.parameter_names.begin(), study.parameter_names.end());
+  for (std::size_t i = 0; i < study.statistics.size(); ++i) {
+    if (const std::string size = study.statistics[i]->size_problem(known.size()); !size.empty()) {
+      diagnostics.error(pointer_append("/statistics", i), size);
+    }
+    for (const auto& name : study.statistics[i]->variables()) {
+      if (std::find(known.begin(), known.end(), name) == known.end()) {
+        diagnostics.error(pointer_append("/statistics", i), "no scalar output or parameter named '" + name + "'" +
+                                                                did_you_mean(name, known) + "; known: " + join(known));
       }
     }
   }
-  diagnostics.throw_if_any();
+}
 
+void set_execution_and_output(Study& study, json& resolved) {
   study.execution.threads = resolved["execution"]["threads"].get<unsigned>();
   const std::string policy = resolved["execution"]["failure_policy"].get<std::string>();
   study.execution.failure_policy = policy == "abort" ? FailurePolicy::abort
@@ -619,8 +680,47 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   study.output.figures = output["figures"].get<bool>();
   study.output.checkpoint_s = output["checkpoint_s"].get<double>();
   study.output.fsync_always = output["fsync"].get<std::string>() == "always";
+}
+
+}  // namespace
+
+Study build_study(const json& document, const Registry& registry, const StudyOverrides& overrides) {
+  Diagnostics diagnostics;
+  json resolved = resolve_study(document, registry, overrides, diagnostics);
+  diagnostics.throw_if_any();
+
+  Study study;
+  study.resolved = resolved;
+  study.model_as_written = document.is_object() && document.contains("model") ? document["model"] : json::object();
+  study.registry = &registry;
+  study.overrides = overrides;
+  study.name = resolved["name"].get<std::string>();
+  study.seed = resolved["seed"].get<std::uint64_t>();
+  const ResolveContext context = built_context(resolved);
+
+  build_parameters(study, resolved, registry, context, diagnostics);
+  collecting("/sampler", diagnostics,
+             [&] { study.sampler = registry.make_sampler(resolved["sampler"], "/sampler", context); });
+  build_fields(study, resolved, registry, context, diagnostics);
+  build_field_correlations(study, resolved);
+  if (study.sampler) study.fields.set_sample_count(study.sampler->size());
+  collecting("/model", diagnostics, [&] { study.model = registry.make_model(resolved["model"], "/model", context); });
+  if (study.model) check_output_names(study, resolved, diagnostics);
+  if (study.model && !study.fields.empty()) check_model_fields(study, resolved, diagnostics);
+  for (std::size_t i = 0; i < resolved["statistics"].size(); ++i) {
+    const std::string path = pointer_append("/statistics", i);
+    collecting(path, diagnostics, [&] {
+      study.statistics.push_back(registry.make_statistic(resolved["statistics"][i], path, context));
+    });
+  }
+  for (const auto& driver : registry.drivers()) driver->check_built(study, diagnostics);
+  if (study.model) check_statistic_variables(study, diagnostics);
+  diagnostics.throw_if_any();
+
+  set_execution_and_output(study, resolved);
   return study;
 }
+
 
 Study load_study(const std::filesystem::path& path, const Registry& registry,
                  const StudyOverrides& overrides) {

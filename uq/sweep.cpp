@@ -183,6 +183,121 @@ void check_sweep(const json& resolved, Diagnostics& diagnostics) {
   }
 }
 
+namespace {
+
+/// Points 1..P of the Sobol' sequence over the ranges (point 0, the corner u = 0, is left out), ≤ 40 dimensions.
+std::vector<std::vector<json>> sobol_combos(const json& sweep, std::size_t dim) {
+  std::vector<std::vector<json>> combos;
+  if (dim > 40) throw InputError("/sweep/parameters", "a 'sobol' design supports at most 40 parameters; got " + std::to_string(dim));
+  const auto n_points = sweep["points"].get<std::size_t>();
+  std::unique_ptr<gsl_qrng, decltype(&gsl_qrng_free)> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(dim)),
+                                                       gsl_qrng_free);
+  if (!q) throw std::runtime_error("GSL could not allocate a Sobol' sequence");
+  std::vector<double> u(dim);  // GSL's sequence starts after the corner: (1/2, ...), (3/4, 1/4, ...), ...
+  for (std::size_t k = 0; k < n_points; ++k) {
+    if (gsl_qrng_get(q.get(), u.data()) != 0) throw std::runtime_error("GSL's Sobol' sequence ran out of points");
+    std::vector<json> c;
+    std::size_t j = 0;
+    for (const auto& [pointer, spec] : sweep["parameters"].items()) c.push_back(range_value(spec, u[j++]));
+    combos.push_back(std::move(c));
+  }
+  return combos;
+}
+
+/// The i-th value of every parameter together.
+std::vector<std::vector<json>> zip_combos(const std::vector<std::vector<json>>& values) {
+  std::vector<std::vector<json>> combos;
+  for (std::size_t i = 0; i < values.front().size(); ++i) {
+    std::vector<json> c;
+    for (const auto& v : values) c.push_back(v[i]);
+    combos.push_back(c);
+  }
+  return combos;
+}
+
+/// Every combination of the values, the last parameter varying fastest.
+std::vector<std::vector<json>> factorial_combos(const std::vector<std::vector<json>>& values) {
+  std::vector<std::vector<json>> combos;
+  // Bounded before anything is built: each point is a whole study in memory (1000 × 1000 values
+  // once took 3.5 GB and minutes before failing).
+  double points = 1.0;
+  std::string shape;
+  for (const auto& v : values) {
+    points *= static_cast<double>(v.size());
+    shape += (shape.empty() ? "" : " × ") + std::to_string(v.size());
+  }
+  if (points > static_cast<double>(kMaxSweepPoints)) {
+    std::ostringstream m;
+    m.precision(6);
+    m << "a factorial design of " << shape << " = " << points << " design points is too large (at most "
+      << kMaxSweepPoints << "): sweep fewer values, or use design 'sobol' with 'points'";
+    throw InputError("/sweep/parameters", m.str());
+  }
+  combos.push_back({});
+  for (const auto& v : values) {
+    std::vector<std::vector<json>> next;
+    for (const auto& c : combos) {
+      for (const auto& x : v) {
+        auto extended = c;
+        extended.push_back(x);
+        next.push_back(std::move(extended));
+      }
+    }
+    combos = std::move(next);
+  }
+  return combos;
+}
+
+/// Design point k's study, built once to check it: its problems are reported with the point.
+SweepPoint make_point(const json& resolved, const Registry& registry, const StudyOverrides& overrides,
+                      const Sweep& out, std::vector<json> combo, std::size_t k, Diagnostics& diagnostics) {
+  // Values go into the resolved study (so defaults the sweep overrides exist), which is then
+  // checked again as a whole: a value out of range is reported with its design point.
+  json point = resolved;
+  point.erase("sweep");
+  for (std::size_t j = 0; j < out.pointers.size(); ++j) point[json::json_pointer(out.pointers[j])] = combo[j];
+  point["output"]["dir"] = (fs::path(out.dir) / point_dir_name(k)).string();
+  point["name"] = resolved["name"].get<std::string>() + "/" + point_dir_name(k);
+  if (resolved["sweep"]["seeds"] == "independent") point["seed"] = resolved["seed"].get<std::uint64_t>() + k;
+  StudyOverrides point_overrides = overrides;
+  point_overrides.out_dir.reset();
+  std::size_t samples = 0;
+  try {
+    const Study built = build_study(point, registry, point_overrides);
+    samples = built.sampler ? built.sampler->size() : 0;
+  } catch (const InputError& e) {
+    std::string where = "design point " + std::to_string(k) + " (";
+    for (std::size_t j = 0; j < out.pointers.size(); ++j) {
+      where += (j ? ", " : "") + out.pointers[j] + " = " + describe_value(combo[j]);
+    }
+    where += ")";
+    for (const auto& issue : e.issues()) diagnostics.error(issue.path, issue.message + " [in " + where + "]");
+  }
+  return {std::move(combo), point, samples};
+}
+
+/// /sweep/envelope, checked against the first design point's model.
+EnvelopeSpec make_envelope(const json& resolved, const Registry& registry, const Sweep& out,
+                           Diagnostics& diagnostics) {
+  static const ParamDecl decl = make_envelope_decl();
+  const json e = decl.resolve(resolved["sweep"]["envelope"], "/sweep/envelope", ResolveContext{}, diagnostics, {});
+  diagnostics.throw_if_any();
+  EnvelopeSpec spec{e["peak"].get<std::string>(), e["level"].get<double>(), e["resamples"].get<std::size_t>(),
+                    resolved["seed"].get<std::uint64_t>()};
+  const Study first = build_study(out.points.front().document, registry, StudyOverrides{});
+  const auto& outputs = first.model->outputs();
+  if (std::none_of(outputs.begin(), outputs.end(),
+                   [&](const OutputSpec& o) { return o.name == spec.peak && o.kind == OutputKind::scalar; })) {
+    diagnostics.error("/sweep/envelope/peak", "'" + spec.peak + "' is not a scalar output of the model");
+  }
+  for (const auto& p : out.points) {
+    if (!p.values[0].is_number()) diagnostics.error("/sweep/parameters", "the envelope's confining stresses must be numbers");
+  }
+  return spec;
+}
+
+}  // namespace
+
 Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOverrides& overrides) {
   Diagnostics diagnostics;
   const json& sweep = resolved["sweep"];
@@ -195,133 +310,31 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
     if (!sobol) values.push_back(values_of(spec, pointer_append("/sweep/parameters", pointer), diagnostics));
   }
   diagnostics.throw_if_any();
-  std::vector<std::vector<json>> combos;
-  if (sobol) {
-    // Points 1..P of the Sobol' sequence (point 0, the corner u = 0, is left out), ≤ 40 dimensions.
-    const std::size_t dim = out.pointers.size();
-    if (dim > 40) throw InputError("/sweep/parameters", "a 'sobol' design supports at most 40 parameters; got " + std::to_string(dim));
-    const auto n_points = sweep["points"].get<std::size_t>();
-    std::unique_ptr<gsl_qrng, decltype(&gsl_qrng_free)> q(gsl_qrng_alloc(gsl_qrng_sobol, static_cast<unsigned>(dim)),
-                                                         gsl_qrng_free);
-    if (!q) throw std::runtime_error("GSL could not allocate a Sobol' sequence");
-    std::vector<double> u(dim);  // GSL's sequence starts after the corner: (1/2, ...), (3/4, 1/4, ...), ...
-    for (std::size_t k = 0; k < n_points; ++k) {
-      if (gsl_qrng_get(q.get(), u.data()) != 0) throw std::runtime_error("GSL's Sobol' sequence ran out of points");
-      std::vector<json> c;
-      std::size_t j = 0;
-      for (const auto& [pointer, spec] : sweep["parameters"].items()) c.push_back(range_value(spec, u[j++]));
-      combos.push_back(std::move(c));
-    }
-  } else if (sweep["design"] == "zip") {
-    for (std::size_t i = 0; i < values.front().size(); ++i) {
-      std::vector<json> c;
-      for (const auto& v : values) c.push_back(v[i]);
-      combos.push_back(c);
-    }
-  } else {
-    // Bounded before anything is built: each point is a whole study in memory (1000 × 1000 values
-    // once took 3.5 GB and minutes before failing).
-    double points = 1.0;
-    std::string shape;
-    for (const auto& v : values) {
-      points *= static_cast<double>(v.size());
-      shape += (shape.empty() ? "" : " × ") + std::to_string(v.size());
-    }
-    if (points > static_cast<double>(kMaxSweepPoints)) {
-      std::ostringstream m;
-      m.precision(6);
-      m << "a factorial design of " << shape << " = " << points << " design points is too large (at most "
-        << kMaxSweepPoints << "): sweep fewer values, or use design 'sobol' with 'points'";
-      throw InputError("/sweep/parameters", m.str());
-    }
-    combos.push_back({});
-    for (const auto& v : values) {
-      std::vector<std::vector<json>> next;
-      for (const auto& c : combos) {
-        for (const auto& x : v) {
-          auto extended = c;
-          extended.push_back(x);
-          next.push_back(std::move(extended));
-        }
-      }
-      combos = std::move(next);
-    }
-  }
-  const bool independent = sweep["seeds"] == "independent";
+  const std::vector<std::vector<json>> combos = sobol                       ? sobol_combos(sweep, out.pointers.size())
+                                                : sweep["design"] == "zip" ? zip_combos(values)
+                                                                            : factorial_combos(values);
   for (std::size_t k = 0; k < combos.size(); ++k) {
-    // Values go into the resolved study (so defaults the sweep overrides exist), which is then
-    // checked again as a whole: a value out of range is reported with its design point.
-    json point = resolved;
-    point.erase("sweep");
-    for (std::size_t j = 0; j < out.pointers.size(); ++j) point[json::json_pointer(out.pointers[j])] = combos[k][j];
-    point["output"]["dir"] = (fs::path(out.dir) / point_dir_name(k)).string();
-    point["name"] = resolved["name"].get<std::string>() + "/" + point_dir_name(k);
-    if (independent) point["seed"] = resolved["seed"].get<std::uint64_t>() + k;
-    StudyOverrides point_overrides = overrides;
-    point_overrides.out_dir.reset();
-    std::size_t samples = 0;
-    try {
-      const Study built = build_study(point, registry, point_overrides);
-      samples = built.sampler ? built.sampler->size() : 0;
-    } catch (const InputError& e) {
-      std::string where = "design point " + std::to_string(k) + " (";
-      for (std::size_t j = 0; j < out.pointers.size(); ++j) {
-        where += (j ? ", " : "") + out.pointers[j] + " = " + describe_value(combos[k][j]);
-      }
-      where += ")";
-      for (const auto& issue : e.issues()) diagnostics.error(issue.path, issue.message + " [in " + where + "]");
-    }
-    out.points.push_back({combos[k], point, samples});
+    out.points.push_back(make_point(resolved, registry, overrides, out, combos[k], k, diagnostics));
   }
   if (sweep.contains("envelope") && !sweep["envelope"].is_null()) {
-    static const ParamDecl decl = make_envelope_decl();
-    const json e = decl.resolve(sweep["envelope"], "/sweep/envelope", ResolveContext{}, diagnostics, {});
-    diagnostics.throw_if_any();
-    EnvelopeSpec spec{e["peak"].get<std::string>(), e["level"].get<double>(), e["resamples"].get<std::size_t>(),
-                      resolved["seed"].get<std::uint64_t>()};
-    const Study first = build_study(out.points.front().document, registry, StudyOverrides{});
-    const auto& outputs = first.model->outputs();
-    if (std::none_of(outputs.begin(), outputs.end(),
-                     [&](const OutputSpec& o) { return o.name == spec.peak && o.kind == OutputKind::scalar; })) {
-      diagnostics.error("/sweep/envelope/peak", "'" + spec.peak + "' is not a scalar output of the model");
-    }
-    for (const auto& p : out.points) {
-      if (!p.values[0].is_number()) diagnostics.error("/sweep/parameters", "the envelope's confining stresses must be numbers");
-    }
-    out.envelope = spec;
+    out.envelope = make_envelope(resolved, registry, out, diagnostics);
   }
   diagnostics.throw_if_any();
   return out;
 }
 
-SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options,
-                      const PointRunner& runner) {
-  SweepResult result;
-  fs::create_directories(sweep.dir);
-  json points = json::array();
-  for (std::size_t k = 0; k < sweep.points.size(); ++k) {
-    if (options.stop != nullptr && options.stop->load()) {
-      result.interrupted = true;
-      break;
-    }
-    Study study = build_study(sweep.points[k].document, registry);
-    std::fprintf(stderr, "rdea: sweep point %zu/%zu:", k + 1, sweep.points.size());
-    for (std::size_t j = 0; j < sweep.pointers.size(); ++j) {
-      std::fprintf(stderr, " %s = %s", sweep.pointers[j].c_str(), sweep.points[k].values[j].dump().c_str());
-    }
-    std::fprintf(stderr, "\n");
-    RunResult r = runner ? runner(study, options) : run_study(study, options);
-    result.interrupted = result.interrupted || r.interrupted;
-    json values = json::object();
-    for (std::size_t j = 0; j < sweep.pointers.size(); ++j) values[sweep.pointers[j]] = sweep.points[k].values[j];
-    points.push_back({{"index", k}, {"dir", point_dir_name(k)}, {"values", values}, {"n_done", r.n_done},
-                      {"n_failed", r.n_failed}, {"n_pending", r.n_pending}, {"outputs", r.summary["outputs"]}});
-    result.points.push_back(std::move(r));
+namespace {
+
+void print_point(const Sweep& sweep, std::size_t k) {
+  std::fprintf(stderr, "rdea: sweep point %zu/%zu:", k + 1, sweep.points.size());
+  for (std::size_t j = 0; j < sweep.pointers.size(); ++j) {
+    std::fprintf(stderr, " %s = %s", sweep.pointers[j].c_str(), sweep.points[k].values[j].dump().c_str());
   }
-  result.summary = {{"sweep", {{"parameters", sweep.pointers}, {"points", points}}},
-                    {"rdea_version", RDEA_VERSION_STRING},
-                    {"complete", !result.interrupted && result.points.size() == sweep.points.size()}};
-  // With `rdea run --estimate` kept for the points: the sweep's prediction against what happened.
+  std::fprintf(stderr, "\n");
+}
+
+/// With `rdea run --estimate` kept for the points: the sweep's prediction against what happened.
+void add_estimate(SweepResult& result) {
   double predicted = 0, actual = 0, predicted_mb = 0, peak_mb = 0;
   bool estimated = false;
   for (const auto& r : result.points) {
@@ -338,22 +351,41 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
                                   {"ratio", predicted > 0 ? actual / predicted : 0.0},
                                   {"predicted_memory_mb", predicted_mb}, {"peak_rss_mb", peak_mb}};
   }
-  if (sweep.envelope && result.summary["complete"].get<bool>()) {
-    std::vector<double> sigma3;
-    std::vector<std::vector<double>> peaks;
-    for (std::size_t k = 0; k < result.points.size(); ++k) {
-      sigma3.push_back(sweep.points[k].values[0].get<double>());
-      peaks.push_back(Hdf5File(result.points[k].dir / "results.h5", Hdf5File::Mode::read_only)
-                          .read_doubles("/outputs/" + sweep.envelope->peak));
-    }
-    json env = strength_envelope(sigma3, peaks, sweep.envelope->level, sweep.envelope->resamples, sweep.envelope->seed);
-    env["confinement"] = sweep.pointers[0];
-    env["peak"] = sweep.envelope->peak;
-    result.summary["envelope"] = std::move(env);
-  }
-  write_summary_json(fs::path(sweep.dir) / "summary.json", result.summary);
+}
 
-  // results.h5 of the sweep: one row per design point.
+/// The strength envelope from every point's peaks (read back from its results.h5).
+void add_envelope(const Sweep& sweep, SweepResult& result) {
+  std::vector<double> sigma3;
+  std::vector<std::vector<double>> peaks;
+  for (std::size_t k = 0; k < result.points.size(); ++k) {
+    sigma3.push_back(sweep.points[k].values[0].get<double>());
+    peaks.push_back(Hdf5File(result.points[k].dir / "results.h5", Hdf5File::Mode::read_only)
+                        .read_doubles("/outputs/" + sweep.envelope->peak));
+  }
+  json env = strength_envelope(sigma3, peaks, sweep.envelope->level, sweep.envelope->resamples, sweep.envelope->seed);
+  env["confinement"] = sweep.pointers[0];
+  env["peak"] = sweep.envelope->peak;
+  result.summary["envelope"] = std::move(env);
+}
+
+/// /outputs/NAME/STAT: one row per design point, NaN where a point lacks it.
+void write_output_columns(Hdf5File& file, json& points) {
+  const std::size_t n = points.size();
+  file.create_group("/outputs");
+  for (const auto& [name, entry] : points[0]["outputs"].items()) {
+    for (const char* stat : {"mean", "std", "cov", "min", "max"}) {
+      std::vector<double> column(n, std::nan(""));
+      for (std::size_t k = 0; k < n; ++k) {
+        const json& e = points[k]["outputs"][name];
+        if (e.contains(stat) && e[stat].is_number()) column[k] = e[stat].get<double>();
+      }
+      file.write("/outputs/" + name + "/" + stat, column);
+    }
+  }
+}
+
+/// results.h5 of the sweep: one row per design point.
+void write_sweep_results(const Sweep& sweep, SweepResult& result, json& points) {
   const fs::path tmp = fs::path(sweep.dir) / ".results.h5.tmp";
   {
     Hdf5File file(tmp, Hdf5File::Mode::create_truncate);
@@ -371,19 +403,7 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
       file.write("/values/" + dataset_name(sweep.pointers[j]), column);
       file.set_attribute("/values/" + dataset_name(sweep.pointers[j]), "pointer", sweep.pointers[j]);
     }
-    if (n > 0) {
-      file.create_group("/outputs");
-      for (const auto& [name, entry] : points[0]["outputs"].items()) {
-        for (const char* stat : {"mean", "std", "cov", "min", "max"}) {
-          std::vector<double> column(n, std::nan(""));
-          for (std::size_t k = 0; k < n; ++k) {
-            const json& e = points[k]["outputs"][name];
-            if (e.contains(stat) && e[stat].is_number()) column[k] = e[stat].get<double>();
-          }
-          file.write("/outputs/" + name + "/" + stat, column);
-        }
-      }
-    }
+    if (n > 0) write_output_columns(file, points);
     if (result.summary.contains("envelope")) {  // the per-realization envelope terms
       file.create_group("/envelope");
       for (const auto& [term, d] : result.summary["envelope"]["per_realization"].items()) {
@@ -393,6 +413,37 @@ SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOpt
     file.close();  // HDF5 writes its metadata here: a full disk is an error, not a broken file
   }
   commit_hdf5_file(tmp, fs::path(sweep.dir) / "results.h5");
+}
+
+}  // namespace
+
+SweepResult run_sweep(const Sweep& sweep, const Registry& registry, const RunOptions& options,
+                      const PointRunner& runner) {
+  SweepResult result;
+  fs::create_directories(sweep.dir);
+  json points = json::array();
+  for (std::size_t k = 0; k < sweep.points.size(); ++k) {
+    if (options.stop != nullptr && options.stop->load()) {
+      result.interrupted = true;
+      break;
+    }
+    Study study = build_study(sweep.points[k].document, registry);
+    print_point(sweep, k);
+    RunResult r = runner ? runner(study, options) : run_study(study, options);
+    result.interrupted = result.interrupted || r.interrupted;
+    json values = json::object();
+    for (std::size_t j = 0; j < sweep.pointers.size(); ++j) values[sweep.pointers[j]] = sweep.points[k].values[j];
+    points.push_back({{"index", k}, {"dir", point_dir_name(k)}, {"values", values}, {"n_done", r.n_done},
+                      {"n_failed", r.n_failed}, {"n_pending", r.n_pending}, {"outputs", r.summary["outputs"]}});
+    result.points.push_back(std::move(r));
+  }
+  result.summary = {{"sweep", {{"parameters", sweep.pointers}, {"points", points}}},
+                    {"rdea_version", RDEA_VERSION_STRING},
+                    {"complete", !result.interrupted && result.points.size() == sweep.points.size()}};
+  add_estimate(result);
+  if (sweep.envelope && result.summary["complete"].get<bool>()) add_envelope(sweep, result);
+  write_summary_json(fs::path(sweep.dir) / "summary.json", result.summary);
+  write_sweep_results(sweep, result, points);
   return result;
 }
 

@@ -242,6 +242,152 @@ const std::vector<std::string>& fit_families() {
   return f;
 }
 
+namespace {
+
+// Maximum-likelihood fits of one family each: null with the reason in `why` where there is none.
+
+std::unique_ptr<FittedFamily> fit_lognormal(std::span<const double> x) {
+  const std::size_t n = x.size();
+  double m = 0.0, s2 = 0.0;
+  for (double v : x) m += std::log(v);
+  m /= static_cast<double>(n);
+  for (double v : x) s2 += (std::log(v) - m) * (std::log(v) - m);
+  return std::make_unique<Lognormal>(m, std::sqrt(s2 / static_cast<double>(n)));
+}
+
+std::unique_ptr<FittedFamily> fit_weibull(std::span<const double> x, double mean, std::string& why) {
+  const std::size_t n = x.size();
+  // Profile equation in the shape k (data scaled by its mean for conditioning):
+  // Σ y^k ln y / Σ y^k − 1/k − mean(ln y) = 0, increasing in k.
+  std::vector<double> y(n);
+  for (std::size_t i = 0; i < n; ++i) y[i] = x[i] / mean;
+  double mlog = 0.0, max_log = -INFINITY;
+  for (double v : y) {
+    mlog += std::log(v);
+    max_log = std::max(max_log, std::log(v));
+  }
+  mlog /= static_cast<double>(n);
+  // y^k = exp(k ln y), scaled by exp(−k max ln y) so that it never overflows (the ratio is unchanged).
+  const auto k = brent([&](double kk) {
+    double a = 0.0, b = 0.0;
+    for (double v : y) {
+      const double p = std::exp(kk * (std::log(v) - max_log));
+      a += p * std::log(v);
+      b += p;
+    }
+    return a / b - 1.0 / kk - mlog;
+  }, 1e-3, 1e3);
+  if (!k) {
+    why = "no maximum of the Weibull likelihood for shape in [1e-3, 1e3]";
+    return nullptr;
+  }
+  double s = 0.0;
+  for (double v : y) s += std::exp(*k * (std::log(v) - max_log));
+  // λ = mean · (Σ y^k / n)^(1/k) = mean · exp(max ln y) · (Σ scaled / n)^(1/k).
+  return std::make_unique<Weibull>(*k, mean * std::exp(max_log) * std::pow(s / static_cast<double>(n), 1.0 / *k));
+}
+
+std::unique_ptr<FittedFamily> fit_gamma(std::span<const double> x, double mean, std::string& why) {
+  // ln k − ψ(k) = ln(mean) − mean(ln x) = s > 0 (Jensen), decreasing in k.
+  double mlog = 0.0;
+  for (double v : x) mlog += std::log(v);
+  const double s = std::log(mean) - mlog / static_cast<double>(x.size());
+  const auto k = brent([&](double kk) { return std::log(kk) - gsl_sf_psi(kk) - s; }, 1e-6, 1e8);
+  if (!k) {
+    why = "no maximum of the gamma likelihood";
+    return nullptr;
+  }
+  return std::make_unique<Gamma>(*k, mean / *k);
+}
+
+std::unique_ptr<FittedFamily> fit_gumbel(std::span<const double> x, double mean, double var, double lo,
+                                         std::string& why) {
+  // β solves β = mean − Σ x e^(−x/β) / Σ e^(−x/β); the weights are scaled by e^(min/β) so the
+  // largest is 1 and none overflows.
+  const double sd = std::sqrt(var);
+  const auto weighted = [&](double beta) {
+    double a = 0.0, b = 0.0;
+    for (double v : x) {
+      const double w = std::exp(-(v - lo) / beta);
+      a += v * w;
+      b += w;
+    }
+    return std::make_pair(a, b);
+  };
+  const auto beta = brent([&](double bb) {
+    const auto [a, b] = weighted(bb);
+    return bb - mean + a / b;
+  }, 1e-4 * sd, 10 * sd);
+  if (!beta) {
+    why = "no maximum of the Gumbel likelihood";
+    return nullptr;
+  }
+  const auto [a, b] = weighted(*beta);
+  (void)a;
+  // μ = −β ln(Σ e^(−x/β) / n) = min − β ln(Σ scaled / n).
+  return std::make_unique<Gumbel>(lo - *beta * std::log(b / static_cast<double>(x.size())), *beta);
+}
+
+/// A Beta on the given bounds [blo, bhi]: its two shapes.
+std::unique_ptr<FittedFamily> fit_beta_on(std::span<const double> x, double mean, double var, double blo, double bhi,
+                                          std::string& why) {
+  const std::size_t n = x.size();
+  // Method-of-moments start, then Newton's method on the likelihood equations
+  // ψ(a) − ψ(a+b) = mean ln t, ψ(b) − ψ(a+b) = mean ln(1−t): the Beta family is exponential
+  // in (a, b), so the log-likelihood is strictly concave and damped Newton converges from any
+  // start (a simplex search stalled on flat likelihoods of some damage zones).
+  const double m = (mean - blo) / (bhi - blo), v = var / ((bhi - blo) * (bhi - blo));
+  const double common = std::max(m * (1 - m) / v - 1, 0.1);
+  double l1 = 0.0, l2 = 0.0;
+  for (double val : x) {
+    const double t = (val - blo) / (bhi - blo);
+    l1 += std::log(t);
+    l2 += std::log1p(-t);
+  }
+  l1 /= static_cast<double>(n);
+  l2 /= static_cast<double>(n);
+  const auto [a, b] = beta_shapes_mle(l1, l2, m * common, (1 - m) * common);
+  if (!(a > 0 && b > 0)) {
+    why = "the Beta likelihood maximisation did not converge";
+    return nullptr;
+  }
+  return std::make_unique<Beta4>(a, b, blo, bhi, false);
+}
+
+/// A Beta with its bounds fitted too, on data within [lo, hi].
+std::unique_ptr<FittedFamily> fit_beta4(std::span<const double> x, double lo, double hi, std::string& why) {
+  const double range = hi - lo;
+  // Four parameters: bounds lower = min − e^s·range, upper = max + e^t·range, shapes a, b > 1
+  // (a = 1 + e^p): with a or b below 1 the likelihood is unbounded as a bound approaches the data.
+  const auto best = nelder_mead([&](const std::vector<double>& p) {
+    const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
+    const double blo = lo - std::exp(p[2]) * range, bhi = hi + std::exp(p[3]) * range;
+    double l = 0.0;
+    for (double val : x) l += Beta4::beta_log_pdf(val, a, b, blo, bhi);
+    return l;
+  }, {std::log(2.0), std::log(2.0), std::log(0.1), std::log(0.1)}, 0.5);
+  if (!best) {
+    why = "the 4-parameter Beta likelihood maximisation did not converge";
+    return nullptr;
+  }
+  const auto& p = *best;
+  const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
+  if (std::max(a, b) > kBetaShapeLimit) {
+    // On normal-like data the likelihood rises without bound towards the Beta's normal limit
+    // (a, b and the bounds to infinity): the search stops somewhere on the way (b ~ 5e12 once),
+    // and that "Beta" is only a normal with two more parameters.
+    std::ostringstream m;
+    m.precision(3);
+    m << "the 4-parameter Beta likelihood has no maximum here: it runs to the family's normal or gamma limit "
+         "(a = " << a << ", b = " << b << "); fit normal or gamma instead";
+    why = m.str();
+    return nullptr;
+  }
+  return std::make_unique<Beta4>(a, b, lo - std::exp(p[2]) * range, hi + std::exp(p[3]) * range, true);
+}
+
+}  // namespace
+
 std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<const double> x,
                                          const std::optional<std::pair<double, double>>& beta_bounds, std::string& why) {
   const std::size_t n = x.size();
@@ -265,137 +411,18 @@ std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<co
     why = "the family needs positive values; the minimum is " + std::to_string(lo);
     return nullptr;
   }
-  if (family == "lognormal") {
-    double m = 0.0, s2 = 0.0;
-    for (double v : x) m += std::log(v);
-    m /= static_cast<double>(n);
-    for (double v : x) s2 += (std::log(v) - m) * (std::log(v) - m);
-    return std::make_unique<Lognormal>(m, std::sqrt(s2 / static_cast<double>(n)));
-  }
-  if (family == "weibull") {
-    // Profile equation in the shape k (data scaled by its mean for conditioning):
-    // Σ y^k ln y / Σ y^k − 1/k − mean(ln y) = 0, increasing in k.
-    std::vector<double> y(n);
-    for (std::size_t i = 0; i < n; ++i) y[i] = x[i] / mean;
-    double mlog = 0.0, max_log = -INFINITY;
-    for (double v : y) {
-      mlog += std::log(v);
-      max_log = std::max(max_log, std::log(v));
-    }
-    mlog /= static_cast<double>(n);
-    // y^k = exp(k ln y), scaled by exp(−k max ln y) so that it never overflows (the ratio is unchanged).
-    const auto k = brent([&](double kk) {
-      double a = 0.0, b = 0.0;
-      for (double v : y) {
-        const double p = std::exp(kk * (std::log(v) - max_log));
-        a += p * std::log(v);
-        b += p;
-      }
-      return a / b - 1.0 / kk - mlog;
-    }, 1e-3, 1e3);
-    if (!k) {
-      why = "no maximum of the Weibull likelihood for shape in [1e-3, 1e3]";
-      return nullptr;
-    }
-    double s = 0.0;
-    for (double v : y) s += std::exp(*k * (std::log(v) - max_log));
-    // λ = mean · (Σ y^k / n)^(1/k) = mean · exp(max ln y) · (Σ scaled / n)^(1/k).
-    return std::make_unique<Weibull>(*k, mean * std::exp(max_log) * std::pow(s / static_cast<double>(n), 1.0 / *k));
-  }
-  if (family == "gamma") {
-    // ln k − ψ(k) = ln(mean) − mean(ln x) = s > 0 (Jensen), decreasing in k.
-    double mlog = 0.0;
-    for (double v : x) mlog += std::log(v);
-    const double s = std::log(mean) - mlog / static_cast<double>(n);
-    const auto k = brent([&](double kk) { return std::log(kk) - gsl_sf_psi(kk) - s; }, 1e-6, 1e8);
-    if (!k) {
-      why = "no maximum of the gamma likelihood";
-      return nullptr;
-    }
-    return std::make_unique<Gamma>(*k, mean / *k);
-  }
-  if (family == "gumbel") {
-    // β solves β = mean − Σ x e^(−x/β) / Σ e^(−x/β); the weights are scaled by e^(min/β) so the
-    // largest is 1 and none overflows.
-    const double sd = std::sqrt(var);
-    const auto weighted = [&](double beta) {
-      double a = 0.0, b = 0.0;
-      for (double v : x) {
-        const double w = std::exp(-(v - lo) / beta);
-        a += v * w;
-        b += w;
-      }
-      return std::make_pair(a, b);
-    };
-    const auto beta = brent([&](double bb) {
-      const auto [a, b] = weighted(bb);
-      return bb - mean + a / b;
-    }, 1e-4 * sd, 10 * sd);
-    if (!beta) {
-      why = "no maximum of the Gumbel likelihood";
-      return nullptr;
-    }
-    const auto [a, b] = weighted(*beta);
-    (void)a;
-    // μ = −β ln(Σ e^(−x/β) / n) = min − β ln(Σ scaled / n).
-    return std::make_unique<Gumbel>(lo - *beta * std::log(b / static_cast<double>(n)), *beta);
-  }
+  if (family == "lognormal") return fit_lognormal(x);
+  if (family == "weibull") return fit_weibull(x, mean, why);
+  if (family == "gamma") return fit_gamma(x, mean, why);
+  if (family == "gumbel") return fit_gumbel(x, mean, var, lo, why);
   if (family == "beta") {
-    const double range = hi - lo;
-    if (beta_bounds) {
-      const auto [blo, bhi] = *beta_bounds;
-      if (!(lo > blo && hi < bhi)) {
-        why = "values outside the given Beta bounds";
-        return nullptr;
-      }
-      // Method-of-moments start, then Newton's method on the likelihood equations
-      // ψ(a) − ψ(a+b) = mean ln t, ψ(b) − ψ(a+b) = mean ln(1−t): the Beta family is exponential
-      // in (a, b), so the log-likelihood is strictly concave and damped Newton converges from any
-      // start (a simplex search stalled on flat likelihoods of some damage zones).
-      const double m = (mean - blo) / (bhi - blo), v = var / ((bhi - blo) * (bhi - blo));
-      const double common = std::max(m * (1 - m) / v - 1, 0.1);
-      double l1 = 0.0, l2 = 0.0;
-      for (double val : x) {
-        const double t = (val - blo) / (bhi - blo);
-        l1 += std::log(t);
-        l2 += std::log1p(-t);
-      }
-      l1 /= static_cast<double>(n);
-      l2 /= static_cast<double>(n);
-      const auto [a, b] = beta_shapes_mle(l1, l2, m * common, (1 - m) * common);
-      if (!(a > 0 && b > 0)) {
-        why = "the Beta likelihood maximisation did not converge";
-        return nullptr;
-      }
-      return std::make_unique<Beta4>(a, b, blo, bhi, false);
-    }
-    // Four parameters: bounds lower = min − e^s·range, upper = max + e^t·range, shapes a, b > 1
-    // (a = 1 + e^p): with a or b below 1 the likelihood is unbounded as a bound approaches the data.
-    const auto best = nelder_mead([&](const std::vector<double>& p) {
-      const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
-      const double blo = lo - std::exp(p[2]) * range, bhi = hi + std::exp(p[3]) * range;
-      double l = 0.0;
-      for (double val : x) l += Beta4::beta_log_pdf(val, a, b, blo, bhi);
-      return l;
-    }, {std::log(2.0), std::log(2.0), std::log(0.1), std::log(0.1)}, 0.5);
-    if (!best) {
-      why = "the 4-parameter Beta likelihood maximisation did not converge";
+    if (!beta_bounds) return fit_beta4(x, lo, hi, why);
+    const auto [blo, bhi] = *beta_bounds;
+    if (!(lo > blo && hi < bhi)) {
+      why = "values outside the given Beta bounds";
       return nullptr;
     }
-    const auto& p = *best;
-    const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
-    if (std::max(a, b) > kBetaShapeLimit) {
-      // On normal-like data the likelihood rises without bound towards the Beta's normal limit
-      // (a, b and the bounds to infinity): the search stops somewhere on the way (b ~ 5e12 once),
-      // and that "Beta" is only a normal with two more parameters.
-      std::ostringstream m;
-      m.precision(3);
-      m << "the 4-parameter Beta likelihood has no maximum here: it runs to the family's normal or gamma limit "
-           "(a = " << a << ", b = " << b << "); fit normal or gamma instead";
-      why = m.str();
-      return nullptr;
-    }
-    return std::make_unique<Beta4>(a, b, lo - std::exp(p[2]) * range, hi + std::exp(p[3]) * range, true);
+    return fit_beta_on(x, mean, var, blo, bhi, why);
   }
   why = "unknown family";
   return nullptr;
