@@ -310,9 +310,9 @@ Sweep expand_sweep(const json& resolved, const Registry& registry, const StudyOv
     if (!sobol) values.push_back(values_of(spec, pointer_append("/sweep/parameters", pointer), diagnostics));
   }
   diagnostics.throw_if_any();
-  const std::vector<std::vector<json>> combos = sobol                       ? sobol_combos(sweep, out.pointers.size())
+  const std::vector<std::vector<json>> combos = sobol ? sobol_combos(sweep, out.pointers.size())
                                                 : sweep["design"] == "zip" ? zip_combos(values)
-                                                                            : factorial_combos(values);
+                                                                           : factorial_combos(values);
   for (std::size_t k = 0; k < combos.size(); ++k) {
     out.points.push_back(make_point(resolved, registry, overrides, out, combos[k], k, diagnostics));
   }
