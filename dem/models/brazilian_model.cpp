@@ -154,6 +154,7 @@ BrazilianModel::BrazilianModel(const uq::BuildContext& context)
   scene_.domain_hi = packing_.box.hi + Vec3::Constant(2.0 * disc_.diameter);
   run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
+  check_predicted_steps(loading_.prediction(run_.max_strain, loading_.strain_rate));
 }
 
 void BrazilianModel::write_strength(const BrazilianRecorder& rec, const Simulation& sim, uq::Outputs& out) const {

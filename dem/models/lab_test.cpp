@@ -3,8 +3,12 @@
 #include <utility>
 
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
 
 #include "dem/boundary.hpp"
+#include "uq/diagnostics.hpp"
 
 namespace rdea::dem {
 
@@ -71,8 +75,112 @@ PlatenLoadingSpec LabTestLoading::spec(double rate_factor, double calibration_pe
   return s;
 }
 
+StepPrediction LabTestLoading::prediction(double max_strain, double base_rate) const {
+  return {{{"strain_rate", (max_strain + 2.0 * ramp_strain) / std::abs(base_rate)}}};
+}
+
 std::uint64_t LabTestLoading::max_steps(double max_strain, double base_rate, double dt) const {
-  return static_cast<std::uint64_t>(10.0 * (max_strain + 2.0 * ramp_strain) / std::abs(base_rate) / dt);
+  return prediction(max_strain, base_rate).bound(dt);
+}
+
+double StepPrediction::seconds() const {
+  double t = 0.0;
+  for (const auto& term : terms) t += term.seconds;
+  return t;
+}
+
+std::uint64_t StepPrediction::bound(double dt) const {
+  const double steps = kStepBoundFactor * seconds() / dt;
+  // NaN or beyond 2^63: no bound to represent (validate has refused such a study).
+  if (!(steps < 9.2e18)) return std::numeric_limits<std::uint64_t>::max();
+  return static_cast<std::uint64_t>(steps);
+}
+
+namespace {
+
+/// The uniform sample's time step with `material`: time_step, or time_step_safety × its limit;
+/// nullopt where the specimen cannot be made (each realization then fails with its reason).
+std::optional<double> uniform_time_step(const SpecimenConfig& config, const Packing& packing, const SceneOptions& scene,
+                                        const Material& material) {
+  if (config.time_step) return config.time_step;
+  try {
+    const double limit = make_specimen(packing, material, MaterialFields{}, scene, 1, std::nullopt, 1.0).critical_time_step();
+    if (!(limit > 0.0) || !std::isfinite(limit)) return std::nullopt;
+    return config.time_step_safety * limit;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::string fixed(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+void LabTestModel::check_predicted_steps(const StepPrediction& prediction) const {
+  const Material& material = config_.nominal_material();
+  const auto dt = uniform_time_step(config_, packing_, scene_, material);
+  if (!dt) return;
+  const double seconds = prediction.seconds();
+  const double steps = seconds / *dt;
+  if (!(steps > kMaxPredictedSteps) && std::isfinite(steps)) return;
+  // Which input drives it: the stiffness (radius_multiplier, bending_factor), a fixed time_step,
+  // or the largest term of the simulated time.
+  std::string key;
+  double key_dt = *dt;
+  const auto try_default = [&](const std::string& name, auto set) {
+    Material m = material;
+    if (!set(m)) return;
+    const auto d = uniform_time_step(config_, packing_, scene_, m);
+    if (d && *d > key_dt && !(seconds / *d > kMaxPredictedSteps)) {
+      key = name;
+      key_dt = *d;
+    }
+  };
+  if (config_.time_step) {
+    try {
+      const double limit =
+          make_specimen(packing_, material, MaterialFields{}, scene_, 1, std::nullopt, 1.0).critical_time_step();
+      if (!(seconds / (config_.time_step_safety * limit) > kMaxPredictedSteps)) key = "time_step";
+    } catch (const std::exception&) {
+    }
+  } else {
+    // The declared defaults (specimen_params.cpp): radius_multiplier 1, bending_factor 0.5.
+    try_default("radius_multiplier", [](Material& m) {
+      if (m.bond.radius_multiplier == 1.0) return false;
+      m.bond.radius_multiplier = 1.0;
+      return true;
+    });
+    try_default("bending_factor", [](Material& m) {
+      if (m.bond.bending_factor == 0.5) return false;
+      m.bond.bending_factor = 0.5;
+      return true;
+    });
+  }
+  const StepPrediction::Term* largest = nullptr;
+  for (const auto& term : prediction.terms) {
+    if (largest == nullptr || term.seconds > largest->seconds) largest = &term;
+  }
+  if (key.empty() && largest != nullptr) key = largest->key;
+  std::ostringstream m;
+  m << "predicts " << fixed(steps) << " steps per realization (" << fixed(seconds) << " s simulated";
+  for (const auto& term : prediction.terms) m << "; " << term.key << ": " << fixed(term.seconds) << " s";
+  m << "; time step " << fixed(*dt) << " s of the uniform sample), over the limit of " << fixed(kMaxPredictedSteps)
+    << " steps (docs/reliability.md \"Step bound\"): ";
+  if (key == "radius_multiplier" || key == "bending_factor") {
+    m << key << " stiffens the bonds so that the stable time step is tiny; lower it";
+  } else if (key == "time_step") {
+    m << "raise time_step or leave it out";
+  } else if (key == "strain_rate" || key == "confining_rate") {
+    m << "raise " << key;
+  } else {
+    m << "fewer particles or a faster loading";
+  }
+  throw uq::InputError(uq::pointer_append("/model", key), m.str());
 }
 
 }  // namespace rdea::dem

@@ -19,6 +19,27 @@
 
 namespace rdea::dem {
 
+/// The most steps a lab test's realization may be predicted to take: validate refuses a study
+/// whose prediction (StepPrediction, at the uniform sample's time step) is larger
+/// (docs/reliability.md "Step bound") [-].
+inline constexpr double kMaxPredictedSteps = 1e8;
+/// A realization runs at most this × the steps predicted for it (at its own time step), then
+/// fails with the reason: the hard step bound (run_test; one counter compare per step) [-].
+inline constexpr double kStepBoundFactor = 1.5;
+
+/// The simulated time a lab test's realization takes at the latest, term by term, each with the
+/// model key that drives it (strain_rate, confining_rate, …): steps = seconds() / dt.
+struct StepPrediction {
+  struct Term {
+    std::string key;      ///< the model key of the input that drives this term
+    double seconds = 0.0; ///< simulated time of this term [s]
+  };
+  std::vector<Term> terms;
+  [[nodiscard]] double seconds() const;
+  /// The hard step bound at step `dt` [s]: kStepBoundFactor × seconds() / dt.
+  [[nodiscard]] std::uint64_t bound(double dt) const;
+};
+
 struct LabTestLoading {
   double strain_rate = 1.0;             ///< of the loading boundary [1/s]; negative: extension
   double ramp_strain = 0.0;             ///< the speed ramps up from 0 over this strain [-]
@@ -34,9 +55,13 @@ struct LabTestLoading {
   [[nodiscard]] double ramp_time() const;
   /// The platen loading protocol's spec; `rate_factor` > 1 for a calibration run.
   [[nodiscard]] PlatenLoadingSpec spec(double rate_factor = 1.0, double calibration_per_transit = 2.5e-4) const;
-  /// The step budget of a test to `max_strain` at `base_rate` [1/s] (PlatenLoading::base_rate)
-  /// and step `dt` [s]: 10 × the steps the strain and twice the ramp strain take. A run past it
-  /// is a NumericalFailure (run_test).
+  /// The time to `max_strain` at `base_rate` [1/s] at the latest: (max_strain + 2 ramp_strain) /
+  /// |base_rate| (the ramp reaches its strain after 2 ε_ramp / |ε̇|; the elastic phase only goes
+  /// faster), as the term of strain_rate.
+  [[nodiscard]] StepPrediction prediction(double max_strain, double base_rate) const;
+  /// The hard step bound of a test to `max_strain` at `base_rate` [1/s] (PlatenLoading::base_rate)
+  /// and step `dt` [s]: prediction(max_strain, base_rate).bound(dt). A run past it is a
+  /// NumericalFailure (run_test).
   [[nodiscard]] std::uint64_t max_steps(double max_strain, double base_rate, double dt) const;
 };
 
@@ -75,6 +100,12 @@ class LabTestModel : public uq::Model {
   /// `scene_` starts as the config's (rotation, contacts, damping, threads); the test adds its
   /// boundaries.
   LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing, const uq::BuildContext& context);
+  /// What validate refuses (call after scene_ is complete): `prediction` (at the mean material)
+  /// over the uniform sample's time step (time_step, or time_step_safety × its stability limit)
+  /// above kMaxPredictedSteps, as an InputError at the model key that drives it (the largest
+  /// term, or radius_multiplier / bending_factor / time_step where the default would be under
+  /// the limit) with the predicted count. Skipped where the specimen cannot be made.
+  void check_predicted_steps(const StepPrediction& prediction) const;
 
   Packing packing_;
   std::vector<uq::Point3> points_;

@@ -74,6 +74,7 @@ PointLoadModel::PointLoadModel(const uq::BuildContext& context)
   scene_.domain_hi = packing_.box.hi + size;
   run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
+  check_predicted_steps(loading_.prediction(run_.max_strain, loading_.strain_rate));
 }
 
 namespace {

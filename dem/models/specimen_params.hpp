@@ -59,6 +59,9 @@ class SpecimenConfig {
   /// validate refuses it too. Skipped where from_parameters sets a stiffness or a mass per sample.
   void check_time_step(const Packing& packing, const SceneOptions& scene) const;
 
+  /// The configured micro-parameters (the mean material; from_parameters not applied).
+  [[nodiscard]] const Material& nominal_material() const { return material_; }
+
   SceneOptions scene;  ///< rotation, contacts, damping, threads; platens off
   std::optional<double> time_step;
   double time_step_safety = 0.5;

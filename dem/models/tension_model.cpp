@@ -112,6 +112,7 @@ TensionModel::TensionModel(const uq::BuildContext& context)
   modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
   run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
+  check_predicted_steps(loading_.prediction(run_.max_strain, loading_.strain_rate));
 }
 
 void TensionModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const {

@@ -104,6 +104,19 @@ TriaxialModel::TriaxialModel(const uq::BuildContext& context)
   modulus_ = ModulusRule{ModulusRule::Kind::stress, range[0], range[1], 0.0};
   run_ = RunControl::from(p);
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
+  // At the mean material: the transit over the packing's height at √(E/ρ) (TriaxialLoading).
+  const Material& m = config_.nominal_material();
+  check_predicted_steps(prediction(loading_.confining_stress / (m.young * confining_rate_),
+                                   packing_.box.size().z() / std::sqrt(m.young / m.density)));
+}
+
+StepPrediction TriaxialModel::prediction(double confining_time, double transit) const {
+  // The ramp of the servo target, the settling (it fails after max_settle_transits; 10 more
+  // transits cover the hold of settle_transits), the axial loading to max_strain (its elastic
+  // phase only goes faster). The settling's steps are set by the particles across the height.
+  return {{{"confining_rate", confining_time},
+           {"particles", (loading_.max_settle_transits + 10.0) * transit},
+           {"strain_rate", run_.max_strain / loading_.axial.strain_rate}}};
 }
 
 namespace {
@@ -137,9 +150,8 @@ void TriaxialModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out
   TriaxialLoading protocol(sim, loading, config_.material(input).density);
   const double s3 = loading.confining_stress;
   TriaxialRecorder rec(protocol, P.alpha, sim.bonds().size(), {s3, run_.strain_step, 3e-3, run_.stop_fraction, run_.max_strain});
-  const double seconds = loading.confining_time + (loading.max_settle_transits + 10.0) * protocol.transit() +
-                         10.0 * run_.max_strain / loading.axial.strain_rate;
-  run_test(sim, protocol, rec, static_cast<std::uint64_t>(seconds / sim.time_step()), "max_strain", input.progress);
+  run_test(sim, protocol, rec, prediction(loading.confining_time, protocol.transit()).bound(sim.time_step()), "max_strain",
+           input.progress);
   const double residual = checked_energy_residual(sim, config_.max_energy_residual);
   const std::vector<double>& q = rec.deviator();
   const double peak = rec.peak_deviator(), peak_strain = rec.peak_strain();

@@ -33,6 +33,10 @@ class TriaxialModel final : public LabTestModel {
   ModulusRule modulus_;
   double confining_rate_;
   RunControl run_;  ///< stop_fraction, max_strain, strain_step
+
+  /// The simulated time at the latest (docs/reliability.md "Step bound") for a servo ramp of
+  /// `confining_time` [s] and an elastic wave transit of `transit` [s].
+  [[nodiscard]] StepPrediction prediction(double confining_time, double transit) const;
 };
 
 }  // namespace rdea::dem

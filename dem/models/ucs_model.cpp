@@ -188,6 +188,7 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   section_y_ = 0.5 * (ylo + yhi);
   section_half_ = rmax;
   config_.check_time_step(packing_, scene_);  // validate refuses what run would
+  check_predicted_steps(loading_.prediction(max_strain_, loading_.strain_rate));
 }
 
 void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const { run(input, out, 1.0, nullptr); }

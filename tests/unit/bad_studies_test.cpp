@@ -123,3 +123,30 @@ TEST_CASE("input limits: 10^5-deep JSON, /dev/zero, a 17 MiB file and a 1000 x 1
   CHECK(s.output.find("/sweep/parameters: a factorial design of 1000 × 1000 = 1e+06 design points is too large (at most 100000)") !=
         std::string::npos);
 }
+
+TEST_CASE("step bound: a DEM test predicted just under 1e8 steps validates, just over is refused at its key") {
+  // dem.ucs on the 600-sphere packing of bad_studies/66 (time step 1.88e-7 s of the uniform
+  // sample): (max_strain 0.02 + 0) / strain_rate / dt = 1.06e5 / strain_rate steps, so 1.2e-3 /s
+  // predicts 8.9e7 and 1e-3 /s 1.06e8. No realization runs: the prediction is made when the
+  // study is built (docs/reliability.md "Step bound").
+  const auto registry = rdea::app::make_registry();
+  const auto study = [](double rate) {
+    return nlohmann::json{{"name", "step_bound"},
+                          {"seed", 1},
+                          {"sampler", {{"type", "mc"}, {"samples", 1}}},
+                          {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", rate}}}};
+  };
+  CHECK_NOTHROW(rdea::uq::build_study(study(1.2e-3), registry));
+  bool refused = false;
+  try {
+    rdea::uq::build_study(study(1e-3), registry);
+  } catch (const rdea::uq::InputError& e) {
+    refused = true;
+    REQUIRE(e.issues().size() == 1);
+    CHECK(e.issues()[0].path == "/model/strain_rate");
+    CAPTURE(e.issues()[0].message);
+    CHECK(e.issues()[0].message.find("predicts 1.06e+08 steps per realization") != std::string::npos);
+    CHECK(e.issues()[0].message.find("over the limit of 1e+08 steps") != std::string::npos);
+  }
+  CHECK(refused);
+}

@@ -7,6 +7,7 @@
 #include "apps/components.hpp"
 #include "dem/bond_loops.hpp"
 #include "dem/experiment.hpp"
+#include "dem/models/lab_test.hpp"
 #include "dem/models/ucs_recorder.hpp"
 #include "dem/platen_loading.hpp"
 #include "dem/platens.hpp"
@@ -197,4 +198,53 @@ TEST_CASE("run_test: with a progress board, the recorder's status and the step c
   // The UCS recorder says strain, stress, peak and broken bonds.
   const dem::UcsRecorder ucs(sim.particles().alpha, sim.bonds().size(), {});
   CHECK(ucs.status(sim).find("strain 0 %, 0 MPa (peak 0), 0 bonds broken") != std::string::npos);
+}
+
+TEST_CASE("step bound: a realization runs at most 1.5 x its predicted steps, then fails with the count") {
+  // The bonded triangle of "platen loading" above, loaded by a lab test's LabTestLoading: the
+  // prediction to a strain (max_strain + 2 ramp_strain) / rate, its hard bound 1.5 × that.
+  const double r = 1e-3;
+  dem::Packing packing;
+  packing.centre = {Vec3(-r, 0, 0), Vec3(r, 0, 0), Vec3(0, 0, std::sqrt(3.0) * r)};
+  packing.radius.assign(3, r);
+  packing.bonds = {{0, 1}, {0, 2}, {1, 2}};
+  dem::SceneOptions scene;
+  scene.contacts.enabled = false;
+  const dem::Material mat{test::kDensity, test::kYoung, 0.2e6, test::kFriction, {}};
+  dem::LabTestLoading l;
+  l.strain_rate = 50.0;
+  l.ramp_strain = 0.01;
+  l.max_strain_per_transit = 1.0;  // dynamic on purpose, as above
+  l.configure_platens(scene);
+  const double max_strain = 0.05;
+  CHECK(l.prediction(max_strain, l.strain_rate).seconds() == doctest::Approx((0.05 + 0.02) / 50.0).epsilon(1e-14));
+  {
+    dem::Simulation sim = dem::make_specimen(packing, mat, {}, scene, 1, std::nullopt, 0.5);
+    dem::PlatenLoading loading(sim, l.spec(), mat.density);
+    const std::uint64_t bound = l.max_steps(max_strain, loading.base_rate(), sim.time_step());
+    const double predicted = (0.05 + 0.02) / 50.0 / sim.time_step();
+    CHECK(static_cast<double>(bound) <= dem::kStepBoundFactor * predicted);  // the whole steps of 1.5 N
+    CHECK(static_cast<double>(bound) > dem::kStepBoundFactor * predicted - 1.0);
+    CHECK(dem::kStepBoundFactor == 1.5);
+    StrainTarget recorder(max_strain);  // reached inside the prediction: the bound changes nothing
+    dem::run_test(sim, loading, recorder, bound, "the target strain");
+    CHECK(static_cast<double>(sim.steps()) <= predicted + 1);
+    CHECK(static_cast<double>(sim.steps()) >= 0.9 * (0.05 + 0.01) / 50.0 / sim.time_step());
+  }
+  {
+    // A goal the loading never reaches in time: the run stops at bound + 1 steps with the reason.
+    dem::Simulation sim = dem::make_specimen(packing, mat, {}, scene, 1, std::nullopt, 0.5);
+    dem::PlatenLoading loading(sim, l.spec(), mat.density);
+    const std::uint64_t bound = l.max_steps(max_strain, loading.base_rate(), sim.time_step());
+    StrainTarget never(10.0);
+    bool failed = false;
+    try {
+      dem::run_test(sim, loading, never, bound, "max_strain");
+    } catch (const dem::NumericalFailure& e) {
+      failed = true;
+      CHECK(std::string(e.what()).find("within " + std::to_string(bound) + " steps") != std::string::npos);
+    }
+    CHECK(failed);
+    CHECK(sim.steps() == bound + 1);
+  }
 }
