@@ -150,3 +150,16 @@ TEST_CASE("step bound: a DEM test predicted just under 1e8 steps validates, just
   }
   CHECK(refused);
 }
+
+TEST_CASE("step bound: `rdea run --estimate` refuses the studies validate refuses, before any realization runs") {
+  // Before: the estimate's calibration realization of bad_studies/66 ran for hours (dem.ucs at
+  // 1e-4 /s: 1e9 steps); the others ran a full realization of as many steps.
+  for (const char* file : {"63_triaxial_confining_rate_1e-9.json", "64_ucs_radius_multiplier_1e6.json",
+                           "65_ucs_bending_factor_1e9.json", "66_ucs_strain_rate_1e-4.json"}) {
+    CAPTURE(file);
+    const auto result = rdea::test::run_rdea("run --estimate '" + (kBadDir / file).string() + "'");
+    CAPTURE(result.output);
+    CHECK(result.exit_code == 2);
+    CHECK(result.output.find("steps per realization") != std::string::npos);
+  }
+}
