@@ -92,8 +92,8 @@ class StudyDriver {
   /// Checks that need the built components (e.g. targets that must name scalar outputs).
   virtual void check_built(const Study& study, Diagnostics& diagnostics) const;
 
-  /// Refuses what the command line asks that this kind cannot do (InputError-free: a usage
-  /// message, or "" when fine).
+  /// What the command line asks that this kind cannot do, as a usage message for exit code 2
+  /// ("" when it can do all of it).
   [[nodiscard]] virtual std::string refuse(const CommandLine& command) const;
   /// `rdea validate`'s line after "PATH: ok — " (InputError if an expansion is invalid).
   [[nodiscard]] virtual std::string describe(const Study& study) const = 0;
