@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "apps/cli.hpp"
+
 namespace rdea::app {
 
 namespace {
@@ -53,13 +55,23 @@ uq::RunOptions interactive_options(const CliArgs& args) {
   return options;
 }
 
+int exit_code_of(uq::RunEnd end) {
+  switch (end) {
+    case uq::RunEnd::aborted: return aborted;
+    case uq::RunEnd::interrupted: return interrupted;
+    case uq::RunEnd::all_failed: return all_failed;
+    case uq::RunEnd::finished: return ok;
+  }
+  return ok;
+}
+
 int report_input_error(const uq::InputError& e, const std::string& source) {
   std::fprintf(stderr, "rdea: %s: %zu problem%s:\n", source.c_str(), e.issues().size(),
                e.issues().size() == 1 ? "" : "s");
   for (const auto& issue : e.issues()) {
     std::fprintf(stderr, "  %s: %s\n", issue.path.empty() ? "/" : issue.path.c_str(), issue.message.c_str());
   }
-  return 2;
+  return bad_input;
 }
 
 void write_figures(const std::filesystem::path& dir, std::string_view script_name) {

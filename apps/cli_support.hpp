@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "uq/diagnostics.hpp"
+#include "uq/driver.hpp"
 #include "uq/registry.hpp"
 #include "uq/runner.hpp"
 
@@ -30,6 +31,8 @@ struct CliArgs {
 
 /// Options of an interactive run: Ctrl-C handled (first: finish the samples in flight), progress as asked.
 uq::RunOptions interactive_options(const CliArgs& args);
+/// The exit code of a run that ended so (apps/cli.hpp): 0, 130, 4 or 3.
+int exit_code_of(uq::RunEnd end);
 /// Prints every problem of a bad study with its JSON path; returns exit code 2.
 int report_input_error(const uq::InputError& e, const std::string& source);
 /// Runs scripts/SCRIPT on an output directory with Debian's python3 (matplotlib); a missing

@@ -34,7 +34,7 @@ Loaded load_for_mpi(const CliArgs& a, const uq::Registry& registry, const uq::St
     why.append(driver.command()).append("`, as one process; start it without mpirun");
     throw uq::InputError(section, why);
   }
-  if (const std::string why = driver.refuse(uq::CommandLine{"run", false, false, false, true}); !why.empty()) {
+  if (const std::string why = driver.refuse(uq::CommandLine{"run", false, false, true}); !why.empty()) {
     throw uq::InputError(section, why);
   }
   if (driver.kind() == "sweep") l.sweep = uq::expand_sweep(l.study.resolved, registry, overrides);
@@ -99,9 +99,7 @@ int run_plain_mpi(uq::Study& study, const uq::RunOptions& options, uq::MpiSessio
   }
   std::printf("(MPI: %d ranks, %d evaluating)\n", mpi.size(), std::max(1, mpi.size() - 1));
   uq::print_run(result);
-  if (result.interrupted) return interrupted;
-  if (result.aborted) return aborted;
-  return result.n_done == 0 && result.n_samples > 0 ? all_failed : ok;
+  return exit_code_of(uq::outcome_of(result).end);
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ uq::StudyOverrides overrides_of(const CliArgs& a) {
 }
 
 uq::CommandLine command_line_of(const CliArgs& a) {
-  return {a.command, a.samples_given, a.sample_given, a.estimate, uq::launched_by_mpi()};
+  return {a.command, a.samples_given, a.sample_given, uq::launched_by_mpi()};
 }
 
 // What the command line asks that no study can do, before the study is loaded ("" if fine).
@@ -65,22 +65,15 @@ std::optional<int> place_single_sample(const CliArgs& a, const uq::Registry& reg
 // How the run ended, said on stderr with the way to go on; the exit code.
 int finish(const CliArgs& a, const uq::StudyOutcome& outcome) {
   const std::string out = a.out_given ? " --out '" + a.out_dir + "'" : "";
-  switch (outcome.end) {
-    case uq::RunEnd::aborted:
-      std::fprintf(stderr, "rdea: stopped by failure_policy 'abort' after a failed sample (%zu pending); results so "
-                           "far are in %s\n", outcome.pending, outcome.dir.c_str());
-      return aborted;
-    case uq::RunEnd::interrupted: {
-      const std::string pending =
-          outcome.pending > 0 ? " with " + std::to_string(outcome.pending) + " samples pending" : "";
-      std::fprintf(stderr, "rdea: interrupted%s; continue with: rdea %s '%s' --resume%s\n", pending.c_str(),
-                   a.command.c_str(), a.study_path.c_str(), out.c_str());
-      return interrupted;
-    }
-    case uq::RunEnd::all_failed: return all_failed;
-    case uq::RunEnd::finished: return ok;
+  if (outcome.end == uq::RunEnd::aborted) {
+    std::fprintf(stderr, "rdea: stopped by failure_policy 'abort' after a failed sample (%zu pending); results so far "
+                         "are in %s\n", outcome.pending, outcome.dir.c_str());
+  } else if (outcome.end == uq::RunEnd::interrupted) {
+    const std::string pending = outcome.pending > 0 ? " with " + std::to_string(outcome.pending) + " samples pending" : "";
+    std::fprintf(stderr, "rdea: interrupted%s; continue with: rdea %s '%s' --resume%s\n", pending.c_str(),
+                 a.command.c_str(), a.study_path.c_str(), out.c_str());
   }
-  return ok;
+  return exit_code_of(outcome.end);
 }
 
 int run_with_driver(const CliArgs& a, uq::Study& study, const uq::StudyDriver& driver) {

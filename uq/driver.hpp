@@ -42,7 +42,6 @@ struct CommandLine {
   std::string command;  ///< "run", "validate" or "calibrate"
   bool samples = false;  ///< --samples given
   bool sample = false;   ///< --sample K given
-  bool estimate = false;
   bool mpi = false;      ///< started by mpirun
 };
 

@@ -100,9 +100,10 @@ namespace {
 
 /// The uniform sample's time step with `material`: time_step, or time_step_safety × its limit;
 /// nullopt where the specimen cannot be made (each realization then fails with its reason).
-std::optional<double> uniform_time_step(const SpecimenConfig& config, const Packing& packing, const SceneOptions& scene,
-                                        const Material& material) {
-  if (config.time_step) return config.time_step;
+// time_step_safety × the stability limit of the uniform sample of `material` (none where it
+// cannot be made or has no limit).
+std::optional<double> stable_time_step(const SpecimenConfig& config, const Packing& packing, const SceneOptions& scene,
+                                       const Material& material) {
   try {
     const double limit = make_specimen(packing, material, MaterialFields{}, scene, 1, std::nullopt, 1.0).critical_time_step();
     if (!(limit > 0.0) || !std::isfinite(limit)) return std::nullopt;
@@ -110,6 +111,13 @@ std::optional<double> uniform_time_step(const SpecimenConfig& config, const Pack
   } catch (const std::exception&) {
     return std::nullopt;
   }
+}
+
+// The uniform sample's step: the fixed time_step, else its stable one.
+std::optional<double> uniform_time_step(const SpecimenConfig& config, const Packing& packing, const SceneOptions& scene,
+                                        const Material& material) {
+  if (config.time_step) return config.time_step;
+  return stable_time_step(config, packing, scene, material);
 }
 
 std::string fixed(double v) {
@@ -142,22 +150,18 @@ void LabTestModel::check_predicted_steps(const StepPrediction& prediction) const
     }
   };
   if (config_.time_step) {
-    try {
-      const double limit =
-          make_specimen(packing_, material, MaterialFields{}, scene_, 1, std::nullopt, 1.0).critical_time_step();
-      if (!(seconds / (config_.time_step_safety * limit) > kMaxPredictedSteps)) key = "time_step";
-    } catch (const std::exception&) {
-    }
+    const auto stable = stable_time_step(config_, packing_, scene_, material);
+    if (stable && !(seconds / *stable > kMaxPredictedSteps)) key = "time_step";
   } else {
-    // The declared defaults (specimen_params.cpp): radius_multiplier 1, bending_factor 0.5.
+    // The declared defaults (specimen_params.hpp).
     try_default("radius_multiplier", [](Material& m) {
-      if (m.bond.radius_multiplier == 1.0) return false;
-      m.bond.radius_multiplier = 1.0;
+      if (m.bond.radius_multiplier == kDefaultRadiusMultiplier) return false;
+      m.bond.radius_multiplier = kDefaultRadiusMultiplier;
       return true;
     });
     try_default("bending_factor", [](Material& m) {
-      if (m.bond.bending_factor == 0.5) return false;
-      m.bond.bending_factor = 0.5;
+      if (m.bond.bending_factor == kDefaultBendingFactor) return false;
+      m.bond.bending_factor = kDefaultBendingFactor;
       return true;
     });
   }

@@ -135,8 +135,9 @@ void declare_material_params(uq::ParamDecl& d) {
       .with_doc("Stress-free length of a bond: the initial distance (the paper) or r1 + r2 (ESyS code).");
   d.add("bond_radius", uq::ParamType::string).with_unit("").one_of({"half_distance", "mean_radius", "min_radius"})
       .with_default("half_distance").with_doc("Bond radius R: L/2 (ESyS default), (r1+r2)/2 or min(r1, r2).");
-  d.add("radius_multiplier", uq::ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc("Factor on the bond radius.");
-  d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
+  d.add("radius_multiplier", uq::ParamType::number).with_unit("1").above(0).with_default(kDefaultRadiusMultiplier)
+      .with_doc("Factor on the bond radius.");
+  d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(kDefaultBendingFactor)
       .with_doc("M_b = factor × k_b θ_b: 0.5 as ESyS, 1 for the Euler-Bernoulli beam.");
   d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
       .with_default("harmonic").with_doc("How a bond or contact takes E from its two particles (harmonic: half-bonds in series).");

@@ -16,6 +16,11 @@
 
 namespace rdea::dem {
 
+/// The declared defaults of the bond radius multiplier and the bending factor [-] (the step
+/// prediction names them when resetting one would bring a study under its limit).
+inline constexpr double kDefaultRadiusMultiplier = 1.0;
+inline constexpr double kDefaultBendingFactor = 0.5;
+
 /// particles … cache_dir. `particles_doc` says what the count means for this test.
 void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, bool with_aspect);
 /// density … damping_coefficient: the material, its fields, the bond conventions, contacts, damping.

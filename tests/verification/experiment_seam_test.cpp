@@ -79,14 +79,23 @@ TEST_CASE("platens: a ramp ending in the middle of a step costs (v / ramp) dt² 
   CHECK(error == doctest::Approx((v / ramp) * dt * dt / 8).epsilon(1e-6));
 }
 
-TEST_CASE("platen loading: k × the rate until the first break, back to the rate over one wave transit") {
-  // A bonded triangle standing on the bottom platen: pressing its apex pulls its base bond apart
-  // (tension F / (2√3) for an apex force F), so that bond breaks after a few steps.
-  const double r = 1e-3;
+namespace {
+
+// Three bonded spheres of radius r standing on their base (x axis), apex up.
+dem::Packing bonded_triangle(double r) {
   dem::Packing packing;
   packing.centre = {Vec3(-r, 0, 0), Vec3(r, 0, 0), Vec3(0, 0, std::sqrt(3.0) * r)};
   packing.radius.assign(3, r);
   packing.bonds = {{0, 1}, {0, 2}, {1, 2}};
+  return packing;
+}
+
+}  // namespace
+
+TEST_CASE("platen loading: k × the rate until the first break, back to the rate over one wave transit") {
+  // A bonded triangle standing on the bottom platen: pressing its apex pulls its base bond apart
+  // (tension F / (2√3) for an apex force F), so that bond breaks after a few steps.
+  const dem::Packing packing = bonded_triangle(1e-3);
   dem::SceneOptions scene;
   scene.contacts.enabled = false;
   scene.platens.enabled = true;
@@ -203,11 +212,7 @@ TEST_CASE("run_test: with a progress board, the recorder's status and the step c
 TEST_CASE("step bound: a realization runs at most 1.5 x its predicted steps, then fails with the count") {
   // The bonded triangle of "platen loading" above, loaded by a lab test's LabTestLoading: the
   // prediction to a strain (max_strain + 2 ramp_strain) / rate, its hard bound 1.5 × that.
-  const double r = 1e-3;
-  dem::Packing packing;
-  packing.centre = {Vec3(-r, 0, 0), Vec3(r, 0, 0), Vec3(0, 0, std::sqrt(3.0) * r)};
-  packing.radius.assign(3, r);
-  packing.bonds = {{0, 1}, {0, 2}, {1, 2}};
+  const dem::Packing packing = bonded_triangle(1e-3);
   dem::SceneOptions scene;
   scene.contacts.enabled = false;
   const dem::Material mat{test::kDensity, test::kYoung, 0.2e6, test::kFriction, {}};
