@@ -2,18 +2,39 @@
 
 #include <mpi.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
+#include <exception>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "uq/journal.hpp"
+#include "uq/sample_progress.hpp"
 
 namespace rdea::uq {
 
 namespace {
 
-enum Tag : int { kWork = 1, kStop = 2, kResult = 3, kError = 4 };
+// kHalt (rank 0 → a worker): stop the sample in flight (a second signal, the deadline); kHalted
+// (the worker's reply instead of kResult): it stopped, the sample stays pending for --resume.
+enum Tag : int { kWork = 1, kStop = 2, kResult = 3, kError = 4, kHalt = 5, kHalted = 6 };
+
+/// Sleeps between polls: from 0.1 ms, doubling to 5 ms (short samples wait little, long ones cost
+/// nothing), so a blocked thread still sees a halt flag or a halt message within 5 ms.
+class Backoff {
+ public:
+  void wait() {
+    std::this_thread::sleep_for(std::chrono::microseconds(us_));
+    us_ = std::min(us_ * 2, 5000);
+  }
+
+ private:
+  int us_ = 100;
+};
 
 void check(int code, const char* what) {
   if (code != MPI_SUCCESS) {
@@ -74,12 +95,28 @@ void MpiSession::abort(int code) const {
 RunResult run_study_mpi(Study& study, RunOptions options, const MpiSession& mpi) {
   if (mpi.size() > 1) {
     options.remote_workers = static_cast<std::size_t>(mpi.size() - 1);
-    options.remote = [](SampleRecord& record, std::size_t slot) {
+    options.remote = [](SampleRecord& record, std::size_t slot, const std::atomic<bool>& halt) {
       const int rank = static_cast<int>(slot) + 1;
       const unsigned long long index = record.index;
       check(MPI_Send(&index, 1, MPI_UNSIGNED_LONG_LONG, rank, kWork, MPI_COMM_WORLD), "send work");
+      // Poll for the reply, so that a halt reaches the rank while its sample runs.
+      bool halt_sent = false;
+      for (Backoff backoff;; backoff.wait()) {
+        int ready = 0;
+        check(MPI_Iprobe(rank, MPI_ANY_TAG, MPI_COMM_WORLD, &ready, MPI_STATUS_IGNORE), "probe");
+        if (ready != 0) break;
+        if (!halt_sent && halt.load()) {
+          const unsigned long long none = 0;
+          check(MPI_Send(&none, 1, MPI_UNSIGNED_LONG_LONG, rank, kHalt, MPI_COMM_WORLD), "send halt");
+          halt_sent = true;
+        }
+      }
       int tag = 0;
       const std::string reply = receive_text(rank, tag);
+      if (tag == kHalted) {
+        record.status = SampleStatus::pending;
+        return;
+      }
       if (tag == kError) throw std::runtime_error("rank " + std::to_string(rank) + ": " + reply);
       const std::uint32_t evaluations = record.evaluations;
       record = record_from_json(nlohmann::json::parse(reply));
@@ -103,6 +140,50 @@ RunResult run_study_mpi(Study& study, RunOptions options, const MpiSession& mpi)
   return result;
 }
 
+namespace {
+
+/// Evaluates one sample on this worker rank while its main thread (the only one that calls MPI)
+/// listens for rank 0's kHalt, which sets the sample's halt flag as a second signal does locally.
+/// False if the sample was halted in flight (it stays pending); throws what is fatal.
+bool evaluate_haltable(Study& study, SampleRecord& record, FieldValues& fields) {
+  std::atomic<bool> halt{false};
+  std::atomic<bool> done{false};
+  std::exception_ptr fatal;
+  SampleProgress board;
+  board.set_halt_flag(&halt);
+  board.start(record.index);
+  std::thread evaluation([&] {
+    try {
+      evaluate_sample(study, record, fields, 1, &board);
+    } catch (...) {  // evaluate_sample records sample failures; what escapes it is fatal
+      fatal = std::current_exception();
+    }
+    done = true;
+  });
+  for (Backoff backoff; !done.load(); backoff.wait()) {
+    int ready = 0;
+    MPI_Status status;
+    check(MPI_Iprobe(0, kHalt, MPI_COMM_WORLD, &ready, &status), "probe halt");
+    if (ready != 0) {
+      unsigned long long none = 0;
+      check(MPI_Recv(&none, 1, MPI_UNSIGNED_LONG_LONG, 0, kHalt, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "receive halt");
+      halt = true;
+    }
+  }
+  evaluation.join();
+  if (fatal) {
+    try {
+      std::rethrow_exception(fatal);
+    } catch (const std::exception& e) {
+      send_text(e.what(), 0, kError);
+      throw;
+    }
+  }
+  return !(halt.load() && record.status == SampleStatus::pending);
+}
+
+}  // namespace
+
 void serve_samples(Study& study, const MpiSession& mpi) {
   (void)mpi;
   FieldValues fields;
@@ -121,13 +202,12 @@ void serve_samples(Study& study, const MpiSession& mpi) {
     unsigned long long index = 0;
     check(MPI_Recv(&index, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status), "receive work");
     if (status.MPI_TAG == kStop) return;
+    if (status.MPI_TAG == kHalt) continue;  // sent as the last sample finished: nothing in flight
     SampleRecord record;
     record.index = static_cast<std::size_t>(index);
-    try {
-      evaluate_sample(study, record, fields);
-    } catch (const std::exception& e) {  // evaluate_sample records sample failures; this is fatal
-      send_text(e.what(), 0, kError);
-      throw;
+    if (!evaluate_haltable(study, record, fields)) {
+      send_text("", 0, kHalted);
+      continue;
     }
     send_text(record_to_json(record).dump(), 0, kResult);
   }

@@ -330,7 +330,7 @@ void StudyRun::attempt_sample(SampleRecord& record, std::size_t slot, FieldValue
     journal_->started(record.index);
     ++started;
     if (options_.remote) {
-      options_.remote(record, slot);
+      options_.remote(record, slot, halt_);
     } else {
       board.start(record.index);
       evaluate_sample(study_, record, fields, threads, &board);

@@ -38,8 +38,10 @@ struct RunOptions {
   /// is interrupted (resumable).
   std::optional<std::chrono::steady_clock::time_point> deadline;
   /// If set, samples are evaluated elsewhere (MPI ranks): worker thread `slot` < remote_workers
-  /// calls remote(record, slot), which fills `record` like evaluate_sample() or throws to stop the study.
-  std::function<void(SampleRecord& record, std::size_t slot)> remote;
+  /// calls remote(record, slot, halt), which fills `record` like evaluate_sample() or throws to stop
+  /// the study. `halt` is the runner's stop-in-flight flag (stop_now, the deadline): once it is set
+  /// the remote sample should stop and come back pending, as a local one does.
+  std::function<void(SampleRecord& record, std::size_t slot, const std::atomic<bool>& halt)> remote;
   std::size_t remote_workers = 0;
   /// Run this one sample of the study and leave the others pending (`rdea run --sample K`: one
   /// realization again, e.g. with VTK output, in a directory of its own).

@@ -48,13 +48,15 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-/// Starts `mpirun -np 3 rdea run STUDY --out OUT` in a process group of its own.
-pid_t start_mpi_job(const std::string& study, const std::filesystem::path& out) {
+/// Starts `mpirun -np 3 rdea run STUDY --out OUT` in a process group of its own (its output to
+/// `log`, or nowhere).
+pid_t start_mpi_job(const std::string& study, const std::filesystem::path& out, const std::filesystem::path& log = {}) {
   const pid_t pid = ::fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     ::setpgid(0, 0);
-    const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >/dev/null 2>&1";
+    const std::string sink = log.empty() ? std::string("/dev/null") : "'" + log.string() + "'";
+    const std::string command = mpirun(3, "run '" + study + "' --out '" + out.string() + "' --no-figures --progress none") + " >" + sink + " 2>&1";
     ::execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
     ::_exit(127);
   }
@@ -75,6 +77,16 @@ std::vector<pid_t> processes_naming(const std::filesystem::path& path) {
     if (cmdline.find(path.string()) != std::string::npos) found.push_back(pid);
   }
   return found;
+}
+
+/// The rank-0 process of the job writing to `out` (its OMPI_COMM_WORLD_RANK), or 0 while none is seen.
+pid_t rank0_of(const std::filesystem::path& out) {
+  for (const pid_t p : processes_naming(out)) {
+    std::string environ = test::read_text("/proc/" + std::to_string(p) + "/environ");
+    std::replace(environ.begin(), environ.end(), '\0', '\n');
+    if (("\n" + environ).find("\nOMPI_COMM_WORLD_RANK=0\n") != std::string::npos) return p;
+  }
+  return 0;
 }
 
 /// SIGKILLs the job (mpirun and every rank) and waits until none of its processes is left.
@@ -200,4 +212,48 @@ TEST_CASE("mpi: 5 SIGKILLs of the whole job at random moments, each resumed unde
     CHECK(same_bits(outputs(out), outputs(dir / "ref")));
   }
   CHECK(kills == 5);
+}
+
+TEST_CASE("mpi: a second SIGINT to rank 0 stops the realizations in flight on the other ranks, exit 130, resumable") {
+  // Issue 43 item 3 under MPI: rank 0 sends each busy rank a halt; the rank stops its DEM
+  // realization within a step and answers "halted"; the samples stay pending. Two realizations of
+  // ~2e7 steps each (minutes even on an idle machine), one per worker rank; the signals are sent on
+  // observed progress (both "started" lines, the first signal's message), never after a sleep.
+  const auto dir = test::fresh_dir("mpi-halt");
+  const nlohmann::json doc = {
+      {"name", "mpi_halt"},
+      {"seed", 1},
+      {"sampler", {{"type", "mc"}, {"samples", 2}}},
+      {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 0.005},
+                 {"threads", 1}, {"cache_dir", (dir / "cache").string()}}},
+      {"output", {{"figures", false}}}};
+  test::write_text(dir / "study.json", doc.dump());
+  const auto out = dir / "out";
+  const auto log = dir / "log.txt";
+  const pid_t pid = start_mpi_job((dir / "study.json").string(), out, log);
+  const auto journal = out / "journal.jsonl";
+  while (test::still_running(pid) && (test::read_text(journal).find("{\"s\":0}") == std::string::npos ||
+                                      test::read_text(journal).find("{\"s\":1}") == std::string::npos)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const pid_t rank0 = rank0_of(out);
+  REQUIRE(rank0 > 0);
+  ::kill(rank0, SIGINT);
+  while (test::still_running(pid) && test::read_text(log).find("Ctrl-C again to stop now") == std::string::npos) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto second = std::chrono::steady_clock::now();
+  ::kill(rank0, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - second).count();
+  const std::string output = test::read_text(log);
+  CAPTURE(output);
+  MESSAGE("the job ended " << seconds << " s after the second signal");
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(seconds < 30.0);  // each realization alone needs minutes; the halt lands within a step
+  CHECK(output.find("stopping the samples in flight now") != std::string::npos);
+  CHECK(test::journal_results(journal) == 0);  // neither realization became a result or a failure
+  kill_mpi_job(pid, out);                       // nothing is left (a no-op when all exited)
 }
