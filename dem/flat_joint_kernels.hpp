@@ -87,6 +87,10 @@ inline FlatJointResult flat_joint_force(const BondConstants& c, const FlatJointC
   const double th_s = s.bend.dot(k.s_axis), th_t = s.bend.dot(k.t_axis);
   const double ds_s = s.shear.dot(k.s_axis), ds_t = s.shear.dot(k.t_axis);
   const double tw = s.twist;
+  // The element gaps are first order in θ_b: a hinge about the interface's rim that far open
+  // (the neglected R θ²/2 beyond the tensile break opening σ_t/k_n) has cracked through; its
+  // bonded elements break in tension (docs/theory.md "Flat joint", "Large rotations").
+  const bool hinge_open = fc.kn * R * (th_s * th_s + th_t * th_t) > 2.0 * fc.tensile;
   double fn_sum = 0.0, fs_s = 0.0, fs_t = 0.0;  // on j: −fn_sum n + fs_s ŝ + fs_t t̂
   double m_s = 0.0, m_t = 0.0, m_n = 0.0;       // Σ r_e × F_e on j, in (ŝ, t̂, n)
   FlatJointResult out;
@@ -104,11 +108,11 @@ inline FlatJointResult flat_joint_force(const BondConstants& c, const FlatJointC
       const double tau2 = fc.ks * fc.ks * (us * us + ut * ut);
       const double tau_c = fc.cohesion - sigma * tan_phi_b;
       // τ > τ_c without the square root unless it breaks (τ_c < 0: any shear, even none, breaks it).
-      if (sigma > fc.tensile || tau_c < 0.0 || tau2 > tau_c * tau_c) {
+      if (sigma > fc.tensile || hinge_open || tau_c < 0.0 || tau2 > tau_c * tau_c) {
         const double tau = std::sqrt(tau2);
         // Breaks in this pass: tension first (PFC skips the shear check then). The shear spring
         // lets go (p = u); a closed element keeps its compression.
-        const bool tension = sigma > fc.tensile;
+        const bool tension = sigma > fc.tensile || hinge_open;
         const double kept = g < 0.0 ? 0.5 * kna * g * g : 0.0;
         const double energy = 0.5 * kna * g * g + 0.5 * ksa * (us * us + ut * ut) - kept;
         if constexpr (Update) {

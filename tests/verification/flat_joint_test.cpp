@@ -244,6 +244,57 @@ TEST_CASE("flat joint: under bending the elements break from the outer fibre inw
   CHECK(eta_max > eta_min);
 }
 
+TEST_CASE("flat joint: bent past the validity of its first-order gaps, the joint cracks through, its compression kept") {
+  // Bending as above, on to large rotations: the compressed side's elements never reach σ_t, but
+  // the gaps g_e = δ_n + η_e θ drop the R θ²/2 of a finite rotation. Past θ* = √(2σ_t/(k_n R)),
+  // where that error passes the tensile break opening σ_t/k_n, the joint is cracked through: every
+  // bonded element breaks in tension within the step, its compression kept (no energy released,
+  // the moment continuous). Without the bound a hinge held to ~2 rad and its break released 11 J
+  // in a 1,000-particle UCS scene that had stored 1 J (docs/theory.md "Flat joint").
+  const double r = 0.75e-3;
+  const int nr = 2, na = 4;
+  auto pair = bonded_pair(Vec3(0.3, -1, 0.4).normalized(), r, fj_options(nr, na));
+  const FjTheory th(nr, na, r);
+  const double kn = kn_area(r), sigma_t = kStrength / kTanPhi;
+  const double theta_star = std::sqrt(2 * sigma_t / (kn * r));
+  double eta_min = 1e300, compressed = 0;  // Σ A η² of the compressed side
+  for (std::size_t e = 0; e < th.t.size(); ++e) {
+    if (th.t[e] > 0) eta_min = std::min(eta_min, th.t[e]);
+    if (th.t[e] < 0) compressed += th.area[e] * th.t[e] * th.t[e];
+  }
+  const double theta_tension = sigma_t / (kn * eta_min);  // the tension side is open from here
+  REQUIRE(theta_star > 2 * theta_tension);                 // so the two stages are apart
+  const Vec3 xi = s_axis(pair.bonds, pair.particles);
+  const int steps = 601;  // θ* falls inside a step, not on its end
+  const double dtheta = 1.5 * theta_star / steps;
+  std::vector<double> broke_at(th.t.size(), -1);
+  double released = 0, max_err = 0;
+  for (int k = 1; k <= steps; ++k) {
+    const double theta = k * dtheta;
+    pair.particles.q[0] = turn(-0.5 * theta * xi);
+    pair.particles.q[1] = turn(0.5 * theta * xi);
+    const auto ev = evaluate(pair.bonds, pair.particles);
+    for (const auto& b : ev.breaks) {
+      CHECK(b.mode == dem::ElementState::tension);
+      broke_at[static_cast<std::size_t>(b.element)] = theta;
+      if (th.t[static_cast<std::size_t>(b.element)] < 0) released += b.energy;
+    }
+    // Only the compressed side carries, bonded before θ* and broken but closed after it.
+    if (theta > theta_tension + dtheta) {
+      max_err = std::max(max_err, relerr(ev.r.t_j.dot(xi), -kn * theta * compressed));
+    }
+  }
+  for (std::size_t e = 0; e < th.t.size(); ++e) {
+    CAPTURE(e);
+    if (th.t[e] < 0) {  // compressed: cracked through at θ*, within the step
+      CHECK(broke_at[e] >= theta_star);
+      CHECK(broke_at[e] < theta_star + dtheta);
+    }
+  }
+  CHECK(released == 0.0);  // pure bending: no shear, and the compression is kept
+  CHECK(max_err < 1e-9);   // the moment does not jump at θ*
+}
+
 TEST_CASE("flat joint: broken elements under a normal load slide at μ F_n and book μ F_n × slip as friction") {
   const double r = 0.75e-3, L = 2 * r;
   const Vec3 axis = Vec3::UnitX(), perp = Vec3::UnitZ();
