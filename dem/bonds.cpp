@@ -96,6 +96,10 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
   if (flat) {
     fj.layout = flat_joint_layout(options.flat_joint.radial, options.flat_joint.angular);
     const double phi_b = options.flat_joint.friction_angle_deg;
+    const double slit = options.flat_joint.slit_fraction;
+    if (!(slit >= 0.0 && slit < 1.0)) {
+      throw std::invalid_argument("flat-joint slit fraction must be in [0, 1); got " + uq::format_g(slit));
+    }
     if (!(phi_b >= 0.0 && phi_b < 90.0)) {
       throw std::invalid_argument("flat-joint friction angle must be in [0, 90) degrees; got " + uq::format_g(phi_b));
     }
@@ -206,6 +210,16 @@ BondSet make_bonds(const Particles& particles, const std::vector<std::array<std:
     fj.state.assign(m_fj, static_cast<std::uint8_t>(ElementState::bonded));
     fj.slip.assign(2 * m_fj, 0.0);
     fj.broken_elements.assign(fj.constants.size(), 0);
+    const std::size_t N = fj.elements();
+    for (std::size_t k = 0; k < fj.constants.size(); ++k) {
+      if (!slit_joint(set.constants[k].i, set.constants[k].j, options.flat_joint.slit_fraction,
+                      options.flat_joint.slit_seed)) {
+        continue;
+      }
+      std::fill_n(fj.state.begin() + static_cast<std::ptrdiff_t>(k * N), N, static_cast<std::uint8_t>(ElementState::slit));
+      fj.broken_elements[k] = static_cast<std::uint16_t>(N);
+      ++fj.slit_joints;
+    }
     set.fj = std::move(fj);
     set.model = BondModel::flat_joint;
   }

@@ -26,7 +26,15 @@ struct FlatJointOptions {
   int angular = 4;  ///< N_α sectors (PFC fj_nal, default 4), ≥ 3 [-]
   double radius_multiplier = 1.0;  ///< λ: interface radius R = λ·min(r_i, r_j) (PFC fj_rmul) [-]
   double friction_angle_deg = 0.0;  ///< φ_b of the bonded elements' shear strength c − σ tanφ_b (PFC fj_fa) [deg]
+  /// φ_S: the share of joints installed slit (PFC fj_mtype 3): every element unbonded with zero
+  /// gap, carrying compression and friction only. Which joints: a hash of the pair and slit_seed,
+  /// so the same for any thread count or bond order [-]
+  double slit_fraction = 0.0;
+  std::uint64_t slit_seed = 0;
 };
+/// True if the joint between particles i < j is slit for this fraction and seed (a SplitMix64 hash
+/// of (seed, i, j) below fraction × 2⁶⁴).
+bool slit_joint(std::uint32_t i, std::uint32_t j, double fraction, std::uint64_t seed);
 
 /// The elements of an interface of unit radius: N_r rings of width 1/N_r times N_α sectors,
 /// numbered e = I·N_α + J (ring I, sector J, the angle from the interface's s-axis), PFC's eqs 5–6.
@@ -52,8 +60,9 @@ struct FlatJointConstants {
   Vec3 s_ref;      ///< the interface's s-axis at creation in the pair's mid frame (unit, ⊥ BondConstants::ref)
 };
 
-/// Element states: bonded, or broken in tension or in shear (PFC's B = 3, 1, 2).
-enum class ElementState : std::uint8_t { bonded = 0, tension = 1, shear = 2 };
+/// Element states: bonded, broken in tension or in shear (PFC's B = 3, 1, 2), or slit: unbonded
+/// from the installation (not a crack; its joint is kept until its faces are 2R apart).
+enum class ElementState : std::uint8_t { bonded = 0, tension = 1, shear = 2, slit = 3 };
 /// FlatJoints::state holds the ElementState in its low bits and this flag for a broken element that
 /// was open (carried nothing) at the last force pass: its shear spring was released then.
 inline constexpr std::uint8_t kElementOpen = 4;
@@ -69,7 +78,8 @@ struct FlatJoints {
   /// Slip offset p per element, its (s, t) components [m]: a broken element's shear spring is
   /// stretched by (u − p), u the element's shear displacement (2 doubles per element).
   std::vector<double> slip;
-  std::vector<std::uint16_t> broken_elements;  ///< per bond
+  std::vector<std::uint16_t> broken_elements;  ///< per bond (a slit joint's count all of its elements)
+  std::size_t slit_joints = 0;                 ///< joints installed slit
 
   [[nodiscard]] std::size_t elements() const { return layout.size(); }
   [[nodiscard]] std::size_t memory_bytes() const {

@@ -196,7 +196,10 @@ inline FlatJointResult flat_joint_force(const BondConstants& c, const FlatJointC
     out.t_i.setZero();
     out.t_j.setZero();
   }
-  out.spent = all_broken && (!any_closed || s.dn * s.dn + s.shear.squaredNorm() > 4.0 * R * R);
+  // A slit joint (its elements never bonded) stays while open: it is a flat face that recloses.
+  const bool slit = (state[0] & kElementMode) == static_cast<std::uint8_t>(ElementState::slit);
+  const bool far = s.dn * s.dn + s.shear.squaredNorm() > 4.0 * R * R;
+  out.spent = all_broken && ((!any_closed && !slit) || far);
   return out;
 }
 

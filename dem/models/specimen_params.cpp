@@ -167,6 +167,10 @@ void declare_material_params(uq::ParamDecl& d) {
   d.add("fj_friction_angle", uq::ParamType::number).with_unit("deg").at_least(0).below(90).with_default(0.0)
       .with_doc("Flat joint: friction angle phi_b of the bonded elements' shear strength c - sigma tan(phi_b), sigma "
                 "tension-positive (PFC fj_fa; its default 0).");
+  d.add("fj_slit_fraction", uq::ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.0)
+      .with_doc("Flat joint: share of the bonded pairs installed slit (PFC fj_mtype 3): every element unbonded with "
+                "zero gap, carrying compression and friction only (they lower the tensile strength more than the "
+                "UCS). Which pairs: a hash of the pair and packing_seed, the same in every realization.");
   d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
       .with_default("harmonic").with_doc("How a bond or contact takes E from its two particles (harmonic: half-bonds in series).");
   d.add("strength_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
@@ -244,7 +248,8 @@ void check_specimen_params(const json& p, const std::string& path, const uq::Res
   const bool flat = p.at("bond_model").get<std::string>() == "flat_joint";
   if (!flat) {
     const std::vector<std::pair<const char*, double>> fj_defaults{
-        {"fj_elements_radial", 2}, {"fj_elements_angular", 4}, {"fj_radius_multiplier", 1.0}, {"fj_friction_angle", 0.0}};
+        {"fj_elements_radial", 2}, {"fj_elements_angular", 4}, {"fj_radius_multiplier", 1.0}, {"fj_friction_angle", 0.0},
+        {"fj_slit_fraction", 0.0}};
     for (const auto& [key, value] : fj_defaults) {
       if (p.at(key).get<double>() != value) {
         diag.error(uq::pointer_append(path, key),
@@ -423,6 +428,8 @@ SpecimenConfig::SpecimenConfig(const uq::BuildContext& context) {
   bond.flat_joint.angular = p.at("fj_elements_angular").get<int>();
   bond.flat_joint.radius_multiplier = p.at("fj_radius_multiplier").get<double>();
   bond.flat_joint.friction_angle_deg = p.at("fj_friction_angle").get<double>();
+  bond.flat_joint.slit_fraction = p.at("fj_slit_fraction").get<double>();
+  bond.flat_joint.slit_seed = p.at("packing_seed").get<std::uint64_t>();
   scene.rotation = p.at("rotation").get<bool>();
   scene.contacts.enabled = true;
   scene.contacts.friction = p.at("contact_friction").get<bool>();

@@ -327,6 +327,61 @@ TEST_CASE("flat joint: broken elements under a normal load slide at μ F_n and b
   CHECK(relerr(back.f_i.dot(perp), -mu * N) < 1e-3);
 }
 
+TEST_CASE("flat joint: fj_slit_fraction installs that share of joints slit, by a hash of the pair") {
+  // Binomial: over 10⁵ pairs the share is within 5 sd (0.0072 at 0.3) of the fraction.
+  for (const double f : {0.0, 0.05, 0.3, 0.7}) {
+    CAPTURE(f);
+    int slit = 0, n = 0;
+    for (std::uint32_t i = 0; i < 400; ++i) {
+      for (std::uint32_t j = i + 1; j < i + 251; ++j, ++n) slit += dem::slit_joint(i, j, f, 7) ? 1 : 0;
+    }
+    const double share = static_cast<double>(slit) / n;
+    CHECK(std::abs(share - f) <= 5 * std::sqrt(f * (1 - f) / n) + 1e-12);
+  }
+  // Nested in the fraction (a slit joint at 0.3 is slit at 0.5) and changed by the seed.
+  int moved = 0;
+  for (std::uint32_t j = 1; j < 2000; ++j) {
+    if (dem::slit_joint(0, j, 0.3, 7)) CHECK(dem::slit_joint(0, j, 0.5, 7));
+    moved += dem::slit_joint(0, j, 0.3, 7) != dem::slit_joint(0, j, 0.3, 8) ? 1 : 0;
+  }
+  CHECK(moved > 600);  // 2 × 0.3 × 0.7 × 1999 ≈ 840 expected for independent draws
+}
+
+TEST_CASE("flat joint: a slit joint carries compression and friction, no tension, and stays while open") {
+  const double r = 0.75e-3, L = 2 * r;
+  const Vec3 axis = Vec3::UnitX(), perp = Vec3::UnitZ();
+  auto options = fj_options(2, 4);
+  options.flat_joint.slit_fraction = 0.5;
+  while (!dem::slit_joint(0, 1, 0.5, options.flat_joint.slit_seed)) ++options.flat_joint.slit_seed;
+  auto pair = bonded_pair(axis, r, options);
+  REQUIRE(pair.bonds.fj.slit_joints == 1);
+  CHECK(pair.bonds.fj.broken_elements[0] == 8);
+  const double A = std::numbers::pi * r * r, Kn = kn_area(r) * A, Ks = ks_area(r) * A;
+  // Pulled by ten times the intact joint's break opening: no force, no break, not deleted.
+  const double d_break = kStrength / kTanPhi / kn_area(r);
+  pair.particles.x[1] = (L + 10 * d_break) * axis;
+  auto ev = evaluate(pair.bonds, pair.particles);
+  CHECK(ev.breaks.empty());
+  CHECK(ev.r.f_i.norm() == 0.0);
+  CHECK_FALSE(ev.r.spent);
+  // Pressed: the intact normal stiffness k_n πR²; sheared: it slides at μ F_n.
+  const double d0 = 1e-3 * d_break, N = Kn * d0;
+  pair.particles.x[1] = (L - d0) * axis;
+  ev = evaluate(pair.bonds, pair.particles);
+  CHECK(relerr(ev.r.f_i.dot(axis), -N) < 1e-9);
+  const double u = 3 * kFriction * N / Ks;
+  pair.particles.x[1] = (L - d0) * axis + u * perp;
+  ev = evaluate(pair.bonds, pair.particles);
+  CHECK(relerr(ev.r.f_i.dot(perp), kFriction * N) < 1e-3);  // second order in u/L as above
+  CHECK(ev.r.friction > 0);
+  // Its faces 2R apart: deleted, as any joint.
+  pair.particles.x[1] = (L + 2.01 * r) * axis;
+  CHECK(evaluate(pair.bonds, pair.particles).r.spent);
+  // make_bonds refuses a fraction outside [0, 1).
+  options.flat_joint.slit_fraction = 1.0;
+  CHECK_THROWS_AS(bonded_pair(axis, r, options), std::invalid_argument);
+}
+
 TEST_CASE("flat joint: a rigid rotation of the pair gives no force, and rotates a damaged joint's forces") {
   const double r = 0.75e-3;
   const Vec3 axis = Vec3(1, 2, -0.5).normalized();
@@ -584,11 +639,12 @@ TEST_CASE("flat joint: dem.ucs takes bond_model and the fj_ keys and a bad value
   const auto dir = fresh_dir("flat-joint-json");
   nlohmann::json model = {{"type", "dem.ucs"}, {"particles", 400}, {"porosity", 0.45}, {"bond_model", "flat_joint"},
                           {"fj_elements_radial", 1}, {"fj_elements_angular", 4}, {"fj_friction_angle", 20.0},
-                          {"cache_dir", (dir / "cache").string()}};
+                          {"fj_slit_fraction", 0.2}, {"cache_dir", (dir / "cache").string()}};
   const auto s = model_study("fj", model, dir / "ok");
   CHECK_NOTHROW(rdea::uq::build_study(s, app_registry()));
   const std::vector<std::pair<std::string, nlohmann::json>> bad = {
-      {"bond_model", "flat"}, {"fj_elements_angular", 2}, {"fj_friction_angle", 90.0}, {"fj_radius_multiplier", 0.0}};
+      {"bond_model", "flat"}, {"fj_elements_angular", 2}, {"fj_friction_angle", 90.0}, {"fj_radius_multiplier", 0.0},
+      {"fj_slit_fraction", 1.0}, {"fj_slit_fraction", -0.1}};
   for (const auto& entry : bad) {
     const std::string& key = entry.first;  // not a binding: CAPTURE's lambda takes it (clang)
     CAPTURE(key);
@@ -604,7 +660,7 @@ TEST_CASE("flat joint: dem.ucs takes bond_model and the fj_ keys and a bad value
   }
   // The other law's keys are refused, not ignored.
   for (const auto& entry : std::vector<std::tuple<std::string, double, std::string>>{
-           {"fj_friction_angle", 20.0, "parallel"}, {"bending_factor", 1.0, "flat_joint"}}) {
+           {"fj_friction_angle", 20.0, "parallel"}, {"fj_slit_fraction", 0.3, "parallel"}, {"bending_factor", 1.0, "flat_joint"}}) {
     const auto& [key_, value, law] = entry;
     const std::string& key = key_;  // not a binding: CAPTURE's lambda takes it (clang)
     CAPTURE(key);
@@ -612,8 +668,9 @@ TEST_CASE("flat joint: dem.ucs takes bond_model and the fj_ keys and a bad value
     m["bond_model"] = law;
     m[key] = value;
     if (law == "parallel") {
-      m.erase("fj_elements_radial");
-      m.erase("fj_elements_angular");
+      for (const char* other : {"fj_elements_radial", "fj_elements_angular", "fj_friction_angle", "fj_slit_fraction"}) {
+        if (key != other) m.erase(other);
+      }
     }
     try {
       rdea::uq::build_study(model_study("fj", m, dir / "bad"), app_registry());
