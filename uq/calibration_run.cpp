@@ -17,6 +17,7 @@
 #include <nlopt.hpp>
 
 #include "rdea_version.hpp"
+#include "uq/calibration_diagnosis.hpp"
 #include "uq/checksum.hpp"
 #include "uq/results.hpp"
 #include "uq/safe_file.hpp"
@@ -667,6 +668,27 @@ json CalibrationRun::calibrated_document(json document) const {
   return document;
 }
 
+json CalibrationRun::diagnosis(const EvaluationRecord& best) const {
+  DiagnosisInput in;
+  in.parameters = parameters_;
+  for (const Target& t : targets_) {
+    in.targets.push_back(t.statistic == "mean" ? t.output : t.output + "." + t.statistic);
+    in.tolerances.push_back(t.tolerance);
+  }
+  for (const auto& r : records_) {
+    if (r.phase != "search" || !r.ok) continue;
+    if (&r == &best) in.best = in.z.size();
+    std::vector<double> miss;
+    for (std::size_t i = 0; i < targets_.size(); ++i) {
+      const Target& t = targets_[i];
+      miss.push_back((t.log_error ? log_miss(r.y[i] / t.value) : (r.y[i] - t.value) / std::abs(t.value)) / t.tolerance);
+    }
+    in.z.push_back(r.z);
+    in.miss.push_back(std::move(miss));
+  }
+  return diagnose_unmet_targets(in);
+}
+
 json CalibrationRun::summary(const std::string& status, const json& uncertainty) const {
   json s = {{"rdea_version", RDEA_VERSION_STRING}, {"status", status}};
   std::size_t search = 0, jacobian = 0, replicate = 0;
@@ -707,6 +729,7 @@ json CalibrationRun::summary(const std::string& status, const json& uncertainty)
       targets.push_back(row);
     }
     s["best"] = {{"evaluation", b->index}, {"parameters", params}, {"targets", targets}, {"objective", b->objective}};
+    if (!s["converged"].get<bool>() && status != "interrupted") s["diagnosis"] = diagnosis(*b);
   }
   if (!uncertainty.is_null()) s["uncertainty"] = uncertainty;
   s["calibrated_study"] = (dir_ / "calibrated_study.json").string();

@@ -88,6 +88,8 @@ class CalibrationRun {
   [[nodiscard]] nlohmann::json report_unidentified(const std::vector<std::string>& unidentified) const;
   [[nodiscard]] const EvaluationRecord* best() const;
   nlohmann::json summary(const std::string& status, const nlohmann::json& uncertainty) const;
+  /// Why the targets were not met together at `best` (calibration_diagnosis.hpp).
+  [[nodiscard]] nlohmann::json diagnosis(const EvaluationRecord& best) const;
   void write_outputs(const nlohmann::json& summary) const;
   [[nodiscard]] nlohmann::json calibrated_document(nlohmann::json document) const;
   void print(const EvaluationRecord& r) const;

@@ -265,3 +265,55 @@ TEST_CASE("calibration: a second calibrate into the same directory is refused, a
   CHECK(validate.exit_code == 0);
   CHECK(validate.output.find("calibration of 2 parameters to 2 targets") != std::string::npos);
 }
+
+TEST_CASE("calibration: targets that cannot be met together are diagnosed: which blocks, or which bound") {
+  // y = a + b x1 - 3 over the sample: mean(y) = a + b x̄1 - 3, std(y) = b s1 (closed forms above).
+  const auto dir = test::fresh_dir("calibration-diagnosis");
+  const auto summary_of = [](const uq::CalibrationResult& r) { return r.summary; };
+  SUBCASE("a target no free parameter moves: the std, with only the intercept free") {
+    json doc = linear_calibration(dir / "std", 7, 50, 1e-3);
+    doc["calibration"]["parameters"] = {{{"pointer", "/model/intercept"}, {"lower", -10.0}, {"upper", 10.0}}};
+    const auto s = summary_of(calibrate(doc));
+    REQUIRE(s.contains("diagnosis"));
+    CAPTURE(s["diagnosis"].dump());
+    CHECK(s["diagnosis"]["kind"] == "conflict");
+    CHECK(s["diagnosis"]["blocking"] == json::array({"y.std"}));
+    CHECK(s["diagnosis"]["message"].get<std::string>().find("y.std cannot be met even alone") != std::string::npos);
+  }
+  SUBCASE("two targets one parameter cannot meet together: either blocks the other") {
+    // Only b free: the mean wants b = 5.5 / x̄1, the std b = 5 / s1 (x̄1 and s1 of this sample differ
+    // in ratio from 5.5 / 5 by far more than the 0.1 % tolerances).
+    json doc = linear_calibration(dir / "both", 7, 50, 1e-3);
+    doc["calibration"]["parameters"] = {
+        {{"pointer", "/model/coefficients/x1"}, {"lower", 0.1}, {"upper", 10.0}, {"scale", "log"}}};
+    const auto s = summary_of(calibrate(doc));
+    REQUIRE(s.contains("diagnosis"));
+    CAPTURE(s["diagnosis"].dump());
+    CHECK(s["diagnosis"]["kind"] == "conflict");
+    CHECK(s["diagnosis"]["blocking"] == json::array({"y", "y.std"}));
+    CHECK(s["diagnosis"]["message"].get<std::string>().find("without y or y.std the others could be met") != std::string::npos);
+  }
+  SUBCASE("a bound in the way: the intercept's upper bound below the value the mean needs") {
+    json doc = linear_calibration(dir / "bound", 7, 50, 1e-3);
+    doc["calibration"]["parameters"] = {{{"pointer", "/model/intercept"}, {"lower", -10.0}, {"upper", 2.0}}};
+    // A relative miss, linear in the intercept: the linear model is exact (a log miss is not).
+    doc["calibration"]["targets"] = {{{"output", "y"}, {"value", 3.0}, {"tolerance", 1e-3}, {"error", "relative"}}};
+    const auto result = calibrate(doc);
+    const auto s = summary_of(result);
+    REQUIRE(s.contains("diagnosis"));
+    CAPTURE(s["diagnosis"].dump());
+    CHECK(s["diagnosis"]["kind"] == "bounds");
+    const json first = json::parse(test::read_text(dir / "bound" / "eval_000" / "summary.json"));
+    const double xbar = (first["outputs"]["y"]["mean"].get<double>() - 0.5 + 3.0) / 1.5;
+    const double needed = 6.0 - 1.5 * xbar;  // mean(y) = 3; the model is linear, so the fit is exact
+    REQUIRE(needed > 2.0);
+    // Somewhere the mean is met to its tolerance: a within 1e-3 × 3 of `needed` (y's slope in a is 1).
+    CHECK(std::abs(s["diagnosis"]["at"]["/model/intercept"].get<double>() - needed) <= 3e-3 + 1e-9);
+    CHECK(s["diagnosis"]["message"].get<std::string>().find("/model/intercept above its upper bound 2") != std::string::npos);
+  }
+  SUBCASE("met: no diagnosis") {
+    const auto s = summary_of(calibrate(linear_calibration(dir / "met", 7, 50, 1e-6)));
+    CHECK(s["converged"].get<bool>());
+    CHECK_FALSE(s.contains("diagnosis"));
+  }
+}

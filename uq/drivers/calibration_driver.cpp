@@ -58,6 +58,7 @@ void print_calibration(const CalibrationResult& result) {
   std::printf("best: evaluation %s\n", s["best"]["evaluation"].dump().c_str());
   print_parameters(s);
   print_targets(s["best"]["targets"]);
+  if (s.contains("diagnosis")) std::printf("NOT met together: %s.\n", s["diagnosis"]["message"].get<std::string>().c_str());
   std::printf("calibrated study: %s\n", s["calibrated_study"].get<std::string>().c_str());
 }
 
