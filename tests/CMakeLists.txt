@@ -95,6 +95,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/platen_friction_test.cpp
   verification/bond_test.cpp
   verification/flat_joint_test.cpp
+  verification/flat_joint_lab_tests_test.cpp
   verification/live_bonds_test.cpp
   verification/dem_dynamics_test.cpp
   verification/integration_test.cpp
