@@ -16,11 +16,18 @@ namespace {
 
 using nlohmann::json;
 
+/// A box in the scaled parameters: per parameter [lo, hi].
+struct Box {
+  std::vector<double> lo, hi;
+  static Box uniform(std::size_t n, double lo, double hi) { return {std::vector<double>(n, lo), std::vector<double>(n, hi)}; }
+};
+
 /// miss_i(z) ≈ a_i + g_i · (z − z_b), least squares over the evaluations nearest the best.
 struct LinearModel {
   Eigen::VectorXd a, zb;
   Eigen::MatrixXd g;  ///< targets × parameters
   std::size_t used = 0;
+  Box covered;  ///< the box the fitted points span, widened by a quarter each side: where it is trusted
   bool ok = false;
 };
 
@@ -50,6 +57,15 @@ LinearModel fit_linear_model(const DiagnosisInput& in) {
     if (repeat) continue;
     chosen.push_back(e);
     if (chosen.size() < std::max(want, n + 1)) continue;
+    // A converged search crowds its last points within the noise: spread them over ≥ 5 % of each
+    // parameter's range, or the fit's slopes are the noise's.
+    bool spread = true;
+    for (std::size_t j = 0; j < n && spread; ++j) {
+      double lo = HUGE_VAL, hi = -HUGE_VAL;
+      for (const std::size_t c : chosen) lo = std::min(lo, in.z[c][j]), hi = std::max(hi, in.z[c][j]);
+      spread = hi - lo >= 0.05;
+    }
+    if (!spread && chosen.size() < N) continue;
     const auto k = static_cast<Eigen::Index>(chosen.size());
     X.resize(k, static_cast<Eigen::Index>(n + 1));
     Y.resize(k, static_cast<Eigen::Index>(m));
@@ -64,6 +80,16 @@ LinearModel fit_linear_model(const DiagnosisInput& in) {
     if (qr.rank() == static_cast<Eigen::Index>(n + 1)) break;
   }
   lm.used = chosen.size();
+  lm.covered = Box::uniform(n, HUGE_VAL, -HUGE_VAL);
+  for (std::size_t j = 0; j < n; ++j) {
+    for (const std::size_t c : chosen) {
+      lm.covered.lo[j] = std::min(lm.covered.lo[j], in.z[c][j]);
+      lm.covered.hi[j] = std::max(lm.covered.hi[j], in.z[c][j]);
+    }
+    const double widen = std::max(0.02, 0.25 * (lm.covered.hi[j] - lm.covered.lo[j]));
+    lm.covered.lo[j] = std::max(0.0, lm.covered.lo[j] - widen);
+    lm.covered.hi[j] = std::min(1.0, lm.covered.hi[j] + widen);
+  }
   if (X.rows() == 0 || qr.rank() < static_cast<Eigen::Index>(n + 1)) return lm;  // the points do not span the parameters
   const Eigen::MatrixXd coef = qr.solve(Y);
   lm.a = coef.row(0).transpose();
@@ -80,7 +106,7 @@ struct Minimax {
   Eigen::VectorXd z;
 };
 
-Minimax minimax(const LinearModel& lm, const std::vector<bool>& use, double lo, double hi) {
+Minimax minimax(const LinearModel& lm, const std::vector<bool>& use, const Box& box) {
   const auto n = static_cast<unsigned>(lm.zb.size());
   struct Row {
     const LinearModel* lm;
@@ -94,9 +120,9 @@ Minimax minimax(const LinearModel& lm, const std::vector<bool>& use, double lo, 
     rows.push_back({&lm, i, -1.0});
   }
   nlopt::opt opt(nlopt::LN_COBYLA, n + 1);
-  std::vector<double> lower(n + 1, lo), upper(n + 1, hi);
-  lower[n] = 0.0;
-  upper[n] = HUGE_VAL;
+  std::vector<double> lower = box.lo, upper = box.hi;
+  lower.push_back(0.0);
+  upper.push_back(HUGE_VAL);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_min_objective(
@@ -128,7 +154,7 @@ Minimax minimax(const LinearModel& lm, const std::vector<bool>& use, double lo, 
   opt.set_maxeval(20000);
   std::vector<double> v(n + 1);
   double start_worst = 0.0;
-  for (unsigned j = 0; j < n; ++j) v[j] = std::clamp(lm.zb(j), lo, hi);
+  for (unsigned j = 0; j < n; ++j) v[j] = std::clamp(lm.zb(j), box.lo[j], box.hi[j]);
   for (Eigen::Index i = 0; i < lm.a.size(); ++i) {
     if (!use[static_cast<std::size_t>(i)]) continue;
     double miss = lm.a(i);
@@ -136,7 +162,8 @@ Minimax minimax(const LinearModel& lm, const std::vector<bool>& use, double lo, 
     start_worst = std::max(start_worst, std::abs(miss));
   }
   v[n] = start_worst;
-  std::vector<double> step(n + 1, 0.05 * (hi - lo));
+  std::vector<double> step(n + 1);
+  for (unsigned j = 0; j < n; ++j) step[j] = std::max(1e-6, 0.05 * (box.hi[j] - box.lo[j]));
   step[n] = std::max(1.0, 0.1 * start_worst);
   opt.set_initial_step(step);
   Minimax out;
@@ -204,19 +231,33 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
   }
   constexpr double met = 1.0 + 1e-6;
   const std::string model = "a linear model of the " + std::to_string(lm.used) + " evaluations nearest the best";
+  const std::size_t n = in.parameters.size();
   const std::vector<bool> all(m, true);
-  const Minimax inside = minimax(lm, all, 0.0, 1.0);
+  const Box bounds = Box::uniform(n, 0.0, 1.0);
   json at = json::object();
-  if (inside.worst <= met) {
+  // Only where the fitted points are is the fit evidence; beyond them it is a hint.
+  const Minimax near = minimax(lm, all, lm.covered);
+  if (near.worst <= met) {
     d["kind"] = "reachable";
-    d["message"] = model + " meets every target together at " + point_text(in, inside.z, at) +
-                   ": the search stopped before it got there; raise max_evaluations or start from that point";
+    d["message"] = model + " meets every target together at " + point_text(in, near.z, at) +
+                   ", among the points evaluated: the search stopped before it got there; raise max_evaluations or "
+                   "start from that point";
+    d["at"] = at;
+    d["predicted"] = predicted_misses(in, lm, near.z);
+    return d;
+  }
+  const Minimax inside = minimax(lm, all, bounds);
+  if (inside.worst <= met) {
+    d["kind"] = "untested";
+    d["message"] = "the evaluations do not settle it: " + model + " would meet every target together at " +
+                   point_text(in, inside.z, at) + ", beyond the region those evaluations cover, where a linear fit "
+                   "is a guess; start a calibration there to test it";
     d["at"] = at;
     d["predicted"] = predicted_misses(in, lm, inside.z);
     return d;
   }
-  // Far outside the bounds the linear model is a guess: it says which way, not where.
-  const Minimax outside = minimax(lm, all, -4.0, 5.0);
+  // Beyond the bounds by up to half their range each side: farther, a linear fit is no evidence.
+  const Minimax outside = minimax(lm, all, Box::uniform(n, -0.5, 1.5));
   if (outside.worst <= met) {
     std::string widen;
     for (std::size_t j = 0; j < in.parameters.size(); ++j) {
@@ -245,9 +286,9 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
     std::vector<bool> only(m, false), rest(m, true);
     only[k] = true;
     rest[k] = false;
-    alone_worst[k] = minimax(lm, only, 0.0, 1.0).worst;
+    alone_worst[k] = minimax(lm, only, bounds).worst;
     if (alone_worst[k] > met) alone.push_back(k);
-    without[k] = minimax(lm, rest, 0.0, 1.0);
+    without[k] = minimax(lm, rest, bounds);
     if (without[k].worst <= met) blocking.push_back(k);
   }
   std::string message = "the targets cannot be met together by these free parameters within their bounds (" + model + ")";
@@ -257,6 +298,11 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
       message += "; " + in.targets[k] + " cannot be met even alone: it misses by " + percent(alone_worst[k] * in.tolerances[k]) +
                  " at best. Free a parameter that moves it, or widen the bounds";
     }
+  } else if (blocking.size() == m && m > 2) {
+    for (const std::size_t k : blocking) d["blocking"].push_back(in.targets[k]);
+    message += "; leaving out any one of them the others could be met: they conflict as a whole, no single target "
+               "is to blame, and the best evaluation is the compromise (a response that levels off, as a bond law's "
+               "strength ratio does, looks linear near the best: the fit cannot see that limit)";
   } else if (!blocking.empty()) {
     std::string names;
     for (const std::size_t k : blocking) {
