@@ -197,9 +197,11 @@ inline FlatJointResult flat_joint_force(const BondConstants& c, const FlatJointC
     out.t_j.setZero();
   }
   // A slit joint (its elements never bonded) stays while open: it is a flat face that recloses.
+  // Any broken joint goes when its faces are 2R apart (PFC) or it is bent past θ*, where its
+  // closed elements' first-order gaps no longer hold: the pair rolls on as a sphere contact.
   const bool slit = (state[0] & kElementMode) == static_cast<std::uint8_t>(ElementState::slit);
   const bool far = s.dn * s.dn + s.shear.squaredNorm() > 4.0 * R * R;
-  out.spent = all_broken && ((!any_closed && !slit) || far);
+  out.spent = all_broken && ((!any_closed && !slit) || far || hinge_open);
   return out;
 }
 

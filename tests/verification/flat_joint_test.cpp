@@ -249,7 +249,7 @@ TEST_CASE("flat joint: bent past the validity of its first-order gaps, the joint
   // the gaps g_e = δ_n + η_e θ drop the R θ²/2 of a finite rotation. Past θ* = √(2σ_t/(k_n R)),
   // where that error passes the tensile break opening σ_t/k_n, the joint is cracked through: every
   // bonded element breaks in tension within the step, its compression kept (no energy released,
-  // the moment continuous). Without the bound a hinge held to ~2 rad and its break released 11 J
+  // the moment continuous), and the fully broken joint goes. Without the bound a hinge held to ~2 rad and its break released 11 J
   // in a 1,000-particle UCS scene that had stored 1 J (docs/theory.md "Flat joint").
   const double r = 0.75e-3;
   const int nr = 2, na = 4;
@@ -268,12 +268,13 @@ TEST_CASE("flat joint: bent past the validity of its first-order gaps, the joint
   const int steps = 601;  // θ* falls inside a step, not on its end
   const double dtheta = 1.5 * theta_star / steps;
   std::vector<double> broke_at(th.t.size(), -1);
-  double released = 0, max_err = 0;
+  double released = 0, max_err = 0, spent_at = -1;
   for (int k = 1; k <= steps; ++k) {
     const double theta = k * dtheta;
     pair.particles.q[0] = turn(-0.5 * theta * xi);
     pair.particles.q[1] = turn(0.5 * theta * xi);
     const auto ev = evaluate(pair.bonds, pair.particles);
+    if (ev.r.spent && spent_at < 0) spent_at = theta;
     for (const auto& b : ev.breaks) {
       CHECK(b.mode == dem::ElementState::tension);
       broke_at[static_cast<std::size_t>(b.element)] = theta;
@@ -292,7 +293,11 @@ TEST_CASE("flat joint: bent past the validity of its first-order gaps, the joint
     }
   }
   CHECK(released == 0.0);  // pure bending: no shear, and the compression is kept
-  CHECK(max_err < 1e-9);   // the moment does not jump at θ*
+  CHECK(max_err < 1e-9);   // the moment does not jump at θ* (the kernel's own forces)
+  // Fully broken and bent past θ*, the joint goes (the scene makes the pair a sphere contact):
+  // in the pass that cracked it through.
+  CHECK(spent_at >= theta_star);
+  CHECK(spent_at < theta_star + dtheta);
 }
 
 TEST_CASE("flat joint: broken elements under a normal load slide at μ F_n and book μ F_n × slip as friction") {
