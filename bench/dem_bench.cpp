@@ -7,8 +7,10 @@
 // generated ones; --esys takes ESyS-Particle's conventions for the side-by-side comparison
 // (../shared/peers/esys: rest length r1 + r2, tan phi 1, local damping 0.01). --phases intact
 // skips the failing sample (its loading to 5 % broken bonds takes longer than the timing).
-// --bond-model flat_joint times the flat joint (2 x 4 elements, docs/theory.md "Flat joint") on the
-// same packing; "failing" then means 5 % of its elements broken.
+// --bond-model flat_joint times the flat joint (docs/theory.md "Flat joint") on the same packing,
+// --fj-elements RxA its elements (default 2x4: 2 rings, 4 sectors); "failing" then means 5 % of its
+// elements broken. --fj-general 1 runs every joint's element loop (no intact-joint fast path).
+// docs/accuracy-cost.md "Flat joint: elements and cost" has the commands and the table.
 
 #include <algorithm>
 #include <chrono>
@@ -47,6 +49,8 @@ double median(std::vector<double> v) {
 }
 
 rdea::dem::BondModel g_model = rdea::dem::BondModel::parallel;
+int g_fj_radial = 2, g_fj_angular = 4;
+bool g_fj_general = false;
 
 Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads,
                       const rdea::dem::DampingOptions& damping, bool esys) {
@@ -58,6 +62,8 @@ Simulation make_scene(const rdea::dem::Packing& packing, double strength, double
     bond.rest_length = rdea::dem::RestLength::sum_radii;
   }
   bond.model = g_model;
+  bond.flat_joint.radial = g_fj_radial;
+  bond.flat_joint.angular = g_fj_angular;
   auto bonds = rdea::dem::make_bonds(particles, packing.bonds, bond);
   rdea::dem::SceneOptions o;
   o.damping = damping;
@@ -66,6 +72,7 @@ Simulation make_scene(const rdea::dem::Packing& packing, double strength, double
   o.threads = threads;
   o.profile = true;
   o.log_breaks = false;
+  o.flat_joint_fast_path = !g_fj_general;
   Simulation sim(std::move(particles), std::move(bonds), o);
   sim.set_time_step(0.5 * sim.critical_time_step());
   return sim;
@@ -137,6 +144,13 @@ int main(int argc, char** argv) {
     else if (key == "--geo") geo = argv[a + 1];
     else if (key == "--bond-model") g_model = rdea::dem::parse_bond_model(argv[a + 1]);
     else if (key == "--geo-scale") geo_scale = std::atof(argv[a + 1]);
+    else if (key == "--fj-elements") {
+      if (std::sscanf(argv[a + 1], "%dx%d", &g_fj_radial, &g_fj_angular) != 2) {
+        std::fprintf(stderr, "--fj-elements takes RxA, e.g. 1x4 (got '%s')\n", argv[a + 1]);
+        return 2;
+      }
+    }
+    else if (key == "--fj-general") g_fj_general = std::atoi(argv[a + 1]) != 0;
     else if (key == "--phases") {
       const std::string p = argv[a + 1];
       intact = p == "intact" || p == "intact,failing" || p == "failing,intact";

@@ -3,7 +3,7 @@
 # in register_components.cpp, nothing here (dem/README.md "Adding a lab test").
 file(GLOB RDEA_DEM_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cpp)
 rdea_add_library(dem
-  SOURCES particles.cpp bonds.cpp flat_joint.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp boundary.cpp scene_boundaries.cpp simulation.cpp reference_integrator.cpp
+  SOURCES particles.cpp bonds.cpp flat_joint.cpp flat_joint_packs.cpp flat_joint_loops.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp cpu_idle.cpp platens.cpp boundary.cpp scene_boundaries.cpp simulation.cpp reference_integrator.cpp
           packing.cpp locality.cpp vtk.cpp specimen.cpp experiment.cpp platen_loading.cpp break_log.cpp
           side_walls.cpp triaxial_loading.cpp plane_traction.cpp ${RDEA_DEM_MODELS}
           register_components.cpp
@@ -18,7 +18,7 @@ target_compile_options(rdea_dem PRIVATE -fno-math-errno -ffp-contract=fast)
 set_property(SOURCE integration_avx512.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=off)
 set_property(SOURCE integration_avx512.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)
 # The numeric kernels carry no fuzz coverage (cmake/Warnings.cmake, rdea_no_fuzz_coverage).
-rdea_no_fuzz_coverage(particles.cpp bonds.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp boundary.cpp simulation.cpp
+rdea_no_fuzz_coverage(particles.cpp bonds.cpp flat_joint_packs.cpp flat_joint_loops.cpp live_bonds.cpp pair_shares.cpp bond_loops.cpp integration.cpp integration_avx512.cpp platens.cpp boundary.cpp simulation.cpp
                       reference_integrator.cpp packing.cpp locality.cpp side_walls.cpp plane_traction.cpp
                       triaxial_loading.cpp platen_loading.cpp models/lab_test.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
                       models/triaxial_recorder.cpp models/brazilian_recorder.cpp models/modulus_fit.cpp)

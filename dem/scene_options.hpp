@@ -42,6 +42,9 @@ struct SceneOptions {
   /// (dem/thread_tuner.hpp: threads sharing their cores with other work can be far slower).
   bool adapt_threads = false;
   bool log_breaks = true;       ///< keep a BreakEvent per broken bond
+  /// Flat joints: intact joints far from breaking take the closed-form fast path
+  /// (flat_joint_block.hpp); false runs every joint's element loop (the tests' reference).
+  bool flat_joint_fast_path = true;
   int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
   /// With hi > lo: a particle whose centre leaves this box [m] faster than its elastic wave speed
   /// √(E/ρ) stops the run (NumericalFailure) at the next check — an instability; a slower one is

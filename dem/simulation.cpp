@@ -101,6 +101,23 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   for (auto& c : break_candidates_) c.reserve(64);
   bond_shares_.resize(static_cast<std::size_t>(threads_) + 1);  // by thread count (the tuner switches)
   contact_shares_.resize(static_cast<std::size_t>(threads_) + 1);
+  if (bonds_.model == BondModel::flat_joint) {
+    FlatJointWork& w = fj_work_;
+    w.packs = pack_flat_joints(bonds_);
+    const std::size_t m = bonds_.size(), N = bonds_.fj.elements();
+    w.flags.assign(m, 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      if (bonds_.broken[k] != 0U) w.flags[k] |= kJointGone;
+      // The fast path is the all-bonded joint's closed form: any other element state, the element loop.
+      for (std::size_t e = 0; e < N; ++e) {
+        if (bonds_.fj.state[k * N + e] != static_cast<std::uint8_t>(ElementState::bonded)) w.flags[k] |= kJointDamaged;
+      }
+    }
+    if (threads_ > 1) w.outbox.resize(m);
+    w.logs.resize(static_cast<std::size_t>(threads_));
+    w.shares.resize(static_cast<std::size_t>(threads_) + 1);
+    w.outgoing.resize(static_cast<std::size_t>(threads_) + 1);
+  }
   if (opt_.adapt_threads && threads_ > 1) tuner_.emplace(threads_, tuner_idle_probe());
   damping_work_.assign(n, 0.0);
   x0_ = p_.x;
@@ -459,62 +476,122 @@ void Simulation::process_breaks() {
 
 template <bool Rotation>
 void Simulation::flat_joint_pass() {
-  // One thread, in bond order: each joint's element state has one writer and every particle
-  // receives its terms in the same order, so the scene is bitwise the same for any thread count
-  // (the contacts and the particle pass keep their threads). Not yet SIMD or threaded (issue 39).
-  const Vec3* const x = p_.x.data();
-  const Quat* const q = p_.q.data();
+  // Thread t adds exactly its particles' terms in bond order (flat_joint_loops.hpp): the crossing
+  // joints' element loops before the barrier, then the incoming j terms and its own joints.
+  FlatJointWork& w = fj_work_;
+  const int T = threads_;
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
-  std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
-  std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
+  FlatJointLoop all{&w.packs, bonds_.constants.data(), &bonds_.fj, w.flags.data(), w.outbox.data(), p_.x.data(),
+                    p_.q.data(), 0, bonds_.size()};
+  all.time = time_;
+  all.log_breaks = opt_.log_breaks;
+  all.smooth_only = smooth_only_;
+  all.fast = opt_.flat_joint_fast_path;
+  if (T == 1) {
+    std::fill(p_.f.begin(), p_.f.end(), Vec3::Zero());
+    std::fill(p_.t.begin(), p_.t.end(), Vec3::Zero());
+    w.logs[0].clear();
+    all.log = &w.logs[0];
+    flat_joint_share<Rotation>(all, f, tq, FlatJointPhase::own, isa_);
+    book_flat_joints<Rotation>(1);
+    return;
+  }
+  const auto tt = static_cast<std::size_t>(T);
+  PairShares& shares = w.shares[tt];
+  if (!shares.current(0, T)) {
+    // Joints are never renumbered (a deleted one is skipped): one plan per thread count.
+    const BondConstants* const bc = bonds_.constants.data();
+    shares.plan(bonds_.size(), p_.size(), T, 0, [bc](std::size_t k) { return bc[k].i; },
+                [bc](std::size_t k) { return bc[k].j; });
+    auto& outgoing = w.outgoing[tt];
+    outgoing.assign(tt, {});
+    for (int t = 0; t < T; ++t) {
+      for (std::size_t k = shares.pair_begin(t); k < shares.pair_end(t); ++k) {
+        if (bc[k].j >= shares.end(t)) outgoing[static_cast<std::size_t>(t)].push_back(static_cast<std::uint32_t>(k));
+      }
+    }
+  }
+  const auto& outgoing = w.outgoing[tt];
+#pragma omp parallel num_threads(T)
+  {
+    const int t = thread_num();
+    const auto ut = static_cast<std::size_t>(t);
+    FlatJointLoop l = all;
+    l.begin = shares.pair_begin(t);
+    l.end = shares.pair_end(t);
+    l.j_end = shares.end(t);
+    l.incoming = shares.incoming(t).data();
+    l.n_incoming = shares.incoming(t).size();
+    l.outgoing = outgoing[ut].data();
+    l.n_outgoing = outgoing[ut].size();
+    w.logs[ut].clear();
+    l.log = &w.logs[ut];
+    std::fill(f + shares.first(t), f + shares.end(t), Vec3::Zero());
+    std::fill(tq + shares.first(t), tq + shares.end(t), Vec3::Zero());
+    flat_joint_share<Rotation>(l, f, tq, FlatJointPhase::outgoing, isa_);
+#pragma omp barrier
+    flat_joint_share<Rotation>(l, f, tq, FlatJointPhase::own, isa_);
+  }
+  book_flat_joints<Rotation>(T);
+}
+
+template <bool Rotation>
+void Simulation::book_flat_joints(int T) {
+  FlatJointWork& w = fj_work_;
   FlatJoints& fj = bonds_.fj;
   const std::size_t N = fj.elements();
-  for (std::size_t k = 0; k < bonds_.size(); ++k) {
-    if (bonds_.broken[k] != 0U) continue;
-    const BondConstants& c = bonds_.constants[k];
-    const FlatJointConstants& fc = fj.constants[k];
-    std::uint8_t* const state = fj.state.data() + k * N;
-    double* const slip = fj.slip.data() + 2 * k * N;
-    const auto on_break = [&](const ElementBreak& b) {
-      if (smooth_only_) {
-        throw NotSmooth("flat joint " + std::to_string(k) + " between particles " + std::to_string(c.i) + " and " +
-                        std::to_string(c.j) + ": an element reaches its strength at t = " + uq::format_g(time_) +
-                        " s: reference integration covers smooth scenes only (no breakage)");
+  const Vec3* const x = p_.x.data();
+  const Quat* const q = p_.q.data();
+  // A fault stops the pass as the one-thread loop stopped at it: the lowest bond's.
+  FlatJointFault fault;
+  for (int t = 0; t < T; ++t) {
+    const FlatJointFault& ft = w.logs[static_cast<std::size_t>(t)].fault;
+    if (ft.bond < fault.bond) fault = ft;
+  }
+  if (fault.bond != FlatJointFault{}.bond) {
+    for (int t = 0; t < T; ++t) {
+      for (const FlatJointRecord& r : w.logs[static_cast<std::size_t>(t)].records[0]) {
+        w.flags[r.bond] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
       }
-      ++fj.broken_elements[k];
-      if (!opt_.log_breaks) return;
-      std::array<double, 4> terms{};
-      if (b.mode == ElementState::tension) {
-        terms[0] = b.sigma / b.strength;
-      } else {
-        terms[1] = b.strength > 0.0 ? b.tau / b.strength : 1.0;  // c − σ tanφ_b ≤ 0: any shear breaks it
-      }
-      breaks_.push_back({time_, static_cast<std::uint32_t>(k), 0.5 * (x[c.i] + x[c.j]) + b.offset, terms, b.energy});
-    };
-    const FlatJointResult r = flat_joint_force<Rotation, true>(c, fc, fj.layout, fj.tan_phi_b, x[c.i], x[c.j], q[c.i],
-                                                               q[c.j], state, slip, on_break);
-    if (!r.f_i.allFinite() || !r.t_i.allFinite() || !r.t_j.allFinite()) {
-      throw NumericalFailure("flat joint " + std::to_string(k) + " between particles " + std::to_string(c.i) + " and " +
-                             std::to_string(c.j) + " has a non-finite force at t = " + uq::format_g(time_) + " s");
     }
-    broken_energy_ += r.released;
-    joint_friction_ += r.friction;
-    if (r.spent) {
+    const BondConstants& c = bonds_.constants[fault.bond];
+    const std::string joint = "flat joint " + std::to_string(fault.bond) + " between particles " +
+                              std::to_string(c.i) + " and " + std::to_string(c.j);
+    if (fault.not_smooth) {
+      throw NotSmooth(joint + ": an element reaches its strength at t = " + uq::format_g(time_) +
+                      " s: reference integration covers smooth scenes only (no breakage)");
+    }
+    throw NumericalFailure(joint + " has a non-finite force at t = " + uq::format_g(time_) + " s");
+  }
+  // Each thread's two phases' records merged by bond, the threads in order: bond order.
+  for (int t = 0; t < T; ++t) {
+    FlatJointLog& log = w.logs[static_cast<std::size_t>(t)];
+    std::size_t next[2] = {0, 0}, event[2] = {0, 0};
+    while (next[0] < log.records[0].size() || next[1] < log.records[1].size()) {
+      const int p = next[1] == log.records[1].size() ||
+                            (next[0] < log.records[0].size() && log.records[0][next[0]].bond < log.records[1][next[1]].bond)
+                        ? 0
+                        : 1;
+      const FlatJointRecord& r = log.records[p][next[p]++];
+      const std::size_t k = r.bond;
+      if (p == 0) w.flags[k] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
+      const auto e0 = log.events[p].begin() + static_cast<std::ptrdiff_t>(event[p]);
+      breaks_.insert(breaks_.end(), e0, e0 + r.events);
+      event[p] += r.events;
+      broken_energy_ += r.released;
+      joint_friction_ += r.friction;
+      if (!r.spent) continue;
       // Every element broken, and all open or the faces 2R apart: the joint goes, what its closed
       // elements still held is released, and the pair becomes an ordinary contact.
-      const double e = flat_joint_energy<Rotation>(c, fc, fj.layout, x[c.i], x[c.j], q[c.i], q[c.j], state, slip);
+      const BondConstants& c = bonds_.constants[k];
+      const double e = flat_joint_energy<Rotation>(c, fj.constants[k], fj.layout, x[c.i], x[c.j], q[c.i], q[c.j],
+                                                   fj.state.data() + k * N, fj.slip.data() + 2 * k * N);
       broken_energy_ += e - (opt_.contacts.enabled ? overlap_energy(c.i, c.j) : 0.0);
       bonds_.broken[k] = 1;
       ++bonds_.n_broken;
+      w.flags[k] |= kJointGone;
       if (opt_.contacts.enabled) fresh_.push_back(make_contact(c.i, c.j));
-      continue;
-    }
-    f[c.i] += r.f_i;
-    f[c.j] -= r.f_i;
-    if constexpr (Rotation) {
-      tq[c.i] += r.t_i;
-      tq[c.j] += r.t_j;
     }
   }
 }
@@ -818,7 +895,7 @@ std::size_t Simulation::memory_bytes() const {
   for (const PairShares& s : contact_shares_) b += s.memory_bytes();
   b += heap_bytes(breaks_, fresh_, contacts_, contacts_next_, contact_force_, contact_torque_i_, contact_torque_j_,
                   contact_on_, x_at_build_, movers_, contacts_added_, damping_work_, x0_, external_);
-  b += live_.memory_bytes() + bonds_.fj.memory_bytes();
+  b += live_.memory_bytes() + bonds_.fj.memory_bytes() + fj_work_.memory_bytes();
   for (const auto& boundary : boundaries_) b += boundary->memory_bytes();
   for (const auto& c : break_candidates_) b += heap_bytes(c);
   return b;

@@ -21,6 +21,7 @@
 #include "dem/live_bonds.hpp"
 #include "dem/body_forces.hpp"
 #include "dem/energy_report.hpp"
+#include "dem/flat_joint_loops.hpp"
 #include "dem/particles.hpp"
 #include "dem/scene_options.hpp"
 #include "dem/thread_tuner.hpp"
@@ -147,10 +148,14 @@ class Simulation {
   void bond_pass();
   template <bool Rotation>
   void process_breaks();
-  /// The flat joints' forces (bonds_.model flat_joint; flat_joint_kernels.hpp), element breaks
-  /// and the deletion of fully broken joints whose faces moved apart, on one thread in bond order.
+  /// The flat joints' forces (bonds_.model flat_joint; flat_joint_loops.hpp: the intact joints'
+  /// fast path, the element loop of the others), element breaks and the deletion of fully broken
+  /// joints whose faces moved apart; on the scene's threads, bitwise the same for any count.
   template <bool Rotation>
   void flat_joint_pass();
+  /// Books the pass's element loops serially in bond order (energies, break log, deletions).
+  template <bool Rotation>
+  void book_flat_joints(int T);
   template <bool Rotation, bool Friction>
   void contact_pass();
   template <bool Rotation, bool Friction>
@@ -210,6 +215,7 @@ class Simulation {
   std::vector<BreakEvent> breaks_;
   double broken_energy_ = 0.0;
   double joint_friction_ = 0.0;  // slip work of broken flat-joint elements [J]
+  FlatJointWork fj_work_;         // the flat-joint pass's packs, flags and per-thread logs (empty otherwise)
   double ejected_energy_ = 0.0;  // kinetic energy of the particles stopped outside the domain [J]
   std::size_t ejected_ = 0;
   // Pairs whose bond broke since the last neighbour build: contacts at once, handled serially

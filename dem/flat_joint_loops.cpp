@@ -1,0 +1,269 @@
+#include "dem/flat_joint_loops.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "dem/flat_joint_block.hpp"
+#include "dem/flat_joint_kernels.hpp"
+
+namespace rdea::dem {
+
+namespace {
+
+constexpr std::size_t kNoBlock = ~std::size_t{0};
+
+// The gathers of bond_block.hpp read only x, q and the pack.
+BondLoop gather_view(const FlatJointLoop& l) {
+  BondLoop g{};
+  g.x = l.x;
+  g.q = l.q;
+  g.packs = l.packs->geometry.data();
+  return g;
+}
+
+void note_fault(FlatJointLog& log, std::uint32_t bond, bool not_smooth) {
+  // The one-thread pass stopped at the first: the lowest bond, its element break before its force.
+  if (bond < log.fault.bond) {
+    log.fault = {bond, not_smooth};
+  } else if (bond == log.fault.bond) {
+    log.fault.not_smooth = log.fault.not_smooth || not_smooth;
+  }
+}
+
+// Joint k's element loop with Update: breaks and slides its elements, logs its breaks and books
+// its record in the phase's lists. Each build calls it out of line from both phases, so a joint
+// gives the same bits whichever phase (and thread count) runs it.
+template <bool Rotation>
+[[gnu::always_inline]] inline FlatJointResult element_loop_body(FlatJointLoop& l, std::size_t k, int phase) {
+  const BondConstants& c = l.bonds[k];
+  FlatJoints& fj = *l.fj;
+  const std::size_t N = fj.elements();
+  FlatJointLog& log = *l.log;
+  const auto bond = static_cast<std::uint32_t>(k);
+  std::uint32_t events = 0;
+  const auto on_break = [&](const ElementBreak& b) {
+    ++fj.broken_elements[k];
+    if (l.smooth_only) note_fault(log, bond, true);
+    if (!l.log_breaks) return;
+    std::array<double, 4> terms{};
+    if (b.mode == ElementState::tension) {
+      terms[0] = b.sigma / b.strength;
+    } else {
+      terms[1] = b.strength > 0.0 ? b.tau / b.strength : 1.0;  // c − σ tanφ_b ≤ 0: any shear breaks it
+    }
+    log.events[phase].push_back({l.time, bond, 0.5 * (l.x[c.i] + l.x[c.j]) + b.offset, terms, b.energy});
+    ++events;
+  };
+  const FlatJointResult r =
+      flat_joint_force<Rotation, true>(c, fj.constants[k], fj.layout, fj.tan_phi_b, l.x[c.i], l.x[c.j], l.q[c.i],
+                                       l.q[c.j], fj.state.data() + k * N, fj.slip.data() + 2 * k * N, on_break);
+  if (!r.f_i.allFinite() || !r.t_i.allFinite() || !r.t_j.allFinite()) note_fault(log, bond, false);
+  if (fj.broken_elements[k] != 0U) l.flags[k] |= kJointDamaged;
+  log.records[phase].push_back({bond, events, r.released, r.friction, r.spent});
+  return r;
+}
+
+template <bool Rotation, std::size_t W, auto block, auto element>
+[[gnu::always_inline]] inline void share_loop(FlatJointLoop& l, Vec3* f, Vec3* t, FlatJointPhase phase) {
+  static_assert(kBondPack % W == 0, "a block lies inside one pack");
+  const FlatJointPacks& fp = *l.packs;
+  const BondPack* const G = fp.geometry.data();
+  std::uint8_t* const flags = l.flags;
+  const bool fast = Rotation && l.fast;
+  FlatJointBlock<W> o;
+  std::size_t have = kNoBlock;
+  const auto block_at = [&](std::size_t k0) {
+    if (have == k0) return;
+    block(l, k0, o);
+    have = k0;
+  };
+  if (phase == FlatJointPhase::outgoing) {
+    for (std::size_t n = 0; n < l.n_outgoing; ++n) {
+      const std::size_t k = l.outgoing[n];
+      if ((flags[k] & kJointGone) != 0U) continue;
+      bool general = !fast || (flags[k] & kJointDamaged) != 0U;
+      if (!general) {
+        block_at(k - k % W);
+        general = o.general[k % W] != 0.0;
+      }
+      if (!general) continue;  // the fast path: both threads compute it again
+      const FlatJointResult r = element(l, k, 0);
+      flags[k] |= r.spent ? kJointDone | kJointSpent : kJointDone;
+      l.outbox[k] = {r.f_i, r.t_i, r.t_j};
+    }
+    return;
+  }
+  // The j terms of the earlier threads' crossing joints, in bond order.
+  for (std::size_t n = 0; n < l.n_incoming; ++n) {
+    const std::size_t k = l.incoming[n];
+    const std::uint8_t fl = flags[k];
+    if ((fl & kJointGone) != 0U) continue;
+    const std::uint32_t j = G[k / kBondPack].j[k % kBondPack];
+    if ((fl & kJointDone) != 0U) {
+      if ((fl & kJointSpent) != 0U) continue;
+      f[j] -= l.outbox[k].f_i;
+      if constexpr (Rotation) t[j] += l.outbox[k].t_j;
+      continue;
+    }
+    // Not run by its owner: intact and unflagged, the fast path.
+    block_at(k - k % W);
+    const std::size_t w = k % W;
+    f[j] -= Vec3{o.fx[w], o.fy[w], o.fz[w]};
+    if constexpr (Rotation) t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+  }
+  // Own joints, block by block.
+  const bool all_j = l.j_end == ~std::uint32_t{0};
+  for (std::size_t k0 = l.begin - l.begin % W; k0 < l.end; k0 += W) {
+    const BondPack& P = G[k0 / kBondPack];
+    const std::size_t o0 = k0 % kBondPack;
+    const std::size_t lo = l.begin > k0 ? l.begin - k0 : 0;
+    const std::size_t lanes = std::min<std::size_t>(W, l.end - k0);
+    if (fast) {
+      block(l, k0, o);
+      have = k0;
+      // The common case: a whole block of intact, unflagged joints whose ends are all ours,
+      // without a branch per lane (the same additions in the same order as below).
+      if (lo == 0 && lanes == W) {
+        std::uint64_t any = 0, gen = 0;
+        std::memcpy(&any, flags + k0, W);
+        std::uint32_t j_max = 0;
+        for (std::size_t w = 0; w < W; ++w) {
+          std::uint64_t bits;
+          std::memcpy(&bits, &o.general[w], sizeof bits);
+          gen |= bits;
+          j_max = std::max(j_max, P.j[o0 + w]);
+        }
+        if (any == 0 && gen == 0 && (all_j || j_max < l.j_end)) {
+          for (std::size_t w = 0; w < W; ++w) {
+            const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+            const Vec3 fi{o.fx[w], o.fy[w], o.fz[w]};
+            f[i] += fi;
+            f[j] -= fi;
+            if constexpr (Rotation) {
+              t[i] += Vec3{o.tix[w], o.tiy[w], o.tiz[w]};
+              t[j] += Vec3{o.tjx[w], o.tjy[w], o.tjz[w]};
+            }
+          }
+          continue;
+        }
+      }
+    }
+    for (std::size_t w = lo; w < lanes; ++w) {
+      const std::size_t k = k0 + w;
+      const std::uint8_t fl = flags[k];
+      if ((fl & kJointGone) != 0U) continue;
+      const std::uint32_t i = P.i[o0 + w], j = P.j[o0 + w];
+      if ((fl & kJointDone) != 0U) {  // a crossing joint, run before the barrier
+        if ((fl & kJointSpent) != 0U) continue;
+        f[i] += l.outbox[k].f_i;
+        if constexpr (Rotation) t[i] += l.outbox[k].t_i;
+        continue;
+      }
+      Vec3 fi, ti, tj;
+      if (!fast || (fl & kJointDamaged) != 0U || o.general[w] != 0.0) {
+        const FlatJointResult r = element(l, k, 1);
+        if (r.spent) continue;  // the scene deletes it: no terms
+        fi = r.f_i;
+        ti = r.t_i;
+        tj = r.t_j;
+      } else {
+        fi = {o.fx[w], o.fy[w], o.fz[w]};
+        ti = {o.tix[w], o.tiy[w], o.tiz[w]};
+        tj = {o.tjx[w], o.tjy[w], o.tjz[w]};
+      }
+      f[i] += fi;
+      if constexpr (Rotation) t[i] += ti;
+      if (j < l.j_end) {
+        f[j] -= fi;
+        if constexpr (Rotation) t[j] += tj;
+      }
+    }
+  }
+}
+
+// Block widths as the parallel bond's (bond_loops.cpp): 4 joints for SSE2, 8 for AVX2 and AVX-512.
+constexpr std::size_t kBaseBlock = 4, kFmaBlock = 8;
+
+[[gnu::noinline]] void block_base(const FlatJointLoop& l, std::size_t k0, FlatJointBlock<kBaseBlock>& o) {
+  BondEnds<kBaseBlock> e;
+  gather_ends<kBaseBlock>(gather_view(l), l.packs->geometry[k0 / kBondPack], k0 % kBondPack, e);
+  flat_joint_block_ends<kBaseBlock>(*l.packs, k0, e, o);
+}
+template <bool Rotation>
+[[gnu::noinline]] FlatJointResult element_base(FlatJointLoop& l, std::size_t k, int phase) {
+  return element_loop_body<Rotation>(l, k, phase);
+}
+template <bool Rotation>
+void share_base(FlatJointLoop& l, Vec3* f, Vec3* t, FlatJointPhase phase) {
+  share_loop<Rotation, kBaseBlock, block_base, element_base<Rotation>>(l, f, t, phase);
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define RDEA_FJ_FMA_BUILD 1
+template <bool Rotation>
+[[gnu::target("avx2,fma"), gnu::noinline]] FlatJointResult element_fma(FlatJointLoop& l, std::size_t k, int phase) {
+  return element_loop_body<Rotation>(l, k, phase);
+}
+[[gnu::target("avx2,fma"), gnu::noinline]] void block_fma(const FlatJointLoop& l, std::size_t k0,
+                                                          FlatJointBlock<kFmaBlock>& o) {
+  BondEnds<kFmaBlock> e;
+  const BondLoop g = gather_view(l);
+  const BondPack& P = l.packs->geometry[k0 / kBondPack];
+  for (std::size_t w = 0; w < kFmaBlock; w += 4) gather4_avx2(g, P, k0 % kBondPack, w, e);
+  flat_joint_block_ends<kFmaBlock>(*l.packs, k0, e, o);
+}
+template <bool Rotation>
+[[gnu::target("avx2,fma")]] void share_fma(FlatJointLoop& l, Vec3* f, Vec3* t, FlatJointPhase phase) {
+  share_loop<Rotation, kFmaBlock, block_fma, element_fma<Rotation>>(l, f, t, phase);
+}
+
+// The AVX-512 build: the block's 8 lanes in one register and its 512-bit gather; the element loop
+// is the AVX2 build's (as the parallel bond's scalar kernel), the same FMAs per lane in the block.
+#ifdef __clang__
+#define RDEA_FJ_AVX512 "avx512f,avx512dq,avx512vl,avx2,fma"
+#else
+#define RDEA_FJ_AVX512 "avx512f,avx512dq,avx512vl,avx2,fma,prefer-vector-width=512"
+#endif
+[[gnu::target(RDEA_FJ_AVX512), gnu::noinline]] void block_avx512(const FlatJointLoop& l, std::size_t k0,
+                                                                  FlatJointBlock<kFmaBlock>& o) {
+  static_assert(kFmaBlock == kBondPack, "the 512-bit gather reads a whole pack");
+  BondEnds<kFmaBlock> e;
+  gather8_avx512(gather_view(l), l.packs->geometry[k0 / kBondPack], e);
+  flat_joint_block_ends<kFmaBlock>(*l.packs, k0, e, o);
+}
+template <bool Rotation>
+[[gnu::target(RDEA_FJ_AVX512)]] void share_avx512(FlatJointLoop& l, Vec3* f, Vec3* t, FlatJointPhase phase) {
+  share_loop<Rotation, kFmaBlock, block_avx512, element_fma<Rotation>>(l, f, t, phase);
+}
+#endif
+
+}  // namespace
+
+std::size_t FlatJointWork::memory_bytes() const {
+  std::size_t b = packs.memory_bytes() + flags.capacity() + outbox.capacity() * sizeof(FlatJointTerms);
+  for (const FlatJointLog& l : logs) {
+    for (int p = 0; p < 2; ++p) {
+      b += l.records[p].capacity() * sizeof(FlatJointRecord) + l.events[p].capacity() * sizeof(BreakEvent);
+    }
+  }
+  for (const PairShares& s : shares) b += s.memory_bytes();
+  for (const auto& by_thread : outgoing) {
+    for (const auto& o : by_thread) b += o.capacity() * sizeof(std::uint32_t);
+  }
+  return b;
+}
+
+template <bool Rotation>
+void flat_joint_share(FlatJointLoop& loop, Vec3* f, Vec3* t, FlatJointPhase phase, BondIsa isa) {
+#ifdef RDEA_FJ_FMA_BUILD
+  if (isa == BondIsa::avx512) return share_avx512<Rotation>(loop, f, t, phase);
+  if (isa == BondIsa::avx2_fma) return share_fma<Rotation>(loop, f, t, phase);
+#endif
+  (void)isa;
+  share_base<Rotation>(loop, f, t, phase);
+}
+
+template void flat_joint_share<true>(FlatJointLoop&, Vec3*, Vec3*, FlatJointPhase, BondIsa);
+template void flat_joint_share<false>(FlatJointLoop&, Vec3*, Vec3*, FlatJointPhase, BondIsa);
+
+}  // namespace rdea::dem

@@ -1,0 +1,53 @@
+#pragma once
+/// The intact flat joints' constants for the SIMD fast path (flat_joint_block.hpp), kBondPack joints
+/// per pack, one array per quantity as the parallel bond's BondPack.
+///
+/// While every element of a joint is bonded the interface is linear, and the element sums have
+/// closed forms (docs/theory.md "Flat joint: the intact joint"): with k_n, k_s per area, Σa = Σ A_e/R²,
+/// B = ½ Σ A_e (s_e² + t_e²)/R⁴ (= Σ A_e s_e²/R⁴ = Σ A_e t_e²/R⁴; Σ A_e s_e = Σ A_e t_e = Σ A_e s_e t_e = 0
+/// for N_α ≥ 3),
+///   F_n = K_n δ_n, F_s = K_s δ_s, M_b = k_n R⁴ B θ_b, M_t = k_s R⁴ 2B θ_t,  K_n = k_n R² Σa, K_s = k_s R² Σa,
+/// the parallel bond's law with these four stiffnesses. An element's stresses are bounded by the
+/// same measures: g_e ≤ δ_n + ρR|θ_b| and |u_e| ≤ |δ_s| + ρR|θ_t| (ρR the farthest centroid), so
+/// a joint whose bounds stay below σ_t and c − σ tanφ_b breaks no element, and needs no element loop.
+
+#include <cstddef>
+#include <vector>
+
+#include "dem/bonds.hpp"
+
+namespace rdea::dem {
+
+/// The bond-wide ratios of the intact joint (FlatJointPacks::law).
+struct FlatJointLaw {
+  double shear_ratio = 0.4;  ///< k_s/k_n = G/E [-]
+  double bend_ratio = 0.0;   ///< k_b/(K_n R²) = B/Σa [-]
+  double twist_ratio = 0.0;  ///< k_t/(K_n R²) = (G/E)·2B/Σa [-]
+  double rho = 1.0;          ///< the farthest element centroid from the centre / R [-]
+  double tan_phi_b = 0.0;    ///< tan φ_b [-]
+};
+
+/// What the break bound of kBondPack joints reads besides their BondPack.
+struct alignas(64) FlatJointStrengthPack {
+  double kn_per_tensile[kBondPack];  ///< k_n/σ_t (k_n per area) [1/m]
+};
+
+/// The fast path's constants of a BondSet's flat joints, by bond (kBondPack per pack; lanes past the
+/// last bond repeat it). `geometry` holds i, j, rest, ref and, per joint, kn = K_n [N/m],
+/// radius = R [m] and kn_per_strength = k_n/c (per area, = K_n/(R²Σa · c)) [1/m].
+struct FlatJointPacks {
+  std::vector<BondPack> geometry;
+  std::vector<FlatJointStrengthPack> strength;
+  FlatJointLaw law;
+
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return geometry.capacity() * sizeof(BondPack) + strength.capacity() * sizeof(FlatJointStrengthPack);
+  }
+};
+
+/// The packs of `bonds` (model flat_joint), from their BondConstants (pair, rest, ref), the joints'
+/// FlatJointConstants and the layout's sums; poisson as in BondOptions (k_s/k_n = 1/(2(1 + ν))
+/// as make_bonds takes it: BondSet::law.shear_ratio).
+FlatJointPacks pack_flat_joints(const BondSet& bonds);
+
+}  // namespace rdea::dem
