@@ -9,13 +9,19 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
+#include <random>
 #include <tuple>
 #include <vector>
 
+#include "dem/flat_joint_block.hpp"
 #include "dem/flat_joint_kernels.hpp"
+#include "dem/flat_joint_loops.hpp"
 #include "dem/locality.hpp"
 #include "dem/packing.hpp"
 #include "tests/dem_support.hpp"
@@ -413,6 +419,114 @@ TEST_CASE("flat joint: the energy balance closes over loading-unloading cycles t
 
 namespace {
 
+/// 400 particles on a jittered line, each joined by a flat joint to the next three (1,197 joints:
+/// 149 full packs and a partial one), displaced and rotated at random over five decades of
+/// amplitude, up to past their elements' strength: most joints far from breaking, some near, some
+/// breaking elements.
+struct FjChain {
+  dem::Particles p;
+  dem::BondSet bonds;
+};
+FjChain fj_chain(int radial, int angular, double phi_b_deg, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = 0.75e-3;
+  const std::uint32_t n = 400;
+  std::vector<Vec3> x;
+  std::vector<double> radii;
+  std::vector<std::array<std::uint32_t, 2>> pairs;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    x.emplace_back(1.2 * r * k, 0.3 * r * u(rng), 0.3 * r * u(rng));
+    radii.push_back(r * (1.0 + 0.2 * u(rng)));
+    for (std::uint32_t d = 1; d <= 3 && k + d < n; ++d) pairs.push_back({k, k + d});
+  }
+  auto o = fj_options(radial, angular);
+  o.flat_joint.friction_angle_deg = phi_b_deg;
+  FjChain c{spheres(x, radii), {}};
+  c.bonds = dem::make_bonds(c.p, pairs, o);
+  for (std::size_t k = 0; k < c.p.size(); ++k) {
+    const double amp = std::pow(10.0, -7.0 + 5.5 * (0.5 + 0.5 * u(rng)));  // 1e-7 .. 3e-2 of r
+    c.p.x[k] += amp * r * Vec3(u(rng), u(rng), u(rng));
+    c.p.q[k] = dem::quaternion_from_rotation_vector(2.0 * amp * Vec3(u(rng), u(rng), u(rng))) * c.p.q[k];
+  }
+  return c;
+}
+
+/// One pass of flat_joint_share over the chain's joints on `state` (its element state is updated),
+/// split as Simulation::flat_joint_pass splits it over T threads (pair_shares.hpp), the threads
+/// run one after another, the last first, each phase for all threads before the next: each may
+/// only add its own particles' terms. Returns f and t and, in bond order, the break events.
+struct PassOut {
+  std::vector<Vec3> f, t;
+  std::vector<dem::BreakEvent> events;
+};
+PassOut pass_in_shares(const FjChain& c, dem::BondSet& state, int T, bool fast, dem::BondIsa isa) {
+  const std::size_t m = state.size(), n = c.p.size();
+  const dem::FlatJointPacks fp = dem::pack_flat_joints(state);
+  std::vector<std::uint8_t> flags(m, 0);
+  std::vector<dem::FlatJointTerms> outbox(m);
+  std::vector<dem::FlatJointLog> logs(static_cast<std::size_t>(T));
+  dem::PairShares shares;
+  const auto* bc = state.constants.data();
+  shares.plan(m, n, T, 0, [bc](std::size_t k) { return bc[k].i; }, [bc](std::size_t k) { return bc[k].j; });
+  std::vector<std::vector<std::uint32_t>> outgoing(static_cast<std::size_t>(T));
+  PassOut out{std::vector<Vec3>(n, Vec3::Zero()), std::vector<Vec3>(n, Vec3::Zero()), {}};
+  for (const auto phase : {dem::FlatJointPhase::outgoing, dem::FlatJointPhase::own}) {
+    for (int t = T - 1; t >= 0; --t) {
+      const auto ut = static_cast<std::size_t>(t);
+      dem::FlatJointLoop l{&fp, bc, &state.fj, flags.data(), outbox.data(), c.p.x.data(), c.p.q.data(),
+                           shares.pair_begin(t), shares.pair_end(t)};
+      if (T > 1) {
+        l.j_end = shares.end(t);
+        l.incoming = shares.incoming(t).data();
+        l.n_incoming = shares.incoming(t).size();
+        outgoing[ut].clear();
+        for (std::size_t k = l.begin; k < l.end; ++k) {
+          if (bc[k].j >= l.j_end) outgoing[ut].push_back(static_cast<std::uint32_t>(k));
+        }
+        l.outgoing = outgoing[ut].data();
+        l.n_outgoing = outgoing[ut].size();
+      }
+      l.log = &logs[ut];
+      l.fast = fast;
+      dem::flat_joint_share<true>(l, out.f.data(), out.t.data(), phase, isa);
+    }
+  }
+  for (const auto& log : logs) {
+    for (const auto& e : log.events) out.events.insert(out.events.end(), e.begin(), e.end());
+    CHECK(log.fault.bond == dem::FlatJointFault{}.bond);
+  }
+  // A joint's events are contiguous and in element order: a stable sort by bond is bond order.
+  std::stable_sort(out.events.begin(), out.events.end(),
+                   [](const dem::BreakEvent& a, const dem::BreakEvent& b) { return a.bond < b.bond; });
+  return out;
+}
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+bool same_events(const std::vector<dem::BreakEvent>& a, const std::vector<dem::BreakEvent>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto &x = a[k], &y = b[k];
+    if (std::memcmp(&x.time, &y.time, sizeof x.time) != 0 || x.bond != y.bond ||
+        std::memcmp(x.position.data(), y.position.data(), sizeof(Vec3)) != 0 ||
+        std::memcmp(x.terms.data(), y.terms.data(), sizeof x.terms) != 0 ||
+        std::memcmp(&x.energy, &y.energy, sizeof x.energy) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
+bool same_state(const dem::FlatJoints& a, const dem::FlatJoints& b) {
+  return a.state == b.state && a.broken_elements == b.broken_elements && a.slip.size() == b.slip.size() &&
+         std::memcmp(a.slip.data(), b.slip.data(), a.slip.size() * sizeof(double)) == 0;
+}
+
+}  // namespace
+
+namespace {
+
 dem::Packing fj_packing() {
   dem::PackingSpec spec;
   spec.particles = 400;
@@ -423,7 +537,7 @@ dem::Packing fj_packing() {
   return packing;
 }
 
-dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double strain_rate = 10.0) {
+dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double strain_rate = 10.0, bool fast = true) {
   auto p = spheres(packing.centre, packing.radius);
   std::vector<double> alpha(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) alpha[i] = 0.7 + 0.6 * std::fmod(0.618034 * static_cast<double>(i), 1.0);
@@ -434,6 +548,7 @@ dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double st
   o.platens.strain_rate = strain_rate;
   o.damping = {dem::DampingType::viscous, 0.01};
   o.threads = threads;
+  o.flat_joint_fast_path = fast;
   dem::Simulation sim(std::move(p), std::move(bonds), o);
   sim.set_time_step(0.5 * sim.critical_time_step());
   return sim;
@@ -441,28 +556,38 @@ dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double st
 
 }  // namespace
 
-TEST_CASE("flat joint: a failing UCS scene is bitwise the same with 1, 2 and 3 threads") {
+TEST_CASE("flat joint: a failing UCS scene is bitwise the same with 1, 2 and 3 threads, its break log and energies included") {
+  // The fast path and the element loop both (the element loop alone: to 1 % broken, it is slower).
   const auto packing = fj_packing();
-  auto one = fj_ucs_scene(packing, 1);
-  auto two = fj_ucs_scene(packing, 2);
-  auto three = fj_ucs_scene(packing, 3);
-  const std::size_t elements = one.bonds().size() * one.bonds().fj.elements();
-  while (one.breaks().size() < elements / 50 && one.boundary<dem::Platens>().state().strain() < 0.05) {
-    one.run(200);
-    two.run(200);
-    three.run(200);
-  }
-  REQUIRE(!one.breaks().empty());
-  const auto& a = one.particles();
-  for (const auto* other : {&two, &three}) {
-    CHECK(one.breaks().size() == other->breaks().size());
-    const auto& b = other->particles();
-    CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
-    CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
-    CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
-    CHECK(one.bonds().fj.state == other->bonds().fj.state);
-    CHECK(std::memcmp(one.bonds().fj.slip.data(), other->bonds().fj.slip.data(),
-                      one.bonds().fj.slip.size() * sizeof(double)) == 0);
+  for (const bool fast : {true, false}) {
+    CAPTURE(fast);
+    auto one = fj_ucs_scene(packing, 1, 10.0, fast);
+    auto two = fj_ucs_scene(packing, 2, 10.0, fast);
+    auto three = fj_ucs_scene(packing, 3, 10.0, fast);
+    const std::size_t elements = one.bonds().size() * one.bonds().fj.elements();
+    while (one.breaks().size() < elements / (fast ? 50 : 100) &&
+           one.boundary<dem::Platens>().state().strain() < 0.05) {
+      one.run(200);
+      two.run(200);
+      three.run(200);
+    }
+    REQUIRE(one.breaks().size() >= elements / (fast ? 50 : 100));
+    const auto& a = one.particles();
+    const auto ea = one.energy();
+    for (const auto* other : {&two, &three}) {
+      CHECK(same_events(one.breaks(), other->breaks()));
+      CHECK(one.bonds().broken == other->bonds().broken);
+      const auto eb = other->energy();
+      CHECK(std::memcmp(&ea.broken, &eb.broken, sizeof ea.broken) == 0);
+      CHECK(std::memcmp(&ea.friction, &eb.friction, sizeof ea.friction) == 0);
+      const auto& b = other->particles();
+      CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
+      CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
+      CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
+      CHECK(one.bonds().fj.state == other->bonds().fj.state);
+      CHECK(std::memcmp(one.bonds().fj.slip.data(), other->bonds().fj.slip.data(),
+                        one.bonds().fj.slip.size() * sizeof(double)) == 0);
+    }
   }
 }
 
@@ -582,4 +707,167 @@ TEST_CASE("flat joint: dem.ucs takes bond_model and the fj_ keys and a bad value
     REQUIRE(!e.issues().empty());
     CHECK(e.issues()[0].path == "/model/fj_elements_angular");
   }
+}
+
+TEST_CASE("flat joint: the intact joint's closed form is the element loop's forces to rounding, and no joint it takes breaks an element") {
+  // The fast path (flat_joint_block.hpp) sums the element integrals in closed form (Σ A_e s_e = 0
+  // exactly, not to rounding) from measures rounded in another order, so it equals the element
+  // loop to rounding, not bitwise: normwise on (F, M/R), to 1e-12 of the terms or 16 ε K_n L, the
+  // rounding of δ_n = d − L that both share (ε L of d), whichever is larger (measured: 1.2 ε K_n L,
+  // i.e. 1e-12 of the terms from a strain of 2.7e-4 on). A joint it does not flag must break no
+  // element in the element loop.
+  for (const auto& layout : {std::tuple{1, 3, 0.0}, {1, 4, 0.0}, {2, 4, 20.0}, {2, 8, 0.0}, {1, 4, 35.0}}) {
+    const int nr = std::get<0>(layout), na = std::get<1>(layout);
+    const double phi_b = std::get<2>(layout);
+    CAPTURE(nr);
+    CAPTURE(na);
+    CAPTURE(phi_b);
+    const FjChain c = fj_chain(nr, na, phi_b, 29);
+    const auto& fj = c.bonds.fj;
+    const std::size_t m = c.bonds.size(), N = fj.elements();
+    const dem::FlatJointPacks fp = dem::pack_flat_joints(c.bonds);
+    dem::BondLoop ends{};
+    ends.x = c.p.x.data();
+    ends.q = c.p.q.data();
+    std::size_t fast = 0, flagged = 0, breaking = 0;
+    double worst = 0.0, worst_floor = 0.0;
+    for (std::size_t k0 = 0; k0 < m; k0 += 4) {
+      dem::BondEnds<4> e;
+      dem::gather_ends<4>(ends, fp.geometry[k0 / dem::kBondPack], k0 % dem::kBondPack, e);
+      dem::FlatJointBlock<4> o;
+      dem::flat_joint_block_ends<4>(fp, k0, e, o);
+      for (std::size_t w = 0; w < 4 && k0 + w < m; ++w) {
+        const std::size_t k = k0 + w;
+        const auto& bc = c.bonds.constants[k];
+        std::vector<std::uint8_t> state(N, 0);
+        std::vector<double> slip(2 * N, 0.0);
+        int breaks = 0;
+        const auto r = dem::flat_joint_force<true, true>(bc, fj.constants[k], fj.layout, fj.tan_phi_b, c.p.x[bc.i],
+                                                         c.p.x[bc.j], c.p.q[bc.i], c.p.q[bc.j], state.data(),
+                                                         slip.data(), [&](const dem::ElementBreak&) { ++breaks; });
+        if (breaks > 0) ++breaking;
+        if (o.general[w] != 0.0) {
+          ++flagged;
+          continue;
+        }
+        ++fast;
+        CHECK(breaks == 0);
+        const double R = fj.constants[k].radius;
+        const double scale = r.f_i.norm() + (r.t_i.norm() + r.t_j.norm()) / R;
+        const double err = std::max({(Vec3(o.fx[w], o.fy[w], o.fz[w]) - r.f_i).norm(),
+                                     (Vec3(o.tix[w], o.tiy[w], o.tiz[w]) - r.t_i).norm() / R,
+                                     (Vec3(o.tjx[w], o.tjy[w], o.tjz[w]) - r.t_j).norm() / R});
+        const double floor = std::numeric_limits<double>::epsilon() * fp.geometry[k / 8].kn[k % 8] * bc.rest;
+        worst = std::max(worst, err / scale);
+        worst_floor = std::max(worst_floor, err / floor);
+        CHECK(err <= 1e-12 * scale + 16 * floor);
+      }
+    }
+    CHECK(fast > m / 2);       // most joints take the fast path ...
+    CHECK(flagged > m / 20);   // ... some are flagged ...
+    CHECK(breaking > m / 50);  // ... and some of those break elements
+    MESSAGE("layout ", nr, "x", na, ", phi_b ", phi_b, ": ", fast, " fast, ", flagged, " flagged, ", breaking,
+            " breaking; worst difference ", worst, " of the terms, ", worst_floor, " eps K_n L");
+  }
+}
+
+TEST_CASE("flat joint: the pass split over 2, 3, 5, 7 threads is bitwise one thread's, fast path or element loop, and the fast path's state and break log are the element loop's") {
+  using rdea::dem::BondIsa;
+  const FjChain c = fj_chain(2, 4, 20.0, 31);
+  std::vector<PassOut> by_isa;
+  for (const BondIsa isa : {BondIsa::base, BondIsa::avx2_fma, BondIsa::avx512}) {
+    if (isa > dem::bond_loops_isa()) continue;  // what this CPU (and the environment) allows
+    CAPTURE(static_cast<int>(isa));
+    dem::BondSet general_state = c.bonds;
+    const PassOut general = pass_in_shares(c, general_state, 1, false, isa);
+    dem::BondSet fast_state = c.bonds;
+    const PassOut fast = pass_in_shares(c, fast_state, 1, true, isa);
+    REQUIRE(!general.events.empty());
+    // The same elements break and slide, logged the same: the element loop decides both.
+    CHECK(same_state(fast_state.fj, general_state.fj));
+    CHECK(same_events(fast.events, general.events));
+    // The forces to rounding (the closed form): per particle against the sum of its terms' sizes.
+    std::vector<double> scale(c.p.size(), 0.0);
+    for (std::size_t k = 0; k < c.bonds.size(); ++k) {
+      const auto& bc = c.bonds.constants[k];
+      const auto& fj = c.bonds.fj;
+      std::vector<std::uint8_t> st(fj.elements(), 0);
+      std::vector<double> sl(2 * fj.elements(), 0.0);
+      const auto r = dem::flat_joint_force<true, false>(bc, fj.constants[k], fj.layout, fj.tan_phi_b, c.p.x[bc.i],
+                                                        c.p.x[bc.j], c.p.q[bc.i], c.p.q[bc.j], st.data(), sl.data(),
+                                                        [](const dem::ElementBreak&) {});
+      // The terms' sizes on (F, M/R), and the rounding of the measures (ε L of δ_n) times K_n.
+      const double R = fj.constants[k].radius;
+      const double s = r.f_i.norm() + (r.t_i.norm() + r.t_j.norm()) / R +
+                       16e12 * std::numeric_limits<double>::epsilon() * bc.kn * bc.rest;
+      scale[bc.i] += s;
+      scale[bc.j] += s;
+    }
+    double worst = 0.0;
+    for (std::size_t p = 0; p < c.p.size(); ++p) {
+      const double R = c.p.radius[p];
+      worst = std::max({worst, (fast.f[p] - general.f[p]).norm() / scale[p],
+                        (fast.t[p] - general.t[p]).norm() / (R * scale[p])});
+    }
+    CAPTURE(worst);
+    CHECK(worst < 1e-12);
+    for (const bool use_fast : {true, false}) {
+      CAPTURE(use_fast);
+      const PassOut& one = use_fast ? fast : general;
+      const dem::BondSet& one_state = use_fast ? fast_state : general_state;
+      for (const int T : {2, 3, 5, 7}) {
+        CAPTURE(T);
+        dem::BondSet state = c.bonds;
+        const PassOut split = pass_in_shares(c, state, T, use_fast, isa);
+        CHECK(same_bits(split.f, one.f));
+        CHECK(same_bits(split.t, one.t));
+        CHECK(same_state(state.fj, one_state.fj));
+        CHECK(same_events(split.events, one.events));
+      }
+    }
+    by_isa.push_back(fast);
+  }
+  // The AVX-512 build forms the AVX2 + FMA build's operations per lane: the same bits.
+  if (by_isa.size() == 3) {
+    CHECK(same_bits(by_isa[1].f, by_isa[2].f));
+    CHECK(same_bits(by_isa[1].t, by_isa[2].t));
+    CHECK(same_events(by_isa[1].events, by_isa[2].events));
+  }
+}
+
+TEST_CASE("flat joint: a UCS scene with the fast path follows the element loop's run: to rounding while intact, and its strength") {
+  // The two differ by the closed form's rounding (~1e-16 of each force) per step. Intact, the
+  // scene is linear and damped: the difference stays at rounding. Past the first element break
+  // the order of breaks can diverge, as any rounding change (threads, ISA) of a brittle scene.
+  const auto packing = fj_packing();
+  auto fast = fj_ucs_scene(packing, 1, 10.0, true);
+  auto slow = fj_ucs_scene(packing, 1, 10.0, false);
+  const std::vector<Vec3> x0 = fast.particles().x;
+  while (fast.breaks().empty() && slow.breaks().empty()) {
+    fast.run(100);
+    slow.run(100);
+  }
+  const auto& a = fast.particles();
+  const auto& b = slow.particles();
+  double moved = 0.0, apart = 0.0;
+  for (std::size_t p = 0; p < a.size(); ++p) {
+    moved = std::max(moved, (a.x[p] - x0[p]).norm());
+    apart = std::max(apart, (a.x[p] - b.x[p]).norm());
+  }
+  CAPTURE(fast.steps());
+  CAPTURE(moved);
+  CAPTURE(apart);
+  CHECK(apart < 1e-9 * moved);
+  double peak_fast = 0.0, peak_slow = 0.0;
+  for (auto* sim : {&fast, &slow}) {
+    double& peak = sim == &fast ? peak_fast : peak_slow;
+    while (sim->boundary<dem::Platens>().state().strain() < 0.03) {
+      sim->run(100);
+      peak = std::max(peak, sim->boundary<dem::Platens>().state().stress());
+      if (sim->boundary<dem::Platens>().state().stress() < 0.7 * peak) break;
+    }
+  }
+  MESSAGE("intact to step ", fast.steps(), ": apart/moved ", apart / moved, "; peak stress fast ", peak_fast,
+          " Pa, element loop ", peak_slow, " Pa");
+  CHECK(relerr(peak_fast, peak_slow) < 1e-2);
 }
