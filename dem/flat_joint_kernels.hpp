@@ -13,8 +13,9 @@
 /// The forces act at the centroids: the interface's moment M = Σ r_e × F_e, so bending and twisting
 /// come from the elements and survive partial breakage.
 ///
-/// Cost: the parallel bond's measures (bond_strain) plus ~40 flops per element; the scene runs it
-/// on one thread (simulation.cpp flat_joint_pass), only when its bonds are flat joints.
+/// Cost: the parallel bond's measures (bond_strain) plus ~40 flops per element. The scene runs it
+/// for damaged joints and those near breaking; an intact joint far from it takes the closed form
+/// (flat_joint_block.hpp, flat_joint_loops.hpp).
 
 #include <cmath>
 
