@@ -1,6 +1,6 @@
 #pragma once
 /// Switches for A/B runs and tests, read from the environment (RDEA_DEM_NO_FMA, RDEA_DEM_NO_AVX512, RDEA_DEM_NO_AVX2,
-/// RDEA_DEM_NO_IDLE_CHECK: docs/accuracy-cost.md, docs/theory.md).
+/// RDEA_DEM_NO_IDLE_CHECK, RDEA_DEM_FJ_ELEMENT_LOOP: docs/accuracy-cost.md, docs/theory.md).
 
 #include <cstdlib>
 #include <cstring>

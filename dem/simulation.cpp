@@ -11,6 +11,7 @@
 #include "dem/bond_loops.hpp"
 #include "dem/cell_list.hpp"
 #include "dem/cpu_idle.hpp"
+#include "dem/env_flag.hpp"
 #include "dem/flat_joint_kernels.hpp"
 #include "dem/integration.hpp"
 #include "dem/scene_boundaries.hpp"
@@ -102,6 +103,9 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
   bond_shares_.resize(static_cast<std::size_t>(threads_) + 1);  // by thread count (the tuner switches)
   contact_shares_.resize(static_cast<std::size_t>(threads_) + 1);
   if (bonds_.model == BondModel::flat_joint) {
+    // A/B switch: every joint through its element loop (with RDEA_DEM_NO_FMA, main's pass of
+    // before the fast path, bitwise: docs/accuracy-cost.md "Flat joint: elements and cost").
+    if (env_flag("RDEA_DEM_FJ_ELEMENT_LOOP")) opt_.flat_joint_fast_path = false;
     FlatJointWork& w = fj_work_;
     w.packs = pack_flat_joints(bonds_);
     const std::size_t m = bonds_.size(), N = bonds_.fj.elements();
