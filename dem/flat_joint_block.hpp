@@ -10,7 +10,7 @@
 /// A copy of bond_block_ends' measures rather than a shared function: the parallel bond's kernel,
 /// its bits and its speed stay untouched by the flat joint (issue 39's constraint).
 ///
-/// Cost: bond_block's ~170 flops per joint and 10 for the bound, whatever the element count.
+/// Cost: bond_block's ~170 flops per joint and 20 for the bound, whatever the element count.
 
 #include <cmath>
 #include <cstddef>
@@ -43,8 +43,8 @@ template <std::size_t W>
   const double* const rest = P.rest + o0;
   const double* const kn = P.kn + o0;
   const double* const rad = P.radius + o0;
-  const double* const ec = P.kn_per_strength + o0;
-  const double* const et = S.kn_per_tensile + o0;
+  const double* const tgap = S.tensile_gap + o0;
+  const double* const cgap = S.cohesion_gap + o0;
   const double* const rx = P.ref_x + o0;
   const double* const ry = P.ref_y + o0;
   const double* const rz = P.ref_z + o0;
@@ -101,16 +101,22 @@ template <std::size_t W>
     o.tjx[w] = msx - mbx;
     o.tjy[w] = msy - mby;
     o.tjz[w] = msz - mbz;
-    // The elements' bounds (|v|₂ ≤ |v|₁): every gap g_e ≤ X, every shear |u_e| ≤ Y. No element
-    // breaks while k_n X < σ_t and k_s Y < c − k_n X tanφ_b (k_n X bounds every σ_e, so
-    // c − σ_e tanφ_b ≥ c − k_n X tanφ_b, compression included). NaN fails the comparisons. The
-    // margin covers this bound's rounding against the element loop's own measures.
+    // The elements' bounds: every gap g_e ≤ X = δ_n + ρR|θ_b| and every shear |u_e| ≤ |δ_s| +
+    // ρR|θ_t|. No element breaks while k_n X < σ_t and k_s|u| < c − k_n X tanφ_b (k_n X bounds
+    // every σ_e, so c − σ_e tanφ_b ≥ c − k_n X tanφ_b, compression included): per area, X below
+    // the tensile gap σ_t/k_n and (G/E)|δ_s| below D = c/k_n − X tanφ_b − (G/E)ρR|θ_t|. Compared
+    // squared, without a square root; the L1 norms the parallel bond uses flagged 50 × more lanes
+    // of a failing scene. tanφ_b X takes the L1 norm (no square root; 0 at φ_b = 0). NaN fails
+    // the comparisons. The margin covers this bound's rounding against the element loop's own.
     const double rr = rho * rad[w];
-    const double X = dn + rr * (std::abs(bnx) + std::abs(bny) + std::abs(bnz));
-    const double Y = std::abs(sx) + std::abs(sy) + std::abs(sz) + rr * std::abs(twist);
-    const double tension = et[w] * X;
-    const double shear = ec[w] * (g * Y + tpb * X);
-    o.general[w] = (tension < 1.0 - 1e-9 && shear < 1.0 - 1e-9 && s2 < 0.0025) ? 0.0 : 1.0;
+    const double tension_room = (1.0 - 1e-9) * tgap[w] - dn;  // > ρR|θ_b| needed
+    const double b2 = bnx * bnx + bny * bny + bnz * bnz;
+    const double x1 = dn + rr * (std::abs(bnx) + std::abs(bny) + std::abs(bnz));
+    const double shear_room = (1.0 - 1e-9) * cgap[w] - tpb * x1 - g * rr * std::abs(twist);  // > (G/E)|δ_s|
+    const double s2n = g * g * (sx * sx + sy * sy + sz * sz);
+    const bool intact = tension_room > 0.0 && rr * rr * b2 < tension_room * tension_room && shear_room > 0.0 &&
+                        s2n < shear_room * shear_room;
+    o.general[w] = (intact && s2 < 0.0025) ? 0.0 : 1.0;
   }
 }
 

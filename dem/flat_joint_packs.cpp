@@ -33,11 +33,12 @@ FlatJointPacks pack_flat_joints(const BondSet& bonds) {
       g.rest[w] = c.rest;
       g.kn[w] = f.kn * f.radius * f.radius * sum_a;  // K_n = k_n R² Σa
       g.radius[w] = f.radius;
-      g.kn_per_strength[w] = f.kn / f.cohesion;
+      g.kn_per_strength[w] = 0.0;
       g.ref_x[w] = c.ref.x();
       g.ref_y[w] = c.ref.y();
       g.ref_z[w] = c.ref.z();
-      s.kn_per_tensile[w] = f.kn / f.tensile;
+      s.tensile_gap[w] = f.tensile / f.kn;
+      s.cohesion_gap[w] = f.cohesion / f.kn;
     }
   }
   return out;

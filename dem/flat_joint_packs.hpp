@@ -29,12 +29,13 @@ struct FlatJointLaw {
 
 /// What the break bound of kBondPack joints reads besides their BondPack.
 struct alignas(64) FlatJointStrengthPack {
-  double kn_per_tensile[kBondPack];  ///< k_n/σ_t (k_n per area) [1/m]
+  double tensile_gap[kBondPack];   ///< σ_t/k_n (k_n per area): the gap at which an element breaks in tension [m]
+  double cohesion_gap[kBondPack];  ///< c/k_n: the shear strength at σ = 0 over k_n [m]
 };
 
 /// The fast path's constants of a BondSet's flat joints, by bond (kBondPack per pack; lanes past the
-/// last bond repeat it). `geometry` holds i, j, rest, ref and, per joint, kn = K_n [N/m],
-/// radius = R [m] and kn_per_strength = k_n/c (per area, = K_n/(R²Σa · c)) [1/m].
+/// last bond repeat it). `geometry` holds i, j, rest, ref and, per joint, kn = K_n [N/m] and
+/// radius = R [m] (its kn_per_strength is unused: 0).
 struct FlatJointPacks {
   std::vector<BondPack> geometry;
   std::vector<FlatJointStrengthPack> strength;
