@@ -46,8 +46,8 @@ for layout in sorted(main, key=lambda l: l[0] * l[1]):
                                                              sorted(ref, key=lambda x: x["seed"])))
     bad = sum(x["res"] > 0.05 for x in r)
     line = (f"| {layout[0]} × {layout[1]} | {ms([x['ucs'] for x in r])} | {statistics.mean(x['e'] for x in r):.4f} "
-            f"| {e_rel:.4f} | {bad} of {len(r)} | {statistics.mean(x['wall'] for x in r):.1f} |")
+            f"| {e_rel:.4f} | {bad} of {len(r)} | {statistics.median(x['wall'] for x in r):.1f} |")
     for _, o in others:
         ro = o.get(layout, [])
-        line += (f" {ms([x['ucs'] for x in ro])} | {statistics.mean(x['wall'] for x in ro):.1f} |" if ro else " - | - |")
+        line += (f" {ms([x['ucs'] for x in ro])} | {statistics.median(x['wall'] for x in ro):.1f} |" if ro else " - | - |")
     print(line)
