@@ -108,12 +108,20 @@ int run_under_mpi(const CliArgs& a, const uq::Registry& registry, const uq::Stud
   uq::MpiSession mpi;
   Loaded loaded;
   std::optional<uq::InputError> problem;
+  std::string failure;  // any other error while loading (a packing that cannot be cached, ...)
   try {
     loaded = load_for_mpi(a, registry, overrides);
   } catch (const uq::InputError& e) {
     problem = e;
+  } catch (const std::exception& e) {
+    failure = e.what();
   }
-  if (!mpi.all(!problem)) {
+  // Every rank reaches this collective, whatever failed: a rank that left without it hung the rest.
+  if (!mpi.all(!problem && failure.empty())) {
+    if (!failure.empty()) {
+      std::fprintf(stderr, "rdea (rank %d): error: %s\n", mpi.rank(), failure.c_str());
+      return runtime_error;
+    }
     if (mpi.rank() == 0) {
       if (problem) return report_input_error(*problem, a.study_path);
       std::fprintf(stderr, "rdea: %s: the study could not be loaded on another rank (is the file visible to every node?)\n",

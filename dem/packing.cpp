@@ -732,7 +732,9 @@ Packing load_or_generate(const PackingSpec& spec, const std::string& cache_dir) 
   std::fprintf(stderr, "rdea: generated a packing of %zu spheres at porosity %g in %.2g s; cached as %s\n",
                fresh.centre.size(), spec.porosity,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), path.c_str());
-  const std::string tmp = crc_path + ".tmp";
+  // A temporary of this process's own (MPI ranks cache the same packing at once: a shared name
+  // let one rank rename another's away, and its own rename failed).
+  const std::string tmp = crc_path + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp);
     out << std::hex << file_crc(path) << '\n';
