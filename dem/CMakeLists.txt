@@ -22,3 +22,7 @@ rdea_no_fuzz_coverage(particles.cpp bonds.cpp flat_joint_packs.cpp flat_joint_lo
                       reference_integrator.cpp packing.cpp locality.cpp side_walls.cpp plane_traction.cpp
                       triaxial_loading.cpp platen_loading.cpp models/lab_test.cpp experiment.cpp break_log.cpp models/ucs_recorder.cpp
                       models/triaxial_recorder.cpp models/brazilian_recorder.cpp models/modulus_fit.cpp)
+# The flat joint's and the parallel bond's loops share their helpers' names (block_base, kBaseBlock,
+# ... in anonymous namespaces, one per ISA build): in a unity batch (the sanitizer presets) they
+# would meet, so the flat joint's compiles alone.
+set_property(SOURCE flat_joint_loops.cpp PROPERTY SKIP_UNITY_BUILD_INCLUSION ON)
