@@ -16,6 +16,14 @@ option(RDEA_BUILD_TESTS "Build the doctest suites" ON)
 option(RDEA_BUILD_BENCH "Build the Google Benchmark harness" ON)
 option(RDEA_FUZZ "Build the libFuzzer targets, every library instrumented (clang; preset fuzz)" OFF)
 option(RDEA_TSAN "Build with ThreadSanitizer (clang + libomp; preset tsan)" OFF)
+option(RDEA_PYTHON "Build the Python module rdea for Debian's /usr/bin/python3 (pybind11; docs/python.md)" ON)
+if(RDEA_PYTHON)
+  # The module is a shared object that links the static libraries, so they are position-independent.
+  # Without semantic interposition the compiler still inlines across a library's own functions as it
+  # does under the executable's default -fPIE (measured: bench/, docs/python.md).
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
@@ -29,6 +37,9 @@ add_subdirectory(fields)
 add_subdirectory(dem)
 add_subdirectory(analytic)
 add_subdirectory(apps)
+if(RDEA_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(RDEA_BUILD_TESTS)
   enable_testing()

@@ -138,3 +138,15 @@ if(RDEA_TSAN)
     unit/runner_test.cpp
     verification/dem_scene_test.cpp)
 endif()
+
+# The Python module's tests and examples (label python), with Debian's python3 and the package of
+# this build (python/CMakeLists.txt); run from the repository root, each file one CTest test.
+if(RDEA_PYTHON)
+  set(_rdea_py_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python"
+                   "RDEA_EXE=$<TARGET_FILE:rdea>" "RDEA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  foreach(_file api python_model examples)
+    add_test(NAME "python: ${_file}" COMMAND ${Python_EXECUTABLE} -m unittest -v test_${_file}
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties("python: ${_file}" PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT "${_rdea_py_env}")
+  endforeach()
+endif()

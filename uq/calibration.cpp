@@ -464,6 +464,7 @@ CalibrationOptions calibration_options_of(const RunOptions& options) {
   c.stop_now = options.stop_now;
   c.deadline = options.deadline;
   c.progress = options.progress;
+  c.on_tick = options.on_tick;
   return c;
 }
 
@@ -474,6 +475,7 @@ RunOptions study_run_options(const CalibrationOptions& options, bool resume) {
   o.stop_now = options.stop_now;
   o.deadline = options.deadline;
   o.progress = options.progress;
+  o.on_tick = options.on_tick;
   return o;
 }
 

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <filesystem>
 #include <string>
@@ -80,6 +81,8 @@ struct CalibrationOptions {
   const std::atomic<bool>* stop_now = nullptr;  ///< a second Ctrl-C: stop the evaluation's samples in flight
   std::optional<std::chrono::steady_clock::time_point> deadline;  ///< --max-wall: as stop_now when reached
   ProgressMode progress = ProgressMode::none;  ///< of each evaluation's study run
+  /// RunOptions::on_tick of each evaluation's study run (an embedding's progress and interrupt check).
+  std::function<void(std::size_t, std::size_t, std::size_t)> on_tick;
 };
 
 /// The command's run options as a calibration's (resume, Ctrl-C, --max-wall, progress).

@@ -262,6 +262,8 @@ class StudyRun {
   }
   /// A second signal or the deadline: sets halt_, which the samples in flight read (their boards).
   void check_halt();
+  /// Calls options_.on_tick with the lock released.
+  void tick(std::unique_lock<std::mutex>& guard);
 
   Study& study_;
   const RunOptions& options_;
@@ -425,6 +427,14 @@ void StudyRun::check_halt() {
   }
 }
 
+void StudyRun::tick(std::unique_lock<std::mutex>& guard) {
+  if (!options_.on_tick) return;
+  const std::size_t finished = finished_, failed = failed_;
+  guard.unlock();  // the callback may wait for a lock a worker holds while it needs ours (Python's GIL)
+  options_.on_tick(finished, failed, n_);
+  guard.lock();
+}
+
 void StudyRun::supervise() {
   Progress progress(n_, finished_, options_.progress);
   auto last_checkpoint = std::chrono::steady_clock::now();
@@ -441,6 +451,7 @@ void StudyRun::supervise() {
       changed_.wait_for(guard, std::chrono::milliseconds(100));
       check_halt();
       progress.update(finished_, failed_, boards_.front().line());
+      tick(guard);
       if (gate_->enabled() && evaluated_ == gate_->limit()) {  // every sample below the boundary is in
         const bool over = gate_->check(study_, records_, evaluated_);
         changed_.notify_all();
@@ -458,6 +469,7 @@ void StudyRun::supervise() {
     // reach them (it once did only within the 100 ms before the loop above saw the first).
     while (active_workers_ > 0) {
       changed_.wait_for(guard, std::chrono::milliseconds(100));
+      tick(guard);
       check_halt();
     }
     guard.unlock();

@@ -46,6 +46,10 @@ struct RunOptions {
   /// Run this one sample of the study and leave the others pending (`rdea run --sample K`: one
   /// realization again, e.g. with VTK output, in a directory of its own).
   std::optional<std::size_t> only;
+  /// Called on the calling thread about every 100 ms while samples run, with no lock held, with the
+  /// samples finished (done or failed, earlier runs' included), failed and in the study: an embedding's
+  /// progress display and its own interrupt check (the Python module's Ctrl-C). Empty: nothing is called.
+  std::function<void(std::size_t finished, std::size_t failed, std::size_t total)> on_tick;
 
   /// No progress display, nothing else set: for tests, benchmarks and embedding.
   static RunOptions quiet(bool resume_study = false) {

@@ -1,0 +1,202 @@
+"""What a run wrote, as NumPy arrays: ``rdea.open(dir)`` on a study's output directory."""
+import json
+import os
+import pathlib
+
+import numpy as np
+
+from . import _rdea
+
+_DONE, _FAILED = 1, 2
+
+
+class Results:
+    """One study's results.h5 (docs/results-format.md), read by rdea's own HDF5 reader.
+
+    ``outputs``, ``inputs`` and ``diagnostics`` hold the successful samples in index order (what
+    the statistics use; ``index`` says which samples they are). ``columns`` holds every sample's
+    value (NaN unless done) as stored, with no copy. Series are per-sample arrays of their own length.
+    """
+
+    def __init__(self, directory):
+        self.dir = pathlib.Path(directory)
+        data = _rdea._read_results(os.fspath(self.dir))
+        self.study = data["study"]
+        self.summary = data["summary"]
+        self.rdea_version = data["rdea_version"]
+        s = data["samples"]
+        self.status = s["status"].astype(np.int8)
+        self.seeds = s["seed"]
+        self.wall_time = s["wall_time"]
+        self.evaluations = s.get("evaluations")
+        self.errors = s["error"]
+        self.done = self.status == _DONE
+        self.index = np.flatnonzero(self.done)
+        self.units = {}
+        self.columns = {}
+        groups = {}
+        for group in ("inputs", "outputs", "diagnostics"):
+            groups[group] = {}
+            for name, (values, attrs) in data[group].items():
+                self.columns[name] = values
+                groups[group][name] = values if self.done.all() else values[self.done]
+                if "unit" in attrs:
+                    self.units[name] = attrs["unit"]
+        self.inputs, self.outputs, self.diagnostics = groups["inputs"], groups["outputs"], groups["diagnostics"]
+        self._series = data["series"]
+        for name, entry in self._series.items():
+            if "unit" in entry:
+                self.units[name] = entry["unit"]
+
+    # --- counts -----------------------------------------------------------------------------
+    @property
+    def name(self):
+        return self.study["name"]
+
+    @property
+    def n_samples(self):
+        return len(self.status)
+
+    @property
+    def n_done(self):
+        return int(self.done.sum())
+
+    @property
+    def n_failed(self):
+        return int((self.status == _FAILED).sum())
+
+    @property
+    def n_pending(self):
+        return self.n_samples - self.n_done - self.n_failed
+
+    @property
+    def complete(self):
+        return bool(self.summary.get("complete", self.n_pending == 0))
+
+    @property
+    def failures(self):
+        """[(index, error)] of the failed samples."""
+        return [(int(i), self.errors[i]) for i in np.flatnonzero(self.status == _FAILED)]
+
+    @property
+    def statistics(self):
+        """Each scalar output's statistics, as in summary.json (mean, std, cov, percentiles, ...)."""
+        return self.summary.get("outputs", {})
+
+    def __repr__(self):
+        return (f"<rdea.Results {self.name!r}: {self.n_done} done, {self.n_failed} failed, "
+                f"{self.n_pending} pending in {self.dir}>")
+
+    # --- series -----------------------------------------------------------------------------
+    @property
+    def series(self):
+        """{name: [one 1-D array per successful sample]} (views of the stored matrix, no copy)."""
+        out = {}
+        for name, entry in self._series.items():
+            values, length = entry["values"], entry["length"]
+            out[name] = [values[i, : int(length[i])] for i in self.index]
+        return out
+
+    def series_axis(self, name, sample):
+        """The abscissa of a uniform-grid series (e.g. axial strain) for one sample, or None."""
+        entry = self._series[name]
+        if "axis_step" not in entry:
+            return None
+        return np.arange(int(entry["length"][sample])) * entry["axis_step"]
+
+    # --- frames -----------------------------------------------------------------------------
+    def to_pandas(self, *, all_samples=False):
+        """Inputs, outputs and diagnostics as a DataFrame indexed by sample (pandas required).
+        all_samples: every sample with its status and error, NaN where not done."""
+        import pandas as pd
+
+        if all_samples:
+            frame = pd.DataFrame(self.columns, index=pd.RangeIndex(self.n_samples, name="sample"))
+            frame.insert(0, "status", pd.Categorical.from_codes(self.status, ["pending", "done", "failed"]))
+            frame["error"] = self.errors
+            return frame
+        return pd.DataFrame({**self.inputs, **self.outputs, **self.diagnostics},
+                            index=pd.Index(self.index, name="sample"))
+
+    @property
+    def figures(self):
+        """The PNG figures written after the run."""
+        return sorted((self.dir / "figures").glob("*.png"))
+
+
+class SweepResults:
+    """A sweep's directory: one Results per point (``points``), the values swept and its summary."""
+
+    def __init__(self, directory):
+        self.dir = pathlib.Path(directory)
+        self.summary = json.loads((self.dir / "summary.json").read_text())
+        sweep = self.summary["sweep"]
+        self.parameters = sweep["parameters"]
+        self.values = [p["values"] for p in sweep["points"]]
+        self.points = [Results(self.dir / p["dir"]) for p in sweep["points"]]
+
+    @property
+    def envelope(self):
+        """The strength envelope (sweeps with /sweep/envelope), or None."""
+        return self.summary.get("envelope")
+
+    def __len__(self):
+        return len(self.points)
+
+    def __getitem__(self, k):
+        return self.points[k]
+
+    def __repr__(self):
+        return f"<rdea.SweepResults {len(self.points)} points over {', '.join(self.parameters)} in {self.dir}>"
+
+    def to_pandas(self):
+        """Every point's successful samples, with the point and its swept values as columns."""
+        import pandas as pd
+
+        frames = []
+        for k, (r, values) in enumerate(zip(self.points, self.values)):
+            f = r.to_pandas().reset_index()
+            f.insert(0, "point", k)
+            for j, (pointer, value) in enumerate(values.items()):
+                f.insert(1 + j, pointer, value)
+            frames.append(f)
+        return pd.concat(frames, ignore_index=True)
+
+
+class CalibrationResults:
+    """A calibration's directory (calibration.json or bayesian.json) and its evaluations' results."""
+
+    def __init__(self, directory):
+        self.dir = pathlib.Path(directory)
+        file = self.dir / "calibration.json"
+        if not file.exists():
+            file = self.dir / "bayesian.json"
+        self.summary = json.loads(file.read_text())
+        self.kind = "calibration" if file.name == "calibration.json" else "bayesian"
+
+    @property
+    def runs(self):
+        """The studies it ran (each evaluation or design round), opened."""
+        found = []
+        for d in sorted(self.dir.iterdir()):
+            if d.is_dir() and (d / "summary.json").exists():
+                found.append(open(d))
+        return found
+
+    def __getitem__(self, key):
+        return self.summary[key]
+
+    def __repr__(self):
+        return f"<rdea.CalibrationResults ({self.kind}) status {self.summary.get('status')!r} in {self.dir}>"
+
+
+def open(directory):
+    """Opens an output directory: a study's (Results), a sweep's (SweepResults) or a calibration's."""
+    d = pathlib.Path(directory)
+    if (d / "calibration.json").exists() or (d / "bayesian.json").exists():
+        return CalibrationResults(d)
+    summary = d / "summary.json"
+    if summary.exists() and not (d / "journal.jsonl").exists():
+        if "sweep" in json.loads(summary.read_text()):
+            return SweepResults(d)
+    return Results(d)
