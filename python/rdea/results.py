@@ -135,6 +135,27 @@ class SweepResults:
         self.values = [p["values"] for p in sweep["points"]]
         self.points = [Results(self.dir / p["dir"]) for p in sweep["points"]]
 
+    def _stacked(self, group):
+        names = set.intersection(*(set(getattr(p, group)) for p in self.points)) if self.points else set()
+        return {n: np.concatenate([getattr(p, group)[n] for p in self.points]) for n in sorted(names)}
+
+    @property
+    def outputs(self):
+        """Every point's successful samples stacked in point order ({name: array}; ``point`` says
+        which point each came from; outputs that not every point has are left out). One point's
+        own: ``sweep[k].outputs``."""
+        return self._stacked("outputs")
+
+    @property
+    def inputs(self):
+        """The /parameters of the stacked samples, as ``outputs``."""
+        return self._stacked("inputs")
+
+    @property
+    def point(self):
+        """The point of each stacked sample."""
+        return np.concatenate([np.full(p.n_done, k) for k, p in enumerate(self.points)]) if self.points else np.array([])
+
     @property
     def envelope(self):
         """The strength envelope (sweeps with /sweep/envelope), or None."""

@@ -1,6 +1,11 @@
 """The Python API round trip: studies from Python give the CLI's results bitwise; errors carry the
 JSON path; results, sweeps, components and single realizations."""
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 import unittest
 
 import numpy as np
@@ -52,6 +57,29 @@ class RoundTrip(unittest.TestCase):
         self.assertEqual(r.n_done, 50)
         whole = rdea.Study(linear_study(samples=50, out=d / "b", sampler="mc")).run(progress=None)
         self.assertTrue(same_bits(r.columns["y"], whole.columns["y"]))
+
+
+class Interrupt(unittest.TestCase):
+    def test_ctrl_c_stops_writes_and_raises_keyboard_interrupt(self):
+        d = scratch("interrupt")
+        child = [sys.executable, str(ROOT / "tests/python/interrupt_run.py"), str(d / "run")]
+        proc = subprocess.Popen(child, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=ROOT)
+        journal = d / "run" / "journal.jsonl"
+        while proc.poll() is None:  # interrupt on observed progress: 5 finished samples
+            if journal.exists() and journal.read_text().count('"ok"') >= 5:
+                proc.send_signal(signal.SIGINT)
+                break
+            time.sleep(0.01)
+        out, _ = proc.communicate()
+        self.assertEqual((proc.returncode, out.strip().splitlines()[-1]), (130, "interrupted"))
+        r = rdea.open(d / "run")
+        self.assertGreaterEqual(r.n_done, 5)
+        self.assertLess(r.n_done, 60)
+        self.assertFalse(r.complete)
+        resumed = subprocess.run(child + ["--resume"], capture_output=True, text=True, cwd=ROOT)
+        self.assertEqual(resumed.stdout.strip().splitlines()[-1], "done 60")
+        whole = rdea.Study(linear_study(samples=60, out=d / "whole", sampler="mc")).run(progress=None)
+        self.assertTrue(same_bits(rdea.open(d / "run").columns["y"], whole.columns["y"]))
 
 
 class Errors(unittest.TestCase):
@@ -115,6 +143,8 @@ class Results(unittest.TestCase):
         np.testing.assert_allclose(r[1].outputs["y"] - r[0].outputs["y"], 10.0, rtol=0, atol=1e-12)
         frame = r.to_pandas()
         self.assertEqual(sorted(set(frame["/model/intercept"])), [0.0, 10.0])
+        self.assertTrue(same_bits(r.outputs["y"], np.concatenate([r[0].outputs["y"], r[1].outputs["y"]])))
+        self.assertEqual(r.point.tolist(), [0] * 10 + [1] * 10)
 
     def test_progress_callable_and_its_failure(self):
         d = scratch("progress")
