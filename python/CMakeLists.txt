@@ -11,6 +11,7 @@ if(NOT Python_FOUND)
                       "    apt-get install python3-dev\n"
                       "or configure with -DRDEA_PYTHON=OFF.")
 endif()
+set(RDEA_PYTHON_EXECUTABLE ${Python_EXECUTABLE} CACHE INTERNAL "the python3 the module is built for (tests/python)")
 set(PYBIND11_FINDPYTHON ON)
 rdea_require(pybind11 pybind11-dev CONFIG)
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian package rdea needs to build, test (clang for the sanitizer and fuzz
-# builds), plot and run under MPI.
+# builds), plot, run under MPI and build the Python module (pybind11; pandas and OpenTURNS for its
+# frames and examples).
 # Idempotent and quiet: packages already present are not touched; run as root (or via sudo).
 set -euo pipefail
 
@@ -9,6 +10,7 @@ packages=(
   libeigen3-dev libgsl-dev libhdf5-dev hdf5-tools nlohmann-json3-dev libcli11-dev zlib1g-dev
   doctest-dev libbenchmark-dev libfftw3-dev libsundials-dev libopenmpi-dev openmpi-bin
   python3 python3-numpy python3-h5py python3-matplotlib
+  python3-dev pybind11-dev python3-pandas python3-openturns
   clang libclang-rt-14-dev libomp-14-dev libnlopt-cxx-dev
 )
 

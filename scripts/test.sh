@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and tests rdea: Debian packages (scripts/setup.sh), a release build with
-# -Wall -Wextra -Wpedantic -Werror and the unit, verification, validation and MPI tests; then a
+# -Wall -Wextra -Wpedantic -Werror and the unit, verification, validation, MPI and Python tests
+# (the module for Debian's python3, docs/python.md); then a
 # clang build with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer coverage) running
 # the unit and verification tests and a short fuzz of each fuzz target; then the threaded tests
 # under ThreadSanitizer. Exit status 0 only if all of it passes. docs/reliability.md.
@@ -14,8 +15,8 @@ echo "== release build (warnings are errors)"
 cmake --preset release -DRDEA_WERROR=ON >/dev/null
 cmake --build --preset release -j "$jobs"
 
-echo "== unit, verification, validation and MPI tests"
-ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi'
+echo "== unit, verification, validation, MPI and Python tests"
+ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi|python'
 
 echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz)"
 cmake --preset fuzz >/dev/null
