@@ -16,6 +16,11 @@ class Results:
     ``outputs``, ``inputs`` and ``diagnostics`` hold the successful samples in index order (what
     the statistics use; ``index`` says which samples they are). ``columns`` holds every sample's
     value (NaN unless done) as stored, with no copy. Series are per-sample arrays of their own length.
+
+    Attributes: ``dir``, ``study`` (the resolved study, a dict), ``summary`` (summary.json),
+    ``status`` (0 pending, 1 done, 2 failed per sample), ``done`` (status == 1), ``index``,
+    ``seeds``, ``wall_time``, ``evaluations``, ``errors``, ``units`` ({name: SI unit}),
+    ``columns``, ``inputs``, ``outputs``, ``diagnostics``.
     """
 
     def __init__(self, directory):
@@ -51,6 +56,7 @@ class Results:
     # --- counts -----------------------------------------------------------------------------
     @property
     def name(self):
+        """The study's /name."""
         return self.study["name"]
 
     @property
@@ -71,6 +77,7 @@ class Results:
 
     @property
     def complete(self):
+        """No sample pending (the run was not interrupted)."""
         return bool(self.summary.get("complete", self.n_pending == 0))
 
     @property

@@ -54,7 +54,7 @@ class Study:
 
     def with_values(self, changes):
         """A new study with values replaced, given as {JSON pointer: value}:
-        ``study.with_values({"/model/n_particles": 500, "/sampler/samples": 8})``."""
+        ``study.with_values({"/model/particles": 500, "/sampler/samples": 8})``."""
         document = copy.deepcopy(self.document)
         for pointer, value in changes.items():
             _set_pointer(document, pointer, value)

@@ -59,6 +59,31 @@ class RoundTrip(unittest.TestCase):
         self.assertTrue(same_bits(r.columns["y"], whole.columns["y"]))
 
 
+class Calibrate(unittest.TestCase):
+    def test_a_calibration_from_python_finds_the_closed_form(self):
+        d = scratch("calibrate")
+        doc = {
+            "name": "linear_calibration", "seed": 5,
+            "parameters": {"x1": {"type": "normal", "mean": 1.0, "std": 2.0}},
+            "sampler": {"type": "mc", "samples": 200},
+            "model": {"type": "analytic.linear", "intercept": 0.5, "coefficients": {"x1": 1.5}},
+            "output": {"dir": str(d / "py"), "figures": False},
+            "calibration": {"sample": "realizations", "stop": "point",
+                            "parameters": [{"pointer": "/model/intercept", "lower": -10.0, "upper": 10.0}],
+                            "targets": [{"output": "y", "value": 3.0, "tolerance": 1e-6}],
+                            "method": {"xtol": 1e-12}, "max_evaluations": 200},
+        }
+        c = rdea.calibrate(doc, progress=None)
+        self.assertIsInstance(c, rdea.CalibrationResults)
+        # y = a + 1.5 x1 over the same 200 samples: a = 3 − 1.5 · mean(x1) exactly
+        x1 = rdea.open(d / "py" / "eval_000").inputs["x1"]
+        best = c.summary["best"]["parameters"]["/model/intercept"]
+        self.assertAlmostEqual(best, 3.0 - 1.5 * x1.mean(), delta=1e-5)
+        cli("calibrate", write_study(doc | {"output": {"dir": str(d / "cli"), "figures": False}}, d), "--progress",
+            "none", "--no-figures")
+        self.assertEqual(json.loads((d / "cli" / "calibration.json").read_text())["best"], c.summary["best"])
+
+
 class Interrupt(unittest.TestCase):
     def test_ctrl_c_stops_writes_and_raises_keyboard_interrupt(self):
         d = scratch("interrupt")
@@ -184,6 +209,12 @@ class Components(unittest.TestCase):
         self.assertIn("100", study.validate())
         e = study.estimate()
         self.assertIsInstance(e, dict)
+
+    def test_the_api_reference_is_current(self):
+        generated = subprocess.run([sys.executable, str(ROOT / "scripts/python_api_docs.py")], capture_output=True,
+                                   text=True, check=True).stdout
+        self.assertEqual(generated, (ROOT / "docs/python-api.md").read_text(),
+                         "regenerate: /usr/bin/python3 scripts/python_api_docs.py > docs/python-api.md")
 
     def test_with_values(self):
         s = rdea.Study(linear_study()).with_values({"/model/intercept": 5.0, "/sampler/samples": 12})
