@@ -18,9 +18,11 @@ struct PythonModelEntry {
   uq::Factory<uq::Model> make;
 };
 
+// Never freed either: its factories hold Python functions, which must not be released after the
+// interpreter has finalised (static destructors run after it).
 std::vector<PythonModelEntry>& python_models() {
-  static std::vector<PythonModelEntry> models;
-  return models;
+  static auto* models = new std::vector<PythonModelEntry>;
+  return *models;
 }
 
 const uq::Registry*& current() {
