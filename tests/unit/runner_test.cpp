@@ -158,6 +158,35 @@ TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uni
   CHECK(status.size() == 300);
 }
 
+TEST_CASE("runner: on_tick is called on the calling thread with the counts, and a stop it sets interrupts the run") {
+  const auto dir = test::fresh_dir("on-tick");
+  json study = test::linear_study(200, dir / "out");
+  study["model"]["cost_s"] = 0.002;
+  study["execution"] = {{"threads", 2}};
+  std::atomic<bool> stop{false};
+  const std::thread::id caller = std::this_thread::get_id();
+  std::size_t calls = 0, last_finished = 0;
+  bool same_thread = true, monotone = true, totals = true;
+  uq::RunOptions options;
+  options.stop = &stop;
+  options.on_tick = [&](std::size_t finished, std::size_t failed, std::size_t total) {
+    ++calls;
+    same_thread = same_thread && std::this_thread::get_id() == caller;
+    monotone = monotone && finished >= last_finished && failed <= finished;
+    totals = totals && total == 200;
+    last_finished = finished;
+    if (finished >= 10) stop = true;  // as the Python module does on Ctrl-C
+  };
+  const auto r = run(study, options);
+  CHECK(calls > 0);
+  CHECK(same_thread);
+  CHECK(monotone);
+  CHECK(totals);
+  CHECK(r.interrupted);
+  CHECK(r.n_done >= 10);
+  CHECK(r.n_pending > 0);
+}
+
 TEST_CASE("runner: an output directory holding a study is not overwritten without --resume") {
   const auto dir = test::fresh_dir("no-overwrite");
   const json study = test::linear_study(5, dir / "out");
