@@ -8,7 +8,8 @@ import inspect
 
 import rdea
 
-PUBLIC = ["load", "Study", "calibrate", "open", "Results", "SweepResults", "CalibrationResults", "components",
+PUBLIC = ["load", "Study", "calibrate", "open", "Results", "SweepResults", "CalibrationResults",
+          "MultifidelityResults", "components",
           "describe", "models", "Model", "register_model", "Sample", "StudyError"]
 
 

@@ -191,38 +191,60 @@ class SweepResults:
         return pd.concat(frames, ignore_index=True)
 
 
-class CalibrationResults:
-    """A calibration's directory (calibration.json or bayesian.json) and its evaluations' results."""
+class _Runs:
+    """A study kind whose directory holds a summary and the studies it ran (each opened on demand)."""
 
-    def __init__(self, directory):
+    kind = ""
+
+    def __init__(self, directory, summary_file):
         self.dir = pathlib.Path(directory)
-        file = self.dir / "calibration.json"
-        if not file.exists():
-            file = self.dir / "bayesian.json"
-        self.summary = json.loads(file.read_text())
-        self.kind = "calibration" if file.name == "calibration.json" else "bayesian"
+        self.summary = json.loads((self.dir / summary_file).read_text())
 
     @property
     def runs(self):
-        """The studies it ran (each evaluation or design round), opened."""
-        found = []
+        """The studies it ran (each evaluation, design round or level), opened, by directory name."""
+        found = {}
         for d in sorted(self.dir.iterdir()):
-            if d.is_dir() and (d / "summary.json").exists():
-                found.append(open(d))
+            if d.is_dir() and (d / "results.h5").exists():
+                found[d.name] = open(d)
         return found
 
     def __getitem__(self, key):
         return self.summary[key]
 
     def __repr__(self):
-        return f"<rdea.CalibrationResults ({self.kind}) status {self.summary.get('status')!r} in {self.dir}>"
+        return f"<rdea.{type(self).__name__} in {self.dir}>"
+
+
+class CalibrationResults(_Runs):
+    """A calibration's directory: calibration.json (or bayesian.json) as ``summary``, and ``runs``."""
+
+    def __init__(self, directory):
+        d = pathlib.Path(directory)
+        name = "calibration.json" if (d / "calibration.json").exists() else "bayesian.json"
+        super().__init__(d, name)
+        self.kind = name[: -len(".json")]
+
+
+class MultifidelityResults(_Runs):
+    """A multi-fidelity study's directory: summary.json (the estimates) as ``summary``, its
+    allocation, and ``runs`` (each level's study: level_K, level_K_coarse)."""
+
+    kind = "multifidelity"
+
+    def __init__(self, directory):
+        super().__init__(directory, "summary.json")
+        self.allocation = json.loads((self.dir / "allocation.json").read_text())
 
 
 def open(directory):
-    """Opens an output directory: a study's (Results), a sweep's (SweepResults) or a calibration's."""
+    """Opens an output directory: a study's (Results), a sweep's (SweepResults), a calibration's
+    (CalibrationResults) or a multi-fidelity study's (MultifidelityResults)."""
     d = pathlib.Path(directory)
     if (d / "calibration.json").exists() or (d / "bayesian.json").exists():
         return CalibrationResults(d)
+    if (d / "allocation.json").exists():
+        return MultifidelityResults(d)
     summary = d / "summary.json"
     if summary.exists() and not (d / "journal.jsonl").exists():
         if "sweep" in json.loads(summary.read_text()):

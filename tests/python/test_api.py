@@ -171,6 +171,16 @@ class Results(unittest.TestCase):
         self.assertTrue(same_bits(r.outputs["y"], np.concatenate([r[0].outputs["y"], r[1].outputs["y"]])))
         self.assertEqual(r.point.tolist(), [0] * 10 + [1] * 10)
 
+    def test_a_multifidelity_study_opens_with_its_levels(self):
+        d = scratch("mf")
+        study = rdea.load(ROOT / "studies/multifidelity_bar.json").with_values(
+            {"/multifidelity/pilot_samples": 20, "/multifidelity/target/equivalent_samples": 200})
+        r = study.run(out=d, progress=None, figures=False)
+        self.assertIsInstance(r, rdea.MultifidelityResults)
+        self.assertIn("level_0", r.runs)
+        self.assertIsInstance(r.runs["level_0"], rdea.Results)
+        self.assertTrue(r.allocation)
+
     def test_progress_callable_and_its_failure(self):
         d = scratch("progress")
         seen = []
