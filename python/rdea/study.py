@@ -8,7 +8,8 @@ from .results import open as open_results
 
 
 class Study:
-    """A checked study. Build it from a dict (``rdea.Study({...})``) or a file (``rdea.load(path)``).
+    """A checked study. Build it from a dict (``rdea.Study({...})``) or a file (``rdea.load(path)``,
+    or ``rdea.Study(path)``).
 
     Every key is checked as the CLI checks a file: a bad study raises :class:`rdea.StudyError`,
     whose ``issues`` list the JSON path and the problem of each.
@@ -17,6 +18,8 @@ class Study:
     def __init__(self, document, *, source="<dict>"):
         if isinstance(document, _rdea._Study):
             self._study = document
+        elif isinstance(document, (str, os.PathLike)):  # a path: as rdea.load
+            self._study = _rdea._Study.from_file(os.fspath(document))
         else:
             self._study = _rdea._Study.from_object(document, source)
 

@@ -226,6 +226,9 @@ class Components(unittest.TestCase):
         self.assertEqual(generated, (ROOT / "docs/python-api.md").read_text(),
                          "regenerate: /usr/bin/python3 scripts/python_api_docs.py > docs/python-api.md")
 
+    def test_a_path_given_to_study_is_loaded(self):
+        self.assertEqual(rdea.Study(ROOT / "studies/quick.json").resolved, rdea.load(ROOT / "studies/quick.json").resolved)
+
     def test_with_values(self):
         s = rdea.Study(linear_study()).with_values({"/model/intercept": 5.0, "/sampler/samples": 12})
         self.assertEqual(s.resolved["model"]["intercept"], 5.0)
