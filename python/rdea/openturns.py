@@ -29,8 +29,9 @@ def function(study, inputs, outputs, out, *, statistic="mean"):
             out=base / f"call_{next(calls):03d}", progress=None, figures=False)
         values = []
         for point in r.points:
-            stats = point.statistics
-            values.append([stats[name][statistic] if name in stats else float("nan") for name in outputs])
+            stats = point.statistics  # a point whose samples all failed has no value: NaN
+            row = [stats.get(name, {}).get(statistic) for name in outputs]
+            values.append([float("nan") if v is None else float(v) for v in row])
         return values
 
     f = ot.PythonFunction(len(inputs), len(outputs), func_sample=evaluate)
