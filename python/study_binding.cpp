@@ -43,7 +43,7 @@ std::optional<std::int64_t> optional_int(const py::object& value) {
 class PyStudy {
  public:
   PyStudy(nlohmann::json document, std::string source) : document_(std::move(document)), source_(std::move(source)) {
-    resolved_ = uq::build_study(document_, registry()).resolved;  // StudyError now, not at run
+    resolved_ = build({}).resolved;  // StudyError now, not at run
   }
 
   static PyStudy from_file(const std::string& path) { return PyStudy(uq::read_study_file(path), path); }
@@ -58,12 +58,12 @@ class PyStudy {
   [[nodiscard]] std::string command() const { return std::string(registry().driver_for(resolved_).command()); }
 
   [[nodiscard]] std::string describe() const {
-    uq::Study study = uq::build_study(document_, registry());
+    uq::Study study = build({});
     return registry().driver_for(study.resolved).describe(study);
   }
 
   py::object estimate(const py::object& out, const py::object& samples, const py::object& threads) const {
-    uq::Study study = uq::build_study(document_, registry(), overrides(out, samples, threads));
+    uq::Study study = build(overrides(out, samples, threads));
     const uq::StudyDriver& driver = registry().driver_for(study.resolved);
     int code = 0;
     {
@@ -80,7 +80,7 @@ class PyStudy {
   py::dict run(const std::string& command, const py::object& out, const py::object& samples, const py::object& threads,
                bool resume, bool retry_failed, const py::object& progress, double max_wall, bool figures) const {
     if (retry_failed && !resume) throw py::value_error("retry_failed needs resume=True (it reruns the failed samples in out)");
-    uq::Study study = uq::build_study(document_, registry(), overrides(out, samples, threads));
+    uq::Study study = build(overrides(out, samples, threads));
     const uq::StudyDriver& driver = registry().driver_for(study.resolved);
     refuse(command, driver, !samples.is_none());
     RunControl control(progress, resume, max_wall);
@@ -106,6 +106,12 @@ class PyStudy {
   }
 
  private:
+  /// Builds the study with the GIL released: a DEM study generates or reads its packing here.
+  [[nodiscard]] uq::Study build(const uq::StudyOverrides& o) const {
+    py::gil_scoped_release nogil;
+    return uq::build_study(document_, registry(), o);
+  }
+
   static uq::StudyOverrides overrides(const py::object& out, const py::object& samples, const py::object& threads) {
     uq::StudyOverrides o;
     if (!out.is_none()) o.out_dir = py::str(out).cast<std::string>();  // a str or a pathlib.Path
@@ -135,7 +141,11 @@ class PyStudy {
 /// Sample `index` of a study, evaluated as the runner does (fields, inputs, model): the record's
 /// values as a dict of arrays and numbers. Nothing is written.
 py::dict evaluate(const py::handle& document, std::size_t index, unsigned threads) {
-  uq::Study study = uq::build_study(to_json(document, "the model's study"), registry());
+  const nlohmann::json doc = to_json(document, "the model's study");
+  uq::Study study = [&] {
+    py::gil_scoped_release nogil;
+    return uq::build_study(doc, registry());
+  }();
   if (index >= study.sampler->size()) {
     throw py::value_error("index " + std::to_string(index) + " is beyond the study's " +
                           std::to_string(study.sampler->size()) + " samples");
