@@ -64,11 +64,7 @@ uq::RunOptions interactive_options(const CliArgs& args) {
     options.deadline = std::chrono::steady_clock::now() +
                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(args.max_wall));
   }
-  const std::string& p = args.progress;
-  options.progress = p == "bar"     ? uq::ProgressMode::bar
-                     : p == "lines" ? uq::ProgressMode::lines
-                     : p == "none"  ? uq::ProgressMode::none
-                                    : uq::ProgressMode::automatic;
+  options.progress = uq::progress_mode_named(args.progress).value_or(uq::ProgressMode::automatic);  // CLI11 checked it
   return options;
 }
 

@@ -40,14 +40,8 @@ std::string refuse_options(const CliArgs& a) {
 
 // The driver refuses what its kind cannot do, and each command takes only its own kinds.
 std::string refuse_kind(const CliArgs& a, const uq::StudyDriver& driver) {
-  if (a.command == "calibrate" && driver.command() != "calibrate") {
-    return a.study_path + " has no /calibration or /bayesian section (docs/calibration.md)";
-  }
-  if (a.command == "run" && driver.command() != "run") {
-    return a.study_path + " is a " + std::string(driver.kind()) + " (it has /" + std::string(driver.section()) +
-           "); run it with: rdea " + std::string(driver.command()) + " " + a.study_path;
-  }
-  return driver.refuse(command_line_of(a));
+  return uq::refuse_command(driver, command_line_of(a), a.study_path,
+                            "rdea " + std::string(driver.command()) + " " + a.study_path);
 }
 
 // --sample K without --out runs into the study's own directory's sample_K.

@@ -9,13 +9,11 @@ RunControl::RunControl(const py::object& progress, bool resume, double max_wall_
   options_.resume = resume;
   options_.stop = &stop_;
   options_.stop_now = &stop_now_;
-  options_.progress = uq::ProgressMode::automatic;
   if (py::isinstance<py::str>(progress)) {
     const std::string p = progress.cast<std::string>();
-    if (p == "bar") options_.progress = uq::ProgressMode::bar;
-    else if (p == "lines") options_.progress = uq::ProgressMode::lines;
-    else if (p == "none") options_.progress = uq::ProgressMode::none;
-    else if (p != "auto") throw py::value_error("progress: '" + p + "' is not one of auto, bar, lines, none (or a callable)");
+    const auto mode = uq::progress_mode_named(p);
+    if (!mode) throw py::value_error("progress: '" + p + "' is not one of auto, bar, lines, none (or a callable)");
+    options_.progress = *mode;
   } else if (progress.is_none()) {
     options_.progress = uq::ProgressMode::none;
   } else if (PyCallable_Check(progress.ptr()) != 0) {

@@ -60,7 +60,6 @@ struct SampleContext {
 struct GilObject {
   py::object object;
   GilObject() = default;
-  explicit GilObject(py::object o) : object(std::move(o)) {}
   GilObject(const GilObject&) = delete;
   GilObject& operator=(const GilObject&) = delete;
   ~GilObject() {
@@ -80,7 +79,7 @@ class PythonModel final : public uq::Model {
     nlohmann::json params = context.params;
     params.erase("type");
     py::gil_scoped_acquire gil;
-    params_ = std::make_unique<GilObject>(to_python(params));
+    params_.object = to_python(params);
   }
 
   [[nodiscard]] std::span<const uq::Point3> field_points() const override { return spec_->field_points; }
@@ -114,7 +113,7 @@ class PythonModel final : public uq::Model {
       }
     }
     SampleContext context{input.index, input.study_seed, uq::sample_seed(input.study_seed, input.index), input.threads,
-                          params_->object};
+                          params_.object};
     const py::object result = spec_->function(x, fields, context);
     if (!py::isinstance<py::dict>(result)) {
       throw std::runtime_error("the model returned " + std::string(py::str(py::type::of(result).attr("__name__"))) +
@@ -143,7 +142,7 @@ class PythonModel final : public uq::Model {
 
   std::shared_ptr<const PythonModelSpec> spec_;
   std::vector<std::string> parameter_names_;
-  std::unique_ptr<GilObject> params_;
+  GilObject params_;
 };
 
 uq::ParamType param_type(const std::string& type, const std::string& key) {

@@ -121,16 +121,8 @@ class PyStudy {
   }
 
   void refuse(const std::string& command, const uq::StudyDriver& driver, bool samples_given) const {
-    if (command == "calibrate" && driver.command() != "calibrate") {
-      throw py::value_error(source_ + " has no /calibration or /bayesian section (docs/calibration.md); run it with .run()");
-    }
-    if (command == "run" && driver.command() != "run") {
-      throw py::value_error(source_ + " is a " + std::string(driver.kind()) + " (it has /" + std::string(driver.section()) +
-                            "); run it with rdea.calibrate()");
-    }
-    if (const std::string why = driver.refuse({command, samples_given, false, false}); !why.empty()) {
-      throw py::value_error(why);
-    }
+    const std::string why = uq::refuse_command(driver, {command, samples_given, false, false}, source_, "rdea.calibrate()");
+    if (!why.empty()) throw py::value_error(why);
   }
 
   nlohmann::json document_;

@@ -20,4 +20,16 @@ int StudyDriver::estimate(Study&) const {
   return 2;
 }
 
+std::string refuse_command(const StudyDriver& driver, const CommandLine& command, const std::string& source,
+                           const std::string& run_hint) {
+  if (command.command == "calibrate" && driver.command() != "calibrate") {
+    return source + " has no /calibration or /bayesian section (docs/calibration.md)";
+  }
+  if (command.command == "run" && driver.command() != "run") {
+    return source + " is a " + std::string(driver.kind()) + " (it has /" + std::string(driver.section()) +
+           "); run it with: " + run_hint;
+  }
+  return driver.refuse(command);
+}
+
 }  // namespace rdea::uq

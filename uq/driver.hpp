@@ -104,4 +104,10 @@ class StudyDriver {
   [[nodiscard]] virtual std::string_view figures_script() const { return "plot_study.py"; }
 };
 
+/// What `command` cannot do with a study that `driver` runs, read from `source`: a calibration given
+/// to "run" (`run_hint`: the command that runs it, e.g. "rdea calibrate PATH"), a plain study given to
+/// "calibrate", or what the driver itself refuses; "" when it can. Shared by the CLI and the Python module.
+std::string refuse_command(const StudyDriver& driver, const CommandLine& command, const std::string& source,
+                           const std::string& run_hint);
+
 }  // namespace rdea::uq

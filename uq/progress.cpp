@@ -6,6 +6,14 @@
 
 namespace rdea::uq {
 
+std::optional<ProgressMode> progress_mode_named(std::string_view name) {
+  if (name == "auto") return ProgressMode::automatic;
+  if (name == "bar") return ProgressMode::bar;
+  if (name == "lines") return ProgressMode::lines;
+  if (name == "none") return ProgressMode::none;
+  return std::nullopt;
+}
+
 namespace {
 std::string clock_text(double seconds) {
   if (!(seconds >= 0) || seconds > 1e7) return "--:--";

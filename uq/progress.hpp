@@ -4,11 +4,17 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace rdea::uq {
 
 enum class ProgressMode { automatic, bar, lines, none };
+
+/// The mode named "auto", "bar", "lines" or "none" (the CLI's --progress, the Python module's
+/// progress=); nullopt for any other name.
+std::optional<ProgressMode> progress_mode_named(std::string_view name);
 
 class Progress {
  public:

@@ -161,7 +161,7 @@ TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uni
 TEST_CASE("runner: on_tick is called on the calling thread with the counts, and a stop it sets interrupts the run") {
   const auto dir = test::fresh_dir("on-tick");
   json study = test::linear_study(200, dir / "out");
-  study["model"]["cost_s"] = 0.002;
+  study["model"]["cost_s"] = 0.01;  // 1 s of samples at least: a starved supervising loop still stops them early
   study["execution"] = {{"threads", 2}};
   std::atomic<bool> stop{false};
   const std::thread::id caller = std::this_thread::get_id();
