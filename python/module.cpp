@@ -38,11 +38,12 @@ const uq::Registry& registry() {
 }
 
 void set_python_model(uq::ComponentInfo info, uq::Factory<uq::Model> make) {
-  auto& models = python_models();
+  std::vector<PythonModelEntry> models = python_models();
   std::erase_if(models, [&](const PythonModelEntry& e) { return e.info.name == info.name; });
   models.push_back({std::move(info), std::move(make)});
   auto next = std::make_unique<uq::Registry>(app::make_registry());
   for (const auto& entry : models) next->add_model(entry.info, entry.make);  // throws for a built-in's name
+  python_models() = std::move(models);  // kept only once the registry accepted it
   current() = next.release();
 }
 

@@ -53,6 +53,12 @@ class PythonModel(unittest.TestCase):
             rdea.Study(study("out/unused", extra={"model": {"type": "test.hoek_brow"}}))
         self.assertIn("did you mean 'test.hoek_brown'", str(caught.exception))
 
+    def test_a_built_in_name_is_refused_and_registration_goes_on(self):
+        with self.assertRaisesRegex(ValueError, "dem.ucs"):
+            rdea.register_model("dem.ucs", strength, ["sigma1"])
+        rdea.register_model("test.after_refusal", strength, ["sigma1"])
+        self.assertIn("test.after_refusal", rdea.models)
+
     def test_two_threads_give_the_same_bits(self):
         one = rdea.Study(study(scratch("t1"), threads=1)).run(progress=None)
         two = rdea.Study(study(scratch("t2"), threads=2)).run(progress=None)
