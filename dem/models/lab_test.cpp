@@ -73,8 +73,12 @@ uq::CostSample LabTestModel::calibrate(const uq::SampleInput& input) const {
   return c;
 }
 
-void LabTestModel::glue_end_layers(double band) {
+void LabTestModel::glue_end_layers(const nlohmann::json& params) {
+  const double band = params.at("glue_band").get<double>();
   if (band > 0.0) scene_.platens.glue_band = band * *std::max_element(packing_.radius.begin(), packing_.radius.end());
+  if (const std::string ends = params.at("glue_ends").get<std::string>(); ends != "both") {
+    scene_.platens.glue_ends = ends == "bottom" ? PlatenOptions::GlueEnds::bottom : PlatenOptions::GlueEnds::top;
+  }
 }
 
 void LabTestModel::check_bonded_solid() const {
@@ -116,6 +120,18 @@ void declare_elastic_rate_param(uq::ParamDecl& d) {
   d.add("elastic_rate_factor", uq::ParamType::number).with_unit("1").at_least(1).at_most(100).with_default(1.0)
       .with_doc("Load this many times faster until the first bond breaks, then slow down to strain_rate over one "
                 "elastic wave transit (as dem.ucs).");
+}
+
+void declare_glue_ends_param(uq::ParamDecl& d) {
+  d.add("glue_ends", uq::ParamType::string).with_unit("").one_of({"both", "bottom", "top"}).with_default("both")
+      .with_doc("Which end layers glue_band glues: both, or only the bottom or only the top one (the other end meets "
+                "its platen by contact only).");
+}
+
+void check_glue_ends(const nlohmann::json& params, const std::string& path, uq::Diagnostics& diag) {
+  if (params.at("glue_ends").get<std::string>() != "both" && params.at("glue_band").get<double>() == 0.0) {
+    diag.error(uq::pointer_append(path, "glue_ends"), "chooses the glued ends of glue_band, which is 0 (nothing is glued)");
+  }
 }
 
 LabTestLoading LabTestLoading::from(const nlohmann::json& params, double sign) {

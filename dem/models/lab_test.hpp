@@ -86,6 +86,10 @@ void declare_run_control(uq::ParamDecl& d, double stop, const std::string& stop_
                          const std::string& max_doc, double step, const std::string& load);
 /// elastic_rate_factor [1, 100] as the tests after dem.ucs declare it.
 void declare_elastic_rate_param(uq::ParamDecl& d);
+/// glue_ends ("both", "bottom", "top") of the tests with glued platens (dem.ucs, dem.triaxial),
+/// and its check: another choice than "both" needs a glue_band above 0.
+void declare_glue_ends_param(uq::ParamDecl& d);
+void check_glue_ends(const nlohmann::json& params, const std::string& path, uq::Diagnostics& diag);
 
 /// A lab test's model: one packing per study (built or read once), the field points at its
 /// centres, the specimen's parameters (specimen_params.hpp) and the scene each realization gets.
@@ -116,9 +120,10 @@ class LabTestModel : public uq::Model {
   /// a packing that is not a bonded solid (NotBondedSolid), as an InputError at /model/porosity
   /// (/model/packing_file for a packing read from a file). check_predicted_steps calls it first.
   void check_bonded_solid() const;
-  /// Glues the end layers to the platens: the particles whose surface lies within `band` × the
-  /// largest radius of a platen (the model key glue_band of dem.ucs and dem.triaxial; 0: none).
-  void glue_end_layers(double band);
+  /// Glues the end layers to the platens: the particles whose surface lies within glue_band × the
+  /// largest radius of a platen (0: none), at the ends glue_ends names (the model keys of dem.ucs
+  /// and dem.triaxial).
+  void glue_end_layers(const nlohmann::json& params);
 
   Packing packing_;
   std::vector<uq::Point3> points_;

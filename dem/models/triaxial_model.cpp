@@ -49,6 +49,7 @@ uq::ComponentInfo TriaxialModel::info() {
                 "to it, as dem.ucs's glue_band (docs/theory.md 'Glued platens'): with the same glue_band and "
                 "platen_friction, the sigma_3 = 0 point of an envelope is dem.ucs's specimen end condition, as a "
                 "laboratory series uses one set of platens. The side walls are never glued. 0: contact only.");
+  declare_glue_ends_param(d);
   declare_elastic_rate_param(d);
   declare_time_step_params(d);
   declare_run_control(d, 0.8, "Stop once past the peak the deviator stress falls below this fraction of its peak (0: run to max_strain).",
@@ -66,6 +67,7 @@ uq::ComponentInfo TriaxialModel::info() {
     check_specimen_params(p, path, study, diag);
     check_gauge_params(p, path, diag);
     check_curve_params(p, path, diag);
+    check_glue_ends(p, path, diag);
   });
   info.outputs = {
       {"peak_stress", uq::OutputKind::scalar, "Pa", "sigma_1 at the peak: the largest axial stress (platen force / the walls' cross-section)"},
@@ -105,7 +107,7 @@ TriaxialModel::TriaxialModel(const uq::BuildContext& context)
   scene_.platens.enabled = true;
   scene_.platens.strain_rate = p.at("strain_rate").get<double>();
   scene_.platens.friction = p.at("platen_friction").get<double>();
-  glue_end_layers(p.at("glue_band").get<double>());
+  glue_end_layers(p);
   scene_.side_walls = true;
   const Vec3 size = packing_.box.size();
   scene_.domain_lo = packing_.box.lo - size;

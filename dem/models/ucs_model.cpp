@@ -50,9 +50,7 @@ uq::ComponentInfo UcsModel::info() {
                 "pushing and pulling, no shear): the whole end layer is seated from the first step, as a rough end "
                 "ground flat or capped would be, instead of the few particles that stick out furthest. 0: contact "
                 "only, frictionless (the paper's).");
-  d.add("glue_ends", uq::ParamType::string).with_unit("").one_of({"both", "bottom", "top"}).with_default("both")
-      .with_doc("Which end layers glue_band glues: both, or only the bottom or only the top one (the other end meets "
-                "its platen by contact only).");
+  declare_glue_ends_param(d);
   d.add("platen_friction", uq::ParamType::number).with_unit("1").at_least(0).at_most(10).with_default(0.0)
       .with_doc("Coulomb friction coefficient of the particle-platen contacts, glued or not (docs/theory.md "
                 "'Frictional platens': a tangential spring k_t = k_n / (2 (1 + poisson)) per touching particle, "
@@ -97,9 +95,7 @@ uq::ComponentInfo UcsModel::info() {
   d.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& diag) {
     check_specimen_params(p, path, study, diag);
     check_gauge_params(p, path, diag);
-    if (p.at("glue_ends").get<std::string>() != "both" && p.at("glue_band").get<double>() == 0.0) {
-      diag.error(uq::pointer_append(path, "glue_ends"), "chooses the glued ends of glue_band, which is 0 (nothing is glued)");
-    }
+    check_glue_ends(p, path, diag);
     if (p.at("modulus_strain").get<double>() >= p.at("max_strain").get<double>()) {
       diag.error(uq::pointer_append(path, "modulus_strain"), "must be below max_strain");
     }
@@ -187,10 +183,7 @@ UcsModel::UcsModel(const uq::BuildContext& context)
   packing_porosity_ = std::isfinite(packing_.porosity()) ? packing_.porosity() : -1.0;  // -1: no box
   loading_ = LabTestLoading::from(p);
   loading_.configure_platens(scene_);
-  glue_end_layers(p.at("glue_band").get<double>());
-  if (const std::string ends = p.at("glue_ends").get<std::string>(); ends != "both") {
-    scene_.platens.glue_ends = ends == "bottom" ? PlatenOptions::GlueEnds::bottom : PlatenOptions::GlueEnds::top;
-  }
+  glue_end_layers(p);
   scene_.platens.friction = p.at("platen_friction").get<double>();
   stop_fraction_ = p.at("stop_fraction").get<double>();
   max_strain_ = p.at("max_strain").get<double>();

@@ -161,3 +161,24 @@ TEST_CASE("dem.triaxial glue_band: the end layers are glued, the servo holds sig
   CHECK_THROWS_WITH_AS(uq::build_study(test::model_study("bad", bad, dir / "bad"), test::app_registry()),
                        doctest::Contains("/model/glue_band"), std::exception);
 }
+
+TEST_CASE("dem.triaxial glue_ends: one end glued, the other by contact; refused without glue_band") {
+  // dem.ucs's glue_ends in the confined test: the bottom and the top layers are disjoint, so the
+  // particles glued at one end and at the other add up to those glued at both, exactly.
+  const auto dir = test::fresh_dir("dem-triaxial-glue-ends");
+  const auto glued = [&](const std::string& ends) {
+    const json model = {{"type", "dem.triaxial"}, {"particles", 800}, {"porosity", 0.45}, {"strain_rate", 4.0},
+                        {"confining_stress", 0.0}, {"glue_band", 1.0}, {"glue_ends", ends}, {"max_strain", 6e-4},
+                        {"strain_step", 2e-5}, {"stop_fraction", 0.0}, {"cache_dir", (dir / "cache").string()}};
+    REQUIRE(test::run_quietly(test::model_study(ends, model, dir / ends)).n_done == 1);
+    return test::result_value(dir / ends, "/diagnostics/glued_particles");
+  };
+  const double both = glued("both"), bottom = glued("bottom"), top = glued("top");
+  CHECK(bottom > 5);
+  CHECK(top > 5);
+  CHECK(bottom + top == both);
+  const json bad = {{"type", "dem.triaxial"}, {"particles", 800}, {"porosity", 0.45}, {"glue_ends", "top"},
+                    {"cache_dir", (dir / "cache").string()}};
+  CHECK_THROWS_WITH_AS(uq::build_study(test::model_study("bad", bad, dir / "bad"), test::app_registry()),
+                       doctest::Contains("/model/glue_ends"), std::exception);
+}
