@@ -40,8 +40,7 @@ void register_components(Registry& registry) {
                                                    c.params.at("cov").get<double>());
   });
   registry.add_statistic(MomentsStatistic::info(), [](const BuildContext& c) {
-    return std::make_unique<MomentsStatistic>(c.params.at("level").get<double>(), c.params.at("bootstrap").get<std::size_t>(),
-                                              c.params.at("seed").get<std::uint64_t>());
+    return std::make_unique<MomentsStatistic>(MomentsStatistic::options_from(c.params));
   });
   registry.add_statistic(FitStatistic::info(), [](const BuildContext& c) {
     std::optional<std::pair<double, double>> bounds;
@@ -50,7 +49,7 @@ void register_components(Registry& registry) {
     }
     return std::make_unique<FitStatistic>(c.params.at("families").get<std::vector<std::string>>(), bounds,
                                           c.params.at("bootstrap").get<std::size_t>(), c.params.at("level").get<double>(),
-                                          c.params.at("seed").get<std::uint64_t>());
+                                          c.params.at("seed").get<std::uint64_t>(), c.params.at("rank_by").get<std::string>());
   });
   registry.add_statistic(SobolIndicesStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<SobolIndicesStatistic>(c.study.sampler.at("base_samples").get<std::size_t>(), c.study.parameter_names,

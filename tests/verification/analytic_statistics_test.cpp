@@ -62,7 +62,7 @@ TEST_CASE("moments: the 90 % t interval of the mean covers the true mean at its 
 }
 
 TEST_CASE("moments: the chi-square interval of the std covers the true std at its nominal rate") {
-  uq::MomentsStatistic stat(0.90);
+  uq::MomentsStatistic stat(uq::MomentsOptions{.level = 0.90, .std_interval = uq::MomentsOptions::StdInterval::chi2});
   uq::Stream stream(6, 0, uq::StreamPurpose::model);
   int covered = 0;
   const int trials = 400;
@@ -83,8 +83,9 @@ TEST_CASE("moments: values near 1e308 get their finite std, skewness and kurtosi
   CHECK(m["mean"].get<double>() == doctest::Approx(0.75e308).epsilon(1e-12));
   CHECK(m["std"].get<double>() == doctest::Approx(std::sqrt(4.0 / 3.0) * 0.25e308).epsilon(1e-12));
   CHECK(m["skewness"].get<double>() == doctest::Approx(0.0));
-  // Excess kurtosis of a two-point sample with the n - 1 std: mean(z^4) - 3, z = ±sqrt(3/4).
-  CHECK(m["excess_kurtosis"].get<double>() == doctest::Approx(9.0 / 16.0 - 3.0).epsilon(1e-12));
+  // The adjusted excess kurtosis of a two-point sample of n = 4: g2 = m4/m2^2 - 3 = -2, so
+  // G2 = ((n + 1) g2 + 6)(n - 1)/((n - 2)(n - 3)) = (-4)(3)/2 = -6.
+  CHECK(m["excess_kurtosis"].get<double>() == doctest::Approx(-6.0).epsilon(1e-12));
   CHECK(uq::describe(huge, {})["std"].get<double>() == doctest::Approx(std::sqrt(4.0 / 3.0) * 0.25e308).epsilon(1e-12));
   const std::vector<double> plain = {1.0, 2.0, 4.0, 8.0};
   CHECK(uq::MomentsStatistic(0.95).moments(plain)["skewness"].get<double>() > 0.0);  // right-skewed

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sf_psi.h>
@@ -238,4 +239,133 @@ TEST_CASE("fit: on gamma data the 4-parameter Beta is refused at its gamma limit
     const auto stat = statistic({{"type", "fit"}, {"families", {"normal", "gamma", "lognormal", "beta"}}, {"bootstrap", 0}});
     CHECK(stat->compute(gamma)["fit"]["best"] == "gamma");
   }
+}
+
+TEST_CASE("fit: the 4-parameter Beta reaches its interior maximum where a 4-parameter simplex stopped unconverged") {
+  // Beta(5, 6.28) on [2.5, 3.7] GPa, the shape of bar.dynamic's E_eff in the issue (scipy and
+  // OpenTURNS find a = 5.0, b = 6.28 there): 4 of these 5 samples were refused as "did not
+  // converge". At the maximum the shapes solve the likelihood equations for its bounds, and moving
+  // either bound by 1e-3 of the range lowers the likelihood.
+  const std::vector<std::pair<std::size_t, std::uint64_t>> samples = {{400, 42}, {400, 43}, {1000, 41}, {1000, 43}, {1000, 44}};
+  for (const auto& [n, seed] : samples) {
+    CAPTURE(n);
+    CAPTURE(seed);
+    const auto x = draw(n, seed, [](double u) { return 2.5e9 + 1.2e9 * gsl_cdf_beta_Pinv(u, 5.0, 6.28); });
+    std::string why;
+    const auto fit = uq::fit_family("beta", x, std::nullopt, why);
+    REQUIRE_MESSAGE(fit, why);
+    const json p = fit->parameters();
+    const double a = p["a"].get<double>(), b = p["b"].get<double>(), lo = p["lower"].get<double>(), hi = p["upper"].get<double>();
+    CHECK(a > 2.0);
+    CHECK(a < 12.0);
+    CHECK(b > 2.0);
+    CHECK(b < 16.0);
+    double l1 = 0, l2 = 0;
+    for (double v : x) {
+      l1 += std::log((v - lo) / (hi - lo)) / static_cast<double>(n);
+      l2 += std::log1p(-(v - lo) / (hi - lo)) / static_cast<double>(n);
+    }
+    CHECK(gsl_sf_psi(a) - gsl_sf_psi(a + b) == doctest::Approx(l1).epsilon(1e-8));
+    CHECK(gsl_sf_psi(b) - gsl_sf_psi(a + b) == doctest::Approx(l2).epsilon(1e-8));
+    const double best = fit->log_likelihood(x), step = 1e-3 * (hi - lo);
+    for (const auto& [dl, dh] : std::vector<std::pair<double, double>>{{step, 0}, {-step, 0}, {0, step}, {0, -step}}) {
+      // The shapes refitted on the moved bounds: the profile likelihood there.
+      std::string w;
+      const auto moved = uq::fit_family("beta", x, std::make_pair(lo + dl, hi + dh), w);
+      REQUIRE(moved);
+      CHECK(moved->log_likelihood(x) < best);
+    }
+  }
+}
+
+TEST_CASE("fit: the 3-parameter Weibull, lognormal and gamma reach a likelihood above the truth's") {
+  // The maximum-likelihood estimate maximises the likelihood, so from 1,000 draws its log-likelihood
+  // is at least the true distribution's (written here from its density), its parameters are near
+  // the truth (their sampling error, location and shape correlated: 15 % + 0.1), and it beats its
+  // 2-parameter family by more than the AIC's price of one parameter. (Against OpenTURNS' own
+  // maximum-likelihood fits: tests/python/test_statistics.py.)
+  const std::size_t n = 1000;
+  struct Case {
+    std::string family, base;
+    std::vector<double> data;
+    std::vector<std::pair<std::string, double>> truth;
+    std::function<double(double)> true_log_pdf;
+  };
+  const std::vector<Case> cases = {
+      {"weibull3", "weibull", draw(n, 61, [](double u) { return 3.0 + std::pow(-std::log1p(-u), 1.0 / 2.5); }),
+       {{"location", 3.0}, {"shape", 2.5}, {"scale", 1.0}},
+       [](double x) { return std::log(2.5) + 1.5 * std::log(x - 3.0) - std::pow(x - 3.0, 2.5); }},
+      {"lognormal3", "lognormal", draw(n, 62, [](double u) { return 2.0 + std::exp(0.4 * gsl_cdf_ugaussian_Pinv(u)); }),
+       {{"location", 2.0}, {"mu_log", 0.0}, {"sigma_log", 0.4}},
+       [](double x) {
+         const double z = std::log(x - 2.0) / 0.4;
+         return -0.5 * z * z - std::log(0.4 * (x - 2.0)) - 0.5 * std::log(2 * M_PI);
+       }},
+      {"gamma3", "gamma", draw(n, 63, [](double u) { return -1.0 + gsl_cdf_gamma_Pinv(u, 3.0, 0.5); }),
+       {{"location", -1.0}, {"shape", 3.0}, {"scale", 0.5}},
+       [](double x) { return 2.0 * std::log(x + 1.0) - (x + 1.0) / 0.5 - std::lgamma(3.0) - 3.0 * std::log(0.5); }},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.family);
+    std::string why;
+    const auto fit = uq::fit_family(c.family, c.data, std::nullopt, why);
+    REQUIRE_MESSAGE(fit, why);
+    const json p = fit->parameters();
+    CAPTURE(p.dump());
+    double truth_ll = 0.0;
+    for (const double v : c.data) truth_ll += c.true_log_pdf(v);
+    CHECK(fit->log_likelihood(c.data) >= truth_ll);
+    for (const auto& [key, value] : c.truth) {
+      CAPTURE(key);
+      CHECK(std::abs(p[key].get<double>() - value) < 0.15 * std::abs(value) + 0.1);
+    }
+    if (c.base != "gamma") {  // gamma needs positive data; this sample has negative values
+      const auto two = uq::fit_family(c.base, c.data, std::nullopt, why);
+      REQUIRE(two);
+      CHECK(fit->log_likelihood(c.data) > two->log_likelihood(c.data) + 1.0);
+    }
+  }
+  // Through the statistic, with its bootstrap (the refits of a 3-parameter family succeed).
+  const auto stat = statistic({{"type", "fit"}, {"families", {"weibull3"}}, {"bootstrap", 50}});
+  const json r = stat->compute(cases[0].data)["fit"]["families"]["weibull3"];
+  CHECK(r["bootstrap"]["failed_refits"].get<int>() < 5);
+  CHECK(inside(r["parameter_ci"]["location"], r["parameters"]["location"].get<double>()));
+}
+
+TEST_CASE("fit: a 3-parameter family without an interior maximum says which limit it runs to") {
+  // Weibull shape 0.8: the likelihood is unbounded as the location approaches the minimum (no MLE).
+  // Normal data: the lognormal3 likelihood keeps rising as the location goes to -infinity, where
+  // the family becomes the normal.
+  const auto j = draw(300, 55, [](double u) { return 1.0 + std::pow(-std::log1p(-u), 1.0 / 0.8); });
+  std::string why;
+  CHECK_FALSE(uq::fit_family("weibull3", j, std::nullopt, why));
+  CHECK(why.find("approaches the minimum") != std::string::npos);
+  const auto normal = draw(500, 54, [](double u) { return 5.0 + gsl_cdf_ugaussian_Pinv(u); });
+  CHECK_FALSE(uq::fit_family("lognormal3", normal, std::nullopt, why));
+  CHECK(why.find("2-parameter limit") != std::string::npos);
+}
+
+TEST_CASE("fit: AIC, AICc and BIC rank the families; rank_by picks the best") {
+  // 24 values, as a study's realizations: AICc = AIC + 2k(k + 1)/(n - k - 1) and BIC = k ln n -
+  // 2 ln L from each family's log-likelihood; the rankings sort them.
+  const auto x = draw(24, 71, [](double u) { return 10.0 + 0.5 * gsl_cdf_ugaussian_Pinv(u); });
+  const auto stat = statistic({{"type", "fit"}, {"families", {"normal", "lognormal", "weibull3"}}, {"bootstrap", 0},
+                               {"rank_by", "bic"}});
+  const json r = stat->compute(x)["fit"];
+  CHECK(r["rank_by"] == "bic");
+  for (const char* criterion : {"aic", "aicc", "bic"}) {
+    const json order = r[std::string("ranking_") + criterion];
+    for (std::size_t i = 1; i < order.size(); ++i) {
+      CHECK(r["families"][order[i - 1].get<std::string>()][criterion].get<double>() <=
+            r["families"][order[i].get<std::string>()][criterion].get<double>());
+    }
+  }
+  for (const auto& [name, f] : r["families"].items()) {
+    if (!f.contains("log_likelihood")) continue;
+    CAPTURE(name);
+    const double k = static_cast<double>(f["parameters"].size()), ll = f["log_likelihood"].get<double>();
+    CHECK(f["aicc"].get<double>() == doctest::Approx(2 * k - 2 * ll + 2 * k * (k + 1) / (24 - k - 1)).epsilon(1e-12));
+    CHECK(f["bic"].get<double>() == doctest::Approx(k * std::log(24.0) - 2 * ll).epsilon(1e-12));
+  }
+  CHECK(r["best"] == r["ranking_bic"][0]);
 }

@@ -1,6 +1,7 @@
 #include "uq/statistics/families.hpp"
 
 #include <gsl/gsl_cdf.h>
+#include <gsl/gsl_min.h>
 #include <gsl/gsl_multimin.h>
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_sf_gamma.h>
@@ -155,9 +156,32 @@ class Beta4 final : public FittedFamily {
   bool fitted_bounds_;
 };
 
+/// A 2-parameter family of x − γ, γ below the data: the 3-parameter (shifted) Weibull, lognormal
+/// and gamma (scipy's loc, OpenTURNS' gamma).
+class Shifted final : public FittedFamily {
+ public:
+  Shifted(std::unique_ptr<FittedFamily> base, double location, std::string name)
+      : base_(std::move(base)), location_(location), name_(std::move(name)) {}
+  std::string family() const override { return name_; }
+  nlohmann::json parameters() const override {
+    nlohmann::json p = base_->parameters();
+    p["location"] = location_;
+    return p;
+  }
+  std::size_t parameter_count() const override { return base_->parameter_count() + 1; }
+  double cdf(double x) const override { return base_->cdf(x - location_); }
+  double quantile(double u) const override { return location_ + base_->quantile(u); }
+  double log_pdf(double x) const override { return base_->log_pdf(x - location_); }
+
+ private:
+  std::unique_ptr<FittedFamily> base_;
+  double location_;
+  std::string name_;
+};
+
 /// Maximises `loglik` over R^d from `start` with GSL's Nelder–Mead simplex; nullopt if it fails.
 std::optional<std::vector<double>> nelder_mead(const std::function<double(const std::vector<double>&)>& loglik,
-                                               std::vector<double> start, double step) {
+                                               std::vector<double> start, double step, double tolerance = 1e-10) {
   gsl_errors_return_codes();
   const std::size_t d = start.size();
   struct Context {
@@ -184,7 +208,7 @@ std::optional<std::vector<double>> nelder_mead(const std::function<double(const 
   bool converged = false;
   for (int it = 0; it < 5000; ++it) {
     if (gsl_multimin_fminimizer_iterate(s) != GSL_SUCCESS) break;
-    if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(s), 1e-10) == GSL_SUCCESS) {
+    if (gsl_multimin_test_size(gsl_multimin_fminimizer_size(s), tolerance) == GSL_SUCCESS) {
       converged = true;
       break;
     }
@@ -239,7 +263,8 @@ double FittedFamily::log_likelihood(std::span<const double> x) const {
 }
 
 const std::vector<std::string>& fit_families() {
-  static const std::vector<std::string> f = {"normal", "lognormal", "weibull", "gamma", "gumbel", "beta"};
+  static const std::vector<std::string> f = {"normal", "lognormal", "weibull", "gamma",     "gumbel",
+                                             "beta",   "weibull3",  "lognormal3", "gamma3"};
   return f;
 }
 
@@ -355,36 +380,152 @@ std::unique_ptr<FittedFamily> fit_beta_on(std::span<const double> x, double mean
   return std::make_unique<Beta4>(a, b, blo, bhi, false);
 }
 
-/// A Beta with its bounds fitted too, on data within [lo, hi].
-std::unique_ptr<FittedFamily> fit_beta4(std::span<const double> x, double lo, double hi, std::string& why) {
+/// The shapes of a Beta on bounds [blo, bhi] around the data (the concave 2-parameter problem):
+/// {0, 0} where Newton's method fails or a shape is at most 1 (the 4-parameter likelihood is then
+/// unbounded as a bound approaches the data, so that region is not the family's).
+struct BetaProfile {
+  double a = 0.0, b = 0.0, loglik = -INFINITY;
+};
+BetaProfile beta_profile(std::span<const double> x, double mean, double var, double blo, double bhi) {
+  const double w = bhi - blo, n = static_cast<double>(x.size());
+  double l1 = 0.0, l2 = 0.0;
+  for (const double v : x) {
+    const double t = (v - blo) / w;
+    l1 += std::log(t);
+    l2 += std::log1p(-t);
+  }
+  l1 /= n;
+  l2 /= n;
+  const double m = (mean - blo) / w, v = var / (w * w);
+  const double common = std::max(m * (1 - m) / v - 1, 0.1);
+  const auto [a, b] = beta_shapes_mle(l1, l2, m * common, (1 - m) * common);
+  if (!(a > 1.0 && b > 1.0)) return {};
+  return {a, b, n * ((a - 1) * l1 + (b - 1) * l2 - gsl_sf_lnbeta(a, b) - std::log(w))};
+}
+
+/// A Beta with its bounds fitted too, on data within [lo, hi]: the profile likelihood over the
+/// two bounds (lower = min − e^s·range, upper = max + e^t·range), the shapes solved for each by
+/// the concave 2-parameter fit. A 4-parameter simplex search over shapes and bounds together
+/// stopped unconverged on Beta(5, 6.28) data (the bar.dynamic E_eff) where scipy and
+/// OpenTURNS find the interior maximum.
+std::unique_ptr<FittedFamily> fit_beta4(std::span<const double> x, double mean, double var, double lo, double hi,
+                                        std::string& why) {
   const double range = hi - lo;
-  // Four parameters: bounds lower = min − e^s·range, upper = max + e^t·range, shapes a, b > 1
-  // (a = 1 + e^p): with a or b below 1 the likelihood is unbounded as a bound approaches the data.
-  const auto best = nelder_mead([&](const std::vector<double>& p) {
-    const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
-    const double blo = lo - std::exp(p[2]) * range, bhi = hi + std::exp(p[3]) * range;
-    double l = 0.0;
-    for (double val : x) l += Beta4::beta_log_pdf(val, a, b, blo, bhi);
-    return l;
-  }, {std::log(2.0), std::log(2.0), std::log(0.1), std::log(0.1)}, 0.5);
-  if (!best) {
-    why = "the 4-parameter Beta likelihood maximisation did not converge";
+  // Bounds farther than this many ranges from the data: the normal or gamma limit.
+  constexpr double kFar = 1e4;
+  const auto profile_at = [&](double s, double t) {
+    return beta_profile(x, mean, var, lo - std::exp(std::min(s, std::log(kFar))) * range,
+                        hi + std::exp(std::min(t, std::log(kFar))) * range);
+  };
+  // The best of a grid of starts (the profile can be flat far out), then a simplex from it, to a
+  // size of 1e-5 in ln(distance / range): the inner fit's own tolerance makes the profile rough
+  // below ~3e-7 there, and the bounds' sampling error is far larger than either.
+  double s0 = 0.0, t0 = 0.0, best = -INFINITY;
+  for (const double s : {-4.0, -2.0, -1.0, 0.0, 1.5}) {
+    for (const double t : {-4.0, -2.0, -1.0, 0.0, 1.5}) {
+      const double l = profile_at(s, t).loglik;
+      if (l > best) {
+        best = l;
+        s0 = s;
+        t0 = t;
+      }
+    }
+  }
+  if (!std::isfinite(best)) {
+    why = "no 4-parameter Beta with both shapes above 1 fits these data (a U- or J-shaped sample)";
     return nullptr;
   }
-  const auto& p = *best;
-  const double a = 1 + std::exp(p[0]), b = 1 + std::exp(p[1]);
-  if (std::max(a, b) > kBetaShapeLimit) {
+  const auto found = nelder_mead([&](const std::vector<double>& p) { return profile_at(p[0], p[1]).loglik; },
+                                 {s0, t0}, 0.5, 1e-5);
+  const std::vector<double> p = found ? *found : std::vector<double>{s0, t0};
+  const BetaProfile fit = profile_at(p[0], p[1]);
+  if (std::max(fit.a, fit.b) > kBetaShapeLimit || std::max(p[0], p[1]) >= std::log(kFar)) {
     // On normal-like data the likelihood rises without bound towards the Beta's normal limit
-    // (a, b and the bounds to infinity): the search stops somewhere on the way (b ~ 5e12 once),
-    // and that "Beta" is only a normal with two more parameters.
+    // (a, b and the bounds to infinity): that "Beta" is only a normal with two more parameters.
     std::ostringstream m;
     m.precision(3);
     m << "the 4-parameter Beta likelihood has no maximum here: it runs to the family's normal or gamma limit "
-         "(a = " << a << ", b = " << b << "); fit normal or gamma instead";
+         "(a = " << fit.a << ", b = " << fit.b << "); fit normal or gamma instead";
     why = m.str();
     return nullptr;
   }
-  return std::make_unique<Beta4>(a, b, lo - std::exp(p[2]) * range, hi + std::exp(p[3]) * range, true);
+  if (!found) {
+    why = "the 4-parameter Beta likelihood maximisation did not converge";
+    return nullptr;
+  }
+  if (std::min(fit.a, fit.b) < 1.0 + 1e-6) {
+    // The maximum lies on a shape of 1: past it (J-shaped) the likelihood grows without bound as
+    // a bound approaches the data, so there is no maximum-likelihood Beta.
+    why = "the 4-parameter Beta likelihood has no interior maximum: it rises towards a shape below 1 (a J-shaped "
+          "density, unbounded as a bound approaches the data)";
+    return nullptr;
+  }
+  return std::make_unique<Beta4>(fit.a, fit.b, lo - std::exp(p[0]) * range, hi + std::exp(p[1]) * range, true);
+}
+
+/// The 2-parameter fit of `base` ("weibull", "lognormal", "gamma") to positive data.
+std::unique_ptr<FittedFamily> fit_positive(const std::string& base, std::span<const double> y, std::string& why) {
+  if (base == "lognormal") return fit_lognormal(y);
+  if (base == "weibull") return fit_weibull(y, mean_of(y), why);
+  return fit_gamma(y, mean_of(y), why);
+}
+
+/// The 3-parameter fit: the profile likelihood over the location γ = min − e^u·range, the other
+/// two parameters the 2-parameter fit of x − γ at each. Its maximum must be interior: as γ → min
+/// a Weibull or gamma shape below 1 makes the likelihood unbounded (no MLE), and as γ → −∞ the
+/// family tends to a 2-parameter limit (the normal for lognormal and gamma) that fits as well.
+std::unique_ptr<FittedFamily> fit_shifted(const std::string& name, std::span<const double> x, double lo, double hi,
+                                          std::string& why) {
+  const std::string base = name.substr(0, name.size() - 1);
+  const double range = hi - lo;
+  std::vector<double> y(x.size());
+  const auto profile = [&](double u) {
+    const double location = lo - std::exp(u) * range;
+    for (std::size_t i = 0; i < x.size(); ++i) y[i] = x[i] - location;
+    std::string ignored;
+    const auto f = fit_positive(base, y, ignored);
+    return f ? f->log_likelihood(y) : -INFINITY;
+  };
+  // A grid in u, then Brent's method around its best interior local maximum.
+  const std::vector<double> grid = {-10, -8, -6, -5, -4, -3, -2.5, -2, -1.5, -1, -0.5, 0, 0.5, 1, 2, 3, 4, 6, 9.2};
+  std::vector<double> l(grid.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) l[i] = profile(grid[i]);
+  std::size_t best = 0;
+  for (std::size_t i = 1; i + 1 < grid.size(); ++i) {
+    if (std::isfinite(l[i]) && l[i] >= l[i - 1] && l[i] >= l[i + 1] && (best == 0 || l[i] > l[best])) best = i;
+  }
+  if (best == 0) {
+    const bool rising_to_min = l.front() >= *std::max_element(l.begin() + 1, l.end());
+    why = rising_to_min ? "no interior maximum of the " + name + " likelihood: it rises as the location approaches the "
+                          "minimum (a shape below 1); fit " + base + " instead"
+                        : "no interior maximum of the " + name + " likelihood: it rises as the location goes to "
+                          "-infinity, the family's 2-parameter limit; fit normal or " + base + " instead";
+    return nullptr;
+  }
+  // GSL's Brent minimiser of −profile on the bracket (not strictly bracketed on a flat top: the
+  // grid point stands).
+  double m = grid[best];
+  gsl_errors_return_codes();
+  gsl_function fn;
+  fn.function = [](double u, void* p) { return -(*static_cast<decltype(profile)*>(p))(u); };
+  fn.params = const_cast<void*>(static_cast<const void*>(&profile));
+  gsl_min_fminimizer* solver = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+  if (gsl_min_fminimizer_set(solver, &fn, m, grid[best - 1], grid[best + 1]) == GSL_SUCCESS) {
+    for (int it = 0; it < 200; ++it) {
+      if (gsl_min_fminimizer_iterate(solver) != GSL_SUCCESS) break;
+      m = gsl_min_fminimizer_x_minimum(solver);
+      if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(solver), gsl_min_fminimizer_x_upper(solver), 1e-9, 0) ==
+          GSL_SUCCESS) {
+        break;
+      }
+    }
+  }
+  gsl_min_fminimizer_free(solver);
+  const double location = lo - std::exp(m) * range;
+  for (std::size_t i = 0; i < x.size(); ++i) y[i] = x[i] - location;
+  auto fitted = fit_positive(base, y, why);
+  if (!fitted) return nullptr;
+  return std::make_unique<Shifted>(std::move(fitted), location, name);
 }
 
 }  // namespace
@@ -408,7 +549,8 @@ std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<co
   const double var = ss / static_cast<double>(n);
   const bool positive = lo > 0;
   if (family == "normal") return std::make_unique<Normal>(mean, std::sqrt(var));
-  if (family != "beta" && family != "gumbel" && !positive) {
+  const bool shifted = family.back() == '3';  // its location is fitted: any sign
+  if (family != "beta" && family != "gumbel" && !shifted && !positive) {
     why = "the family needs positive values; the minimum is " + uq::format_g(lo);
     return nullptr;
   }
@@ -416,8 +558,9 @@ std::unique_ptr<FittedFamily> fit_family(const std::string& family, std::span<co
   if (family == "weibull") return fit_weibull(x, mean, why);
   if (family == "gamma") return fit_gamma(x, mean, why);
   if (family == "gumbel") return fit_gumbel(x, mean, var, lo, why);
+  if (family == "weibull3" || family == "lognormal3" || family == "gamma3") return fit_shifted(family, x, lo, hi, why);
   if (family == "beta") {
-    if (!beta_bounds) return fit_beta4(x, lo, hi, why);
+    if (!beta_bounds) return fit_beta4(x, mean, var, lo, hi, why);
     const auto [blo, bhi] = *beta_bounds;
     if (!(lo > blo && hi < bhi)) {
       why = "values outside the given Beta bounds";
