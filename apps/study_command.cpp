@@ -112,6 +112,7 @@ int study_command(const CliArgs& a) {
     return report_input_error(e, a.study_path);
   }
   const uq::StudyDriver& driver = registry.driver_for(study.resolved);
+  for (const std::string& w : study.warnings) std::fprintf(stderr, "rdea: warning: %s\n", w.c_str());
   if (const std::string why = refuse_kind(a, driver); !why.empty()) {
     std::fprintf(stderr, "rdea %s: %s\n", a.command.c_str(), why.c_str());
     return bad_input;

@@ -43,7 +43,9 @@ std::optional<std::int64_t> optional_int(const py::object& value) {
 class PyStudy {
  public:
   PyStudy(nlohmann::json document, std::string source) : document_(std::move(document)), source_(std::move(source)) {
-    resolved_ = build({}).resolved;  // StudyError now, not at run
+    uq::Study study = build({});  // StudyError now, not at run
+    resolved_ = study.resolved;
+    warnings_ = study.warnings;
   }
 
   static PyStudy from_file(const std::string& path) { return PyStudy(uq::read_study_file(path), path); }
@@ -54,6 +56,7 @@ class PyStudy {
   [[nodiscard]] py::object resolved() const { return to_python(resolved_); }
   [[nodiscard]] py::object document() const { return to_python(document_); }
   [[nodiscard]] const std::string& source() const { return source_; }
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
   [[nodiscard]] std::string kind() const { return std::string(registry().driver_for(resolved_).kind()); }
   [[nodiscard]] std::string command() const { return std::string(registry().driver_for(resolved_).command()); }
 
@@ -128,6 +131,7 @@ class PyStudy {
   nlohmann::json document_;
   std::string source_;
   nlohmann::json resolved_;
+  std::vector<std::string> warnings_;
 };
 
 /// Sample `index` of a study, evaluated as the runner does (fields, inputs, model): the record's
@@ -181,6 +185,7 @@ void bind_study(py::module_& m) {
       .def_property_readonly("resolved", &PyStudy::resolved)
       .def_property_readonly("document", &PyStudy::document)
       .def_property_readonly("source", &PyStudy::source)
+      .def_property_readonly("warnings", &PyStudy::warnings)
       .def_property_readonly("kind", &PyStudy::kind)
       .def_property_readonly("command", &PyStudy::command)
       .def("describe", &PyStudy::describe)

@@ -482,6 +482,7 @@ StudyResults StudyRun::final_results() {
   results.series_store = &*series_store_;
   json& s = results.summary;
   if (!field_setup_.empty()) s["field_setup"] = field_setup_;
+  if (!study_.warnings.empty()) s["warnings"] = study_.warnings;
   s["failure_policy"] = study_.resolved["execution"]["failure_policy"];
   if (gate_->enabled()) s["convergence"] = gate_->summary();
   if (aborted_by_policy_) s["aborted"] = "failure_policy 'abort': stopped after the first failed sample";

@@ -658,6 +658,22 @@ void build_fields(Study& study, json& resolved, const Registry& registry, const 
   }
 }
 
+/// The fft generator interpolates its grid trilinearly: exact enough for a smooth kernel, but the
+/// exponential's (and a Matérn's of ν < 2) correlation comes out up to +0.10 too high at 12 grid
+/// nodes per θ and +0.175 at 6 (docs/theory.md "grid → points"). Valid, but rarely what is meant.
+void add_field_warnings(Study& study, const json& resolved) {
+  for (const auto& [name, field] : resolved["fields"].items()) {
+    if (field["generator"]["type"] != "fft") continue;
+    const std::string kernel = field["kernel"]["type"].get<std::string>();
+    const bool rough = kernel == "exponential" || (kernel == "matern" && field["kernel"]["nu"].get<double>() < 2.0);
+    if (!rough) continue;
+    study.warnings.push_back(pointer_append(pointer_append("/fields", name), "generator") + ": fft with the " + kernel +
+                             " kernel, which is not smooth at 0: its trilinear interpolation over-correlates by up to "
+                             "+0.10 at 12 grid nodes per theta (points_per_theta; +0.175 at 6), docs/theory.md "
+                             "'grid -> points'; use mlem (or cholesky) for this kernel");
+  }
+}
+
 /// The correlation groups, checked when resolved: field indices and the Cholesky factor.
 void build_field_correlations(Study& study, json& resolved) {
   const auto field_names = study.fields.names();
@@ -754,6 +770,7 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   collecting("/sampler", diagnostics,
              [&] { study.sampler = registry.make_sampler(resolved["sampler"], "/sampler", context); });
   build_fields(study, resolved, registry, context, diagnostics);
+  add_field_warnings(study, resolved);
   build_field_correlations(study, resolved);
   if (study.sampler) study.fields.set_sample_count(study.sampler->size());
   collecting("/model", diagnostics, [&] { study.model = registry.make_model(resolved["model"], "/model", context); });

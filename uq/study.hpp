@@ -67,6 +67,9 @@ struct Study {
   std::vector<std::unique_ptr<Statistic>> statistics;
   ExecutionSettings execution;
   OutputSettings output;
+  /// What the study may not want, though it is valid ("path: why"): validate and run print them,
+  /// summary.json keeps them (field_warnings in study.cpp).
+  std::vector<std::string> warnings;
 };
 
 /// The declarations of the study's own sections, for validation and the docs.

@@ -44,6 +44,11 @@ class Study:
         return self._study.kind
 
     @property
+    def warnings(self):
+        """What the study may not want though it is valid, as `rdea validate` prints them: ["path: why"]."""
+        return list(self._study.warnings)
+
+    @property
     def name(self):
         return self.resolved["name"]
 

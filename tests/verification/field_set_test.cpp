@@ -94,3 +94,25 @@ TEST_CASE("fields: a white-noise kernel and a constant marginal skip generation 
   // Rejected before anything was written: the corrected study can use the same directory.
   CHECK_FALSE(std::filesystem::exists(dir / "b" / "journal.jsonl"));
 }
+
+TEST_CASE("fields: fft with a kernel rough at 0 is valid but warned about, in the study and its summary") {
+  // Its trilinear interpolation over-correlates the exponential kernel by up to +0.10 at 12 nodes
+  // per theta (docs/theory.md); the squared exponential, smooth at 0, gets no warning.
+  const auto dir = test::fresh_dir("fft-warning");
+  const auto with = [&](const json& kernel, const std::string& name) {
+    json study = probe_study(dir / name, 4);
+    study["fields"] = {{"g", {{"kernel", kernel}, {"generator", {{"type", "fft"}}},
+                              {"marginal", {{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}}}}}};
+    return study;
+  };
+  const json rough = with({{"type", "exponential"}, {"theta", 0.01}}, "rough");
+  const uq::Study warned = uq::build_study(rough, test::registry());
+  REQUIRE(warned.warnings.size() == 1);
+  CHECK(warned.warnings[0].rfind("/fields/g/generator: fft with the exponential kernel", 0) == 0);
+  CHECK(uq::build_study(with({{"type", "matern"}, {"theta", 0.01}, {"nu", 1.5}}, "m"), test::registry()).warnings.size() == 1);
+  CHECK(uq::build_study(with({{"type", "matern"}, {"theta", 0.01}, {"nu", 2.5}}, "m2"), test::registry()).warnings.empty());
+  CHECK(uq::build_study(with({{"type", "squared_exponential"}, {"theta", 0.01}}, "smooth"), test::registry()).warnings.empty());
+  const auto r = run(rough);
+  REQUIRE(r.summary.contains("warnings"));
+  CHECK(r.summary["warnings"][0] == warned.warnings[0]);
+}

@@ -1,0 +1,80 @@
+"""rdea's statistics of a study's output against OpenTURNS on the same values: the adjusted skewness
+and kurtosis, and the maximum-likelihood 3-parameter Weibull and 4-parameter Beta (issue 42 item 5;
+docs/theory.md "Statistics")."""
+import unittest
+
+import numpy as np
+import openturns as ot
+
+import rdea
+from support import scratch
+
+DATA = {}
+
+
+def replay(x, fields, sample):
+    """A model that returns the values the test put in DATA, sample by sample."""
+    return {"y": float(DATA[sample.params["set"]][sample.index])}
+
+
+rdea.register_model("test.replay", replay, outputs={"y": "1"}, params={"set": {"type": "string", "default": ""}})
+
+
+def summary_of(name, values, statistics):
+    DATA[name] = np.asarray(values, dtype=float)
+    study = {
+        "name": name, "seed": 1,
+        "sampler": {"type": "mc", "samples": len(values)},
+        "model": {"type": "test.replay", "set": name},
+        "statistics": statistics,
+        "output": {"dir": str(scratch(name)), "figures": False},
+    }
+    return rdea.Study(study).run(progress=None).statistics["y"]
+
+
+def ot_sample(values):
+    return ot.Sample(np.asarray(values, dtype=float)[:, None])
+
+
+class AgainstOpenTURNS(unittest.TestCase):
+    def test_adjusted_skewness_and_kurtosis(self):
+        # OpenTURNS' Sample.computeSkewness and computeKurtosis are the adjusted G1 and G2 + 3.
+        values = np.random.default_rng(3).lognormal(0.0, 0.5, 40)
+        m = summary_of("moments", values, [{"type": "moments"}])["moments"]
+        s = ot_sample(values)
+        self.assertAlmostEqual(m["skewness"], s.computeSkewness()[0], delta=1e-12 * abs(m["skewness"]))
+        self.assertAlmostEqual(m["excess_kurtosis"], s.computeKurtosis()[0] - 3.0, delta=1e-12 * abs(m["excess_kurtosis"]))
+        self.assertEqual(m["std_ci_method"], "bonett")
+
+    def test_weibull3_is_openturns_maximum_likelihood_weibull_min(self):
+        values = 3.0 + np.random.default_rng(5).weibull(2.5, 600)
+        fit = summary_of("weibull3", values, [{"type": "fit", "families": ["weibull3"], "bootstrap": 0}])["fit"]
+        p = fit["families"]["weibull3"]["parameters"]
+        w = ot.WeibullMinFactory().buildMethodOfLikelihoodMaximization(ot_sample(values))
+        beta, alpha, gamma = w.getParameter()  # scale, shape, location
+        self.assertAlmostEqual(p["shape"], alpha, delta=1e-4 * alpha)
+        self.assertAlmostEqual(p["scale"], beta, delta=1e-4 * beta)
+        self.assertAlmostEqual(p["location"], gamma, delta=1e-4 * abs(gamma))
+        ot_loglik = float(np.sum(np.array(w.computeLogPDF(ot_sample(values)))))
+        self.assertGreaterEqual(fit["families"]["weibull3"]["log_likelihood"], ot_loglik - 1e-6)
+
+    def test_beta4_reaches_openturns_maximum_likelihood(self):
+        # The issue's case: Beta(5, 6.28) values, where rdea said "did not converge". OpenTURNS'
+        # MaximumLikelihoodFactory, started from the truth, must not find a higher likelihood.
+        values = 2.5 + 1.2 * np.random.default_rng(7).beta(5.0, 6.28, 500)
+        fit = summary_of("beta4", values, [{"type": "fit", "families": ["beta", "normal"], "bootstrap": 0}])["fit"]
+        self.assertIn("parameters", fit["families"]["beta"], fit["families"]["beta"])
+        p = fit["families"]["beta"]["parameters"]
+        factory = ot.MaximumLikelihoodFactory(ot.Beta(5.0, 6.28, 2.5, 3.7))
+        b = factory.build(ot_sample(values))
+        ot_loglik = float(np.sum(np.array(b.computeLogPDF(ot_sample(values)))))
+        self.assertGreaterEqual(fit["families"]["beta"]["log_likelihood"], ot_loglik - 1e-6)
+        a_ot, b_ot, lo_ot, hi_ot = b.getParameter()
+        self.assertAlmostEqual(p["a"], a_ot, delta=2e-3 * a_ot)
+        self.assertAlmostEqual(p["b"], b_ot, delta=2e-3 * b_ot)
+        self.assertAlmostEqual(p["lower"], lo_ot, delta=1e-3)
+        self.assertAlmostEqual(p["upper"], hi_ot, delta=1e-3)
+
+
+if __name__ == "__main__":
+    unittest.main()
