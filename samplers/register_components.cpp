@@ -2,6 +2,7 @@
 
 #include "samplers/latin_hypercube_sampler.hpp"
 #include "samplers/monte_carlo_sampler.hpp"
+#include "samplers/morris_sampler.hpp"
 #include "samplers/saltelli_sampler.hpp"
 #include "samplers/sobol_sampler.hpp"
 
@@ -24,6 +25,10 @@ void register_components(uq::Registry& registry) {
       base = std::make_unique<MonteCarloSampler>(n);
     }
     return std::make_unique<SaltelliSampler>(n, c.study.parameter_names.size(), std::move(base));
+  });
+  registry.add_sampler(MorrisSampler::info(), [](const uq::BuildContext& c) {
+    return std::make_unique<MorrisSampler>(c.params.at("trajectories").get<std::size_t>(), c.study.parameter_names.size(),
+                                           c.params.at("levels").get<int>(), c.params.at("edge").get<double>());
   });
   registry.add_sampler(SobolSampler::info(), [](const uq::BuildContext& c) {
     return std::make_unique<SobolSampler>(c.params.at("samples").get<std::size_t>(),

@@ -67,6 +67,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   main.cpp
   verification/analytic_statistics_test.cpp
   verification/spread_intervals_test.cpp
+  verification/morris_test.cpp
   verification/distributions_test.cpp
   verification/kernels_test.cpp
   verification/generators_test.cpp

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <optional>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct ResolveContext {
   std::vector<std::string> parameter_names;  ///< keys of the study's /parameters
   std::vector<std::string> field_names;      ///< keys of the study's /fields
   nlohmann::json sampler;                    ///< the resolved /sampler (for statistics tied to a design)
+  std::uint64_t seed = 0;                    ///< the study seed (a design a statistic rebuilds: morris)
   std::string output_dir;                    ///< the resolved /output/dir when components are built (empty before)
 };
 

@@ -14,6 +14,7 @@
 #include "uq/statistics/moments_statistic.hpp"
 #include "uq/statistics/percentiles_statistic.hpp"
 #include "uq/statistics/relation_statistics.hpp"
+#include "uq/statistics/morris_statistic.hpp"
 #include "uq/statistics/sobol_indices_statistic.hpp"
 
 namespace rdea::uq {
@@ -50,6 +51,14 @@ void register_components(Registry& registry) {
     return std::make_unique<FitStatistic>(c.params.at("families").get<std::vector<std::string>>(), bounds,
                                           c.params.at("bootstrap").get<std::size_t>(), c.params.at("level").get<double>(),
                                           c.params.at("seed").get<std::uint64_t>(), c.params.at("rank_by").get<std::string>());
+  });
+  registry.add_statistic(MorrisStatistic::info(), [](const BuildContext& c) {
+    const nlohmann::json& design = c.study.sampler;
+    return std::make_unique<MorrisStatistic>(
+        MorrisDesign(c.study.seed, design.at("trajectories").get<std::size_t>(), c.study.parameter_names.size(),
+                     design.at("levels").get<int>(), design.at("edge").get<double>()),
+        c.study.parameter_names, c.params.at("bootstrap").get<std::size_t>(), c.params.at("level").get<double>(),
+        c.params.at("seed").get<std::uint64_t>());
   });
   registry.add_statistic(SobolIndicesStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<SobolIndicesStatistic>(c.study.sampler.at("base_samples").get<std::size_t>(), c.study.parameter_names,
