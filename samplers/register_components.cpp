@@ -24,7 +24,8 @@ void register_components(uq::Registry& registry) {
     } else {
       base = std::make_unique<MonteCarloSampler>(n);
     }
-    return std::make_unique<SaltelliSampler>(n, c.study.parameter_names.size(), std::move(base));
+    return std::make_unique<SaltelliSampler>(n, c.study.parameter_names.size(), std::move(base),
+                                             c.params.at("second_order").get<bool>());
   });
   registry.add_sampler(MorrisSampler::info(), [](const uq::BuildContext& c) {
     return std::make_unique<MorrisSampler>(c.params.at("trajectories").get<std::size_t>(), c.study.parameter_names.size(),

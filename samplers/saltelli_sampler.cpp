@@ -19,6 +19,8 @@ uq::ComponentInfo SaltelliSampler::info() {
       .one_of({"sobol", "mc"})
       .with_default("sobol")
       .with_doc("Design of the 2d-dimensional base points (sobol: d <= 20).");
+  info.params.add("second_order", uq::ParamType::boolean).with_unit("").with_default(false)
+      .with_doc("Add the d blocks B_A^(i) for the second-order indices S_ij: N (2d + 2) samples instead of N (d + 2).");
   info.params.check([](const nlohmann::json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& d) {
     const std::size_t dim = study.parameter_names.size();
     if (dim == 0) d.error(path, "sampler 'saltelli' needs at least one parameter in /parameters");
@@ -46,8 +48,10 @@ void SaltelliSampler::coordinates(std::uint64_t, std::size_t index, std::span<do
       u[j] = a[j];
     } else if (block == 1) {
       u[j] = b[j];
+    } else if (block < 2 + dim_) {
+      u[j] = (j == block - 2) ? b[j] : a[j];  // A_B^(i)
     } else {
-      u[j] = (j == block - 2) ? b[j] : a[j];
+      u[j] = (j == block - 2 - dim_) ? a[j] : b[j];  // B_A^(i)
     }
   }
 }

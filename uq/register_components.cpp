@@ -61,9 +61,15 @@ void register_components(Registry& registry) {
         c.params.at("seed").get<std::uint64_t>());
   });
   registry.add_statistic(SobolIndicesStatistic::info(), [](const BuildContext& c) {
+    const std::string how = c.params.at("first_order").get<std::string>();
+    const FirstOrderEstimator estimator = how == "jansen"     ? FirstOrderEstimator::jansen
+                                          : how == "martinez" ? FirstOrderEstimator::martinez
+                                          : how == "janon"    ? FirstOrderEstimator::janon
+                                                              : FirstOrderEstimator::saltelli;
     return std::make_unique<SobolIndicesStatistic>(c.study.sampler.at("base_samples").get<std::size_t>(), c.study.parameter_names,
                                                    c.params.at("bootstrap").get<std::size_t>(), c.params.at("level").get<double>(),
-                                                   c.params.at("seed").get<std::uint64_t>());
+                                                   c.params.at("seed").get<std::uint64_t>(), estimator,
+                                                   c.study.sampler.value("second_order", false));
   });
   registry.add_statistic(CorrelationStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<CorrelationStatistic>(c.params.at("variables").get<std::vector<std::string>>(),

@@ -5,6 +5,7 @@
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
+#include "uq/stream.hpp"
 #include "uq/statistics/sobol_indices_statistic.hpp"
 
 using namespace rdea;
@@ -113,5 +114,61 @@ TEST_CASE("Sobol' indices do not change when a constant is added to the output (
     for (const char* kind : {"first_order", "total"}) {
       CHECK(s[kind][p]["estimate"].get<double>() == doctest::Approx(r[kind][p]["estimate"].get<double>()).epsilon(1e-5));
     }
+  }
+}
+
+TEST_CASE("Sobol' second-order indices of the Ishigami function: S13 = V13/V, S12 = S23 = 0") {
+  // With the sampler's second_order the design adds B_A^(i): N (2d + 2) samples; the only
+  // interaction of Ishigami's function is x1-x3, V13 = 8 b^2 pi^8 / 225 (S13 = 0.2437).
+  const Exact exact = ishigami(7.0, 0.1);
+  const double s13 = exact.st[2];  // x3 acts only through x1: ST3 = S13
+  const auto dir = test::fresh_dir("ishigami-second");
+  json study = ishigami_study(dir / "out", "sobol", 4096);
+  study["sampler"]["second_order"] = true;
+  const json r = run(study)["outputs"]["y"]["sobol_indices"];
+  REQUIRE(r.contains("second_order"));
+  CHECK(r["second_order"]["x1,x3"]["estimate"].get<double>() == doctest::Approx(s13).epsilon(0.08));
+  CHECK(std::abs(r["second_order"]["x1,x2"]["estimate"].get<double>()) < 0.02);
+  CHECK(std::abs(r["second_order"]["x2,x3"]["estimate"].get<double>()) < 0.02);
+  for (int i = 0; i < 3; ++i) {  // the first-order and total indices as without second_order
+    const char* names[3] = {"x1", "x2", "x3"};
+    CHECK(std::abs(r["first_order"][names[i]]["estimate"].get<double>() - exact.s[i]) < 0.02);
+  }
+}
+
+TEST_CASE("Sobol' first-order estimators: Jansen, Martinez and Janon are more accurate for a large index") {
+  // y = x1 + 0.3 x2, x_i ~ U(0, 1): S1 = 1/1.09 = 0.9174, S2 = 0.0826. Over 100 independent
+  // Monte Carlo designs of N = 128 rows, the RMSE of each estimator's S1: Saltelli 2010's product
+  // form multiplies two noisy terms, the others difference or correlate the pair sharing x1, and
+  // have several times less error here (issue 42: 0.016 against 0.045 for Martinez and Jansen).
+  const std::size_t n = 128, d = 2, trials = 100;
+  const double s1 = 1.0 / 1.09;
+  const uq::FirstOrderEstimator kinds[] = {uq::FirstOrderEstimator::saltelli, uq::FirstOrderEstimator::jansen,
+                                           uq::FirstOrderEstimator::martinez, uq::FirstOrderEstimator::janon};
+  double sq[4] = {0, 0, 0, 0};
+  std::vector<double> y((d + 2) * n);
+  for (std::size_t t = 0; t < trials; ++t) {
+    uq::Stream stream(100 + t, 0, uq::StreamPurpose::sampler);
+    std::vector<double> a(n * d), b(n * d);
+    for (double& v : a) v = stream.uniform();
+    for (double& v : b) v = stream.uniform();
+    for (std::size_t r = 0; r < n; ++r) {
+      y[r] = a[r * d] + 0.3 * a[r * d + 1];
+      y[n + r] = b[r * d] + 0.3 * b[r * d + 1];
+      y[2 * n + r] = b[r * d] + 0.3 * a[r * d + 1];  // A_B^(1): x1 from B
+      y[3 * n + r] = a[r * d] + 0.3 * b[r * d + 1];  // A_B^(2)
+    }
+    for (int k = 0; k < 4; ++k) {
+      const uq::SobolIndicesStatistic stat(n, {"x1", "x2"}, 0, 0.95, 1, kinds[k]);
+      const double e = stat.compute_samples(y)["sobol_indices"]["first_order"]["x1"]["estimate"].get<double>();
+      sq[k] += (e - s1) * (e - s1) / trials;
+    }
+  }
+  const double saltelli = std::sqrt(sq[0]);
+  for (int k = 1; k < 4; ++k) {
+    CAPTURE(k);
+    CAPTURE(saltelli);
+    CAPTURE(std::sqrt(sq[k]));
+    CHECK(std::sqrt(sq[k]) < saltelli / 2);
   }
 }
