@@ -1,5 +1,6 @@
 #include "samplers/register_components.hpp"
 
+#include "samplers/design_sampler.hpp"
 #include "samplers/latin_hypercube_sampler.hpp"
 #include "samplers/monte_carlo_sampler.hpp"
 #include "samplers/morris_sampler.hpp"
@@ -26,6 +27,12 @@ void register_components(uq::Registry& registry) {
     }
     return std::make_unique<SaltelliSampler>(n, c.study.parameter_names.size(), std::move(base),
                                              c.params.at("second_order").get<bool>());
+  });
+  registry.add_sampler(DesignSampler::info(), [](const uq::BuildContext& c) {
+    const bool probabilities = c.params.at("columns") == "probabilities";
+    return std::make_unique<DesignSampler>(read_design(c.params.at("file").get<std::string>(), c.params.at("format").get<std::string>(),
+                                                       c.study.parameter_names, probabilities, uq::pointer_append(c.path, "file")),
+                                           c.study.parameter_names.size(), !probabilities);
   });
   registry.add_sampler(MorrisSampler::info(), [](const uq::BuildContext& c) {
     return std::make_unique<MorrisSampler>(c.params.at("trajectories").get<std::size_t>(), c.study.parameter_names.size(),

@@ -76,6 +76,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/field_set_test.cpp
   verification/field_average_test.cpp
   verification/samplers_test.cpp
+  verification/design_sampler_test.cpp
   verification/fits_test.cpp
   verification/sweep_test.cpp
   verification/ucs_cost_test.cpp

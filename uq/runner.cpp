@@ -133,14 +133,16 @@ StudyResults make_results(const Study& study, std::vector<SampleRecord> records)
 SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
                          FieldReport& report, unsigned threads) {
   const std::size_t dim = study.parameters.size();
-  std::vector<double> u(dim);
   inputs.resize(dim);
-  study.sampler->coordinates(study.seed, index, u);
-  for (std::size_t j = 0; j < dim; ++j) {
-    inputs[j] = study.parameters[j]->quantile(u[j]);
-    if (!std::isfinite(inputs[j])) {
-      throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
-                               " at u = " + uq::format_g(u[j]));
+  if (!study.sampler->values(index, inputs)) {
+    std::vector<double> u(dim);
+    study.sampler->coordinates(study.seed, index, u);
+    for (std::size_t j = 0; j < dim; ++j) {
+      inputs[j] = study.parameters[j]->quantile(u[j]);
+      if (!std::isfinite(inputs[j])) {
+        throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
+                                 " at u = " + uq::format_g(u[j]));
+      }
     }
   }
   SampleInput input;

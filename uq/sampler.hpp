@@ -19,6 +19,12 @@ class Sampler {
   /// Fills u ∈ (0, 1)^dim for sample `index` < size(). Must depend only on (seed, index, size(),
   /// dim), never on the order or thread in which samples are asked for.
   virtual void coordinates(std::uint64_t seed, std::size_t index, std::span<double> u) const = 0;
+  /// A sampler whose samples are the parameters themselves (a design file of values) fills x with
+  /// sample `index`'s and returns true; then coordinates() is not called and no quantile applied.
+  [[nodiscard]] virtual bool values(std::size_t index, std::span<double> x) const {
+    (void)index, (void)x;
+    return false;
+  }
   /// True if sample i is the same whatever size() is, so a finished study can be extended with
   /// more samples and keep those it has (Monte Carlo: yes; Latin hypercube: no).
   [[nodiscard]] virtual bool extensible() const = 0;
