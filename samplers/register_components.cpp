@@ -15,7 +15,8 @@ void register_components(uq::Registry& registry) {
   });
   registry.add_sampler(LatinHypercubeSampler::info(), [](const uq::BuildContext& c) {
     return std::make_unique<LatinHypercubeSampler>(c.params.at("samples").get<std::size_t>(),
-                                                   c.params.at("maximin_iterations").get<std::size_t>());
+                                                   c.params.at("maximin_iterations").get<std::size_t>(),
+                                                   c.params.at("discrepancy_iterations").get<std::size_t>());
   });
   registry.add_sampler(SaltelliSampler::info(), [](const uq::BuildContext& c) {
     const auto n = c.params.at("base_samples").get<std::size_t>();

@@ -38,7 +38,7 @@ void write(const std::filesystem::path& file, const std::string& text) { std::of
 
 }  // namespace
 
-TEST_CASE("design sampler: CSV values are the samples exactly; probabilities go through the quantiles") {
+TEST_CASE("design sampler: CSV values are the samples exactly, probabilities go through the quantiles") {
   const auto dir = test::fresh_dir("design-csv");
   // Columns in another order than /parameters, an extra column, a comment and a blank line; 1.7
   // lies outside a's uniform [0, 1]: a design of values is taken as written.

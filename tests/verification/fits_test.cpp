@@ -345,7 +345,7 @@ TEST_CASE("fit: a 3-parameter family without an interior maximum says which limi
   CHECK(why.find("2-parameter limit") != std::string::npos);
 }
 
-TEST_CASE("fit: AIC, AICc and BIC rank the families; rank_by picks the best") {
+TEST_CASE("fit: AIC, AICc and BIC rank the families, rank_by picks the best") {
   // 24 values, as a study's realizations: AICc = AIC + 2k(k + 1)/(n - k - 1) and BIC = k ln n -
   // 2 ln L from each family's log-likelihood; the rankings sort them.
   const auto x = draw(24, 71, [](double u) { return 10.0 + 0.5 * gsl_cdf_ugaussian_Pinv(u); });

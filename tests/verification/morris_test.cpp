@@ -95,7 +95,7 @@ TEST_CASE("morris: on a linear model every elementary effect is its coefficient 
   CHECK(m["effects_dropped"] == 0);
 }
 
-TEST_CASE("morris: Ishigami's mu*, mu and sigma converge to the design's exact values; x3 ranks last") {
+TEST_CASE("morris: Ishigami's mu*, mu and sigma converge to the design's exact values, x3 ranks last") {
   // The expectations over the design: each input's level uniform on the p = 4 grid of
   // x = -pi + 2 pi u_k, u_k = 0.005 + 0.99 k/3, a step of 2 levels; enumerated over all 4^3 level
   // triples. They are mu* = 7.676, 7.769, 6.184 (x2 and x1 within 1.2 %: Morris' mu* at 4 levels

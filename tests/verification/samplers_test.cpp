@@ -151,3 +151,59 @@ TEST_CASE("samplers through the pipeline: sobol extends on resume, lhs refuses a
   lhs["sampler"]["samples"] = 128;
   CHECK_THROWS_WITH_AS(run(lhs, true), doctest::Contains("places samples by their count"), uq::OutputDirError);
 }
+
+TEST_CASE("lhs: discrepancy swaps lower the centred L2 discrepancy and keep the stratification") {
+  // CD2 of the strata centres, from Hickernell's formula written out here, equals the sampler's
+  // (which updates it in O(N d) per swap); the swaps keep one sample per stratum and lower CD2
+  // well below a plain Latin hypercube's, as scipy's random-cd does.
+  const std::size_t n = 40, d = 4;
+  const auto cd_of = [&](const samplers::LatinHypercubeSampler& s) {
+    std::vector<double> x(n * d);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<double> u(d);
+      s.coordinates(1, i, u);
+      for (std::size_t k = 0; k < d; ++k) x[i * d + k] = (std::floor(u[k] * n) + 0.5) / n;  // the stratum centre
+    }
+    double single = 0, pairs = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double p = 1;
+      for (std::size_t k = 0; k < d; ++k) {
+        const double z = std::abs(x[i * d + k] - 0.5);
+        p *= 1 + 0.5 * z - 0.5 * z * z;
+      }
+      single += p;
+      for (std::size_t j = 0; j < n; ++j) {
+        double q = 1;
+        for (std::size_t k = 0; k < d; ++k) {
+          const double a = x[i * d + k], b = x[j * d + k];
+          q *= 1 + 0.5 * std::abs(a - 0.5) + 0.5 * std::abs(b - 0.5) - 0.5 * std::abs(a - b);
+        }
+        pairs += q;
+      }
+    }
+    return std::sqrt(std::pow(13.0 / 12.0, d) - 2.0 / n * single + pairs / (n * n));
+  };
+  samplers::LatinHypercubeSampler plain(n, 0), optimised(n, 0, 20000);
+  plain.prepare(1, d);
+  optimised.prepare(1, d);
+  CHECK(plain.centered_discrepancy() == doctest::Approx(cd_of(plain)).epsilon(1e-12));
+  CHECK(optimised.centered_discrepancy() == doctest::Approx(cd_of(optimised)).epsilon(1e-10));
+  // scipy 1.10's qmc.discrepancy (which is CD2 squared) of LatinHypercube(d = 4) at N = 40, mean
+  // of 10 seeds: 0.00588 plain, 0.00190 with random-cd (3.1 x); here 0.0053 and 0.0017.
+  const double plain2 = std::pow(plain.centered_discrepancy(), 2), opt2 = std::pow(optimised.centered_discrepancy(), 2);
+  CHECK(opt2 < plain2 / 2.5);
+  CHECK(opt2 < 0.0019);
+  for (std::size_t k = 0; k < d; ++k) {  // still a Latin hypercube
+    std::set<std::size_t> strata;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<double> u(d);
+      optimised.coordinates(1, i, u);
+      strata.insert(static_cast<std::size_t>(u[k] * n));
+    }
+    CHECK(strata.size() == n);
+  }
+  // One point at the centre of [0, 1]: CD2^2 = 13/12 - 2 + 1 = 1/12.
+  samplers::LatinHypercubeSampler one(1, 0);
+  one.prepare(1, 1);
+  CHECK(one.centered_discrepancy() == doctest::Approx(std::sqrt(1.0 / 12.0)).epsilon(1e-14));
+}

@@ -54,7 +54,7 @@ TEST_CASE("moments: the adjusted skewness and excess kurtosis are unbiased on no
   CHECK(std::abs(kurt / trials) < 4 * 0.95 / std::sqrt(trials));
 }
 
-TEST_CASE("moments: G1 and G2 of a small sample equal their definitions; too few values give null") {
+TEST_CASE("moments: G1 and G2 of a small sample equal their definitions, too few values give null") {
   // x = 1, 2, 4, 8: mean 3.75; the central moments m_k = Σ(x - 3.75)^k / 4 from their definition.
   const std::vector<double> x = {1.0, 2.0, 4.0, 8.0};
   double m2 = 0, m3 = 0, m4 = 0;

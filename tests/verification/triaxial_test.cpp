@@ -162,7 +162,7 @@ TEST_CASE("dem.triaxial glue_band: the end layers are glued, the servo holds sig
                        doctest::Contains("/model/glue_band"), std::exception);
 }
 
-TEST_CASE("dem.triaxial glue_ends: one end glued, the other by contact; refused without glue_band") {
+TEST_CASE("dem.triaxial glue_ends: one end glued, the other by contact, refused without glue_band") {
   // dem.ucs's glue_ends in the confined test: the bottom and the top layers are disjoint, so the
   // particles glued at one end and at the other add up to those glued at both, exactly.
   const auto dir = test::fresh_dir("dem-triaxial-glue-ends");
