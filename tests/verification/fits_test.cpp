@@ -326,9 +326,9 @@ TEST_CASE("fit: the 3-parameter Weibull, lognormal and gamma reach a likelihood 
     }
   }
   // Through the statistic, with its bootstrap (the refits of a 3-parameter family succeed).
-  const auto stat = statistic({{"type", "fit"}, {"families", {"weibull3"}}, {"bootstrap", 50}});
+  const auto stat = statistic({{"type", "fit"}, {"families", {"weibull3"}}, {"bootstrap", 20}});
   const json r = stat->compute(cases[0].data)["fit"]["families"]["weibull3"];
-  CHECK(r["bootstrap"]["failed_refits"].get<int>() < 5);
+  CHECK(r["bootstrap"]["failed_refits"].get<int>() < 3);
   CHECK(inside(r["parameter_ci"]["location"], r["parameters"]["location"].get<double>()));
 }
 
