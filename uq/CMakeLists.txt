@@ -18,7 +18,7 @@ rdea_add_library(uq
     distributions/normal_distribution.cpp distributions/uniform_distribution.cpp
     distributions/lognormal_distribution.cpp
     statistics/descriptive.cpp statistics/moments_statistic.cpp statistics/spread_intervals.cpp statistics/percentiles_statistic.cpp
-    statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp statistics/morris_design.cpp statistics/morris_statistic.cpp
+    statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp statistics/morris_design.cpp statistics/design_check.cpp statistics/morris_statistic.cpp
     statistics/relation_statistics.cpp statistics/histogram_statistic.cpp
     statistics/control_variate.cpp statistics/strength_envelope.cpp statistics/multifidelity_estimators.cpp
     bayes/gaussian_process.cpp bayes/mcmc.cpp bayes/goodness_of_fit.cpp

@@ -5,6 +5,7 @@
 
 #include "uq/diagnostics.hpp"
 #include "uq/statistics/descriptive.hpp"
+#include "uq/statistics/design_check.hpp"
 #include "uq/stream.hpp"
 
 namespace rdea::uq {
@@ -22,10 +23,7 @@ ComponentInfo MorrisStatistic::info() {
       .with_doc("Confidence level of the interval of mu*.");
   info.params.add("seed", ParamType::integer).with_unit("").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
   info.params.check([](const json&, const std::string& path, const ResolveContext& study, Diagnostics& d) {
-    if (!study.sampler.is_object() || study.sampler.value("type", "") != "morris") {
-      d.error(pointer_append(path, "type"), "statistic 'morris' needs the 'morris' sampler (its trajectories); got '" +
-                                                (study.sampler.is_object() ? study.sampler.value("type", std::string("?")) : std::string("?")) + "'");
-    }
+    require_design_sampler(study, path, "morris", "morris", "its trajectories", d);
   });
   return info;
 }

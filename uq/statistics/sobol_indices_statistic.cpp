@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "uq/statistics/descriptive.hpp"
+#include "uq/statistics/design_check.hpp"
 #include "uq/stream.hpp"
 
 namespace rdea::uq {
@@ -26,10 +27,7 @@ ComponentInfo SobolIndicesStatistic::info() {
                 "(1 - mean((f_B - f_AB)^2)/2V), 'martinez' (their correlation, 2011) or 'janon' (2014); the last "
                 "three are several times more accurate for a large index (docs/theory.md).");
   info.params.check([](const json&, const std::string& path, const ResolveContext& study, Diagnostics& d) {
-    if (!study.sampler.is_object() || study.sampler.value("type", "") != "saltelli") {
-      d.error(pointer_append(path, "type"), "statistic 'sobol_indices' needs the 'saltelli' sampler (its A, B, A_B design); got '" +
-                                                (study.sampler.is_object() ? study.sampler.value("type", std::string("?")) : std::string("?")) + "'");
-    }
+    require_design_sampler(study, path, "sobol_indices", "saltelli", "its A, B, A_B design", d);
   });
   return info;
 }
