@@ -247,7 +247,9 @@ TEST_CASE("fit: the 4-parameter Beta reaches its interior maximum where a 4-para
   // converge". At the maximum the shapes solve the likelihood equations for its bounds, and moving
   // either bound by 1e-3 of the range lowers the likelihood.
   const std::vector<std::pair<std::size_t, std::uint64_t>> samples = {{400, 42}, {400, 43}, {1000, 41}, {1000, 43}, {1000, 44}};
-  for (const auto& [n, seed] : samples) {
+  for (const auto& sample : samples) {
+    const std::size_t n = sample.first;
+    const std::uint64_t seed = sample.second;
     CAPTURE(n);
     CAPTURE(seed);
     const auto x = draw(n, seed, [](double u) { return 2.5e9 + 1.2e9 * gsl_cdf_beta_Pinv(u, 5.0, 6.28); });
@@ -315,7 +317,9 @@ TEST_CASE("fit: the 3-parameter Weibull, lognormal and gamma reach a likelihood 
     double truth_ll = 0.0;
     for (const double v : c.data) truth_ll += c.true_log_pdf(v);
     CHECK(fit->log_likelihood(c.data) >= truth_ll);
-    for (const auto& [key, value] : c.truth) {
+    for (const auto& truth : c.truth) {
+      const std::string& key = truth.first;
+      const double value = truth.second;
       CAPTURE(key);
       CHECK(std::abs(p[key].get<double>() - value) < 0.15 * std::abs(value) + 0.1);
     }
@@ -360,7 +364,9 @@ TEST_CASE("fit: AIC, AICc and BIC rank the families, rank_by picks the best") {
             r["families"][order[i].get<std::string>()][criterion].get<double>());
     }
   }
-  for (const auto& [name, f] : r["families"].items()) {
+  for (const auto& item : r["families"].items()) {
+    const std::string name = item.key();
+    const json& f = item.value();
     if (!f.contains("log_likelihood")) continue;
     CAPTURE(name);
     const double k = static_cast<double>(f["parameters"].size()), ll = f["log_likelihood"].get<double>();
