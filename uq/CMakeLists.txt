@@ -14,7 +14,8 @@ rdea_add_library(uq
     calibration.cpp calibration_run.cpp calibration_diagnosis.cpp calibration_envelope.cpp calibration_pool.cpp multifidelity.cpp multifidelity_run.cpp display_units.cpp driver.cpp
     bayesian.cpp bayesian_run.cpp bayesian_design.cpp bayes/synthetic_likelihood.cpp
     drivers/tables.cpp drivers/estimate_report.cpp drivers/plain_driver.cpp drivers/sweep_driver.cpp
-    drivers/multifidelity_driver.cpp drivers/calibration_driver.cpp drivers/bayesian_driver.cpp
+    drivers/multifidelity_driver.cpp drivers/calibration_driver.cpp drivers/bayesian_driver.cpp drivers/reliability_driver.cpp
+    reliability/subset_simulation.cpp reliability/form.cpp reliability/reliability.cpp reliability/reliability_run.cpp
     distributions/normal_distribution.cpp distributions/uniform_distribution.cpp
     distributions/lognormal_distribution.cpp
     statistics/descriptive.cpp statistics/moments_statistic.cpp statistics/spread_intervals.cpp statistics/percentiles_statistic.cpp

@@ -129,9 +129,7 @@ void FieldSet::realize_gaussian(std::uint64_t study_seed, std::size_t index, Fie
   }
 }
 
-void FieldSet::realize(std::uint64_t study_seed, std::size_t index, FieldValues& out,
-                       FieldReport& report) const {
-  realize_gaussian(study_seed, index, out, report);
+void FieldSet::apply_marginals(FieldValues& out) const {
   for (std::size_t k = 0; k < fields_.size(); ++k) {
     const Distribution& marginal = *fields_[k].marginal;
     for (double& v : out.values[k]) {
@@ -139,6 +137,37 @@ void FieldSet::realize(std::uint64_t study_seed, std::size_t index, FieldValues&
       v = from_standard_normal(marginal, v);
     }
   }
+}
+
+void FieldSet::realize(std::uint64_t study_seed, std::size_t index, FieldValues& out,
+                       FieldReport& report) const {
+  realize_gaussian(study_seed, index, out, report);
+  apply_marginals(out);
+}
+
+void FieldSet::realize_mix(std::uint64_t study_seed, std::span<const GermTerm> terms, FieldValues& out,
+                           FieldReport& report) const {
+  if (terms.size() == 1 && terms[0].weight == 1.0) {
+    realize(study_seed, terms[0].base, out, report);
+    return;
+  }
+  if (stratified()) throw std::logic_error("FieldSet::realize_mix: a stratified germ is not a sum of samples' germs");
+  out.names = names();
+  out.values.assign(fields_.size(), std::vector<double>(own_.empty() ? n_points_ : own_.size(), 0.0));
+  FieldValues part;
+  FieldReport ignored;
+  for (std::size_t t = 0; t < terms.size(); ++t) {
+    // Every map from a sample's normals to its Gaussian fields (generators, cross-correlation,
+    // the kept rows) is linear, so the fields of a sum of germs are the sum of their fields.
+    realize_gaussian(study_seed, terms[t].base, part, t == 0 ? report : ignored);
+    for (std::size_t k = 0; k < fields_.size(); ++k) {
+      const double w = terms[t].weight;
+      auto& acc = out.values[k];
+      const auto& v = part.values[k];
+      for (std::size_t p = 0; p < acc.size(); ++p) acc[p] += w * v[p];
+    }
+  }
+  apply_marginals(out);
 }
 
 }  // namespace rdea::uq

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "uq/distribution.hpp"
+#include "uq/germ.hpp"
 #include "uq/stream.hpp"
 
 namespace rdea::uq {
@@ -115,11 +116,18 @@ class FieldSet {
   /// adding a field leaves the others unchanged.
   void realize(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                FieldReport& report) const;
+  /// Every field at the germ Σ weight·ξ(base) (uq/germ.hpp): the Gaussian parts of the terms'
+  /// samples combined, then the marginals. One term of weight 1 is realize() of that sample,
+  /// bitwise. The generator reports are those of the first term. Not for stratified germs.
+  void realize_mix(std::uint64_t study_seed, std::span<const GermTerm> terms, FieldValues& out,
+                   FieldReport& report) const;
   /// The standard Gaussian parts only (before cross-correlation and marginals), for tests.
   void realize_gaussian(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                         FieldReport& report) const;
 
  private:
+  void apply_marginals(FieldValues& out) const;
+
   std::vector<FieldDefinition> fields_;
   std::vector<FieldCorrelation> correlations_;
   std::size_t n_points_ = 0;  ///< where the generators draw

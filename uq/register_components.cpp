@@ -3,6 +3,7 @@
 #include "uq/drivers/calibration_driver.hpp"
 #include "uq/drivers/multifidelity_driver.hpp"
 #include "uq/drivers/plain_driver.hpp"
+#include "uq/drivers/reliability_driver.hpp"
 #include "uq/drivers/sweep_driver.hpp"
 #include "uq/distributions/normal_distribution.hpp"
 #include "uq/distributions/uniform_distribution.hpp"
@@ -28,6 +29,7 @@ void register_components(Registry& registry) {
   registry.add_driver(std::make_shared<MultifidelityDriver>());
   registry.add_driver(std::make_shared<CalibrationDriver>());
   registry.add_driver(std::make_shared<BayesianDriver>());
+  registry.add_driver(std::make_shared<ReliabilityDriver>());
   registry.add_distribution(NormalDistribution::info(), [](const BuildContext& c) {
     return std::make_unique<NormalDistribution>(c.params.at("mean").get<double>(),
                                                 c.params.at("std").get<double>());

@@ -6,6 +6,8 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <gsl/gsl_cdf.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -130,13 +132,44 @@ StudyResults make_results(const Study& study, std::vector<SampleRecord> records)
 
 }  // namespace
 
+std::vector<double> germ_coordinates(const Study& study, const Germ& germ) {
+  const std::size_t dim = study.parameters.size();
+  std::vector<double> z(germ.shift.empty() ? std::vector<double>(dim, 0.0) : germ.shift), u(dim);
+  for (const GermTerm& t : germ.terms) {
+    study.sampler->coordinates(study.seed, t.base, u);
+    for (std::size_t j = 0; j < dim; ++j) z[j] += t.weight * gsl_cdf_ugaussian_Pinv(u[j]);
+  }
+  return z;
+}
+
+namespace {
+
+/// The parameters at an explicit germ: x = F⁻¹(Φ(z)) at its coordinates z.
+void germ_parameters(const Study& study, const Germ& germ, std::vector<double>& inputs) {
+  const std::size_t dim = inputs.size();
+  const std::vector<double> z = germ_coordinates(study, germ);
+  for (std::size_t j = 0; j < dim; ++j) {
+    inputs[j] = from_standard_normal(*study.parameters[j], z[j]);
+    if (!std::isfinite(inputs[j])) {
+      throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
+                               " at the standard-normal coordinate " + uq::format_g(z[j]));
+    }
+  }
+}
+
+}  // namespace
+
 SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
                          FieldReport& report, unsigned threads) {
   const std::size_t dim = study.parameters.size();
   inputs.resize(dim);
-  if (!study.sampler->values(index, inputs)) {
+  const Germ* germ = study.germs ? &study.germs->at(index) : nullptr;
+  const std::size_t base = germ != nullptr && germ->is_plain() ? germ->terms[0].base : index;
+  if (germ != nullptr && !germ->is_plain()) {
+    germ_parameters(study, *germ, inputs);
+  } else if (!study.sampler->values(base, inputs)) {
     std::vector<double> u(dim);
-    study.sampler->coordinates(study.seed, index, u);
+    study.sampler->coordinates(study.seed, base, u);
     for (std::size_t j = 0; j < dim; ++j) {
       inputs[j] = study.parameters[j]->quantile(u[j]);
       if (!std::isfinite(inputs[j])) {
@@ -151,7 +184,11 @@ SampleInput sample_input(const Study& study, std::size_t index, std::vector<doub
   input.parameters = inputs;
   input.threads = std::max(1U, threads);
   if (!study.fields.empty()) {
-    study.fields.realize(study.seed, index, fields, report);
+    if (germ != nullptr) {
+      study.fields.realize_mix(study.seed, germ->terms, fields, report);
+    } else {
+      study.fields.realize(study.seed, index, fields, report);
+    }
     input.fields = &fields;
   }
   return input;

@@ -85,6 +85,10 @@ void evaluate_sample(const Study& study, SampleRecord& record, FieldValues& fiel
 SampleInput sample_input(const Study& study, std::size_t index, std::vector<double>& inputs, FieldValues& fields,
                          FieldReport& report, unsigned threads);
 
+/// The standard-normal coordinates of the study's parameters at `germ`: shift + Σ weight·Φ⁻¹(u(base)),
+/// u(base) the sampler's coordinates of sample `base` (uq/germ.hpp).
+std::vector<double> germ_coordinates(const Study& study, const Germ& germ);
+
 /// Prepares the sampler and fields of a study for evaluate_sample(); returns the fields' set-up report.
 nlohmann::json prepare_study(Study& study);
 

@@ -74,6 +74,9 @@ ParamDecl make_study_decl() {
   d.add("bayesian", ParamType::object).with_unit("").optional().with_doc(
       "Make this study a Bayesian calibration to measured data, run by `rdea calibrate`: the posterior of free "
       "parameters, random fields' COV and theta among them (see the bayesian sections; docs/calibration.md).");
+  d.add("reliability", ParamType::object).with_unit("").optional().with_doc(
+      "Make this study a reliability analysis: the probability that an output falls below (above) a threshold, by "
+      "subset simulation, FORM/SORM or importance sampling (see the reliability section; docs/reliability-analysis.md).");
   return d;
 }
 

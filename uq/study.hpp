@@ -63,6 +63,9 @@ struct Study {
   /// `shared_field_rows` (this model's field_points()), so all levels see one field per germ.
   std::vector<Point3> shared_field_points;
   std::vector<std::uint32_t> shared_field_rows;
+  /// Set for a batch of a reliability study (uq/reliability/): sample i is the point germs[i] of
+  /// the germ space instead of the sampler's sample i (needs the mc sampler; uq/germ.hpp).
+  std::shared_ptr<const std::vector<Germ>> germs;
   std::unique_ptr<Model> model;
   std::vector<std::unique_ptr<Statistic>> statistics;
   ExecutionSettings execution;

@@ -1,0 +1,120 @@
+#include "uq/reliability/reliability.hpp"
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "uq/study.hpp"
+
+namespace rdea::uq {
+
+using json = nlohmann::json;
+
+namespace {
+
+ParamDecl make_reliability_decl() {
+  ParamDecl d;
+  d.add("method", ParamType::string).with_unit("").one_of({"subset", "importance", "form", "sorm"}).with_default("subset")
+      .with_doc("subset: subset simulation over every germ (parameters and fields); form / sorm: the design point and "
+                "FORM's (SORM's) probability in the parameters' standard-normal space, for smooth models without "
+                "fields; importance: importance sampling around a design point (FORM's, or design_point).");
+  d.add("output", ParamType::string).with_unit("").with_doc("The scalar output whose value defines failure.");
+  d.add("failure", ParamType::string).with_unit("").one_of({"below", "above"}).with_default("below")
+      .with_doc("Failure is the output below the threshold (a strength), or above it (a load effect).");
+  d.add("threshold", ParamType::number).with_unit("").with_doc(
+      "The failure threshold, in the output's unit (e.g. 6e6 for a UCS of 6 MPa): g = output - threshold for "
+      "'below', threshold - output for 'above'; failure is g <= 0.");
+  d.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
+      "Confidence level of the probability's interval.");
+  d.add("samples_per_level", ParamType::integer).with_unit("1").at_least(20).at_most(10000000).with_default(1000)
+      .with_doc("subset: N, the samples of each level (level 0 is a plain Monte Carlo study of N samples).");
+  d.add("p0", ParamType::number).with_unit("1").at_least(0.01).at_most(0.5).with_default(0.1).with_doc(
+      "subset: the conditional probability of each intermediate level.");
+  d.add("max_levels", ParamType::integer).with_unit("1").at_least(1).at_most(50).with_default(10).with_doc(
+      "subset: the last level uses the failure threshold whatever its samples (its estimate may then have few hits).");
+  d.add("target_acceptance", ParamType::number).with_unit("1").above(0).below(1).with_default(0.44).with_doc(
+      "subset: the chains' acceptance rate that the proposal spread is tuned towards (Papaioannou et al. 2015).");
+  d.add("initial_spread", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.6).with_doc(
+      "subset: sigma of each level's first conditional-sampling step (rho = sqrt(1 - sigma^2)).");
+  d.add("samples", ParamType::integer).with_unit("1").at_least(10).at_most(100000000).with_default(1000).with_doc(
+      "importance: the number of samples around the design point.");
+  d.add("design_point", ParamType::number_list).with_unit("1").optional().with_doc(
+      "importance: the centre, one standard-normal coordinate per parameter in /parameters order (null: FORM's).");
+  d.add("gradient_step", ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(1e-4).with_doc(
+      "form, sorm, importance without design_point: the forward-difference step of the gradient, in u.");
+  d.add("hessian_step", ParamType::number).with_unit("1").above(0).at_most(1).with_default(1e-3).with_doc(
+      "sorm: the central-difference step of the curvatures, in u.");
+  d.add("max_iterations", ParamType::integer).with_unit("1").at_least(1).at_most(10000).with_default(100).with_doc(
+      "form, sorm: iterations of the improved HL-RF search.");
+  d.add("tolerance", ParamType::number).with_unit("1").above(0).below(1).with_default(1e-6).with_doc(
+      "form, sorm: on the change of u (relative to |u|) and on |g| relative to g at the start.");
+  return d;
+}
+
+void refuse_other_kinds(const json& resolved, Diagnostics& diagnostics) {
+  for (const char* section : {"sweep", "convergence", "calibration", "multifidelity", "bayesian"}) {
+    if (resolved.contains(section) && !resolved[section].is_null()) {
+      diagnostics.error(std::string("/") + section,
+                        std::string("a reliability study runs its own batches of samples; remove /") + section);
+    }
+  }
+}
+
+void check_germs(const json& resolved, const json& r, Diagnostics& diagnostics) {
+  if (resolved.contains("sampler") && resolved["sampler"].value("type", "") != "mc") {
+    diagnostics.error("/sampler/type", "a reliability study needs 'mc': its germs are combinations of plain samples' "
+                                       "own streams, which lhs, sobol and the designs do not have");
+  }
+  const bool has_fields = resolved.contains("fields") && resolved["fields"].is_object() && !resolved["fields"].empty();
+  if (has_fields) {
+    for (const auto& [name, field] : resolved["fields"].items()) {
+      if (field.is_object() && field.value("germ", "random") == "lhs") {
+        diagnostics.error(pointer_append(pointer_append("/fields", name), "germ"),
+                          "a reliability study needs 'random': a stratified germ is not a sum of samples' germs");
+      }
+    }
+  }
+  const std::string method = r["method"].get<std::string>();
+  const bool needs_point = method != "subset";
+  const std::size_t dim = resolved.contains("parameters") && resolved["parameters"].is_object() ? resolved["parameters"].size() : 0;
+  if (needs_point && has_fields && (method != "importance" || r["design_point"].is_null())) {
+    diagnostics.error("/reliability/method", "'" + method + "' needs the gradient of g in every germ, and the fields "
+                      "have one per normal they draw; use 'subset' for a study with random fields");
+  }
+  if (needs_point && dim == 0) {
+    diagnostics.error("/reliability/method", "'" + method + "' works in the standard-normal space of /parameters, "
+                                             "and the study has none");
+  }
+  if (!r["design_point"].is_null() && r["design_point"].size() != dim) {
+    diagnostics.error("/reliability/design_point", "has " + std::to_string(r["design_point"].size()) +
+                                                   " coordinates; the study has " + std::to_string(dim) + " parameters");
+  }
+}
+
+}  // namespace
+
+const ParamDecl& reliability_decl() {
+  static const ParamDecl d = make_reliability_decl();
+  return d;
+}
+
+void resolve_reliability(json& resolved, Diagnostics& diagnostics) {
+  const std::size_t before = diagnostics.size();
+  json r = reliability_decl().resolve(resolved["reliability"], "/reliability", ResolveContext{}, diagnostics, {});
+  resolved["reliability"] = r;
+  if (diagnostics.size() != before) return;
+  refuse_other_kinds(resolved, diagnostics);
+  check_germs(resolved, r, diagnostics);
+}
+
+void check_reliability_output(const Study& study, Diagnostics& diagnostics) {
+  const std::vector<std::string> scalars = study.model->scalar_names();
+  const std::string name = study.resolved["reliability"]["output"].get<std::string>();
+  if (std::find(scalars.begin(), scalars.end(), name) == scalars.end()) {
+    diagnostics.error("/reliability/output", "model '" + study.resolved["model"]["type"].get<std::string>() +
+                                                 "' has no scalar output '" + name + "'" + did_you_mean(name, scalars) +
+                                                 "; its scalar outputs: " + join(scalars));
+  }
+}
+
+}  // namespace rdea::uq
