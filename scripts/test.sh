@@ -49,10 +49,12 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # numeric kernels lost their fuzz coverage hooks: the kronecker / fft / mlem realizations' implied
 # covariance (35 s here; every generator runs here in the fields.probe, DEM and hard-case tests) and
 # the noisy-objective calibration's interval coverage (19 s; the calibration driver runs here in the
-# kill/resume and other calibration tests).
+# kill/resume and other calibration tests). And (stop 52) subset simulation's two 200-run coverage
+# checks (19 s in release, ~3x here; the algorithm's paths run here in the level-0, stop, resume and
+# study tests of the same file).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective|^subset simulation: a linear limit state|^subset simulation: outside the hypersphere'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each)"
 ./scripts/fuzz.sh 10

@@ -80,17 +80,28 @@ bool FieldSet::stratified() const {
   return std::any_of(fields_.begin(), fields_.end(), [](const FieldDefinition& f) { return f.stratified; });
 }
 
+Stream FieldSet::field_stream(std::uint64_t study_seed, std::size_t index, std::size_t k) const {
+  // Substream k of the sample's field stream: k in the high bits keeps streams disjoint.
+  Stream stream(study_seed, index,
+                static_cast<StreamPurpose>(static_cast<std::uint32_t>(StreamPurpose::fields) +
+                                           (static_cast<std::uint32_t>(k) << 8)));
+  if (fields_[k].stratified && n_samples_ > 1) stream.stratify(sample_seed(study_seed, 1000003 + k), index, n_samples_);
+  return stream;
+}
+
 void FieldSet::realize_gaussian(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                                 FieldReport& report) const {
+  gaussian_parts(study_seed, index, nullptr, out, report);
+}
+
+void FieldSet::gaussian_parts(std::uint64_t study_seed, std::size_t index, const std::vector<std::vector<double>>* replay,
+                              FieldValues& out, FieldReport& report) const {
   out.names = names();
   out.values.resize(fields_.size());
   for (std::size_t k = 0; k < fields_.size(); ++k) {
     const auto& f = fields_[k];
-    // Substream k of the sample's field stream: k in the high bits keeps streams disjoint.
-    Stream stream(study_seed, index,
-                  static_cast<StreamPurpose>(static_cast<std::uint32_t>(StreamPurpose::fields) +
-                                             (static_cast<std::uint32_t>(k) << 8)));
-    if (f.stratified && n_samples_ > 1) stream.stratify(sample_seed(study_seed, 1000003 + k), index, n_samples_);
+    Stream stream = field_stream(study_seed, index, k);
+    if (replay != nullptr) stream.replay((*replay)[k]);
     auto& values = out.values[k];
     values.resize(n_points_);
     if (f.marginal->variance() == 0.0) {
@@ -145,29 +156,67 @@ void FieldSet::realize(std::uint64_t study_seed, std::size_t index, FieldValues&
   apply_marginals(out);
 }
 
-void FieldSet::realize_mix(std::uint64_t study_seed, std::span<const GermTerm> terms, FieldValues& out,
-                           FieldReport& report) const {
-  if (terms.size() == 1 && terms[0].weight == 1.0) {
-    realize(study_seed, terms[0].base, out, report);
+void FieldSet::realize_germ(std::uint64_t study_seed, const Germ& germ, FieldValues& out, FieldReport& report) const {
+  if (germ.is_plain()) {
+    realize(study_seed, germ.terms[0].base, out, report);
     return;
   }
-  if (stratified()) throw std::logic_error("FieldSet::realize_mix: a stratified germ is not a sum of samples' germs");
+  if (stratified()) throw std::logic_error("FieldSet::realize_germ: a stratified germ is not a sum of samples' germs");
+  if (!germ.field_shift.empty() && germ.field_shift.size() != fields_.size()) {
+    throw std::logic_error("FieldSet::realize_germ: field shifts for " + std::to_string(germ.field_shift.size()) +
+                           " fields, the set has " + std::to_string(fields_.size()));
+  }
   out.names = names();
   out.values.assign(fields_.size(), std::vector<double>(own_.empty() ? n_points_ : own_.size(), 0.0));
   FieldValues part;
   FieldReport ignored;
-  for (std::size_t t = 0; t < terms.size(); ++t) {
-    // Every map from a sample's normals to its Gaussian fields (generators, cross-correlation,
-    // the kept rows) is linear, so the fields of a sum of germs are the sum of their fields.
-    realize_gaussian(study_seed, terms[t].base, part, t == 0 ? report : ignored);
+  // Every map from a sample's normals to its Gaussian fields (generators, cross-correlation,
+  // the kept rows) is linear, so the fields of a sum of germs are the sum of their fields.
+  auto add = [&](double w) {
     for (std::size_t k = 0; k < fields_.size(); ++k) {
-      const double w = terms[t].weight;
       auto& acc = out.values[k];
       const auto& v = part.values[k];
       for (std::size_t p = 0; p < acc.size(); ++p) acc[p] += w * v[p];
     }
+  };
+  for (std::size_t t = 0; t < germ.terms.size(); ++t) {
+    gaussian_parts(study_seed, germ.terms[t].base, nullptr, part, t == 0 ? report : ignored);
+    add(germ.terms[t].weight);
+  }
+  if (!germ.field_shift.empty()) {
+    gaussian_parts(study_seed, 0, &germ.field_shift, part, germ.terms.empty() ? report : ignored);
+    add(1.0);
   }
   apply_marginals(out);
+}
+
+std::vector<std::size_t> FieldSet::germ_sizes() const {
+  std::vector<std::size_t> sizes(fields_.size(), 0);
+  std::vector<double> values(n_points_);
+  for (std::size_t k = 0; k < fields_.size(); ++k) {
+    const auto& f = fields_[k];
+    if (f.marginal->variance() == 0.0) continue;
+    if (f.kernel->white()) {
+      sizes[k] = n_points_;
+      continue;
+    }
+    Stream stream(0, 0, StreamPurpose::fields);
+    FieldReport report;
+    f.generator->generate(stream, values, report);
+    sizes[k] = static_cast<std::size_t>(stream.normals_drawn());
+  }
+  return sizes;
+}
+
+std::vector<std::vector<double>> FieldSet::germ_normals(std::uint64_t study_seed, std::size_t index,
+                                                         const std::vector<std::size_t>& sizes) const {
+  std::vector<std::vector<double>> normals(fields_.size());
+  for (std::size_t k = 0; k < fields_.size(); ++k) {
+    Stream stream = field_stream(study_seed, index, k);
+    normals[k].resize(sizes[k]);
+    for (double& v : normals[k]) v = stream.normal();
+  }
+  return normals;
 }
 
 }  // namespace rdea::uq

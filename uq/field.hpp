@@ -116,17 +116,28 @@ class FieldSet {
   /// adding a field leaves the others unchanged.
   void realize(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                FieldReport& report) const;
-  /// Every field at the germ Σ weight·ξ(base) (uq/germ.hpp): the Gaussian parts of the terms'
-  /// samples combined, then the marginals. One term of weight 1 is realize() of that sample,
-  /// bitwise. The generator reports are those of the first term. Not for stratified germs.
-  void realize_mix(std::uint64_t study_seed, std::span<const GermTerm> terms, FieldValues& out,
-                   FieldReport& report) const;
+  /// Every field at an explicit germ (uq/germ.hpp): the Gaussian parts of the terms' samples
+  /// combined, plus those of the field shifts' normals, then the marginals. A plain germ is
+  /// realize() of its sample, bitwise. The generator reports are those of the first term. Not for
+  /// stratified germs.
+  void realize_germ(std::uint64_t study_seed, const Germ& germ, FieldValues& out, FieldReport& report) const;
+  /// How many normals each field draws per realization at the prepared points (0 for a constant
+  /// marginal): the dimension of its germ.
+  [[nodiscard]] std::vector<std::size_t> germ_sizes() const;
+  /// The normals sample `index` draws for each field (`sizes`: germ_sizes()): its germ ξ(index),
+  /// coordinate by coordinate.
+  [[nodiscard]] std::vector<std::vector<double>> germ_normals(std::uint64_t study_seed, std::size_t index,
+                                                              const std::vector<std::size_t>& sizes) const;
   /// The standard Gaussian parts only (before cross-correlation and marginals), for tests.
   void realize_gaussian(std::uint64_t study_seed, std::size_t index, FieldValues& out,
                         FieldReport& report) const;
 
  private:
   void apply_marginals(FieldValues& out) const;
+  /// realize_gaussian(), or with `replay` each field's normals taken from replay[k] instead.
+  void gaussian_parts(std::uint64_t study_seed, std::size_t index, const std::vector<std::vector<double>>* replay,
+                      FieldValues& out, FieldReport& report) const;
+  [[nodiscard]] Stream field_stream(std::uint64_t study_seed, std::size_t index, std::size_t k) const;
 
   std::vector<FieldDefinition> fields_;
   std::vector<FieldCorrelation> correlations_;

@@ -22,10 +22,15 @@ struct GermTerm {
 struct Germ {
   std::vector<GermTerm> terms;
   std::vector<double> shift;  ///< added to the parameters' standard-normal coordinates; empty: none
+  /// Added to each field's normals, in the order its generator draws them (FieldSet::germ_sizes);
+  /// empty: none. FORM and importance sampling move here; subset simulation needs only terms.
+  std::vector<std::vector<double>> field_shift;
 
   /// ξ(base) itself: sample `base` of a plain mc study, bitwise.
-  static Germ plain(std::uint64_t base) { return Germ{{{base, 1.0}}, {}}; }
-  [[nodiscard]] bool is_plain() const { return shift.empty() && terms.size() == 1 && terms[0].weight == 1.0; }
+  static Germ plain(std::uint64_t base) { return Germ{{{base, 1.0}}, {}, {}}; }
+  [[nodiscard]] bool is_plain() const {
+    return shift.empty() && field_shift.empty() && terms.size() == 1 && terms[0].weight == 1.0;
+  }
 };
 
 /// The conditional-sampling move ρ·g + σ·ξ(fresh) (σ = √(1 − ρ²)), which keeps the standard
@@ -37,6 +42,10 @@ inline Germ germ_step(const Germ& from, double rho, std::uint64_t fresh) {
   next.terms.push_back({fresh, std::sqrt(std::max(0.0, 1.0 - rho * rho))});
   next.shift = from.shift;
   for (double& s : next.shift) s *= rho;
+  next.field_shift = from.field_shift;
+  for (auto& f : next.field_shift) {
+    for (double& s : f) s *= rho;
+  }
   return next;
 }
 

@@ -185,7 +185,7 @@ SampleInput sample_input(const Study& study, std::size_t index, std::vector<doub
   input.threads = std::max(1U, threads);
   if (!study.fields.empty()) {
     if (germ != nullptr) {
-      study.fields.realize_mix(study.seed, germ->terms, fields, report);
+      study.fields.realize_germ(study.seed, *germ, fields, report);
     } else {
       study.fields.realize(study.seed, index, fields, report);
     }

@@ -2,6 +2,9 @@
 
 #include <gsl/gsl_cdf.h>
 
+#include <stdexcept>
+#include <string>
+
 namespace rdea::uq {
 
 namespace {
@@ -65,6 +68,13 @@ void Stream::stratify(std::uint64_t key, std::uint64_t index, std::uint64_t n_sa
 }
 
 double Stream::normal() {
+  if (replaying_) {
+    if (normals_drawn_ >= replay_.size()) {
+      throw std::logic_error("Stream::replay: a draw beyond the " + std::to_string(replay_.size()) + " normals given");
+    }
+    return replay_[normals_drawn_++];
+  }
+  ++normals_drawn_;
   if (strata_ == 0) return gsl_cdf_ugaussian_Pinv(uniform());
   const std::uint64_t stratum = permute(index_, strata_, splitmix(key_ + splitmix(drawn_++)));
   return gsl_cdf_ugaussian_Pinv((static_cast<double>(stratum) + uniform()) / static_cast<double>(strata_));

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <random>
+#include <span>
 
 namespace rdea::uq {
 
@@ -38,10 +39,24 @@ class Stream {
   /// strata, whatever code draws them and in whatever number.
   void stratify(std::uint64_t key, std::uint64_t index, std::uint64_t n_samples);
 
+  /// From now on normal() returns `normals` in order (and throws std::logic_error past their end):
+  /// a germ given explicitly (uq/germ.hpp). The field generators draw only normal(), so a field at
+  /// an explicit germ comes out of the same code as a sampled one. `normals` must outlive the draws.
+  void replay(std::span<const double> normals) {
+    replay_ = normals;
+    replaying_ = true;
+    normals_drawn_ = 0;
+  }
+  /// normal() draws so far: the dimension of what a generator drew from this stream.
+  [[nodiscard]] std::uint64_t normals_drawn() const { return normals_drawn_; }
+
  private:
   std::mt19937_64 engine_;
   std::uint64_t strata_ = 0;  // 0: plain draws
   std::uint64_t key_ = 0, index_ = 0, drawn_ = 0;
+  std::span<const double> replay_;
+  bool replaying_ = false;
+  std::uint64_t normals_drawn_ = 0;
 };
 
 /// A pseudo-random permutation of 0..n−1 evaluated at x < n in O(1): a 4-round Feistel network

@@ -7,10 +7,10 @@ models written in Python run under rdea's engine. docs/python.md.
 """
 from ._rdea import StudyError, Sample, version as __version__
 from .study import Study, load, calibrate
-from .results import Results, SweepResults, CalibrationResults, MultifidelityResults, open
+from .results import Results, SweepResults, CalibrationResults, MultifidelityResults, ReliabilityResults, open
 from .components import components, describe, models, Model, register_model
 
 __all__ = [
     "Study", "load", "calibrate", "open", "Results", "SweepResults", "CalibrationResults", "MultifidelityResults",
-    "components", "describe", "models", "Model", "register_model", "StudyError", "Sample",
+    "ReliabilityResults", "components", "describe", "models", "Model", "register_model", "StudyError", "Sample",
 ]

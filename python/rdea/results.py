@@ -237,10 +237,53 @@ class MultifidelityResults(_Runs):
         self.allocation = json.loads((self.dir / "allocation.json").read_text())
 
 
+class ReliabilityResults(_Runs):
+    """A reliability study's directory: reliability.json as ``summary`` (``probability``, ``cov``,
+    ``interval``, the levels or the design point), ``samples`` (subset simulation: every level's
+    samples as arrays ``level``, ``g``, ``value`` and ``z_NAME`` per parameter) and ``runs`` (each
+    batch's study)."""
+
+    kind = "reliability"
+
+    def __init__(self, directory):
+        super().__init__(directory, "reliability.json")
+
+    @property
+    def probability(self):
+        return self.summary["probability"]
+
+    @property
+    def interval(self):
+        return tuple(self.summary["interval"])
+
+    @property
+    def samples(self):
+        """samples.csv as a dict of numpy arrays (subset simulation only; None otherwise)."""
+        path = self.dir / "samples.csv"
+        if not path.exists():
+            return None
+        import numpy as np
+        with path.open() as f:
+            header = f.readline().strip().split(",")
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        return {name: data[:, k] for k, name in enumerate(header)}
+
+    @property
+    def runs(self):
+        """Every batch's study (level_L, level_L/step_SS, form/iteration_K, importance), by relative path."""
+        found = {}
+        for d in sorted(self.dir.rglob("journal.jsonl")):
+            found[str(d.parent.relative_to(self.dir))] = open(d.parent)
+        return found
+
+
 def open(directory):
     """Opens an output directory: a study's (Results), a sweep's (SweepResults), a calibration's
-    (CalibrationResults) or a multi-fidelity study's (MultifidelityResults)."""
+    (CalibrationResults), a multi-fidelity study's (MultifidelityResults) or a reliability study's
+    (ReliabilityResults)."""
     d = pathlib.Path(directory)
+    if (d / "reliability.json").exists():
+        return ReliabilityResults(d)
     if (d / "calibration.json").exists() or (d / "bayesian.json").exists():
         return CalibrationResults(d)
     if (d / "allocation.json").exists():

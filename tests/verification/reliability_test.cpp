@@ -179,7 +179,9 @@ TEST_CASE("FORM: a linear limit state's beta and alpha are exact") {
     for (const auto& u : pts) g.push_back(3.0 - std::inner_product(a.begin(), a.end(), u.begin(), 0.0));
     return std::optional<std::vector<double>>(g);
   };
-  const uq::FormResult f = uq::form(3, uq::FormOptions{}, eval);
+  uq::FormOptions tight;
+  tight.tolerance = 1e-9;
+  const uq::FormResult f = uq::form(3, tight, eval);
   REQUIRE(f.converged);
   CHECK(f.beta == doctest::Approx(3.0).epsilon(1e-9));
   for (std::size_t i = 0; i < 3; ++i) {
@@ -189,7 +191,7 @@ TEST_CASE("FORM: a linear limit state's beta and alpha are exact") {
   CHECK(f.probability == doctest::Approx(gsl_cdf_ugaussian_Q(3.0)).epsilon(1e-8));
   CHECK(f.iterations <= 3);
   // The origin in the failure domain: β negative.
-  const auto neg = uq::form(3, uq::FormOptions{}, [&](const std::vector<std::vector<double>>& pts, const std::string&) {
+  const auto neg = uq::form(3, tight, [&](const std::vector<std::vector<double>>& pts, const std::string&) {
     std::vector<double> g;
     for (const auto& u : pts) g.push_back(-1.0 - std::inner_product(a.begin(), a.end(), u.begin(), 0.0));
     return std::optional<std::vector<double>>(g);
@@ -226,6 +228,7 @@ TEST_CASE("SORM: the paraboloid's curvatures and Breitung's formula; Hohenbichle
     uq::FormOptions o;
     o.start = std::vector<double>(d, 0.3);  // off the axis: the search must find (0, …, β)
     o.sorm = true;
+    o.tolerance = 1e-9;
     const uq::FormResult f = uq::form(d, o, eval);
     REQUIRE(f.converged);
     CHECK(f.beta == doctest::Approx(beta).epsilon(1e-6));
@@ -380,4 +383,124 @@ TEST_CASE("reliability study: what /reliability refuses") {
   doc["sampler"] = {{"type", "mc"}, {"samples", 10}};
   doc["sweep"] = {{"parameters", {{"/model/intercept", {1.0, 2.0}}}}};
   CHECK(test::study_refused_at(doc, "/sweep"));
+}
+
+namespace {
+
+/// fields.probe with a cross-correlated cholesky pair, an mlem field and a white one: every path
+/// from a sample's normals to its Gaussian fields.
+json germ_probe_study(const std::filesystem::path& out) {
+  const json se = {{"type", "squared_exponential"}, {"theta", 0.01}};
+  return {{"name", "germ_probe"},
+          {"seed", 2029},
+          {"sampler", {{"type", "mc"}, {"samples", 4}}},
+          {"fields",
+           {{"E", {{"kernel", se}, {"generator", {{"type", "cholesky"}}}}},
+            {"c", {{"kernel", se}, {"generator", {{"type", "cholesky"}}}}},
+            {"m", {{"kernel", se}, {"generator", {{"type", "mlem"}}}}},
+            {"w", {{"kernel", {{"type", "exponential"}, {"theta", 0.0}}}}}}},
+          {"field_correlations", {{{"fields", {"E", "c"}}, {"matrix", {{1, 0.6}, {0.6, 1}}}}}},
+          {"model", {{"type", "fields.probe"}, {"lower", {0, 0, 0}}, {"upper", {0.03, 0.03, 0.06}}, {"n", {3, 3, 4}}}},
+          {"output", {{"dir", out.string()}, {"figures", false}}}};
+}
+
+}  // namespace
+
+TEST_CASE("germ space: a combination of germs gives the combination of Gaussian fields; replayed normals give the sample") {
+  const auto dir = test::fresh_dir("germ_space");
+  uq::Study s = uq::build_study(germ_probe_study(dir / "x"), test::app_registry());
+  uq::prepare_study(s);
+  const auto sizes = s.fields.germ_sizes();
+  REQUIRE(sizes.size() == 4);
+  CHECK(sizes[0] == 36);  // cholesky: one normal per point
+  CHECK(sizes[1] == 36);
+  CHECK(sizes[2] > 0);    // mlem: its coarse set and one per remaining point
+  CHECK(sizes[3] == 36);  // white: one per point
+  uq::FieldReport report;
+  // Linearity: Gaussian part of 0.6 ξ(1) + 0.8 ξ(2) = 0.6 G(1) + 0.8 G(2) (marginals are standard normal here).
+  uq::FieldValues a, b, mix;
+  s.fields.realize(s.seed, 1, a, report);
+  s.fields.realize(s.seed, 2, b, report);
+  s.fields.realize_germ(s.seed, uq::Germ{{{1, 0.6}, {2, 0.8}}, {}, {}}, mix, report);
+  for (std::size_t k = 0; k < 4; ++k) {
+    for (std::size_t p = 0; p < a.values[k].size(); ++p) {
+      CHECK(mix.values[k][p] == doctest::Approx(0.6 * a.values[k][p] + 0.8 * b.values[k][p]).epsilon(1e-12));
+    }
+  }
+  // A plain germ is the sample bitwise; its normals replayed as a shift are the same fields.
+  uq::FieldValues plain, replayed;
+  s.fields.realize_germ(s.seed, uq::Germ::plain(3), plain, report);
+  uq::FieldValues direct;
+  s.fields.realize(s.seed, 3, direct, report);
+  CHECK(plain.values == direct.values);
+  const auto normals = s.fields.germ_normals(s.seed, 3, sizes);
+  s.fields.realize_germ(s.seed, uq::Germ{{}, {}, normals}, replayed, report);
+  for (std::size_t k = 0; k < 4; ++k) {
+    for (std::size_t p = 0; p < direct.values[k].size(); ++p) {
+      CHECK(replayed.values[k][p] == doctest::Approx(direct.values[k][p]).epsilon(1e-12));
+    }
+  }
+  // A stream replaying fewer normals than a generator draws is an error, not a silent reuse.
+  uq::Stream short_stream(1, 0, uq::StreamPurpose::fields);
+  const std::vector<double> two{0.5, -0.5};
+  short_stream.replay(two);
+  CHECK(short_stream.normal() == 0.5);
+  CHECK(short_stream.normal() == -0.5);
+  CHECK_THROWS_AS((void)short_stream.normal(), std::logic_error);
+}
+
+TEST_CASE("reliability study: a run stopped part-way (batches missing, a journal torn) resumes to the same numbers") {
+  const auto dir = test::fresh_dir("reliability_resume");
+  const double threshold = 5.0 - 3.72 * kSigma;
+  const json doc = reliability_study(dir / "ss", {{"output", "y"}, {"threshold", threshold}, {"samples_per_level", 200}});
+  const auto whole = run_reliability_study(doc);
+  // What a kill leaves: the last level's later steps never ran, one step's journal cut mid-line,
+  // no reliability.json.
+  const std::size_t last = whole.summary["levels"].size() - 1;
+  REQUIRE(last >= 1);
+  const auto level_dir = dir / "ss" / ("level_" + std::to_string(last));
+  for (int step = 5; step <= 9; ++step) {
+    std::filesystem::remove_all(level_dir / (step < 10 ? "step_0" + std::to_string(step) : "step_" + std::to_string(step)));
+  }
+  const auto journal = level_dir / "step_04" / "journal.jsonl";
+  const std::string text = test::read_text(journal);
+  test::write_text(journal, text.substr(0, text.size() / 2));
+  std::filesystem::remove(dir / "ss" / "reliability.json");
+  CHECK_THROWS_AS(run_reliability_study(doc), uq::OutputDirError);  // not without --resume
+  const auto resumed = run_reliability_study(doc, true);
+  CHECK(resumed.summary["probability"] == whole.summary["probability"]);
+  CHECK(resumed.summary["cov"] == whole.summary["cov"]);
+  CHECK(resumed.summary["levels"] == whole.summary["levels"]);
+}
+
+TEST_CASE("reliability study: FORM over a field's germ (bar.dynamic, 6 segments, a modulus field)") {
+  const auto dir = test::fresh_dir("reliability_field_form");
+  // A series bar's effective modulus is the harmonic mean of its segments' moduli, a smooth limit
+  // state in the field's 6 normals: every coordinate of the design point is negative (the most
+  // probable weak bar is weak everywhere), and SORM lies in subset simulation's interval on the
+  // same study.
+  json doc = {{"name", "bar_form"},
+              {"seed", 3},
+              {"sampler", {{"type", "mc"}, {"samples", 10}}},
+              {"fields",
+               {{"E", {{"kernel", {{"type", "squared_exponential"}, {"theta", 0.3}}},
+                       {"generator", {{"type", "cholesky"}}},
+                       {"marginal", {{"type", "lognormal"}, {"mean", 1.0}, {"cov", 0.2}}}}}}},
+              {"model",
+               {{"type", "bar.dynamic"}, {"segments", 6}, {"modulus_field", "E"}, {"strain_rate", 0.01}, {"ramp_time", 0.01},
+                {"viscosity", 300000.0}, {"rtol", 1e-8}, {"max_strain", 0.001}, {"failure", false}, {"output_points", 20}}},
+              {"output", {{"dir", (dir / "form").string()}, {"figures", false}}},
+              {"reliability", {{"output", "effective_modulus"}, {"threshold", 2.3e9}, {"method", "sorm"}}}};
+  const auto f = run_reliability_study(doc);
+  CHECK(f.summary["converged"].get<bool>());
+  CHECK(f.summary["design_point"].size() == 6);
+  for (double u : f.summary["design_point"].get<std::vector<double>>()) CHECK(u < 0.0);
+  doc["reliability"] = {{"output", "effective_modulus"}, {"threshold", 2.3e9}, {"samples_per_level", 500}};
+  doc["output"]["dir"] = (dir / "subset").string();
+  const auto ss = run_reliability_study(doc);
+  const double p_sorm = f.summary["sorm"]["hohenbichler_rackwitz"].get<double>();
+  MESSAGE("bar, 6 segments: FORM " << f.summary["probability"] << ", SORM (HR) " << p_sorm << ", subset "
+                                   << ss.summary["probability"] << " " << ss.summary["interval"]);
+  CHECK(ss.summary["interval"][0].get<double>() <= p_sorm);
+  CHECK(p_sorm <= ss.summary["interval"][1].get<double>());
 }

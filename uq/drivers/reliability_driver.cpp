@@ -37,6 +37,9 @@ void print_form(const nlohmann::json& f) {
     std::printf("  %-28s %12s %12.4g\n", name.c_str(), format_number(v.get<double>()).c_str(),
                 f["importance_factors"][name].get<double>());
   }
+  for (const auto& [name, v] : f["field_importance"].items()) {
+    std::printf("  %-28s %12s %12.4g\n", ("field " + name).c_str(), "-", v.get<double>());
+  }
   if (f.contains("sorm")) {
     const auto& s = f["sorm"];
     std::printf("  SORM: Breitung %s, Hohenbichler-Rackwitz %s%s%s\n", g_or_null(s["breitung"]).c_str(),

@@ -21,9 +21,9 @@ using PointBatchEvaluator = std::function<std::optional<std::vector<double>>(
 
 struct FormOptions {
   std::vector<double> start;        ///< first point (empty: the origin)
-  double gradient_step = 1e-4;      ///< forward-difference step in u
+  double gradient_step = 1e-3;      ///< forward-difference step in u
   std::size_t max_iterations = 100;
-  double tolerance = 1e-6;          ///< on the change of u and on |g|/|g(start)|
+  double tolerance = 1e-3;          ///< on the HL-RF step (relative to |u|) and on |g|/|g(start)|
   bool sorm = false;                ///< also the curvatures at the design point
   double hessian_step = 1e-3;       ///< central-difference step of the curvatures
 };

@@ -16,8 +16,8 @@ ParamDecl make_reliability_decl() {
   ParamDecl d;
   d.add("method", ParamType::string).with_unit("").one_of({"subset", "importance", "form", "sorm"}).with_default("subset")
       .with_doc("subset: subset simulation over every germ (parameters and fields); form / sorm: the design point and "
-                "FORM's (SORM's) probability in the parameters' standard-normal space, for smooth models without "
-                "fields; importance: importance sampling around a design point (FORM's, or design_point).");
+                "FORM's (SORM's) probability in the germ's standard-normal space (parameters and the fields' normals), "
+                "for smooth models with few germ coordinates; importance: importance sampling around a design point (FORM's, or design_point).");
   d.add("output", ParamType::string).with_unit("").with_doc("The scalar output whose value defines failure.");
   d.add("failure", ParamType::string).with_unit("").one_of({"below", "above"}).with_default("below")
       .with_doc("Failure is the output below the threshold (a strength), or above it (a load effect).");
@@ -39,15 +39,21 @@ ParamDecl make_reliability_decl() {
   d.add("samples", ParamType::integer).with_unit("1").at_least(10).at_most(100000000).with_default(1000).with_doc(
       "importance: the number of samples around the design point.");
   d.add("design_point", ParamType::number_list).with_unit("1").optional().with_doc(
-      "importance: the centre, one standard-normal coordinate per parameter in /parameters order (null: FORM's).");
-  d.add("gradient_step", ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(1e-4).with_doc(
-      "form, sorm, importance without design_point: the forward-difference step of the gradient, in u.");
+      "importance: the centre, one standard-normal coordinate per parameter in /parameters order, then each field's "
+      "normals in /fields order (null: FORM's).");
+  d.add("max_dimension", ParamType::integer).with_unit("1").at_least(1).at_most(100000).with_default(200).with_doc(
+      "form, sorm, importance without design_point: refuse a germ of more coordinates (parameters plus every normal "
+      "the fields draw: a gradient costs that many realizations plus one); use subset beyond.");
+  d.add("gradient_step", ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(1e-3).with_doc(
+      "form, sorm, importance without design_point: the forward-difference step of the gradient, in u. g's own "
+      "noise (an ODE's tolerance) divided by this step is the gradient's error: tighten the model's tolerance or "
+      "widen the step.");
   d.add("hessian_step", ParamType::number).with_unit("1").above(0).at_most(1).with_default(1e-3).with_doc(
       "sorm: the central-difference step of the curvatures, in u.");
   d.add("max_iterations", ParamType::integer).with_unit("1").at_least(1).at_most(10000).with_default(100).with_doc(
       "form, sorm: iterations of the improved HL-RF search.");
-  d.add("tolerance", ParamType::number).with_unit("1").above(0).below(1).with_default(1e-6).with_doc(
-      "form, sorm: on the change of u (relative to |u|) and on |g| relative to g at the start.");
+  d.add("tolerance", ParamType::number).with_unit("1").above(0).below(1).with_default(1e-3).with_doc(
+      "form, sorm: on the HL-RF step (relative to |u|) and on |g| relative to g at the start (FERUM's e1 = e2 = 1e-3).");
   return d;
 }
 
@@ -77,15 +83,12 @@ void check_germs(const json& resolved, const json& r, Diagnostics& diagnostics) 
   const std::string method = r["method"].get<std::string>();
   const bool needs_point = method != "subset";
   const std::size_t dim = resolved.contains("parameters") && resolved["parameters"].is_object() ? resolved["parameters"].size() : 0;
-  if (needs_point && has_fields && (method != "importance" || r["design_point"].is_null())) {
-    diagnostics.error("/reliability/method", "'" + method + "' needs the gradient of g in every germ, and the fields "
-                      "have one per normal they draw; use 'subset' for a study with random fields");
+  if (needs_point && dim == 0 && !has_fields) {
+    diagnostics.error("/reliability/method", "'" + method + "' works in the standard-normal space of the study's "
+                                             "parameters and fields, and the study has neither");
   }
-  if (needs_point && dim == 0) {
-    diagnostics.error("/reliability/method", "'" + method + "' works in the standard-normal space of /parameters, "
-                                             "and the study has none");
-  }
-  if (!r["design_point"].is_null() && r["design_point"].size() != dim) {
+  // With fields the germ's size is known once they are prepared: run_reliability checks it.
+  if (!has_fields && !r["design_point"].is_null() && r["design_point"].size() != dim) {
     diagnostics.error("/reliability/design_point", "has " + std::to_string(r["design_point"].size()) +
                                                    " coordinates; the study has " + std::to_string(dim) + " parameters");
   }

@@ -132,6 +132,79 @@ std::string batch_name(std::size_t level, std::size_t step) {
   return buf;
 }
 
+/// The study without /reliability, one sample, its sampler and fields prepared.
+Study prepared_plain(const Study& study) {
+  json doc = study.resolved;
+  doc.erase("reliability");
+  doc["sampler"]["samples"] = 1;
+  Study s = build_study(doc, *study.registry);
+  prepare_study(s);
+  return s;
+}
+
+/// The coordinates FORM and importance sampling move in: the parameters' standard-normal
+/// coordinates, then each field's normals in the order its generator draws them.
+class GermSpace {
+ public:
+  explicit GermSpace(const Study& study) : prepared_(prepared_plain(study)) {
+    if (!prepared_.fields.empty()) sizes_ = prepared_.fields.germ_sizes();
+    dim_ = prepared_.parameters.size();
+    for (std::size_t n : sizes_) dim_ += n;
+  }
+  [[nodiscard]] std::size_t dim() const { return dim_; }
+  [[nodiscard]] std::size_t parameters() const { return prepared_.parameters.size(); }
+  /// The germ at u (plus the plain germs `terms`).
+  [[nodiscard]] Germ at(const std::vector<double>& u, std::vector<GermTerm> terms = {}) const {
+    Germ g;
+    g.terms = std::move(terms);
+    const std::size_t np = parameters();
+    g.shift.assign(u.begin(), u.begin() + static_cast<std::ptrdiff_t>(np));
+    std::size_t at = np;
+    for (std::size_t n : sizes_) {
+      g.field_shift.emplace_back(u.begin() + static_cast<std::ptrdiff_t>(at), u.begin() + static_cast<std::ptrdiff_t>(at + n));
+      at += n;
+    }
+    return g;
+  }
+  /// ξ(base), the germ of plain sample `base`, in these coordinates.
+  [[nodiscard]] std::vector<double> plain(std::uint64_t base) const {
+    std::vector<double> u = germ_coordinates(prepared_, Germ::plain(base));
+    if (!sizes_.empty()) {
+      for (const auto& f : prepared_.fields.germ_normals(prepared_.seed, base, sizes_)) u.insert(u.end(), f.begin(), f.end());
+    }
+    return u;
+  }
+  /// Each field's share Σ α_i² of the importance factors over its coordinates.
+  [[nodiscard]] json field_shares(const std::vector<double>& alpha) const {
+    json shares = json::object();
+    const auto names = prepared_.fields.names();
+    std::size_t at = parameters();
+    for (std::size_t k = 0; k < sizes_.size(); ++k) {
+      double sum = 0;
+      for (std::size_t i = 0; i < sizes_[k]; ++i) sum += alpha[at + i] * alpha[at + i];
+      shares[names[k]] = sum;
+      at += sizes_[k];
+    }
+    return shares;
+  }
+
+ private:
+  Study prepared_;
+  std::vector<std::size_t> sizes_;
+  std::size_t dim_ = 0;
+};
+
+/// A germ of more coordinates than /reliability/max_dimension is refused before any run.
+void check_dimension(const Study& study, const GermSpace& space, const char* what) {
+  const std::size_t max = study.resolved["reliability"]["max_dimension"].get<std::size_t>();
+  if (space.dim() > max) {
+    throw InputError("/reliability/method", std::string(what) + " would move in " + std::to_string(space.dim()) +
+                                                " germ coordinates (parameters and every normal the fields draw), above "
+                                                "/reliability/max_dimension = " + std::to_string(max) +
+                                                ": each gradient costs that many realizations plus one; use 'subset'");
+  }
+}
+
 /// samples.csv: every population's samples (level, g, output value and the parameters' germ coordinates).
 void write_samples(const Study& study, const BatchRunner& runner, const SubsetResult& r) {
   std::ostringstream out;
@@ -155,21 +228,17 @@ void write_samples(const Study& study, const BatchRunner& runner, const SubsetRe
 /// failed samples' germs (where the failures' weak zones lie), at the model's points.
 void write_failure_field(const Study& study, const BatchRunner& runner, const SubsetResult& r) {
   if (study.fields.empty() || r.failure_germs.empty()) return;
-  json doc = study.resolved;
-  doc.erase("reliability");
-  doc["sampler"]["samples"] = 1;
-  Study s = build_study(doc, *study.registry);
-  prepare_study(s);
+  const Study s = prepared_plain(study);
   const std::size_t worst = static_cast<std::size_t>(std::min_element(r.failure_g.begin(), r.failure_g.end()) - r.failure_g.begin());
-  Germ mean;
+  Germ mean;  // Σ over failures of germ / n: the failures' mean germ
   const double w = 1.0 / static_cast<double>(r.failure_germs.size());
   for (const Germ& g : r.failure_germs) {
     for (const GermTerm& t : g.terms) mean.terms.push_back({t.base, w * t.weight});
   }
   FieldValues at_worst, at_mean;
   FieldReport report;
-  s.fields.realize_mix(s.seed, r.failure_germs[worst].terms, at_worst, report);
-  s.fields.realize_mix(s.seed, mean.terms, at_mean, report);
+  s.fields.realize_germ(s.seed, r.failure_germs[worst], at_worst, report);
+  s.fields.realize_germ(s.seed, mean, at_mean, report);
   const auto points = s.model->field_points();
   std::ostringstream out;
   out.precision(8);
@@ -225,25 +294,27 @@ FormOptions form_options(const json& c, bool sorm) {
   return o;
 }
 
-/// FORM (and SORM) through the batch runner: each point a study sample with the germ's shift.
-FormResult run_form_search(const Study& study, BatchRunner& runner, bool sorm) {
+/// FORM (and SORM) through the batch runner: each point a study sample with the germ's shifts.
+FormResult run_form_search(const Study& study, const GermSpace& space, BatchRunner& runner, bool sorm) {
+  check_dimension(study, space, sorm ? "SORM" : "FORM");
   const PointBatchEvaluator evaluate = [&](const std::vector<std::vector<double>>& points, const std::string& label) {
     std::vector<Germ> germs;
     germs.reserve(points.size());
-    for (const auto& p : points) germs.push_back(Germ{{}, p});
+    for (const auto& p : points) germs.push_back(space.at(p));
     return runner(germs, label);
   };
-  return form(study.parameters.size(), form_options(study.resolved["reliability"], sorm), evaluate);
+  return form(space.dim(), form_options(study.resolved["reliability"], sorm), evaluate);
 }
 
-json form_json(const Study& study, const FormResult& f) {
+json form_json(const Study& study, const GermSpace& space, const FormResult& f) {
   json values = json::object(), importance = json::object();
-  for (std::size_t j = 0; j < f.design_point.size(); ++j) {
+  for (std::size_t j = 0; j < space.parameters(); ++j) {
     values[study.parameter_names[j]] = from_standard_normal(*study.parameters[j], f.design_point[j]);
     importance[study.parameter_names[j]] = f.alpha[j] * f.alpha[j];
   }
   json j = {{"beta", f.beta}, {"probability", f.probability}, {"design_point", f.design_point},
             {"design_values", values}, {"alpha", f.alpha}, {"importance_factors", importance},
+            {"field_importance", space.field_shares(f.alpha)},
             {"iterations", f.iterations}, {"evaluations", f.evaluations}, {"converged", f.converged}};
   if (!f.curvatures.empty() || !f.sorm_note.empty()) {
     j["sorm"] = {{"curvatures", f.curvatures}, {"breitung", number_or_null(f.breitung)},
@@ -253,39 +324,44 @@ json form_json(const Study& study, const FormResult& f) {
 }
 
 json run_form(const Study& study, BatchRunner& runner, bool sorm, bool& interrupted) {
-  const FormResult f = run_form_search(study, runner, sorm);
+  const GermSpace space(study);
+  const FormResult f = run_form_search(study, space, runner, sorm);
   interrupted = f.interrupted;
   if (interrupted) return json::object();
   if (!f.converged) {
     std::fprintf(stderr, "rdea: warning: FORM did not converge in %zu iterations; its design point is the last iterate\n",
                  f.iterations);
   }
-  json j = form_json(study, f);
-  j["evaluations"] = f.evaluations;
+  json j = form_json(study, space, f);
   if (sorm && j.contains("sorm")) j["probability_sorm"] = j["sorm"]["hohenbichler_rackwitz"];
   return j;
 }
 
 json run_importance(const Study& study, BatchRunner& runner, bool& interrupted) {
   const json& c = study.resolved["reliability"];
+  const GermSpace space(study);
   std::vector<double> center;
   json found = nullptr;
   std::size_t evaluations = 0;
   if (c["design_point"].is_null()) {
-    const FormResult f = run_form_search(study, runner, false);
+    const FormResult f = run_form_search(study, space, runner, false);
     if ((interrupted = f.interrupted)) return json::object();
     center = f.design_point;
-    found = form_json(study, f);
+    found = form_json(study, space, f);
     evaluations += f.evaluations;
   } else {
     center = c["design_point"].get<std::vector<double>>();
+    if (center.size() != space.dim()) {
+      throw InputError("/reliability/design_point", "has " + std::to_string(center.size()) + " coordinates; the germ has " +
+                                                        std::to_string(space.dim()) + " (parameters, then each field's normals)");
+    }
   }
   const std::size_t n = c["samples"].get<std::size_t>();
   std::vector<Germ> germs;
   std::vector<std::vector<double>> xi;
   for (std::size_t b = 0; b < n; ++b) {
-    germs.push_back(Germ{{{b, 1.0}}, center});
-    xi.push_back(germ_coordinates(study, Germ::plain(b)));
+    germs.push_back(space.at(center, {{b, 1.0}}));
+    xi.push_back(space.plain(b));
   }
   const auto g = runner(germs, "importance");
   if ((interrupted = !g)) return json::object();
