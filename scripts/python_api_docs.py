@@ -9,7 +9,7 @@ import inspect
 import rdea
 
 PUBLIC = ["load", "Study", "calibrate", "open", "Results", "SweepResults", "CalibrationResults",
-          "MultifidelityResults", "components",
+          "MultifidelityResults", "ReliabilityResults", "components",
           "describe", "models", "Model", "register_model", "Sample", "StudyError"]
 
 

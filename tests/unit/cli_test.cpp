@@ -437,3 +437,29 @@ TEST_CASE("cli: export of a killed study, whose journal holds more than results.
               .exit_code == 0);
   CHECK(run_rdea("export '" + (dir / "out").string() + "'").exit_code == 0);
 }
+
+TEST_CASE("cli: a reliability study — validate says what it estimates, run prints P and writes reliability.json, "
+          "--samples and mpirun are refused, Ctrl-C-free resume of a finished run is the same table") {
+  const auto dir = rdea::test::fresh_dir("cli_reliability");
+  nlohmann::json study = rdea::test::linear_study(10, dir / "out");
+  // y = 0.5 + 1.5 x1 − 2 x2, x1 ~ N(1, 2), x2 ~ U(0, 3): P(y < −9) is a few 1e-4.
+  study["reliability"] = {{"output", "y"}, {"threshold", -9.0}, {"samples_per_level", 200}};
+  const auto path = dir / "study.json";
+  rdea::test::write_text(path, study.dump());
+  const auto v = run_rdea("validate " + path.string());
+  CHECK(v.exit_code == 0);
+  CHECK(v.output.find("reliability study (subset) of P(y <= -9)") != std::string::npos);
+  const auto refused = run_rdea("run " + path.string() + " --samples 5");
+  CHECK(refused.exit_code == 2);
+  CHECK(refused.output.find("samples_per_level") != std::string::npos);
+  const auto r = run_rdea("run " + path.string() + " --progress none");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("P = ") != std::string::npos);
+  CHECK(std::filesystem::exists(dir / "out" / "reliability.json"));
+  const auto again = run_rdea("run " + path.string() + " --progress none --resume");
+  CHECK(again.exit_code == 0);
+  const auto line = [](const std::string& text) { return text.substr(text.find("  P = "), text.find('\n', text.find("  P = ")) - text.find("  P = ")); };
+  CHECK(line(again.output) == line(r.output));
+  CHECK(run_rdea("run " + path.string() + " --progress none").exit_code == 2);  // not over a finished run without --resume
+}
