@@ -55,7 +55,17 @@ def plot_levels(directory, summary, header, data, out):
     below = summary["failure"] == "below"
     t = summary["threshold"]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
+    # Stresses in MPa, moduli in GPa, as rdea's tables print them.
+    unit, scale = summary.get("unit", ""), 1.0
+    if unit == "Pa":
+        scale = 1e-6 if abs(t) < 1e9 else 1e-9
+        unit = "MPa" if scale == 1e-6 else "GPa"
+    summary = dict(summary, threshold=t * scale, unit=unit,
+                   interval=summary["interval"],
+                   levels=[dict(lv, threshold=lv["threshold"] * scale) for lv in summary["levels"]])
+    t = summary["threshold"]
     g, p = tail_curve(summary, header, data)
+    g = g * scale
     value = t + g if below else t - g
     order = np.argsort(value if below else -value)
     ax.semilogy(value[order], p[order], "-", color="C0", lw=1.2, label="subset simulation estimate")
@@ -74,10 +84,10 @@ def plot_levels(directory, summary, header, data, out):
     ax.legend(fontsize=8, loc="lower right" if below else "lower left")
     ax.set_title("%s: %s evaluations" % (summary["study"], summary["evaluations"]))
     for j in range(len(summary["levels"])):
-        vals = data[data[:, 0] == j, 2]
+        vals = data[data[:, 0] == j, 2] * scale
         bx.hist(vals, bins=30, alpha=0.5, color="C%d" % (j + 1), label="level %d" % j)
     bx.axvline(t, color="k", ls=":", lw=0.8, label="failure threshold")
-    bx.set_xlabel(summary["output"])
+    bx.set_xlabel(summary["output"] + (" [%s]" % unit if unit else ""))
     bx.set_ylabel("samples")
     bx.legend(fontsize=8)
     fig.tight_layout()

@@ -69,6 +69,7 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/spread_intervals_test.cpp
   verification/morris_test.cpp
   verification/reliability_test.cpp
+  verification/metamodel_test.cpp
   verification/distributions_test.cpp
   verification/kernels_test.cpp
   verification/generators_test.cpp

@@ -39,6 +39,7 @@ struct ResolveContext {
   nlohmann::json sampler;                    ///< the resolved /sampler (for statistics tied to a design)
   std::uint64_t seed = 0;                    ///< the study seed (a design a statistic rebuilds: morris)
   std::string output_dir;                    ///< the resolved /output/dir when components are built (empty before)
+  nlohmann::json parameters;                 ///< the resolved /parameters when components are built (metamodels)
 };
 
 /// One declared parameter. Built fluently: `decl.add("a", ParamType::number).unit("Pa")...`.

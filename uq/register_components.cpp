@@ -12,6 +12,7 @@
 #include "uq/statistics/control_variate.hpp"
 #include "uq/statistics/fit_statistic.hpp"
 #include "uq/statistics/histogram_statistic.hpp"
+#include "uq/statistics/metamodel_statistic.hpp"
 #include "uq/statistics/moments_statistic.hpp"
 #include "uq/statistics/percentiles_statistic.hpp"
 #include "uq/statistics/relation_statistics.hpp"
@@ -76,6 +77,17 @@ void register_components(Registry& registry) {
   registry.add_statistic(CorrelationStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<CorrelationStatistic>(c.params.at("variables").get<std::vector<std::string>>(),
                                                   c.params.at("level").get<double>());
+  });
+  registry.add_statistic(PceStatistic::info(), [](const BuildContext& c) {
+    return std::make_unique<PceStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),
+                                          metamodel_inputs(c.study, c.registry, c.path),
+                                          c.params.at("max_degree").get<int>(), c.params.at("q_norm").get<double>());
+  });
+  registry.add_statistic(KrigingStatistic::info(), [](const BuildContext& c) {
+    return std::make_unique<KrigingStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),
+                                              metamodel_inputs(c.study, c.registry, c.path),
+                                              c.params.at("sobol_samples").get<std::size_t>(),
+                                              c.params.at("restarts").get<std::size_t>(), c.study.seed);
   });
   registry.add_statistic(RegressionStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<RegressionStatistic>(c.params.at("x").get<std::string>(), c.params.at("y").get<std::string>(),

@@ -611,6 +611,7 @@ ResolveContext built_context(json& resolved) {
   for (const auto& [key, value] : resolved["fields"].items()) context.field_names.push_back(key);
   context.sampler = resolved["sampler"];
   if (resolved.contains("seed") && resolved["seed"].is_number_integer()) context.seed = resolved["seed"].get<std::uint64_t>();
+  context.parameters = resolved["parameters"];
   if (resolved.contains("output") && resolved["output"].contains("dir") && resolved["output"]["dir"].is_string()) {
     context.output_dir = resolved["output"]["dir"].get<std::string>();
   }

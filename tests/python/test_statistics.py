@@ -1,6 +1,7 @@
 """rdea's statistics of a study's output against OpenTURNS on the same values: the adjusted skewness
 and kurtosis, and the maximum-likelihood 3-parameter Weibull and 4-parameter Beta (issue 42 item 5;
 docs/theory.md "Statistics")."""
+import math
 import unittest
 
 import numpy as np
@@ -78,3 +79,39 @@ class AgainstOpenTURNS(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class MetamodelsAgainstOpenTURNS(unittest.TestCase):
+    """rdea's `pce` on a study's own samples against OpenTURNS' FunctionalChaosAlgorithm on the same
+    values with the same basis (Legendre, total degree, least squares): coefficients are a linear
+    solve, so the mean, variance and Sobol' indices agree to rounding (1e-8)."""
+
+    def test_pce_equals_openturns_least_squares_chaos(self):
+        u = {"type": "uniform", "lower": -math.pi, "upper": math.pi}
+        doc = {"name": "pce_ot", "seed": 4,
+               "parameters": {"x1": u, "x2": u, "x3": u},
+               "sampler": {"type": "lhs", "samples": 300},
+               "model": {"type": "analytic.ishigami", "a": 7.0, "b": 0.1},
+               "statistics": [{"type": "pce", "outputs": ["y"], "max_degree": 6, "q_norm": 1.0}],
+               "output": {"dir": str(scratch("pce_ot")), "figures": False}}
+        r = rdea.Study(doc).run(progress=None)
+        p = r.summary["relations"]["pce"]["y"]
+        degree = p["degree"]
+        x = np.column_stack([r.columns[n] for n in ("x1", "x2", "x3")])
+        y = np.asarray(r.columns["y"])[:, None]
+        dist = ot.ComposedDistribution([ot.Uniform(-math.pi, math.pi)] * 3)
+        enumerate_function = ot.LinearEnumerateFunction(3)
+        basis = ot.OrthogonalProductPolynomialFactory([ot.LegendreFactory()] * 3, enumerate_function)
+        terms = enumerate_function.getStrataCumulatedCardinal(degree)
+        self.assertEqual(terms, p["terms"])
+        algo = ot.FunctionalChaosAlgorithm(ot.Sample(x), ot.Sample(y), dist, ot.FixedStrategy(basis, terms),
+                                           ot.LeastSquaresStrategy())
+        algo.run()
+        result = algo.getResult()
+        sobol = ot.FunctionalChaosSobolIndices(result)
+        coefficients = np.array(result.getCoefficients()).ravel()
+        self.assertAlmostEqual(p["mean"], coefficients[0], delta=1e-8 * abs(coefficients[0]))
+        self.assertAlmostEqual(p["variance"], float(np.sum(coefficients[1:] ** 2)), delta=1e-8 * p["variance"])
+        for i, name in enumerate(("x1", "x2", "x3")):
+            self.assertAlmostEqual(p["first_order"][name], sobol.getSobolIndex(i), delta=1e-8)
+            self.assertAlmostEqual(p["total_order"][name], sobol.getSobolTotalIndex(i), delta=1e-8)

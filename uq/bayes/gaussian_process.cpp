@@ -254,6 +254,18 @@ GaussianProcess::Prediction GaussianProcess::predict(const Eigen::VectorXd& x) c
   return {y_mean_ + y_scale_ * mean, y_scale_ * y_scale_ * variance};
 }
 
+double GaussianProcess::predict_mean(const Eigen::VectorXd& x) const {
+  if (x.size() != x_.cols())
+    throw std::invalid_argument("GaussianProcess::predict_mean: x has " + std::to_string(x.size()) +
+                                " values, the fit " + std::to_string(x_.cols()));
+  if (constant_) return y_mean_;
+  const Index n = x_.rows();
+  const Eigen::VectorXd inv_len = lengths_.cwiseInverse();
+  double mean = basis(x).dot(beta_);
+  for (Index i = 0; i < n; ++i) mean += gamma_(i) * sf2_ * gp_correlation(gp_distance(x_, i, x, inv_len));
+  return y_mean_ + y_scale_ * mean;
+}
+
 nlohmann::json GaussianProcess::to_json() const {
   nlohmann::json coefficients = nlohmann::json::array();
   if (constant_) {

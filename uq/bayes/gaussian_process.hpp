@@ -40,6 +40,8 @@ class GaussianProcess {
   /// Universal-kriging mean and variance at x (d values; std::invalid_argument otherwise); the
   /// variance includes the trend coefficients' uncertainty. O(n d) + O(n²).
   [[nodiscard]] Prediction predict(const Eigen::VectorXd& x) const;
+  /// The mean of predict() alone, O(n d): for Monte Carlo on the emulator (Sobol' indices).
+  [[nodiscard]] double predict_mean(const Eigen::VectorXd& x) const;
 
   /// Closed-form leave-one-out of each training point with the hyperparameters fixed and the trend
   /// re-estimated without the point (Dubrule 1983: residual (P z)_i / P_ii, conditional variance

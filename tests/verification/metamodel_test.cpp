@@ -1,0 +1,130 @@
+// Metamodels (uq/statistics/polynomial_chaos.*, metamodel_statistic.*): the orthonormal bases
+// against Gauss quadrature, the hyperbolic index set's size, a polynomial model expanded exactly
+// (Q² = 1, the linear model's Sobol' indices a_i²σ_i²/Σ), and Ishigami's Sobol' indices from
+// ≤ 500 evaluations within 0.02 (the criterion), for both the PCE and kriging.
+// Ishigami (a = 7, b = 0.1, x_i ~ U(−π, π)): V = a²/8 + bπ⁴/5 + b²π⁸/18 + 1/2,
+// V1 = (1 + bπ⁴/5)²/2, V2 = a²/8, V13 = b²π⁸(1/18 − 1/50): S1 0.3139, S2 0.4424, S3 0,
+// ST1 0.5576, ST2 0.4424, ST3 0.2437.
+
+#include <doctest/doctest.h>
+
+#include <gsl/gsl_integration.h>
+
+#include <cmath>
+
+#include "tests/study_support.hpp"
+#include "tests/support.hpp"
+#include "uq/runner.hpp"
+#include "uq/statistics/polynomial_chaos.hpp"
+
+using namespace rdea;
+using nlohmann::json;
+
+TEST_CASE("polynomial chaos: Legendre and Hermite bases are orthonormal (Gauss quadrature), the hyperbolic set's size") {
+  const int p = 10;
+  for (auto [family, type] : {std::pair{uq::PolyFamily::legendre, gsl_integration_fixed_legendre},
+                              std::pair{uq::PolyFamily::hermite, gsl_integration_fixed_hermite}}) {
+    // Gauss rules exact to degree 2·30 − 1; Hermite's weight e^{−x²} is the normal's with x = ξ/√2.
+    gsl_integration_fixed_workspace* w =
+        gsl_integration_fixed_alloc(type, 30, family == uq::PolyFamily::legendre ? -1.0 : 0.0, 1.0, 0.0, 0.0);
+    const double* nodes = gsl_integration_fixed_nodes(w);
+    const double* weights = gsl_integration_fixed_weights(w);
+    std::vector<double> psi(p + 1);
+    std::vector<std::vector<double>> gram(p + 1, std::vector<double>(p + 1, 0.0));
+    for (std::size_t k = 0; k < 30; ++k) {
+      const bool legendre = family == uq::PolyFamily::legendre;
+      const double xi = legendre ? nodes[k] : std::sqrt(2.0) * nodes[k];
+      const double wk = legendre ? 0.5 * weights[k] : weights[k] / std::sqrt(M_PI);
+      uq::orthonormal_values(family, p, xi, psi);
+      for (int a = 0; a <= p; ++a) {
+        for (int b = 0; b <= p; ++b) gram[a][b] += wk * psi[a] * psi[b];
+      }
+    }
+    gsl_integration_fixed_free(w);
+    for (int a = 0; a <= p; ++a) {
+      for (int b = 0; b <= p; ++b) CHECK(gram[a][b] == doctest::Approx(a == b ? 1.0 : 0.0).epsilon(1e-10).scale(1.0));
+    }
+  }
+  // Total degree p in d dimensions: C(p + d, d) terms; q < 1 keeps fewer, never the pure terms fewer.
+  CHECK(uq::hyperbolic_indices(3, 5, 1.0).size() == 56);
+  CHECK(uq::hyperbolic_indices(10, 3, 1.0).size() == 286);
+  const auto h = uq::hyperbolic_indices(3, 10, 0.5);
+  CHECK(h.size() < uq::hyperbolic_indices(3, 10, 1.0).size());
+  CHECK(std::find(h.begin(), h.end(), std::vector<int>{0, 10, 0}) != h.end());
+  CHECK(h.front() == std::vector<int>{0, 0, 0});
+}
+
+namespace {
+
+json metamodel_study(const std::filesystem::path& out, const json& model, const json& parameters, std::size_t n,
+                     const json& statistics) {
+  return {{"name", "metamodel"},
+          {"seed", 17},
+          {"parameters", parameters},
+          {"sampler", {{"type", "lhs"}, {"samples", n}}},
+          {"model", model},
+          {"statistics", statistics},
+          {"output", {{"dir", out.string()}, {"figures", false}}}};
+}
+
+json ishigami_parameters() {
+  const json u = {{"type", "uniform"}, {"lower", -M_PI}, {"upper", M_PI}};
+  return {{"x1", u}, {"x2", u}, {"x3", u}};
+}
+
+}  // namespace
+
+TEST_CASE("pce: a linear model of normal and uniform inputs is expanded exactly") {
+  const auto dir = test::fresh_dir("pce_linear");
+  // y = 0.5 + 1.5 x1 − 2 x2, x1 ~ N(1, 2), x2 ~ U(0, 3): Var = 1.5²·4 + 2²·0.75 = 12, S1 = 0.75.
+  json study = test::linear_study(60, dir / "out");
+  study["statistics"] = json::array({{{"type", "pce"}, {"outputs", {"y"}}, {"max_degree", 3}}});
+  uq::Study s = uq::build_study(study, test::app_registry());
+  const auto r = uq::run_study(s, uq::RunOptions::quiet());
+  const auto& p = r.summary["relations"]["pce"]["y"];
+  INFO(p.dump());
+  CHECK(p["loo_q2"].get<double>() == doctest::Approx(1.0).epsilon(1e-10));
+  CHECK(p["mean"].get<double>() == doctest::Approx(0.5 + 1.5 - 3.0).epsilon(1e-10));
+  CHECK(p["variance"].get<double>() == doctest::Approx(12.0).epsilon(1e-10));
+  CHECK(p["first_order"]["x1"].get<double>() == doctest::Approx(0.75).epsilon(1e-10));
+  CHECK(p["total_order"]["x2"].get<double>() == doctest::Approx(0.25).epsilon(1e-10));
+}
+
+TEST_CASE("pce and kriging: Ishigami's Sobol' indices within 0.02 from 500 (PCE) and 450 (kriging) evaluations") {
+  const auto dir = test::fresh_dir("metamodel_ishigami");
+  const double a = 7, b = 0.1, pi4 = std::pow(M_PI, 4), pi8 = pi4 * pi4;
+  const double v = a * a / 8 + b * pi4 / 5 + b * b * pi8 / 18 + 0.5;
+  const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
+  const std::vector<double> s1{v1 / v, v2 / v, 0.0}, st{(v1 + v13) / v, v2 / v, v13 / v};
+  const json model = {{"type", "analytic.ishigami"}, {"a", a}, {"b", b}};
+  for (const auto& [kind, n] : {std::pair{std::string("pce"), std::size_t{500}}, std::pair{std::string("kriging"), std::size_t{450}}}) {
+    CAPTURE(kind);
+    json stat = {{"type", kind}, {"outputs", {"y"}}};
+    if (kind == "pce") stat["max_degree"] = 16, stat["q_norm"] = 0.5;
+    uq::Study s = uq::build_study(metamodel_study(dir / kind, model, ishigami_parameters(), n, json::array({stat})),
+                                  test::app_registry());
+    const auto r = uq::run_study(s, uq::RunOptions::quiet());
+    const auto& m = r.summary["relations"][kind]["y"];
+    MESSAGE(kind << " on Ishigami: " << m["first_order"].dump() << " " << m["total_order"].dump() << " Q2 " << m["loo_q2"]
+                 << (kind == "pce" ? " degree " + m["degree"].dump() + ", " + m["terms"].dump() + " terms" : std::string()));
+    const char* names[] = {"x1", "x2", "x3"};
+    for (std::size_t i = 0; i < 3; ++i) {
+      CHECK(std::abs(m["first_order"][names[i]].get<double>() - s1[i]) < 0.02);
+      CHECK(std::abs(m["total_order"][names[i]].get<double>() - st[i]) < 0.02);
+    }
+    CHECK(m["loo_q2"].get<double>() > 0.95);
+  }
+}
+
+TEST_CASE("pce, kriging: a study without parameters is refused at the statistic") {
+  const auto dir = test::fresh_dir("metamodel_refused");
+  for (const char* kind : {"pce", "kriging"}) {
+    const json study = {{"name", "no_parameters"},
+                        {"seed", 1},
+                        {"sampler", {{"type", "mc"}, {"samples", 10}}},
+                        {"model", {{"type", "bar.dynamic"}, {"segments", 4}}},
+                        {"statistics", json::array({{{"type", kind}, {"outputs", {"effective_modulus"}}}})},
+                        {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
+    CHECK(test::study_refused_at(study, "/statistics/0"));
+  }
+}
