@@ -133,7 +133,7 @@ TEST_CASE("subset simulation: outside the hypersphere r^2 = chi2_10 tail at 1e-4
   check_coverage(c, "hypersphere, d 10");
 }
 
-TEST_CASE("subset simulation: level 0 is plain Monte Carlo; a germ step keeps unit variance; failures and stops") {
+TEST_CASE("subset simulation: level 0 is plain Monte Carlo, a germ step keeps unit variance, failures and stops") {
   uq::SubsetOptions o;
   o.samples_per_level = 100;
   std::vector<uq::Germ> first;
@@ -212,7 +212,7 @@ double parabola_integrand(double x, void* p) {
 
 }  // namespace
 
-TEST_CASE("SORM: the paraboloid's curvatures and Breitung's formula; Hohenbichler-Rackwitz nearer the exact P") {
+TEST_CASE("SORM: the paraboloid's curvatures and Breitung's formula, Hohenbichler-Rackwitz nearer the exact P") {
   const double beta = 3.0, kappa = 0.2;
   for (std::size_t d : {2u, 4u}) {
     CAPTURE(d);
@@ -406,7 +406,7 @@ json germ_probe_study(const std::filesystem::path& out) {
 
 }  // namespace
 
-TEST_CASE("germ space: a combination of germs gives the combination of Gaussian fields; replayed normals give the sample") {
+TEST_CASE("germ space: a combination of germs gives the combination of Gaussian fields, replayed normals give the sample") {
   const auto dir = test::fresh_dir("germ_space");
   uq::Study s = uq::build_study(germ_probe_study(dir / "x"), test::app_registry());
   uq::prepare_study(s);
