@@ -22,8 +22,10 @@ using nlohmann::json;
 
 TEST_CASE("polynomial chaos: Legendre and Hermite bases are orthonormal (Gauss quadrature), the hyperbolic set's size") {
   const int p = 10;
-  for (auto [family, type] : {std::pair{uq::PolyFamily::legendre, gsl_integration_fixed_legendre},
-                              std::pair{uq::PolyFamily::hermite, gsl_integration_fixed_hermite}}) {
+  for (const auto& rule : {std::pair{uq::PolyFamily::legendre, gsl_integration_fixed_legendre},
+                           std::pair{uq::PolyFamily::hermite, gsl_integration_fixed_hermite}}) {
+    const uq::PolyFamily family = rule.first;
+    const gsl_integration_fixed_type* type = rule.second;
     // Gauss rules exact to degree 2·30 − 1; Hermite's weight e^{−x²} is the normal's with x = ξ/√2.
     gsl_integration_fixed_workspace* w =
         gsl_integration_fixed_alloc(type, 30, family == uq::PolyFamily::legendre ? -1.0 : 0.0, 1.0, 0.0, 0.0);
@@ -97,7 +99,9 @@ TEST_CASE("pce and kriging: Ishigami's Sobol' indices within 0.02 from 500 (PCE)
   const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
   const std::vector<double> s1{v1 / v, v2 / v, 0.0}, st{(v1 + v13) / v, v2 / v, v13 / v};
   const json model = {{"type", "analytic.ishigami"}, {"a", a}, {"b", b}};
-  for (const auto& [kind, n] : {std::pair{std::string("pce"), std::size_t{500}}, std::pair{std::string("kriging"), std::size_t{450}}}) {
+  for (const auto& run : {std::pair{std::string("pce"), std::size_t{500}}, std::pair{std::string("kriging"), std::size_t{450}}}) {
+    const std::string kind = run.first;
+    const std::size_t n = run.second;
     CAPTURE(kind);
     json stat = {{"type", kind}, {"outputs", {"y"}}};
     if (kind == "pce") stat["max_degree"] = 16, stat["q_norm"] = 0.5;
