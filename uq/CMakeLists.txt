@@ -24,3 +24,10 @@ rdea_add_library(uq
     statistics/control_variate.cpp statistics/strength_envelope.cpp statistics/multifidelity_estimators.cpp
     bayes/gaussian_process.cpp bayes/mcmc.cpp bayes/goodness_of_fit.cpp
   DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX ZLIB::ZLIB)
+# The sanitizer presets compile libraries in unity batches (cmake/Warnings.cmake); these files'
+# file-local helpers (kNaN, run_batch, estimate, design, ...) share names with others', so each
+# is compiled alone there.
+set_source_files_properties(reliability/subset_simulation.cpp reliability/form.cpp reliability/reliability.cpp
+                            reliability/reliability_run.cpp drivers/reliability_driver.cpp
+                            statistics/polynomial_chaos.cpp statistics/metamodel_statistic.cpp
+                            TARGET_DIRECTORY rdea_uq PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
