@@ -32,4 +32,26 @@ std::string refuse_command(const StudyDriver& driver, const CommandLine& command
   return driver.refuse(command);
 }
 
+void refuse_sections(const nlohmann::json& resolved, std::initializer_list<const char*> sections, const std::string& why,
+                     Diagnostics& diagnostics) {
+  for (const char* section : sections) {
+    if (resolved.contains(section) && !resolved[section].is_null()) {
+      diagnostics.error(std::string("/") + section, why + "; remove /" + section);
+    }
+  }
+}
+
+void require_own_stream_germs(const nlohmann::json& resolved, const std::string& sampler_why, const std::string& germ_why,
+                              Diagnostics& diagnostics) {
+  if (resolved.contains("sampler") && resolved["sampler"].value("type", "") != "mc") {
+    diagnostics.error("/sampler/type", sampler_why);
+  }
+  if (!resolved.contains("fields") || !resolved["fields"].is_object()) return;
+  for (const auto& [name, field] : resolved["fields"].items()) {
+    if (field.is_object() && field.value("germ", "random") == "lhs") {
+      diagnostics.error(pointer_append(pointer_append("/fields", name), "germ"), germ_why);
+    }
+  }
+}
+
 }  // namespace rdea::uq

@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -109,5 +110,15 @@ class StudyDriver {
 /// "calibrate", or what the driver itself refuses; "" when it can. Shared by the CLI and the Python module.
 std::string refuse_command(const StudyDriver& driver, const CommandLine& command, const std::string& source,
                            const std::string& run_hint);
+
+/// Checks study kinds that run their own sub-studies share: each of `sections` present in
+/// `resolved` is reported at /NAME as "<why>; remove /NAME".
+void refuse_sections(const nlohmann::json& resolved, std::initializer_list<const char*> sections, const std::string& why,
+                     Diagnostics& diagnostics);
+/// /sampler/type other than 'mc' is reported with `sampler_why`, and every field with
+/// "germ": "lhs" at /fields/NAME/germ with `germ_why`: the kinds whose samples are drawn from
+/// each sample's own stream, whatever the count.
+void require_own_stream_germs(const nlohmann::json& resolved, const std::string& sampler_why, const std::string& germ_why,
+                              Diagnostics& diagnostics);
 
 }  // namespace rdea::uq

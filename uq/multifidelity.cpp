@@ -1,5 +1,7 @@
 #include "uq/multifidelity.hpp"
 
+#include "uq/driver.hpp"
+
 #include <algorithm>
 #include <map>
 #include <string>
@@ -94,25 +96,14 @@ void resolve_multifidelity(json& resolved, Diagnostics& diagnostics) {
     resolved["multifidelity"] = m;
     return;
   }
-  for (const char* section : {"sweep", "convergence", "calibration"}) {
-    if (resolved.contains(section) && !resolved[section].is_null()) {
-      diagnostics.error(std::string("/") + section, std::string("a multi-fidelity study chooses its own sample counts and "
-                                                                "runs one study per level; remove /") + section);
-    }
-  }
-  if (resolved.contains("sampler") && resolved["sampler"].value("type", "") != "mc") {
-    diagnostics.error("/sampler/type", "a multi-fidelity study needs 'mc': its levels draw sample i's inputs from "
-                                       "sample i's own stream, whatever the sample count (lhs and sobol depend on it)");
-  }
-  if (resolved.contains("fields")) {
-    for (const auto& [name, field] : resolved["fields"].items()) {
-      if (field.is_object() && field.value("germ", "random") == "lhs") {
-        diagnostics.error(pointer_append(pointer_append("/fields", name), "germ"),
-                          "a multi-fidelity study needs 'random': a stratified germ depends on the sample count, which "
-                          "differs between levels");
-      }
-    }
-  }
+  refuse_sections(resolved, {"sweep", "convergence", "calibration"},
+                  "a multi-fidelity study chooses its own sample counts and runs one study per level", diagnostics);
+  require_own_stream_germs(resolved,
+                           "a multi-fidelity study needs 'mc': its levels draw sample i's inputs from sample i's own "
+                           "stream, whatever the sample count (lhs and sobol depend on it)",
+                           "a multi-fidelity study needs 'random': a stratified germ depends on the sample count, which "
+                           "differs between levels",
+                           diagnostics);
   for (std::size_t k = 0; k < m["levels"].size(); ++k) {
     const std::string path = pointer_append("/multifidelity/levels", k);
     const std::size_t n0 = diagnostics.size();

@@ -442,7 +442,7 @@ TEST_CASE("cli: a reliability study — validate says what it estimates, run pri
           "--samples and mpirun are refused, Ctrl-C-free resume of a finished run is the same table") {
   const auto dir = rdea::test::fresh_dir("cli_reliability");
   nlohmann::json study = rdea::test::linear_study(10, dir / "out");
-  // y = 0.5 + 1.5 x1 − 2 x2, x1 ~ N(1, 2), x2 ~ U(0, 3): P(y < −9) is a few 1e-4.
+  // y = 0.5 + 1.5 x1 − 2 x2, x1 ~ N(1, 2), x2 ~ U(0, 3): mean −1, std 3.5, so P(y < −9) is about 1e-2.
   study["reliability"] = {{"output", "y"}, {"threshold", -9.0}, {"samples_per_level", 200}};
   const auto path = dir / "study.json";
   rdea::test::write_text(path, study.dump());

@@ -1,6 +1,6 @@
 #pragma once
 /// FORM and SORM (Hasofer & Lind 1974; Rackwitz & Fiessler 1978; Breitung 1984; Hohenbichler &
-/// Rackwitz 1988) in the standard-normal coordinates of a study's scalar parameters, and
+/// Rackwitz 1988) in standard-normal coordinates (a study's parameters and its fields' normals), and
 /// importance sampling around a design point. For smooth models (analytic ones, bar.dynamic): the
 /// gradient and the curvatures come from finite differences of g, so a noisy g (a DEM realization
 /// with a random field) has no meaningful design point — use subset simulation there. No numerics

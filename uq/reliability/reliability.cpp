@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "uq/driver.hpp"
 #include "uq/study.hpp"
 
 namespace rdea::uq {
@@ -57,29 +58,13 @@ ParamDecl make_reliability_decl() {
   return d;
 }
 
-void refuse_other_kinds(const json& resolved, Diagnostics& diagnostics) {
-  for (const char* section : {"sweep", "convergence", "calibration", "multifidelity", "bayesian"}) {
-    if (resolved.contains(section) && !resolved[section].is_null()) {
-      diagnostics.error(std::string("/") + section,
-                        std::string("a reliability study runs its own batches of samples; remove /") + section);
-    }
-  }
-}
-
 void check_germs(const json& resolved, const json& r, Diagnostics& diagnostics) {
-  if (resolved.contains("sampler") && resolved["sampler"].value("type", "") != "mc") {
-    diagnostics.error("/sampler/type", "a reliability study needs 'mc': its germs are combinations of plain samples' "
-                                       "own streams, which lhs, sobol and the designs do not have");
-  }
+  require_own_stream_germs(resolved,
+                           "a reliability study needs 'mc': its germs are combinations of plain samples' own streams, "
+                           "which lhs, sobol and the designs do not have",
+                           "a reliability study needs 'random': a stratified germ is not a sum of samples' germs",
+                           diagnostics);
   const bool has_fields = resolved.contains("fields") && resolved["fields"].is_object() && !resolved["fields"].empty();
-  if (has_fields) {
-    for (const auto& [name, field] : resolved["fields"].items()) {
-      if (field.is_object() && field.value("germ", "random") == "lhs") {
-        diagnostics.error(pointer_append(pointer_append("/fields", name), "germ"),
-                          "a reliability study needs 'random': a stratified germ is not a sum of samples' germs");
-      }
-    }
-  }
   const std::string method = r["method"].get<std::string>();
   const bool needs_point = method != "subset";
   const std::size_t dim = resolved.contains("parameters") && resolved["parameters"].is_object() ? resolved["parameters"].size() : 0;
@@ -106,7 +91,8 @@ void resolve_reliability(json& resolved, Diagnostics& diagnostics) {
   json r = reliability_decl().resolve(resolved["reliability"], "/reliability", ResolveContext{}, diagnostics, {});
   resolved["reliability"] = r;
   if (diagnostics.size() != before) return;
-  refuse_other_kinds(resolved, diagnostics);
+  refuse_sections(resolved, {"sweep", "convergence", "calibration", "multifidelity", "bayesian"},
+                  "a reliability study runs its own batches of samples", diagnostics);
   check_germs(resolved, r, diagnostics);
 }
 
