@@ -55,7 +55,8 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # metamodel runs (265 s here): the flat joint's 1/2/3-thread comparison (its threaded path is
 # then checked in release only; the parallel bond's twin runs here and under TSan), its three lab
 # tests run to failure (its UCS runs to failure here in the fast-path test) and the Ishigami PCE /
-# kriging accuracy check (both statistics' code runs here in the linear-model and refusal tests).
+# kriging accuracy check (PCE's fit runs here in the linear-model test, both statistics' checks in
+# the refusal test; kriging's GP is the Bayesian calibration's, which runs here).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective|^subset simulation: a linear limit state|^subset simulation: outside the hypersphere|^flat joint: a failing UCS scene is bitwise|^flat joint in dem.triaxial, dem.brazilian|^pce and kriging: Ishigami'
