@@ -22,7 +22,7 @@ void register_components(uq::Registry& registry) {
     const auto n = c.params.at("base_samples").get<std::size_t>();
     std::unique_ptr<uq::Sampler> base;
     if (c.params.at("base") == "sobol") {
-      base = std::make_unique<SobolSampler>(n, true);
+      base = std::make_unique<SobolSampler>(n, SobolRandomization::digital_shift);
     } else {
       base = std::make_unique<MonteCarloSampler>(n);
     }
@@ -40,8 +40,12 @@ void register_components(uq::Registry& registry) {
                                            c.params.at("levels").get<int>(), c.params.at("edge").get<double>());
   });
   registry.add_sampler(SobolSampler::info(), [](const uq::BuildContext& c) {
-    return std::make_unique<SobolSampler>(c.params.at("samples").get<std::size_t>(),
-                                          c.params.at("randomize").get<std::string>() == "digital_shift");
+    const std::string randomize = c.params.at("randomize").get<std::string>();
+    const SobolRandomization how = randomize == "digital_shift" ? SobolRandomization::digital_shift
+                                   : randomize == "lms"         ? SobolRandomization::lms
+                                   : randomize == "owen"        ? SobolRandomization::owen
+                                                                : SobolRandomization::none;
+    return std::make_unique<SobolSampler>(c.params.at("samples").get<std::size_t>(), how);
   });
 }
 

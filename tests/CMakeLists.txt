@@ -70,6 +70,8 @@ rdea_add_test_suite(rdea_verification_tests verification
   verification/morris_test.cpp
   verification/reliability_test.cpp
   verification/metamodel_test.cpp
+  verification/copula_test.cpp
+  verification/rbd_fast_test.cpp
   verification/distributions_test.cpp
   verification/kernels_test.cpp
   verification/generators_test.cpp
@@ -149,7 +151,7 @@ endif()
 if(RDEA_PYTHON)
   set(_rdea_py_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python"
                    "RDEA_EXE=$<TARGET_FILE:rdea>" "RDEA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  foreach(_file api python_model statistics reliability examples)
+  foreach(_file api python_model statistics reliability copulas examples)
     add_test(NAME "python: ${_file}" COMMAND ${RDEA_PYTHON_EXECUTABLE} -m unittest -v test_${_file}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("python: ${_file}" PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT "${_rdea_py_env}")

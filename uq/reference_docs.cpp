@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "uq/copula_section.hpp"
 #include "uq/driver.hpp"
 #include "uq/study.hpp"
 
@@ -84,6 +85,8 @@ std::string describe_study_sections(const Registry& registry) {
   text_table(out, field_decl());
   out << "\n/field_correlations/N\n";
   text_table(out, field_correlation_decl());
+  out << "\n/copulas/N\n";
+  text_table(out, copula_decl());
   for (const auto& driver : registry.drivers()) {
     for (const SectionDoc& section : driver->sections()) {
       out << "\n" << section.pointer << "\n";
@@ -112,6 +115,8 @@ std::string study_reference_markdown(const Registry& registry) {
   markdown_table(out, field_decl());
   out << "## `/field_correlations/N`\n\n";
   markdown_table(out, field_correlation_decl());
+  out << "## `/copulas/N`\n\n";
+  markdown_table(out, copula_decl());
   for (const auto& driver : registry.drivers()) {
     for (const SectionDoc& section : driver->sections()) {
       out << "## `" << section.pointer << "`\n\n";

@@ -13,6 +13,7 @@
 #include "uq/statistics/fit_statistic.hpp"
 #include "uq/statistics/histogram_statistic.hpp"
 #include "uq/statistics/metamodel_statistic.hpp"
+#include "uq/statistics/rbd_fast.hpp"
 #include "uq/statistics/moments_statistic.hpp"
 #include "uq/statistics/percentiles_statistic.hpp"
 #include "uq/statistics/relation_statistics.hpp"
@@ -88,6 +89,12 @@ void register_components(Registry& registry) {
                                               metamodel_inputs(c.study, c.registry, c.path),
                                               c.params.at("sobol_samples").get<std::size_t>(),
                                               c.params.at("restarts").get<std::size_t>(), c.study.seed);
+  });
+  registry.add_statistic(RbdFastStatistic::info(), [](const BuildContext& c) {
+    return std::make_unique<RbdFastStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),
+                                              metamodel_inputs(c.study, c.registry, c.path),
+                                              c.params.at("harmonics").get<int>(), c.params.at("resamples").get<std::size_t>(),
+                                              c.params.at("level").get<double>(), c.study.seed);
   });
   registry.add_statistic(RegressionStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<RegressionStatistic>(c.params.at("x").get<std::string>(), c.params.at("y").get<std::string>(),

@@ -22,6 +22,7 @@
 
 #include "rdea_version.hpp"
 #include "uq/convergence.hpp"
+#include "uq/copula.hpp"
 #include "uq/estimate_record.hpp"
 #include "uq/journal.hpp"
 #include "uq/results.hpp"
@@ -144,15 +145,34 @@ std::vector<double> germ_coordinates(const Study& study, const Germ& germ) {
 
 namespace {
 
-/// The parameters at an explicit germ: x = F⁻¹(Φ(z)) at its coordinates z.
+/// The parameters at an explicit germ: x = F⁻¹(Φ(z)) at its coordinates z, made dependent by
+/// the copulas first (z stays the independent germ; the copulas are part of the map to x).
 void germ_parameters(const Study& study, const Germ& germ, std::vector<double>& inputs) {
   const std::size_t dim = inputs.size();
-  const std::vector<double> z = germ_coordinates(study, germ);
+  std::vector<double> z = germ_coordinates(study, germ);
+  for (const auto& copula : study.copulas) copula->correlate(z);
   for (std::size_t j = 0; j < dim; ++j) {
     inputs[j] = from_standard_normal(*study.parameters[j], z[j]);
     if (!std::isfinite(inputs[j])) {
       throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
                                " at the standard-normal coordinate " + uq::format_g(z[j]));
+    }
+  }
+}
+
+/// The copulas' members at independent coordinates u: their normal scores Φ⁻¹(u) made
+/// dependent, then x = F⁻¹(Φ(z)); the other parameters keep F⁻¹(u) as without copulas.
+void dependent_parameters(const Study& study, const std::vector<double>& u, std::vector<double>& inputs) {
+  std::vector<double> z(u.size());
+  for (std::size_t j = 0; j < u.size(); ++j) z[j] = gsl_cdf_ugaussian_Pinv(u[j]);
+  for (const auto& copula : study.copulas) {
+    copula->correlate(z);
+    for (std::size_t j : copula->members()) {
+      inputs[j] = from_standard_normal(*study.parameters[j], z[j]);
+      if (!std::isfinite(inputs[j])) {
+        throw std::runtime_error("parameter '" + study.parameter_names[j] + "' is " + std::to_string(inputs[j]) +
+                                 " at the dependent normal score " + uq::format_g(z[j]));
+      }
     }
   }
 }
@@ -177,6 +197,7 @@ SampleInput sample_input(const Study& study, std::size_t index, std::vector<doub
                                  " at u = " + uq::format_g(u[j]));
       }
     }
+    if (!study.copulas.empty()) dependent_parameters(study, u, inputs);
   }
   SampleInput input;
   input.index = index;

@@ -1,5 +1,7 @@
 #include "uq/study.hpp"
 
+#include "uq/copula.hpp"
+#include "uq/copula_section.hpp"
 #include "uq/driver.hpp"
 
 #include <algorithm>
@@ -47,6 +49,9 @@ ParamDecl make_study_decl() {
       "Study seed; sample i draws only from streams derived from (seed, i).");
   d.add("parameters", ParamType::object).with_unit("").with_default(json::object()).with_doc(
       "Uncertain scalar inputs: name -> distribution object {\"type\": ..., ...}.");
+  d.add("copulas", ParamType::object_list).with_unit("").optional().with_doc(
+      "Dependent parameters: [{\"type\": gaussian|clayton|gumbel|frank, \"parameters\": [names], ...}], each "
+      "parameter keeping its own distribution as marginal (see the copulas section; docs/theory.md).");
   d.add("sampler", ParamType::object).with_unit("").with_doc(
       "How samples are placed: {\"type\": sampler name, ...}.");
   d.add("fields", ParamType::object).with_unit("").with_default(json::object()).with_doc(
@@ -589,6 +594,7 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   }
   if (resolved.contains("sampler")) context.sampler = resolved["sampler"];
   if (resolved.contains("statistics")) resolve_statistics(resolved["statistics"], registry, context, diagnostics);
+  resolve_copulas(resolved, context, diagnostics);
   if (resolved.contains("execution")) {
     resolved["execution"] = execution_decl().resolve(resolved["execution"], "/execution", context, diagnostics, {});
   }
@@ -772,6 +778,9 @@ Study build_study(const json& document, const Registry& registry, const StudyOve
   const ResolveContext context = built_context(resolved);
 
   build_parameters(study, resolved, registry, context, diagnostics);
+  if (resolved.contains("copulas") && resolved["copulas"].is_array()) {
+    study.copulas = build_copulas(resolved["copulas"], study.parameter_names);
+  }
   collecting("/sampler", diagnostics,
              [&] { study.sampler = registry.make_sampler(resolved["sampler"], "/sampler", context); });
   build_fields(study, resolved, registry, context, diagnostics);

@@ -17,6 +17,8 @@
 
 namespace rdea::uq {
 
+class Copula;
+
 /// Values given on the command line; they replace the file's before it is checked, so they are
 /// validated like the file (e.g. `--samples 0` is reported at /sampler/samples).
 struct StudyOverrides {
@@ -56,6 +58,8 @@ struct Study {
   std::uint64_t seed = 0;
   std::vector<std::string> parameter_names;  ///< uncertain scalar inputs, in file order
   std::vector<std::unique_ptr<Distribution>> parameters;
+  /// Dependence among the parameters (/copulas; uq/copula.hpp): none, they are independent.
+  std::vector<std::shared_ptr<const Copula>> copulas;
   std::unique_ptr<Sampler> sampler;
   FieldSet fields;
   /// Set for a level of a multi-fidelity study (uq/multifidelity.hpp): the fields are prepared at

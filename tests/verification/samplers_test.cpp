@@ -1,6 +1,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <set>
@@ -206,4 +207,83 @@ TEST_CASE("lhs: discrepancy swaps lower the centred L2 discrepancy and keep the 
   samplers::LatinHypercubeSampler one(1, 0);
   one.prepare(1, 1);
   CHECK(one.centered_discrepancy() == doctest::Approx(std::sqrt(1.0 / 12.0)).epsilon(1e-14));
+}
+
+namespace {
+
+/// f(u) = Π_j e^{u_j}/(e − 1): smooth, not additive, ∫ = 1.
+double exponential_product_mean(uq::Sampler& s, std::uint64_t seed, std::size_t dim) {
+  s.prepare(seed, dim);
+  std::vector<double> u(dim);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.coordinates(seed, i, u);
+    double f = 1.0;
+    for (double x : u) f *= std::exp(x) / (M_E - 1.0);
+    sum += f;
+  }
+  return sum / static_cast<double>(s.size());
+}
+
+struct ErrorOverSeeds {
+  double bias = 0.0, rmse = 0.0;
+};
+
+ErrorOverSeeds product_errors(const std::string& randomize, std::size_t n, std::size_t dim, int reps) {
+  ErrorOverSeeds e;
+  for (int r = 0; r < reps; ++r) {
+    auto s = sampler({{"type", "sobol"}, {"samples", n}, {"randomize", randomize}}, dim);
+    const double err = exponential_product_mean(*s, 500 + static_cast<std::uint64_t>(r), dim) - 1.0;
+    e.bias += err / reps;
+    e.rmse += err * err / reps;
+  }
+  e.rmse = std::sqrt(e.rmse);
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("sobol lms and owen: still a (0, m, 2)-net in the first two inputs, unbiased, Owen's error near N^-1.5") {
+  // Every elementary interval [i/2^a, (i+1)/2^a) × [j/2^(m−a), (j+1)/2^(m−a)) of area 2^−m holds
+  // exactly one of the first 2^m points: the first two Sobol' coordinates are a (0, m, 2)-net, and
+  // nonsingular lower-triangular (LMS) and nested (Owen) scrambles keep that (Owen 1995, Matoušek 1998).
+  const int m = 8;
+  const std::size_t n = std::size_t{1} << m;
+  for (const std::string how : {"lms", "owen"}) {
+    CAPTURE(how);
+    auto s = sampler({{"type", "sobol"}, {"samples", n}, {"randomize", how}}, 3);
+    s->prepare(9, 3);
+    std::vector<std::array<double, 3>> pts(n);
+    for (std::size_t i = 0; i < n; ++i) s->coordinates(9, i, pts[i]);
+    for (int a = 0; a <= m; ++a) {
+      std::vector<int> count(n, 0);
+      for (const auto& p : pts) {
+        const auto i = static_cast<std::size_t>(p[0] * std::ldexp(1.0, a));
+        const auto j = static_cast<std::size_t>(p[1] * std::ldexp(1.0, m - a));
+        ++count[(i << (m - a)) | j];
+      }
+      CAPTURE(a);
+      CHECK(std::all_of(count.begin(), count.end(), [](int k) { return k == 1; }));
+    }
+    // Sample i does not depend on N (the scrambles act on each point alone): a study extends.
+    auto longer = sampler({{"type", "sobol"}, {"samples", 2 * n}, {"randomize", how}}, 3);
+    longer->prepare(9, 3);
+    std::array<double, 3> q{};
+    longer->coordinates(9, n - 1, q);
+    CHECK(q == pts[n - 1]);
+  }
+  // Over 60 seeds: each randomisation is unbiased (mean error within 4 standard errors of 0), and
+  // 16× the points cut the RMSE by ~N^-1 (shift, LMS; up to log factors) and ~N^-1.5 for Owen's
+  // scramble of a smooth integrand (Owen 1997: variance O(N^-3 (log N)^(s−1))).
+  const int reps = 60;
+  const std::size_t dim = 3;
+  for (const std::string how : {"digital_shift", "lms", "owen"}) {
+    CAPTURE(how);
+    const auto small = product_errors(how, 128, dim, reps), large = product_errors(how, 2048, dim, reps);
+    const double rate = std::log(small.rmse / large.rmse) / std::log(16.0);
+    MESSAGE(how << ": RMSE " << small.rmse << " at N = 128, " << large.rmse << " at 2048, rate " << rate);
+    CHECK(std::abs(small.bias) < 4.0 * small.rmse / std::sqrt(static_cast<double>(reps)));
+    CHECK(std::abs(large.bias) < 4.0 * large.rmse / std::sqrt(static_cast<double>(reps)));
+    CHECK(rate > (how == "owen" ? 1.25 : 0.75));
+  }
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "uq/convergence.hpp"
+#include "uq/copula_section.hpp"
 #include "uq/drivers/estimate_report.hpp"
 #include "uq/drivers/tables.hpp"
 #include "uq/registry.hpp"
@@ -90,7 +91,8 @@ void print_run(const RunResult& result) {
 std::string PlainDriver::describe(const Study& study) const {
   return "study '" + study.name + "', model '" + study.resolved["model"]["type"].get<std::string>() + "', " +
          std::to_string(study.sampler->size()) + " samples, " + std::to_string(study.parameters.size()) +
-         " parameters, " + std::to_string(study.fields.names().size()) + " fields";
+         " parameters" + (study.copulas.empty() ? "" : " (dependent: " + describe_copulas(study.copulas, study.parameter_names) + ")") +
+         ", " + std::to_string(study.fields.names().size()) + " fields";
 }
 
 int PlainDriver::estimate(Study& study) const {
