@@ -77,6 +77,41 @@ class AgainstOpenTURNS(unittest.TestCase):
         self.assertAlmostEqual(p["upper"], hi_ot, delta=1e-3)
 
 
+
+def salib_rbd_fast(x, y, m=10):
+    """SALib 1.4's rbd_fast.analyze for one input, transcribed: permute_outputs (argsort, even
+    ranks rising then odd ranks falling), compute_first_order (scipy.signal.periodogram, one-sided:
+    bins 1..N/2-1 doubled, the Nyquist bin of an even N not), unskew_S1 (Tissot & Prieur 2012)."""
+    order = np.argsort(x, kind="stable")
+    folded = y[np.concatenate([order[::2], order[1::2][::-1]])]
+    power = np.abs(np.fft.rfft(folded - folded.mean())) ** 2
+    n = len(y)
+    power[1:(n + 1) // 2] *= 2.0
+    share = power[1:m + 1].sum() / power[1:].sum()
+    lam = 2.0 * m / n
+    return share - lam / (1.0 - lam) * (1.0 - share)
+
+
+class RbdFastAgainstSalibAlgorithm(unittest.TestCase):
+    """rdea's `rbd_fast` against SALib's published algorithm (no Debian package: transcribed in numpy
+    above) on the same samples of Ishigami's function, an even and an odd N: equal to 1e-12."""
+
+    def test_rbd_fast_equals_salib_on_the_same_samples(self):
+        u = {"type": "uniform", "lower": -math.pi, "upper": math.pi}
+        for n in (500, 777):
+            doc = {"name": "rbd_salib", "seed": 8,
+                   "parameters": {"x1": u, "x2": u, "x3": u},
+                   "sampler": {"type": "lhs", "samples": n},
+                   "model": {"type": "analytic.ishigami", "a": 7.0, "b": 0.1},
+                   "statistics": [{"type": "rbd_fast", "outputs": ["y"], "resamples": 0}],
+                   "output": {"dir": str(scratch("rbd_salib")), "figures": False}}
+            r = rdea.Study(doc).run(progress=None)
+            block = r.summary["relations"]["rbd_fast"]["y"]
+            y = np.asarray(r.columns["y"])
+            for name in ("x1", "x2", "x3"):
+                expected = salib_rbd_fast(np.asarray(r.columns[name]), y)
+                self.assertAlmostEqual(block["first_order"][name], expected, delta=1e-12, msg=(n, name))
+
 if __name__ == "__main__":
     unittest.main()
 
