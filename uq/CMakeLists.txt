@@ -20,7 +20,7 @@ rdea_add_library(uq
     distributions/lognormal_distribution.cpp
     statistics/descriptive.cpp statistics/moments_statistic.cpp statistics/spread_intervals.cpp statistics/percentiles_statistic.cpp
     statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp statistics/morris_design.cpp statistics/design_check.cpp statistics/morris_statistic.cpp
-    statistics/relation_statistics.cpp statistics/histogram_statistic.cpp statistics/polynomial_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
+    statistics/relation_statistics.cpp statistics/histogram_statistic.cpp statistics/polynomial_chaos.cpp statistics/sparse_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
     statistics/control_variate.cpp statistics/strength_envelope.cpp statistics/multifidelity_estimators.cpp
     bayes/gaussian_process.cpp bayes/mcmc.cpp bayes/goodness_of_fit.cpp
   DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX ZLIB::ZLIB)
@@ -29,5 +29,5 @@ rdea_add_library(uq
 # is compiled alone there.
 set_source_files_properties(reliability/subset_simulation.cpp reliability/form.cpp reliability/reliability.cpp
                             reliability/reliability_run.cpp drivers/reliability_driver.cpp
-                            statistics/polynomial_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
+                            statistics/polynomial_chaos.cpp statistics/sparse_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
                             TARGET_DIRECTORY rdea_uq PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)

@@ -82,7 +82,8 @@ void register_components(Registry& registry) {
   registry.add_statistic(PceStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<PceStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),
                                           metamodel_inputs(c.study, c.registry, c.path),
-                                          c.params.at("max_degree").get<int>(), c.params.at("q_norm").get<double>());
+                                          c.params.at("max_degree").get<int>(), c.params.at("q_norm").get<double>(),
+                                          c.params.at("method").get<std::string>() == "lars");
   });
   registry.add_statistic(KrigingStatistic::info(), [](const BuildContext& c) {
     return std::make_unique<KrigingStatistic>(c.params.at("outputs").get<std::vector<std::string>>(),

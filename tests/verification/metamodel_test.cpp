@@ -11,11 +11,13 @@
 #include <gsl/gsl_integration.h>
 
 #include <cmath>
+#include <random>
 
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
 #include "uq/statistics/polynomial_chaos.hpp"
+#include "uq/statistics/sparse_chaos.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -131,4 +133,71 @@ TEST_CASE("pce, kriging: a study without parameters is refused at the statistic"
                         {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
     CHECK(test::study_refused_at(study, "/statistics/0"));
   }
+}
+
+TEST_CASE("lars: on orthogonal columns the order is by correlation; a sparse polynomial is found among more terms than samples") {
+  // Orthogonal ±1 columns of a 2³ factorial: LAR brings them in by |correlation| with y.
+  Eigen::MatrixXd x(8, 3);
+  for (int i = 0; i < 8; ++i) {
+    for (int j = 0; j < 3; ++j) x(i, j) = ((i >> j) & 1) ? 1.0 : -1.0;
+  }
+  const Eigen::VectorXd y = 3.0 * x.col(0) + 1.0 * x.col(1) - 2.0 * x.col(2);
+  CHECK(uq::lar_order(x, y, 3) == std::vector<Eigen::Index>{0, 2, 1});
+  // y = 2 + 3ψ₁(ξ₁) + 1.5ψ₁(ξ₃)ψ₁(ξ₇) − 0.8ψ₂(ξ₅) + 0.5ψ₃(ξ₁₀) of 10 uniform inputs (orthonormal
+  // Legendre): 4 of the 285 non-constant terms of total degree 3, from 80 samples. Hybrid LAR must
+  // find exactly them and their coefficients (least squares on the exact terms is exact).
+  const std::size_t d = 10, n = 80;
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Eigen::MatrixXd xi(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(d));
+  Eigen::VectorXd v(static_cast<Eigen::Index>(n));
+  std::vector<double> psi(4);
+  auto p = [&](double t, int k) {
+    uq::orthonormal_values(uq::PolyFamily::legendre, 3, t, psi);
+    return psi[static_cast<std::size_t>(k)];
+  };
+  for (Eigen::Index i = 0; i < xi.rows(); ++i) {
+    for (Eigen::Index j = 0; j < xi.cols(); ++j) xi(i, j) = unit(rng);
+    v(i) = 2.0 + 3.0 * p(xi(i, 0), 1) + 1.5 * p(xi(i, 2), 1) * p(xi(i, 6), 1) - 0.8 * p(xi(i, 4), 2) + 0.5 * p(xi(i, 9), 3);
+  }
+  const std::vector<uq::PolyFamily> families(d, uq::PolyFamily::legendre);
+  const uq::PceFit f = uq::fit_pce_lars(xi, v, families, 3, 1.0);
+  CHECK(f.degree == 3);
+  CHECK(f.candidates == 286);
+  REQUIRE(f.indices.size() == 4 + 1);
+  CHECK(f.loo_q2 == doctest::Approx(1.0).epsilon(1e-10));
+  CHECK(f.mean == doctest::Approx(2.0).epsilon(1e-10));
+  CHECK(f.variance == doctest::Approx(9.0 + 2.25 + 0.64 + 0.25).epsilon(1e-10));
+  CHECK(f.first[0] == doctest::Approx(9.0 / 12.14).epsilon(1e-10));
+  CHECK(f.total[6] == doctest::Approx(2.25 / 12.14).epsilon(1e-10));
+  const std::vector<std::vector<int>> truth = {{0, 0, 0, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0, 0, 0},
+                                               {0, 0, 0, 0, 2, 0, 0, 0, 0, 0}, {0, 0, 1, 0, 0, 0, 1, 0, 0, 0},
+                                               {0, 0, 0, 0, 0, 0, 0, 0, 0, 3}};
+  for (const auto& t : truth) CHECK(std::find(f.indices.begin(), f.indices.end(), t) != f.indices.end());
+}
+
+TEST_CASE("pce lars: Ishigami's Sobol' indices within 0.02 from 200 evaluations, where full least squares falls short") {
+  const auto dir = test::fresh_dir("pce_lars_ishigami");
+  const double a = 7, b = 0.1, pi4 = std::pow(M_PI, 4), pi8 = pi4 * pi4;
+  const double v = a * a / 8 + b * pi4 / 5 + b * b * pi8 / 18 + 0.5;
+  const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
+  const std::vector<double> s1{v1 / v, v2 / v, 0.0}, st{(v1 + v13) / v, v2 / v, v13 / v};
+  const json model = {{"type", "analytic.ishigami"}, {"a", a}, {"b", b}};
+  const char* names[] = {"x1", "x2", "x3"};
+  double worst_lars = 0.0, worst_ls = 0.0;
+  for (const std::string method : {"lars", "least_squares"}) {
+    json stat = {{"type", "pce"}, {"outputs", {"y"}}, {"max_degree", 16}, {"q_norm", 0.75}, {"method", method}};
+    uq::Study s = uq::build_study(metamodel_study(dir / method, model, ishigami_parameters(), 200, json::array({stat})),
+                                  test::app_registry());
+    const auto r = uq::run_study(s, uq::RunOptions::quiet());
+    const auto& m = r.summary["relations"]["pce"]["y"];
+    MESSAGE(method << " on Ishigami, 200 points: " << m.dump());
+    double& worst = method == "lars" ? worst_lars : worst_ls;
+    for (std::size_t i = 0; i < 3; ++i) {
+      worst = std::max({worst, std::abs(m["first_order"][names[i]].get<double>() - s1[i]),
+                        std::abs(m["total_order"][names[i]].get<double>() - st[i])});
+    }
+  }
+  CHECK(worst_lars < 0.02);
+  CHECK(worst_lars < worst_ls);
 }

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "uq/bayes/gaussian_process.hpp"
+#include "uq/statistics/sparse_chaos.hpp"
 #include "uq/stream.hpp"
 
 namespace rdea::uq {
@@ -108,6 +109,10 @@ ComponentInfo PceStatistic::info() {
   info.params.add("q_norm", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.75).with_doc(
       "Hyperbolic truncation: multi-indices with (sum alpha_i^q)^(1/q) <= degree (1: total degree; smaller keeps "
       "fewer interactions).");
+  info.params.add("method", ParamType::string).with_unit("").one_of({"least_squares", "lars"}).with_default("least_squares")
+      .with_doc("'least_squares': every term of the truncation (fewer terms than samples); 'lars': a sparse subset by "
+                "hybrid least-angle regression, chosen by the corrected leave-one-out error — the truncation may have "
+                "more terms than samples (Blatman & Sudret 2011).");
   return info;
 }
 
@@ -121,10 +126,16 @@ json PceStatistic::fit(const Eigen::MatrixXd& u, const Eigen::VectorXd& y) const
                                                                                 : gsl_cdf_ugaussian_Pinv(u(i, j));
     }
   }
-  const PceFit f = fit_pce_adaptive(xi, y, families, max_degree_, q_);
-  return {{"degree", f.degree}, {"q_norm", f.q}, {"terms", f.indices.size()}, {"loo_q2", f.loo_q2}, {"r2", f.r2},
-          {"mean", f.mean}, {"variance", f.variance}, {"first_order", by_input(f.first)},
-          {"total_order", by_input(f.total)}, {"second_order", by_pair(f.second)}};
+  const PceFit f = sparse_ ? fit_pce_lars(xi, y, families, max_degree_, q_) : fit_pce_adaptive(xi, y, families, max_degree_, q_);
+  json block = {{"degree", f.degree}, {"q_norm", f.q}, {"terms", f.indices.size()}, {"loo_q2", f.loo_q2}, {"r2", f.r2},
+                {"mean", f.mean}, {"variance", f.variance}, {"first_order", by_input(f.first)},
+                {"total_order", by_input(f.total)}, {"second_order", by_pair(f.second)}};
+  if (sparse_) {
+    block["method"] = "lars";
+    block["candidates"] = f.candidates;
+    block["corrected_loo_error"] = f.corrected_loo_error;
+  }
+  return block;
 }
 
 ComponentInfo KrigingStatistic::info() {

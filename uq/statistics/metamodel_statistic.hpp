@@ -52,8 +52,9 @@ class MetamodelStatistic : public Statistic {
 
 class PceStatistic final : public MetamodelStatistic {
  public:
-  PceStatistic(std::vector<std::string> outputs, std::vector<MetamodelInput> inputs, int max_degree, double q)
-      : MetamodelStatistic(std::move(outputs), std::move(inputs)), max_degree_(max_degree), q_(q) {}
+  PceStatistic(std::vector<std::string> outputs, std::vector<MetamodelInput> inputs, int max_degree, double q,
+               bool sparse)
+      : MetamodelStatistic(std::move(outputs), std::move(inputs)), max_degree_(max_degree), q_(q), sparse_(sparse) {}
   static ComponentInfo info();
   [[nodiscard]] std::string relation_key() const override { return "pce"; }
 
@@ -61,6 +62,7 @@ class PceStatistic final : public MetamodelStatistic {
   [[nodiscard]] nlohmann::json fit(const Eigen::MatrixXd& u, const Eigen::VectorXd& y) const override;
   int max_degree_;
   double q_;
+  bool sparse_;
 };
 
 class KrigingStatistic final : public MetamodelStatistic {

@@ -66,10 +66,8 @@ std::vector<std::vector<int>> hyperbolic_indices(std::size_t dim, int degree, do
   return all;
 }
 
-namespace {
-
 /// The design matrix: row i holds every basis term at point i.
-Eigen::MatrixXd design(const Eigen::MatrixXd& xi, const std::vector<PolyFamily>& families,
+Eigen::MatrixXd pce_design(const Eigen::MatrixXd& xi, const std::vector<PolyFamily>& families,
                        const std::vector<std::vector<int>>& indices, int degree) {
   const auto n = xi.rows();
   const auto d = static_cast<std::size_t>(xi.cols());
@@ -85,6 +83,8 @@ Eigen::MatrixXd design(const Eigen::MatrixXd& xi, const std::vector<PolyFamily>&
   }
   return a;
 }
+
+namespace {
 
 void sobol_from_coefficients(PceFit& f, std::size_t d) {
   f.first.assign(d, 0.0);
@@ -115,19 +115,18 @@ void sobol_from_coefficients(PceFit& f, std::size_t d) {
 
 }  // namespace
 
-PceFit fit_pce(const Eigen::MatrixXd& xi, const Eigen::VectorXd& y, const std::vector<PolyFamily>& families, int degree,
-               double q) {
+PceFit pce_least_squares(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, std::vector<std::vector<int>> indices,
+                         int degree, double q) {
   PceFit f;
   f.degree = degree;
   f.q = q;
-  f.indices = hyperbolic_indices(static_cast<std::size_t>(xi.cols()), degree, q);
-  const auto n = xi.rows();
+  f.indices = std::move(indices);
+  const auto n = a.rows();
   const auto terms = static_cast<Eigen::Index>(f.indices.size());
   if (terms >= n) {
     throw std::invalid_argument("degree " + std::to_string(degree) + " has " + std::to_string(terms) +
                                 " terms for " + std::to_string(n) + " samples");
   }
-  const Eigen::MatrixXd a = design(xi, families, f.indices, degree);
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (qr.rank() < terms) throw std::invalid_argument("degree " + std::to_string(degree) + ": the basis is rank-deficient on the samples");
   f.coefficients = qr.solve(y);
@@ -145,8 +144,21 @@ PceFit fit_pce(const Eigen::MatrixXd& xi, const Eigen::VectorXd& y, const std::v
   f.loo_q2 = sst > 0.0 ? 1.0 - press / sst : 1.0;
   f.r2 = sst > 0.0 ? 1.0 - residual.squaredNorm() / sst : 1.0;
   f.mean = f.coefficients(0);
-  sobol_from_coefficients(f, static_cast<std::size_t>(xi.cols()));
+  f.candidates = f.indices.size();
+  sobol_from_coefficients(f, f.indices.empty() ? 0 : f.indices[0].size());
   return f;
+}
+
+PceFit fit_pce(const Eigen::MatrixXd& xi, const Eigen::VectorXd& y, const std::vector<PolyFamily>& families, int degree,
+               double q) {
+  auto indices = hyperbolic_indices(static_cast<std::size_t>(xi.cols()), degree, q);
+  const auto n = xi.rows();
+  if (static_cast<Eigen::Index>(indices.size()) >= n) {
+    throw std::invalid_argument("degree " + std::to_string(degree) + " has " + std::to_string(indices.size()) +
+                                " terms for " + std::to_string(n) + " samples");
+  }
+  const Eigen::MatrixXd a = pce_design(xi, families, indices, degree);
+  return pce_least_squares(a, y, std::move(indices), degree, q);
 }
 
 PceFit fit_pce_adaptive(const Eigen::MatrixXd& xi, const Eigen::VectorXd& y, const std::vector<PolyFamily>& families,

@@ -30,6 +30,8 @@ struct PceFit {
   int degree = 0;
   double q = 1.0;
   double loo_q2 = 0.0;       ///< 1 − Σ(e_i/(1 − h_ii))² / Σ(y − ȳ)² (hat-matrix leave-one-out)
+  std::size_t candidates = 0;  ///< the truncation's terms (= indices.size() unless a sparse fit chose among them)
+  double corrected_loo_error = 0.0;  ///< sparse fits: the corrected leave-one-out error that chose the terms
   double r2 = 0.0;           ///< on the training data
   double mean = 0.0, variance = 0.0;  ///< c_0 and Σ_{α≠0} c_α²
   /// First-order and total Sobol' indices of each input, and the second-order ones (i < j,
@@ -41,6 +43,15 @@ struct PceFit {
 /// when the basis has as many terms as points or more, or is rank-deficient on them.
 PceFit fit_pce(const Eigen::MatrixXd& xi, const Eigen::VectorXd& y, const std::vector<PolyFamily>& families, int degree,
                double q);
+
+/// The design matrix of a basis at n points of standard variables: row i holds every term at point i.
+Eigen::MatrixXd pce_design(const Eigen::MatrixXd& xi, const std::vector<PolyFamily>& families,
+                           const std::vector<std::vector<int>>& indices, int degree);
+
+/// Least squares on a design `a` of those indices (the constant first), with the hat-matrix
+/// leave-one-out Q² and the Sobol' indices. Throws std::invalid_argument as fit_pce.
+PceFit pce_least_squares(const Eigen::MatrixXd& a, const Eigen::VectorXd& y, std::vector<std::vector<int>> indices,
+                         int degree, double q);
 
 /// fit_pce at degrees 1..max_degree (those with fewer terms than points and a full-rank basis), the
 /// best leave-one-out Q² kept. Throws std::invalid_argument when no degree can be fitted.
