@@ -22,7 +22,7 @@ rdea_add_library(uq
     statistics/families.cpp statistics/fit_statistic.cpp statistics/sobol_indices_statistic.cpp statistics/morris_design.cpp statistics/design_check.cpp statistics/morris_statistic.cpp
     statistics/relation_statistics.cpp statistics/histogram_statistic.cpp statistics/polynomial_chaos.cpp statistics/sparse_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
     statistics/control_variate.cpp statistics/strength_envelope.cpp statistics/multifidelity_estimators.cpp
-    bayes/gaussian_process.cpp bayes/mcmc.cpp bayes/goodness_of_fit.cpp
+    bayes/gaussian_process.cpp bayes/emulator.cpp bayes/mcmc.cpp bayes/goodness_of_fit.cpp
   DEPS nlohmann_json::nlohmann_json GSL::gsl Eigen3::Eigen NLopt::nlopt_cxx Threads::Threads rdea_hdf5 MPI::MPI_CXX ZLIB::ZLIB)
 # The sanitizer presets compile libraries in unity batches (cmake/Warnings.cmake); these files'
 # file-local helpers (kNaN, run_batch, estimate, design, ...) share names with others', so each

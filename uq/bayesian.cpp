@@ -40,6 +40,20 @@ ParamDecl make_bayesian_decl() {
       .with_unit("")
       .with_default(json::object())
       .with_doc("The posterior's sampler (see /bayesian/mcmc).");
+  d.add("emulator", ParamType::string)
+      .with_unit("")
+      .one_of({"kriging", "pce"})
+      .with_default("kriging")
+      .with_doc(
+          "What stands in for the model between its design points: 'kriging' (a Gaussian process per "
+          "quantity, with its own prediction variance) or 'pce' (a sparse polynomial chaos by LARS, its "
+          "leave-one-out error as the prediction variance; smooth responses, many design points).");
+  d.add("emulator_max_degree", ParamType::integer)
+      .with_unit("1")
+      .at_least(1)
+      .at_most(20)
+      .with_default(6)
+      .with_doc("'pce': the highest total degree the sparse chaos tries.");
   d.add("credible_level", ParamType::number)
       .with_unit("1")
       .above(0)

@@ -12,7 +12,7 @@
 #include <Eigen/Core>
 
 #include "rdea_version.hpp"
-#include "uq/bayes/gaussian_process.hpp"
+#include "uq/bayes/emulator.hpp"
 #include "uq/bayes/goodness_of_fit.hpp"
 #include "uq/bayes/mcmc.hpp"
 #include "uq/bayes/synthetic_likelihood.hpp"
@@ -53,7 +53,7 @@ struct DesignPoint {
 
 /// The two emulators of one data output: its mean and the logarithm of its std over realizations.
 struct OutputEmulator {
-  bayes::GaussianProcess mean, log_std;
+  std::unique_ptr<bayes::Emulator> mean, log_std;
 };
 
 Moments moments_of(const std::vector<double>& values) {
@@ -156,6 +156,8 @@ class BayesianRun {
   /// Runs round r's studies (a sweep in DIR/round_R); false when interrupted.
   bool run_round(std::size_t round, const std::vector<std::vector<double>>& design);
   void fit_emulators();
+  /// /bayesian/emulator and /bayesian/emulator_max_degree.
+  [[nodiscard]] bayes::EmulatorOptions emulator_options() const;
   /// p's Fisher z per pair of outputs over the realizations that gave both.
   void add_correlations(DesignPoint& p, const std::vector<std::vector<double>>& per_sample) const;
   [[nodiscard]] double log_likelihood(const Eigen::VectorXd& z) const;
@@ -191,7 +193,7 @@ class BayesianRun {
   std::vector<OutputEmulator> emulators_;
   bool paired_ = false;
   bayes::PairedData paired_data_;                       ///< with /bayesian/paired
-  std::vector<bayes::GaussianProcess> pair_emulators_;  ///< Fisher z per pair (a < b)
+  std::vector<std::unique_ptr<bayes::Emulator>> pair_emulators_;  ///< Fisher z per pair (a < b)
   std::vector<std::string> warnings_;
   json rounds_ = json::array();
   bool interrupted_ = false;
@@ -400,6 +402,13 @@ void BayesianRun::add_correlations(DesignPoint& p, const std::vector<std::vector
   }
 }
 
+bayes::EmulatorOptions BayesianRun::emulator_options() const {
+  bayes::EmulatorOptions o;
+  o.kind = spec_["emulator"] == "pce" ? bayes::EmulatorKind::pce : bayes::EmulatorKind::kriging;
+  o.pce_max_degree = spec_["emulator_max_degree"].get<int>();
+  return o;
+}
+
 void BayesianRun::fit_emulators() {
   std::vector<const DesignPoint*> used;
   for (const auto& p : points_) {
@@ -431,10 +440,9 @@ void BayesianRun::fit_emulators() {
       g(k) = std::log(std::max(mo.std, 1e-12 * std::max(1.0, std::abs(mo.mean))));
       vg(k) = 1.0 / (2.0 * (realizations - 1.0));
     }
-    bayes::GpOptions o;
-    o.seed = study_.seed + i;
-    emulators_.push_back(
-        {bayes::GaussianProcess::fit(x, m, vm, o), bayes::GaussianProcess::fit(x, g, vg, o)});
+    bayes::EmulatorOptions o = emulator_options();
+    o.gp.seed = study_.seed + i;
+    emulators_.push_back({bayes::fit_emulator(x, m, vm, o), bayes::fit_emulator(x, g, vg, o)});
   }
   pair_emulators_.clear();
   const std::size_t pairs = used.front()->fisher_z.size();
@@ -446,9 +454,9 @@ void BayesianRun::fit_emulators() {
       // The Fisher z of n pairs has variance 1 / (n − 3).
       vz(k) = 1.0 / std::max(1.0, static_cast<double>(used[static_cast<std::size_t>(k)]->pair_n[q]) - 3.0);
     }
-    bayes::GpOptions o;
-    o.seed = study_.seed + outputs_.size() + q;
-    pair_emulators_.push_back(bayes::GaussianProcess::fit(x, z, vz, o));
+    bayes::EmulatorOptions o = emulator_options();
+    o.gp.seed = study_.seed + outputs_.size() + q;
+    pair_emulators_.push_back(bayes::fit_emulator(x, z, vz, o));
   }
 }
 
@@ -460,8 +468,8 @@ double BayesianRun::log_likelihood(const Eigen::VectorXd& z) const {
   if (paired_) {
     std::vector<bayes::Emulated> ms, gs;
     for (const OutputEmulator& e : emulators_) {
-      const auto m = e.mean.predict(z);
-      const auto g = e.log_std.predict(z);
+      const auto m = e.mean->predict(z);
+      const auto g = e.log_std->predict(z);
       ms.push_back({m.mean, m.variance});
       gs.push_back({g.mean, g.variance});
     }
@@ -470,14 +478,14 @@ double BayesianRun::log_likelihood(const Eigen::VectorXd& z) const {
     std::size_t q = 0;
     for (Eigen::Index a = 0; a < k; ++a) {
       for (Eigen::Index b = a + 1; b < k; ++b)
-        r(a, b) = r(b, a) = std::tanh(pair_emulators_[q++].predict(z).mean);
+        r(a, b) = r(b, a) = std::tanh(pair_emulators_[q++]->predict(z).mean);
     }
     return bayes::emulated_mvn_loglik(paired_data_, ms, gs, r);
   }
   double sum = 0.0;
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
-    const auto m = emulators_[i].mean.predict(z);
-    const auto g = emulators_[i].log_std.predict(z);
+    const auto m = emulators_[i].mean->predict(z);
+    const auto g = emulators_[i].log_std->predict(z);
     sum += bayes::emulated_normal_loglik(data_[i], {m.mean, m.variance}, {g.mean, g.variance});
   }
   return sum;
@@ -567,8 +575,8 @@ json BayesianRun::predictive(const bayes::McmcResult& mcmc) const {
     PredictiveMixture mix;
     for (const Eigen::Index r : rows) {
       const Eigen::VectorXd z = mcmc.draws.row(r).transpose();
-      const auto m = emulators_[i].mean.predict(z);
-      const auto g = emulators_[i].log_std.predict(z);
+      const auto m = emulators_[i].mean->predict(z);
+      const auto g = emulators_[i].log_std->predict(z);
       mix.m.push_back({m.mean, m.variance});
       mix.g.push_back({g.mean, g.variance});
     }
@@ -641,17 +649,17 @@ json BayesianRun::check_run(const json& posterior) {
 json BayesianRun::emulator_report() const {
   json out = json::object();
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
-    const double qm = emulators_[i].mean.loo_q2(), qg = emulators_[i].log_std.loo_q2();
-    out[outputs_[i]] = {{"mean", emulators_[i].mean.to_json()},
-                        {"log_std", emulators_[i].log_std.to_json()},
+    const double qm = emulators_[i].mean->loo_q2(), qg = emulators_[i].log_std->loo_q2();
+    out[outputs_[i]] = {{"mean", emulators_[i].mean->to_json()},
+                        {"log_std", emulators_[i].log_std->to_json()},
                         {"loo_q2_mean", qm},
                         {"loo_q2_log_std", qg}};
   }
   std::size_t q = 0;
   for (std::size_t a = 0; a < outputs_.size(); ++a) {
     for (std::size_t b = a + 1; b < outputs_.size() && q < pair_emulators_.size(); ++b, ++q) {
-      out["correlation " + outputs_[a] + " " + outputs_[b]] = {{"fisher_z", pair_emulators_[q].to_json()},
-                                                               {"loo_q2", pair_emulators_[q].loo_q2()}};
+      out["correlation " + outputs_[a] + " " + outputs_[b]] = {{"fisher_z", pair_emulators_[q]->to_json()},
+                                                               {"loo_q2", pair_emulators_[q]->loo_q2()}};
     }
   }
   return out;

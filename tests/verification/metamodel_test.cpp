@@ -16,6 +16,7 @@
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
 #include "uq/runner.hpp"
+#include "uq/bayes/emulator.hpp"
 #include "uq/statistics/polynomial_chaos.hpp"
 #include "uq/statistics/sparse_chaos.hpp"
 
@@ -200,4 +201,38 @@ TEST_CASE("pce lars: Ishigami's Sobol' indices within 0.02 from 200 evaluations,
   }
   CHECK(worst_lars < 0.02);
   CHECK(worst_lars < worst_ls);
+}
+
+TEST_CASE("emulator pce: a quadratic is predicted exactly with no error variance; kriging's is the GP's own") {
+  // y = 1 + 2x₁ − 3x₁x₂ + x₂² on 30 points of [0, 1]²: degree 2 in ξ = 2x − 1 holds it exactly.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::MatrixXd x(30, 2);
+  Eigen::VectorXd y(30);
+  const auto f = [](double a, double b) { return 1.0 + 2.0 * a - 3.0 * a * b + b * b; };
+  for (Eigen::Index i = 0; i < 30; ++i) {
+    x(i, 0) = unit(rng), x(i, 1) = unit(rng);
+    y(i) = f(x(i, 0), x(i, 1));
+  }
+  uq::bayes::EmulatorOptions o;
+  o.kind = uq::bayes::EmulatorKind::pce;
+  const auto pce = uq::bayes::fit_emulator(x, y, Eigen::VectorXd::Zero(30), o);
+  const Eigen::Vector2d at(0.3, 0.8);
+  CHECK(pce->predict(at).mean == doctest::Approx(f(0.3, 0.8)).epsilon(1e-10));
+  CHECK(pce->predict(at).variance == doctest::Approx(0.0).scale(1.0).epsilon(1e-12));
+  CHECK(pce->to_json()["type"] == "pce");
+  CHECK(pce->to_json()["degree"].get<int>() <= 3);
+  // With noise of known variance 0.01 added, the error variance is what the leave-one-out residuals
+  // hold beyond it: small beside the noise itself.
+  std::normal_distribution<double> noise(0.0, 0.1);
+  Eigen::VectorXd yn = y;
+  for (Eigen::Index i = 0; i < 30; ++i) yn(i) += noise(rng);
+  const auto noisy = uq::bayes::fit_emulator(x, yn, Eigen::VectorXd::Constant(30, 0.01), o);
+  CHECK(noisy->predict(at).variance < 0.01);
+  CHECK(std::abs(noisy->predict(at).mean - f(0.3, 0.8)) < 0.15);
+  o.kind = uq::bayes::EmulatorKind::kriging;
+  const auto gp = uq::bayes::fit_emulator(x, y, Eigen::VectorXd::Zero(30), o);
+  const auto direct = uq::bayes::GaussianProcess::fit(x, y, Eigen::VectorXd::Zero(30), o.gp);
+  CHECK(gp->predict(at).mean == direct.predict(at).mean);
+  CHECK(gp->predict(at).variance == direct.predict(at).variance);
 }
