@@ -90,6 +90,7 @@ void check_sample_count(const Study& study, const JournalContents& previous, con
 
 json study_identity(const json& resolved) {
   json identity = resolved;
+  identity.erase("description");  // free text: editing it does not make another study
   identity.erase("execution");
   identity.erase("output");
   if (identity.contains("sampler") && identity["sampler"].is_object()) identity["sampler"].erase("samples");

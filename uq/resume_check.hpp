@@ -23,7 +23,7 @@ class OutputDirError : public std::runtime_error {
 };
 
 /// The resolved study without the keys that may change between runs of the same study
-/// (execution, output, sampler sample count): what --resume compares.
+/// (description, execution, output, sampler sample count): what --resume compares.
 nlohmann::json study_identity(const nlohmann::json& resolved);
 
 /// The journal to resume (none for a new study); throws OutputDirError naming why the directory

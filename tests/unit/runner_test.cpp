@@ -196,7 +196,7 @@ TEST_CASE("runner: an output directory holding a study is not overwritten withou
   CHECK(test::read_text(dir / "out/summary.json") == before);
 }
 
-TEST_CASE("runner: resuming with a different study is refused and names what changed") {
+TEST_CASE("runner: resuming with a different study is refused and names what changed, a new description is not") {
   const auto dir = test::fresh_dir("resume-changed");
   json study = test::linear_study(5, dir / "out");
   run(study);
@@ -204,6 +204,10 @@ TEST_CASE("runner: resuming with a different study is refused and names what cha
   uq::RunOptions options;
   options.resume = true;
   CHECK_THROWS_WITH_AS(run(study, options), doctest::Contains("/model/intercept: 0.5 -> 7.0"), uq::OutputDirError);
+  // The description is free text: a study whose description alone was edited resumes.
+  study["model"]["intercept"] = 0.5;
+  study["description"] = "the same study, described anew";
+  CHECK_NOTHROW(run(study, options));
 }
 
 TEST_CASE("runner: a Monte Carlo study extended on resume keeps its samples and adds new ones") {
