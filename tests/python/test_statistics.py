@@ -77,39 +77,6 @@ class AgainstOpenTURNS(unittest.TestCase):
         self.assertAlmostEqual(p["upper"], hi_ot, delta=1e-3)
 
 
-    def test_lars_pce_equals_openturns_lars_with_corrected_leave_one_out(self):
-        """Sparse chaos: rdea's hybrid LAR against OpenTURNS' LARS + CorrectedLeaveOneOut on the
-        same 150 Ishigami values over the same candidate basis (Legendre, the total degree rdea
-        chose): the same number of terms and the same indices to 1e-5 (both selections reduce to
-        least squares on the terms LAR orders first)."""
-        u = {"type": "uniform", "lower": -math.pi, "upper": math.pi}
-        doc = {"name": "lars_ot", "seed": 4,
-               "parameters": {"x1": u, "x2": u, "x3": u},
-               "sampler": {"type": "lhs", "samples": 150},
-               "model": {"type": "analytic.ishigami", "a": 7.0, "b": 0.1},
-               "statistics": [{"type": "pce", "outputs": ["y"], "max_degree": 12, "q_norm": 1.0, "method": "lars"}],
-               "output": {"dir": str(scratch("lars_ot")), "figures": False}}
-        r = rdea.Study(doc).run(progress=None)
-        p = r.summary["relations"]["pce"]["y"]
-        x = np.column_stack([r.columns[n] for n in ("x1", "x2", "x3")])
-        y = np.asarray(r.columns["y"])[:, None]
-        dist = ot.ComposedDistribution([ot.Uniform(-math.pi, math.pi)] * 3)
-        enumerate_function = ot.LinearEnumerateFunction(3)
-        basis = ot.OrthogonalProductPolynomialFactory([ot.LegendreFactory()] * 3, enumerate_function)
-        candidates = enumerate_function.getStrataCumulatedCardinal(p["degree"])
-        self.assertEqual(candidates, p["candidates"])
-        selection = ot.LeastSquaresMetaModelSelectionFactory(ot.LARS(), ot.CorrectedLeaveOneOut())
-        algo = ot.FunctionalChaosAlgorithm(ot.Sample(x), ot.Sample(y), dist, ot.FixedStrategy(basis, candidates),
-                                           ot.LeastSquaresStrategy(selection))
-        algo.run()
-        result = algo.getResult()
-        sobol = ot.FunctionalChaosSobolIndices(result)
-        self.assertEqual(len(result.getIndices()), p["terms"])
-        for i, name in enumerate(("x1", "x2", "x3")):
-            self.assertAlmostEqual(p["first_order"][name], sobol.getSobolIndex(i), delta=1e-5)
-            self.assertAlmostEqual(p["total_order"][name], sobol.getSobolTotalIndex(i), delta=1e-5)
-
-
 def salib_rbd_fast(x, y, m=10):
     """SALib 1.4's rbd_fast.analyze for one input, transcribed: permute_outputs (argsort, even
     ranks rising then odd ranks falling), compute_first_order (scipy.signal.periodogram, one-sided:
@@ -144,8 +111,7 @@ class RbdFastAgainstSalibAlgorithm(unittest.TestCase):
                 expected = salib_rbd_fast(np.asarray(r.columns[name]), y)
                 self.assertAlmostEqual(block["first_order"][name], expected, delta=1e-12, msg=(n, name))
 
-if __name__ == "__main__":
-    unittest.main()
+
 
 
 class MetamodelsAgainstOpenTURNS(unittest.TestCase):
@@ -182,3 +148,68 @@ class MetamodelsAgainstOpenTURNS(unittest.TestCase):
         for i, name in enumerate(("x1", "x2", "x3")):
             self.assertAlmostEqual(p["first_order"][name], sobol.getSobolIndex(i), delta=1e-8)
             self.assertAlmostEqual(p["total_order"][name], sobol.getSobolTotalIndex(i), delta=1e-8)
+
+    def test_lars_pce_equals_openturns_lars_with_corrected_leave_one_out(self):
+        """Sparse chaos: rdea's hybrid LAR against OpenTURNS' LARS + CorrectedLeaveOneOut on the
+        same 150 Ishigami values over the same candidate basis (Legendre, the total degree rdea
+        chose): the same number of terms and the same indices to 1e-5 (both selections reduce to
+        least squares on the terms LAR orders first)."""
+        u = {"type": "uniform", "lower": -math.pi, "upper": math.pi}
+        doc = {"name": "lars_ot", "seed": 4,
+               "parameters": {"x1": u, "x2": u, "x3": u},
+               "sampler": {"type": "lhs", "samples": 150},
+               "model": {"type": "analytic.ishigami", "a": 7.0, "b": 0.1},
+               "statistics": [{"type": "pce", "outputs": ["y"], "max_degree": 12, "q_norm": 1.0, "method": "lars"}],
+               "output": {"dir": str(scratch("lars_ot")), "figures": False}}
+        r = rdea.Study(doc).run(progress=None)
+        p = r.summary["relations"]["pce"]["y"]
+        x = np.column_stack([r.columns[n] for n in ("x1", "x2", "x3")])
+        y = np.asarray(r.columns["y"])[:, None]
+        dist = ot.ComposedDistribution([ot.Uniform(-math.pi, math.pi)] * 3)
+        enumerate_function = ot.LinearEnumerateFunction(3)
+        basis = ot.OrthogonalProductPolynomialFactory([ot.LegendreFactory()] * 3, enumerate_function)
+        candidates = enumerate_function.getStrataCumulatedCardinal(p["degree"])
+        self.assertEqual(candidates, p["candidates"])
+        selection = ot.LeastSquaresMetaModelSelectionFactory(ot.LARS(), ot.CorrectedLeaveOneOut())
+        algo = ot.FunctionalChaosAlgorithm(ot.Sample(x), ot.Sample(y), dist, ot.FixedStrategy(basis, candidates),
+                                           ot.LeastSquaresStrategy(selection))
+        algo.run()
+        result = algo.getResult()
+        sobol = ot.FunctionalChaosSobolIndices(result)
+        self.assertEqual(len(result.getIndices()), p["terms"])
+        for i, name in enumerate(("x1", "x2", "x3")):
+            self.assertAlmostEqual(p["first_order"][name], sobol.getSobolIndex(i), delta=1e-5)
+            self.assertAlmostEqual(p["total_order"][name], sobol.getSobolTotalIndex(i), delta=1e-5)
+
+    def test_kriging_indices_match_openturns_kriging_on_the_same_values(self):
+        """rdea's `kriging` (Matern 5/2 ARD, linear trend, REML) against OpenTURNS' KrigingAlgorithm
+        with the same kernel and trend (its own maximum likelihood) on the same 300 Ishigami values,
+        each emulator's Sobol' indices by Saltelli on 20,000 x (d + 2) predictions: within 0.02 of each
+        other (the hyperparameters differ, REML against ML; measured 0.009 at most)."""
+        u = {"type": "uniform", "lower": -math.pi, "upper": math.pi}
+        doc = {"name": "kriging_ot", "seed": 4,
+               "parameters": {"x1": u, "x2": u, "x3": u},
+               "sampler": {"type": "lhs", "samples": 300},
+               "model": {"type": "analytic.ishigami", "a": 7.0, "b": 0.1},
+               "statistics": [{"type": "kriging", "outputs": ["y"]}],
+               "output": {"dir": str(scratch("kriging_ot")), "figures": False}}
+        r = rdea.Study(doc).run(progress=None)
+        k = r.summary["relations"]["kriging"]["y"]
+        x = np.column_stack([r.columns[n] for n in ("x1", "x2", "x3")])
+        y = np.asarray(r.columns["y"])[:, None]
+        unit = (x + math.pi) / (2 * math.pi)
+        algo = ot.KrigingAlgorithm(ot.Sample(unit), ot.Sample(y), ot.MaternModel([0.3] * 3, [1.0], 2.5),
+                                   ot.LinearBasisFactory(3).build())
+        algo.run()
+        metamodel = algo.getResult().getMetaModel()
+        ot.RandomGenerator.SetSeed(1)
+        design = ot.SobolIndicesExperiment(ot.ComposedDistribution([ot.Uniform(0.0, 1.0)] * 3), 20000).generate()
+        saltelli = ot.SaltelliSensitivityAlgorithm(design, metamodel(design), 20000)
+        first, total = saltelli.getFirstOrderIndices(), saltelli.getTotalOrderIndices()
+        for i, name in enumerate(("x1", "x2", "x3")):
+            self.assertAlmostEqual(k["first_order"][name], first[i], delta=0.02)
+            self.assertAlmostEqual(k["total_order"][name], total[i], delta=0.02)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -17,7 +17,7 @@ using json = nlohmann::json;
 std::vector<MetamodelInput> metamodel_inputs(const ResolveContext& context, const Registry& registry,
                                              const std::string& path) {
   if (!context.parameters.is_object() || context.parameters.empty()) {
-    throw InputError(path, "a metamodel is fitted over the study's /parameters, and it has none");
+    throw InputError(path, "this statistic works over the study's /parameters (a metamodel's or an index's inputs), and it has none");
   }
   std::vector<MetamodelInput> inputs;
   for (const auto& [name, spec] : context.parameters.items()) {
