@@ -112,8 +112,6 @@ class RbdFastAgainstSalibAlgorithm(unittest.TestCase):
                 self.assertAlmostEqual(block["first_order"][name], expected, delta=1e-12, msg=(n, name))
 
 
-
-
 class MetamodelsAgainstOpenTURNS(unittest.TestCase):
     """rdea's `pce` on a study's own samples against OpenTURNS' FunctionalChaosAlgorithm on the same
     values with the same basis (Legendre, total degree, least squares): coefficients are a linear
