@@ -11,14 +11,14 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 ./scripts/setup.sh
 
-echo "== release build (warnings are errors)"
+echo "== release build (warnings are errors) [at ${SECONDS} s]"
 cmake --preset release -DRDEA_WERROR=ON >/dev/null
 cmake --build --preset release -j "$jobs"
 
-echo "== unit, verification, validation, MPI and Python tests"
+echo "== unit, verification, validation, MPI and Python tests [at ${SECONDS} s]"
 ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi|python'
 
-echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz)"
+echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz) [at ${SECONDS} s]"
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verification_tests \
   rdea_fuzz_study rdea_fuzz_geo rdea_fuzz_results_h5
@@ -61,14 +61,14 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/test
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective|^subset simulation: a linear limit state|^subset simulation: outside the hypersphere|^flat joint: a failing UCS scene is bitwise|^flat joint in dem.triaxial, dem.brazilian|^pce and kriging: Ishigami'
 
-echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each)"
+echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each) [at ${SECONDS} s]"
 ./scripts/fuzz.sh 10
 
-echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer)"
+echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer) [at ${SECONDS} s]"
 cmake --preset tsan >/dev/null
 cmake --build --preset tsan -j "$jobs" --target rdea rdea_thread_tests
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
 OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so \
   ctest --preset tsan -j "$jobs" -L threads
 
-echo "== all tests passed"
+echo "== all tests passed [at ${SECONDS} s]"
