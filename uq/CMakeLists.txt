@@ -30,4 +30,5 @@ rdea_add_library(uq
 set_source_files_properties(reliability/subset_simulation.cpp reliability/form.cpp reliability/reliability.cpp
                             reliability/reliability_run.cpp drivers/reliability_driver.cpp
                             statistics/polynomial_chaos.cpp statistics/sparse_chaos.cpp statistics/metamodel_statistic.cpp statistics/rbd_fast.cpp
+                            copula.cpp copula_section.cpp bayes/emulator.cpp
                             TARGET_DIRECTORY rdea_uq PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
