@@ -62,7 +62,7 @@ uq::ComponentInfo SobolSampler::info() {
   uq::ComponentInfo info;
   info.kind = uq::Kind::sampler;
   info.name = "sobol";
-  info.summary = "Sobol' quasi-Monte Carlo (up to 40 inputs) with a random digital shift; error close to 1/N for smooth models.";
+  info.summary = "Sobol' quasi-Monte Carlo (up to 40 inputs), randomised by a digital shift, LMS or Owen scrambling; error close to 1/N for smooth models (near N^-1.5 with Owen's).";
   info.params.add("samples", uq::ParamType::integer)
       .with_unit("")
       .at_least(1)
