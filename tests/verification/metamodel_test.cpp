@@ -72,6 +72,15 @@ json metamodel_study(const std::filesystem::path& out, const json& model, const 
           {"output", {{"dir", out.string()}, {"figures", false}}}};
 }
 
+/// Ishigami's exact first and total indices at a = 7, b = 0.1 (x_i ~ U(−π, π)):
+/// V = a²/8 + bπ⁴/5 + b²π⁸/18 + 1/2, V₁ = (1 + bπ⁴/5)²/2, V₂ = a²/8, V₁₃ = b²π⁸(1/18 − 1/50).
+std::pair<std::vector<double>, std::vector<double>> ishigami_indices() {
+  const double a = 7, b = 0.1, pi4 = std::pow(M_PI, 4), pi8 = pi4 * pi4;
+  const double v = a * a / 8 + b * pi4 / 5 + b * b * pi8 / 18 + 0.5;
+  const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
+  return {{v1 / v, v2 / v, 0.0}, {(v1 + v13) / v, v2 / v, v13 / v}};
+}
+
 json ishigami_parameters() {
   const json u = {{"type", "uniform"}, {"lower", -M_PI}, {"upper", M_PI}};
   return {{"x1", u}, {"x2", u}, {"x3", u}};
@@ -97,11 +106,10 @@ TEST_CASE("pce: a linear model of normal and uniform inputs is expanded exactly"
 
 TEST_CASE("pce and kriging: Ishigami's Sobol' indices within 0.02 from 500 (PCE) and 450 (kriging) evaluations") {
   const auto dir = test::fresh_dir("metamodel_ishigami");
-  const double a = 7, b = 0.1, pi4 = std::pow(M_PI, 4), pi8 = pi4 * pi4;
-  const double v = a * a / 8 + b * pi4 / 5 + b * b * pi8 / 18 + 0.5;
-  const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
-  const std::vector<double> s1{v1 / v, v2 / v, 0.0}, st{(v1 + v13) / v, v2 / v, v13 / v};
-  const json model = {{"type", "analytic.ishigami"}, {"a", a}, {"b", b}};
+  const auto exact = ishigami_indices();  // named, not a structured binding: doctest captures (clang)
+  const std::vector<double>& s1 = exact.first;
+  const std::vector<double>& st = exact.second;
+  const json model = {{"type", "analytic.ishigami"}, {"a", 7.0}, {"b", 0.1}};
   for (const auto& run : {std::pair{std::string("pce"), std::size_t{500}}, std::pair{std::string("kriging"), std::size_t{450}}}) {
     const std::string kind = run.first;
     const std::size_t n = run.second;
@@ -179,11 +187,10 @@ TEST_CASE("lars: on orthogonal columns the order is by correlation; a sparse pol
 
 TEST_CASE("pce lars: Ishigami's Sobol' indices within 0.02 from 200 evaluations, where full least squares falls short") {
   const auto dir = test::fresh_dir("pce_lars_ishigami");
-  const double a = 7, b = 0.1, pi4 = std::pow(M_PI, 4), pi8 = pi4 * pi4;
-  const double v = a * a / 8 + b * pi4 / 5 + b * b * pi8 / 18 + 0.5;
-  const double v1 = 0.5 * std::pow(1 + b * pi4 / 5, 2), v2 = a * a / 8, v13 = b * b * pi8 * (1.0 / 18 - 1.0 / 50);
-  const std::vector<double> s1{v1 / v, v2 / v, 0.0}, st{(v1 + v13) / v, v2 / v, v13 / v};
-  const json model = {{"type", "analytic.ishigami"}, {"a", a}, {"b", b}};
+  const auto exact = ishigami_indices();  // named, not a structured binding: doctest captures (clang)
+  const std::vector<double>& s1 = exact.first;
+  const std::vector<double>& st = exact.second;
+  const json model = {{"type", "analytic.ishigami"}, {"a", 7.0}, {"b", 0.1}};
   const char* names[] = {"x1", "x2", "x3"};
   double worst_lars = 0.0, worst_ls = 0.0;
   for (const std::string method : {"lars", "least_squares"}) {
