@@ -185,7 +185,7 @@ TEST_CASE("copulas: a sampled study has the copula's CDF and Kendall's tau, and 
   }
 }
 
-TEST_CASE("copulas: a Gaussian block's normal scores have its correlations; kendall and spearman measures convert") {
+TEST_CASE("copulas: a Gaussian block's normal scores have its correlations, and the kendall and spearman measures convert") {
   const auto dir = test::fresh_dir("copula_gaussian");
   const std::size_t n = 8000;
   const json matrix = {{1.0, 0.7, -0.3}, {0.7, 1.0, 0.2}, {-0.3, 0.2, 1.0}};

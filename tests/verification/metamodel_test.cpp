@@ -144,7 +144,7 @@ TEST_CASE("pce, kriging: a study without parameters is refused at the statistic"
   }
 }
 
-TEST_CASE("lars: on orthogonal columns the order is by correlation; a sparse polynomial is found among more terms than samples") {
+TEST_CASE("lars: on orthogonal columns the order is by correlation, and a sparse polynomial is found among more terms than samples") {
   // Orthogonal ±1 columns of a 2³ factorial: LAR brings them in by |correlation| with y.
   Eigen::MatrixXd x(8, 3);
   for (int i = 0; i < 8; ++i) {
@@ -210,7 +210,7 @@ TEST_CASE("pce lars: Ishigami's Sobol' indices within 0.02 from 200 evaluations,
   CHECK(worst_lars < worst_ls);
 }
 
-TEST_CASE("emulator pce: a quadratic is predicted exactly with no error variance; kriging's is the GP's own") {
+TEST_CASE("emulator pce: a quadratic is predicted exactly with no error variance, and kriging's is the GP's own") {
   // y = 1 + 2x₁ − 3x₁x₂ + x₂² on 30 points of [0, 1]²: degree 2 in ξ = 2x − 1 holds it exactly.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
