@@ -59,21 +59,7 @@ void check_matrix(const json& block, const std::string& path, Diagnostics& diagn
     diagnostics.error(mpath, "must be " + std::to_string(m) + " x " + std::to_string(m) + " (one row and column per parameter)");
     return;
   }
-  for (std::size_t i = 0; i < m; ++i) {
-    if (matrix[i][i].get<double>() != 1.0) {
-      diagnostics.error(pointer_append(pointer_append(mpath, i), i),
-                        "diagonal entries of a correlation matrix must be 1; got " + describe_value(matrix[i][i]));
-      return;
-    }
-    for (std::size_t j = 0; j < i; ++j) {
-      if (std::abs(matrix[i][j].get<double>() - matrix[j][i].get<double>()) > 1e-12) {
-        diagnostics.error(pointer_append(pointer_append(mpath, i), j),
-                          "must equal entry [" + std::to_string(j) + "][" + std::to_string(i) +
-                              "] (a correlation matrix is symmetric)");
-        return;
-      }
-    }
-  }
+  if (!check_correlation_entries(matrix, mpath, diagnostics)) return;
   for (const char* key : {"theta", "kendall_tau"}) {
     if (!block[key].is_null()) diagnostics.error(pointer_append(path, key), "is for the Archimedean copulas; a gaussian one takes 'matrix'");
   }
@@ -185,6 +171,26 @@ void check_independence_users(const json& resolved, Diagnostics& diagnostics) {
 }
 
 }  // namespace
+
+bool check_correlation_entries(const json& matrix, const std::string& path, Diagnostics& diagnostics) {
+  const std::size_t m = matrix.size();
+  for (std::size_t i = 0; i < m; ++i) {
+    if (matrix[i][i].get<double>() != 1.0) {
+      diagnostics.error(pointer_append(pointer_append(path, i), i),
+                        "diagonal entries of a correlation matrix must be 1; got " + describe_value(matrix[i][i]));
+      return false;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::abs(matrix[i][j].get<double>() - matrix[j][i].get<double>()) > 1e-12) {
+        diagnostics.error(pointer_append(pointer_append(path, i), j),
+                          "must equal entry [" + std::to_string(j) + "][" + std::to_string(i) +
+                              "] (a correlation matrix is symmetric)");
+        return false;
+      }
+    }
+  }
+  return true;
+}
 
 const ParamDecl& copula_decl() {
   static const ParamDecl d = make_copula_decl();

@@ -14,6 +14,10 @@ namespace rdea::uq {
 
 class Copula;
 
+/// A square correlation matrix's unit diagonal and symmetry (to 1e-12), the first fault reported at
+/// its entry; true if it has neither (/copulas and /field_correlations check their matrices so).
+bool check_correlation_entries(const nlohmann::json& matrix, const std::string& path, Diagnostics& diagnostics);
+
 /// One block: {"type": gaussian|clayton|gumbel|frank, "parameters": [...], ...}.
 const ParamDecl& copula_decl();
 

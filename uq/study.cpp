@@ -219,24 +219,10 @@ void check_field_correlation(const json& c, const std::string& path, const json&
                                                           " (one row and column per field)");
     return;
   }
+  if (!check_correlation_entries(matrix, pointer_append(path, "matrix"), diagnostics)) return;
   std::vector<double> a(m * m);
   for (std::size_t i = 0; i < m; ++i) {
     for (std::size_t j = 0; j < m; ++j) a[i * m + j] = matrix[i][j].get<double>();
-  }
-  for (std::size_t i = 0; i < m; ++i) {
-    if (a[i * m + i] != 1.0) {
-      diagnostics.error(pointer_append(pointer_append(pointer_append(path, "matrix"), i), i),
-                        "diagonal entries of a correlation matrix must be 1; got " + describe_value(a[i * m + i]));
-      return;
-    }
-    for (std::size_t j = 0; j < i; ++j) {
-      if (std::abs(a[i * m + j] - a[j * m + i]) > 1e-12) {
-        diagnostics.error(pointer_append(pointer_append(pointer_append(path, "matrix"), i), j),
-                          "must equal entry [" + std::to_string(j) + "][" + std::to_string(i) +
-                              "] (a correlation matrix is symmetric)");
-        return;
-      }
-    }
   }
   if (cholesky_factor(a, m).empty()) {
     diagnostics.error(pointer_append(path, "matrix"),
