@@ -100,15 +100,15 @@ GaussianCopula::GaussianCopula(std::vector<std::size_t> members, const std::vect
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> r(r_.data(),
                                                                                                    m_, m_);
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(r);
-  smallest_eigenvalue_ = eigen.eigenvalues().minCoeff();
-  if (!(smallest_eigenvalue_ >= -1e-12)) {
+  const double smallest = eigen.eigenvalues().minCoeff();
+  if (!(smallest >= -1e-12)) {
     throw std::invalid_argument("is not positive semidefinite (smallest eigenvalue " +
-                                std::to_string(smallest_eigenvalue_) +
+                                std::to_string(smallest) +
                                 "): no set of parameters can have these correlations");
   }
   Eigen::MatrixXd m;
   const Eigen::LLT<Eigen::MatrixXd> llt(r);
-  if (llt.info() == Eigen::Success && smallest_eigenvalue_ > 1e-12) {
+  if (llt.info() == Eigen::Success && smallest > 1e-12) {
     m = llt.matrixL();
   } else {
     // Singular R (a member is a combination of others): V √Λ, with the rounding negatives at 0.

@@ -40,14 +40,11 @@ class GaussianCopula final : public Copula {
   GaussianCopula(std::vector<std::size_t> members, const std::vector<double>& correlation);
   void correlate(std::span<double> z) const override;
   [[nodiscard]] double kendall_tau(std::size_t a, std::size_t b) const override;
-  /// The smallest eigenvalue of R (how near singular it is; validate reports it).
-  [[nodiscard]] double smallest_eigenvalue() const { return smallest_eigenvalue_; }
 
  private:
   std::size_t m_;
   std::vector<double> r_;       ///< R, row-major m × m
   std::vector<double> factor_;  ///< M, row-major m × m
-  double smallest_eigenvalue_ = 1.0;
 };
 
 /// One-parameter bivariate Archimedean families (as OpenTURNS' ClaytonCopula, GumbelCopula and
