@@ -28,7 +28,7 @@ endif()
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
 
-# Sources include headers from the repository root: #include "uq/registry.hpp".
+# Sources include headers from the repository root: #include "uq/core/registry.hpp".
 add_subdirectory(uq)
 add_subdirectory(ode)
 add_subdirectory(bar)

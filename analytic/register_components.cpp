@@ -6,10 +6,8 @@
 namespace rdea::analytic {
 
 void register_components(uq::Registry& registry) {
-  registry.add_model(LinearModel::info(),
-                     [](const uq::BuildContext& c) { return std::make_unique<LinearModel>(c); });
-  registry.add_model(IshigamiModel::info(),
-                     [](const uq::BuildContext& c) { return std::make_unique<IshigamiModel>(c); });
+  registry.add_model<LinearModel>();
+  registry.add_model<IshigamiModel>();
 }
 
 }  // namespace rdea::analytic

@@ -22,7 +22,8 @@ void add_run_options(CLI::App& run, CliArgs& a) {
   run.add_option("study", a.study_path, "Study JSON file")->required();
   run.add_option("--out", a.out_dir, "Output directory (default: the study's /output/dir)");
   run.add_option("--samples", a.samples, "Number of samples (replaces /sampler/samples)");
-  run.add_option("--threads", a.threads, "Samples run at once, 0: automatic (replaces /execution/threads)");
+  run.add_option("--samples-at-once,--threads", a.samples_at_once,
+                 "Samples run at once, 0: automatic (replaces /execution/samples_at_once; --threads is its old name)");
   run.add_flag("--resume", a.resume, "Continue the study in the output directory; finished samples are kept");
   run.add_flag("--retry-failed", a.retry_failed,
                "With --resume: run the samples that failed again too (e.g. after a fix), not only the pending ones");
@@ -70,7 +71,7 @@ void add_info_options(CLI::App& list, CLI::App& describe, CLI::App& report, CLI:
 void note_given(CLI::App& sub, CliArgs& a) {
   const auto given = [&](const char* name) { return sub.get_option_no_throw(name) != nullptr && sub.count(name) > 0; };
   a.samples_given = given("--samples");
-  a.threads_given = given("--threads");
+  a.samples_at_once_given = given("--samples-at-once");
   a.out_given = given("--out");
   a.sample_given = given("--sample");
 }

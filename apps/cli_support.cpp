@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "apps/cli.hpp"
+#include "apps/exit_codes.hpp"
 
 namespace rdea::app {
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <string_view>
 
-#include "uq/diagnostics.hpp"
-#include "uq/driver.hpp"
-#include "uq/registry.hpp"
-#include "uq/runner.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/run/runner.hpp"
 
 namespace rdea::app {
 
@@ -19,8 +19,8 @@ namespace rdea::app {
 struct CliArgs {
   std::string command;  ///< the subcommand given: run, validate, calibrate, list, describe, report, export
   std::string study_path, out_dir, progress = "auto";
-  std::int64_t samples = 0, threads = 0;
-  bool samples_given = false, threads_given = false, out_given = false, sample_given = false;
+  std::int64_t samples = 0, samples_at_once = 0;
+  bool samples_given = false, samples_at_once_given = false, out_given = false, sample_given = false;
   bool resume = false, retry_failed = false, no_figures = false, estimate = false, vtk = false;
   std::size_t only_sample = 0;
   double max_wall = 0;            ///< run/calibrate --max-wall SECONDS (0: none)

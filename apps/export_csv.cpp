@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "uq/hdf5_file.hpp"
-#include "uq/journal.hpp"
-#include "uq/safe_file.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/store/journal.hpp"
+#include "uq/store/safe_file.hpp"
 
 namespace rdea::app {
 

@@ -3,11 +3,11 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "apps/cli.hpp"
+#include "apps/exit_codes.hpp"
 #include "apps/cli_support.hpp"
 #include "apps/components.hpp"
 #include "apps/export_csv.hpp"
-#include "uq/reference_docs.hpp"
+#include "uq/study/reference_docs.hpp"
 
 namespace rdea::app {
 

@@ -1,17 +1,17 @@
 // `mpirun -np K rdea run STUDY`: every rank checks the study (a bad study ends all ranks with the
-// message from rank 0), rank 0 runs it with the others as workers (uq/mpi_executor.hpp). Plain
+// message from rank 0), rank 0 runs it with the others as workers (uq/run/mpi_executor.hpp). Plain
 // studies (with or without /convergence) and sweeps run this way; other kinds refuse.
 #include <algorithm>
 #include <cstdio>
 #include <optional>
 
-#include "apps/cli.hpp"
+#include "apps/exit_codes.hpp"
 #include "apps/cli_support.hpp"
-#include "uq/driver.hpp"
+#include "uq/core/driver.hpp"
 #include "uq/drivers/plain_driver.hpp"
 #include "uq/drivers/sweep_driver.hpp"
-#include "uq/mpi_executor.hpp"
-#include "uq/study.hpp"
+#include "uq/run/mpi_executor.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::app {
 

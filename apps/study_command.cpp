@@ -1,15 +1,15 @@
 // `rdea run`, `rdea validate` and `rdea calibrate`: load the study, let the registry pick its
-// kind's driver (uq/driver.hpp), and hand it the command.
+// kind's driver (uq/core/driver.hpp), and hand it the command.
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 
-#include "apps/cli.hpp"
+#include "apps/exit_codes.hpp"
 #include "apps/cli_support.hpp"
 #include "apps/components.hpp"
-#include "uq/driver.hpp"
-#include "uq/mpi_executor.hpp"
-#include "uq/study.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/run/mpi_executor.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::app {
 
@@ -18,7 +18,7 @@ namespace {
 uq::StudyOverrides overrides_of(const CliArgs& a) {
   uq::StudyOverrides overrides;
   if (a.samples_given) overrides.samples = a.samples;
-  if (a.threads_given) overrides.threads = a.threads;
+  if (a.samples_at_once_given) overrides.samples_at_once = a.samples_at_once;
   if (a.out_given) overrides.out_dir = a.out_dir;
   if (a.vtk) overrides.vtk_dir = "vtk";
   return overrides;

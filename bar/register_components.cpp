@@ -5,8 +5,7 @@
 namespace rdea::bar {
 
 void register_components(uq::Registry& registry) {
-  registry.add_model(DynamicBarModel::info(),
-                     [](const uq::BuildContext& c) { return std::make_unique<DynamicBarModel>(c); });
+  registry.add_model<DynamicBarModel>();
 }
 
 }  // namespace rdea::bar

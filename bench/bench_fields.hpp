@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/components.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/field.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/field.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::bench {
 

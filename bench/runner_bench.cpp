@@ -8,9 +8,9 @@
 #include <filesystem>
 
 #include "apps/components.hpp"
-#include "uq/runner.hpp"
-#include "uq/stream.hpp"
-#include "uq/study.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/core/stream.hpp"
+#include "uq/study/study.hpp"
 
 namespace {
 

@@ -1,5 +1,5 @@
 #include "dem/bonds.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #include <algorithm>
 #include <cmath>

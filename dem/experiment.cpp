@@ -1,6 +1,6 @@
 #include "dem/experiment.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/sample_progress.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/sample_progress.hpp"
 
 #include <algorithm>
 #include <atomic>

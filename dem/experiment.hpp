@@ -10,7 +10,7 @@
 #include <string>
 
 #include "dem/simulation.hpp"
-#include "uq/sample_progress.hpp"
+#include "uq/core/sample_progress.hpp"
 
 namespace rdea::dem {
 

@@ -56,7 +56,7 @@
 
 #include <unistd.h>
 
-#include "uq/checksum.hpp"
+#include "uq/store/checksum.hpp"
 
 namespace rdea::dem {
 

@@ -1,5 +1,5 @@
 #include "dem/particles.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #include <numbers>
 #include <stdexcept>

@@ -27,14 +27,14 @@ PlatenLoading::PlatenLoading(Simulation& sim, const PlatenLoadingSpec& spec, dou
     throw std::runtime_error(m.str());
   }
   strain_per_transit_ = per_transit / erf;
-  // A calibration run loads rate_factor × faster, but never faster than calibration_per_transit
-  // strain per wave transit: a study that is already at a fast rate is calibrated closer to it.
+  // A cost probe loads rate_factor × faster, but never faster than probe_per_transit
+  // strain per wave transit: a study that is already at a fast rate is probed closer to it.
   speedup_ = spec.rate_factor > 1.0
-                 ? std::clamp(spec.calibration_per_transit / strain_per_transit_, 1.0, spec.rate_factor)
+                 ? std::clamp(spec.probe_per_transit / strain_per_transit_, 1.0, spec.rate_factor)
                  : 1.0;
   base_rate_ = spec.strain_rate * speedup_;
   sim.boundary<Platens>().set_rate(base_rate_, spec.ramp_time / speedup_);
-  // A calibration run loads its elastic phase at the faster of its own rate and the
+  // A cost probe loads its elastic phase at the faster of its own rate and the
   // realization's elastic rate, so it is never more dynamic than either.
   elastic_factor_ = std::max(1.0, erf / speedup_);
   if (elastic_factor_ > 1.0) sim.boundary<Platens>().set_rate(elastic_factor_ * base_rate_);

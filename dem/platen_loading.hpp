@@ -2,7 +2,7 @@
 /// The loading protocol of a platen test (experiment.hpp): platens at a strain rate, optionally
 /// elastic_rate_factor × faster until the first bond breaks and back to the rate linearly over
 /// one elastic wave transit (docs/theory.md "Loading protocol"), refused when it is not
-/// quasi-static. A calibration run (rdea run --estimate) loads rate_factor × faster still.
+/// quasi-static. A cost probe (rdea run --estimate) loads rate_factor × faster still.
 
 #include <cstdint>
 
@@ -15,9 +15,9 @@ struct PlatenLoadingSpec {
   double ramp_time = 0.0;                ///< the platen speed ramps up over this time [s]
   double elastic_rate_factor = 1.0;      ///< rate × this until the first bond breaks [-]
   double max_strain_per_transit = 1e-3;  ///< the most strain per elastic wave transit [-]
-  double rate_factor = 1.0;              ///< a calibration run: this × faster throughout [-]
-  /// A calibration run loads at most this strain per transit (so its strain path still scales).
-  double calibration_per_transit = 2.5e-4;
+  double rate_factor = 1.0;              ///< a cost probe: this × faster throughout [-]
+  /// A cost probe loads at most this strain per transit (so its strain path still scales).
+  double probe_per_transit = 2.5e-4;
 };
 
 class PlatenLoading final : public LoadingProtocol {
@@ -31,9 +31,9 @@ class PlatenLoading final : public LoadingProtocol {
 
   /// Strain per wave transit at the test's rate (not the elastic phase's) [-].
   [[nodiscard]] double strain_per_transit() const { return strain_per_transit_; }
-  /// The rate after the elastic phase [1/s] (× the calibration's speed-up).
+  /// The rate after the elastic phase [1/s] (× the cost probe's speed-up).
   [[nodiscard]] double base_rate() const { return base_rate_; }
-  /// The calibration's speed-up after the elastic phase (1: the test itself).
+  /// The cost probe's speed-up after the elastic phase (1: the test itself).
   [[nodiscard]] double speedup() const { return speedup_; }
   /// The elastic phase's rate / base_rate() [-].
   [[nodiscard]] double elastic_factor() const { return elastic_factor_; }

@@ -9,11 +9,11 @@
 namespace rdea::dem {
 
 void register_components(uq::Registry& registry) {
-  registry.add_model(UcsModel::info(), [](const uq::BuildContext& c) { return std::make_unique<UcsModel>(c); });
-  registry.add_model(TensionModel::info(), [](const uq::BuildContext& c) { return std::make_unique<TensionModel>(c); });
-  registry.add_model(TriaxialModel::info(), [](const uq::BuildContext& c) { return std::make_unique<TriaxialModel>(c); });
-  registry.add_model(BrazilianModel::info(), [](const uq::BuildContext& c) { return std::make_unique<BrazilianModel>(c); });
-  registry.add_model(PointLoadModel::info(), [](const uq::BuildContext& c) { return std::make_unique<PointLoadModel>(c); });
+  registry.add_model<UcsModel>();
+  registry.add_model<TensionModel>();
+  registry.add_model<TriaxialModel>();
+  registry.add_model<BrazilianModel>();
+  registry.add_model<PointLoadModel>();
 }
 
 }  // namespace rdea::dem

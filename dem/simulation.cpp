@@ -15,7 +15,7 @@
 #include "dem/flat_joint_kernels.hpp"
 #include "dem/integration.hpp"
 #include "dem/scene_boundaries.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>

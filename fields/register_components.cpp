@@ -61,7 +61,7 @@ void register_components(uq::Registry& registry) {
     return std::make_unique<ConstantDistribution>(number(c, "value"));
   });
 
-  registry.add_model(ProbeModel::info(), [](const uq::BuildContext& c) { return std::make_unique<ProbeModel>(c); });
+  registry.add_model<ProbeModel>();
 }
 
 }  // namespace rdea::fields

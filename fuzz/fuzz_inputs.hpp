@@ -16,9 +16,9 @@
 
 #include "apps/components.hpp"
 #include "dem/packing.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/study.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::fuzz {
 

@@ -4,7 +4,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::python {
 

@@ -5,7 +5,7 @@
 
 #include "python/bindings.hpp"
 #include "python/json_convert.hpp"
-#include "uq/reference_docs.hpp"
+#include "uq/study/reference_docs.hpp"
 
 namespace rdea::python {
 

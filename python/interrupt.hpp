@@ -10,7 +10,7 @@
 
 #include <pybind11/pybind11.h>
 
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 namespace rdea::python {
 

@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "python/bindings.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/study.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::python {
 

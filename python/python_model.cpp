@@ -1,7 +1,7 @@
 // A model written in Python, run by the C++ engine: its samplers, fields, journal, resume,
 // failure policy and statistics. The engine's worker threads each take the GIL for the call, so
 // pure-Python code runs one sample at a time; code that releases the GIL (NumPy, a solver in C)
-// runs on as many threads as /execution/threads gives (docs/python.md measures both).
+// runs on as many threads as /execution/samples_at_once gives (docs/python.md measures both).
 #include <Python.h>
 
 #include <memory>
@@ -16,8 +16,8 @@
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/json_convert.hpp"
-#include "uq/model.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::python {
 

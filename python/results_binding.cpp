@@ -10,7 +10,7 @@
 #include "python/arrays.hpp"
 #include "python/bindings.hpp"
 #include "python/json_convert.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/store/hdf5_file.hpp"
 
 namespace rdea::python {
 

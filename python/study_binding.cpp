@@ -13,11 +13,11 @@
 #include "python/bindings.hpp"
 #include "python/interrupt.hpp"
 #include "python/json_convert.hpp"
-#include "uq/driver.hpp"
-#include "uq/estimate_record.hpp"
-#include "uq/resume_check.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/run/estimate_record.hpp"
+#include "uq/run/resume_check.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::python {
 
@@ -65,8 +65,8 @@ class PyStudy {
     return registry().driver_for(study.resolved).describe(study);
   }
 
-  py::object estimate(const py::object& out, const py::object& samples, const py::object& threads) const {
-    uq::Study study = build(overrides(out, samples, threads));
+  py::object estimate(const py::object& out, const py::object& samples, const py::object& samples_at_once) const {
+    uq::Study study = build(overrides(out, samples, samples_at_once));
     const uq::StudyDriver& driver = registry().driver_for(study.resolved);
     int code = 0;
     {
@@ -80,10 +80,10 @@ class PyStudy {
     return to_python(uq::read_study_file(file));
   }
 
-  py::dict run(const std::string& command, const py::object& out, const py::object& samples, const py::object& threads,
+  py::dict run(const std::string& command, const py::object& out, const py::object& samples, const py::object& samples_at_once,
                bool resume, bool retry_failed, const py::object& progress, double max_wall, bool figures) const {
     if (retry_failed && !resume) throw py::value_error("retry_failed needs resume=True (it reruns the failed samples in out)");
-    uq::Study study = build(overrides(out, samples, threads));
+    uq::Study study = build(overrides(out, samples, samples_at_once));
     const uq::StudyDriver& driver = registry().driver_for(study.resolved);
     refuse(command, driver, !samples.is_none());
     RunControl control(progress, resume, max_wall);
@@ -115,11 +115,11 @@ class PyStudy {
     return uq::build_study(document_, registry(), o);
   }
 
-  static uq::StudyOverrides overrides(const py::object& out, const py::object& samples, const py::object& threads) {
+  static uq::StudyOverrides overrides(const py::object& out, const py::object& samples, const py::object& samples_at_once) {
     uq::StudyOverrides o;
     if (!out.is_none()) o.out_dir = py::str(out).cast<std::string>();  // a str or a pathlib.Path
     o.samples = optional_int(samples);
-    o.threads = optional_int(threads);
+    o.samples_at_once = optional_int(samples_at_once);
     return o;
   }
 
@@ -189,8 +189,8 @@ void bind_study(py::module_& m) {
       .def_property_readonly("kind", &PyStudy::kind)
       .def_property_readonly("command", &PyStudy::command)
       .def("describe", &PyStudy::describe)
-      .def("estimate", &PyStudy::estimate, py::arg("out"), py::arg("samples"), py::arg("threads"))
-      .def("run", &PyStudy::run, py::arg("command"), py::arg("out"), py::arg("samples"), py::arg("threads"),
+      .def("estimate", &PyStudy::estimate, py::arg("out"), py::arg("samples"), py::arg("samples_at_once"))
+      .def("run", &PyStudy::run, py::arg("command"), py::arg("out"), py::arg("samples"), py::arg("samples_at_once"),
            py::arg("resume"), py::arg("retry_failed"), py::arg("progress"), py::arg("max_wall"), py::arg("figures"));
   m.def("_evaluate", &evaluate, py::arg("document"), py::arg("index"), py::arg("threads") = 1);
 }

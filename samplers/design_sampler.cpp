@@ -8,8 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "uq/diagnostics.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/store/hdf5_file.hpp"
 
 namespace rdea::samplers {
 

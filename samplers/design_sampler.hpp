@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "uq/registry.hpp"
-#include "uq/sampler.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/sampler.hpp"
 
 namespace rdea::samplers {
 

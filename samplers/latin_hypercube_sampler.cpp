@@ -5,8 +5,8 @@
 #include <limits>
 #include <numeric>
 
-#include "uq/diagnostics.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::samplers {
 
@@ -16,18 +16,18 @@ uq::ComponentInfo LatinHypercubeSampler::info() {
   info.name = "lhs";
   info.summary = "Latin hypercube: every input stratified into N equal-probability strata; optional maximin optimisation.";
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(1e7)
       .with_doc("Number of samples N (also the number of strata per input).");
   info.params.add("maximin_iterations", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(0)
       .at_most(1e7)
       .with_default(0)
       .with_doc("Random column swaps tried to increase the smallest distance between samples (0: plain LHS).");
   info.params.add("discrepancy_iterations", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(0)
       .at_most(1e8)
       .with_default(0)

@@ -8,7 +8,7 @@ uq::ComponentInfo MonteCarloSampler::info() {
   info.name = "mc";
   info.summary = "Monte Carlo: independent uniform coordinates from each sample's own stream.";
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(1e9)
       .with_doc("Number of samples (realizations).");

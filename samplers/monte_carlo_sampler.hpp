@@ -1,7 +1,7 @@
 #pragma once
 
-#include "uq/registry.hpp"
-#include "uq/sampler.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/sampler.hpp"
 
 namespace rdea::samplers {
 

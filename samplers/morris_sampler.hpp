@@ -2,8 +2,8 @@
 
 #include <optional>
 
-#include "uq/registry.hpp"
-#include "uq/sampler.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/sampler.hpp"
 #include "uq/statistics/morris_design.hpp"
 
 namespace rdea::samplers {

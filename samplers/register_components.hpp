@@ -1,6 +1,6 @@
 #pragma once
 
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::samplers {
 

@@ -1,6 +1,6 @@
 #include "samplers/saltelli_sampler.hpp"
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::samplers {
 
@@ -10,7 +10,7 @@ uq::ComponentInfo SaltelliSampler::info() {
   info.name = "saltelli";
   info.summary = "Design for Sobol' indices: matrices A, B and A_B^(i), N (d + 2) samples (use with the sobol_indices statistic).";
   info.params.add("base_samples", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(2)
       .at_most(1e6)
       .with_doc("Rows N of each base matrix; the study runs N (d + 2) samples for d parameters.");

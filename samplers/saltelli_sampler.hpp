@@ -3,8 +3,8 @@
 #include <memory>
 #include <vector>
 
-#include "uq/registry.hpp"
-#include "uq/sampler.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/sampler.hpp"
 
 namespace rdea::samplers {
 

@@ -5,9 +5,9 @@
 #include <limits>
 #include <memory>
 
-#include "uq/diagnostics.hpp"
-#include "uq/gsl_errors.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/gsl_errors.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::samplers {
 
@@ -64,7 +64,7 @@ uq::ComponentInfo SobolSampler::info() {
   info.name = "sobol";
   info.summary = "Sobol' quasi-Monte Carlo (up to 40 inputs), randomised by a digital shift, LMS or Owen scrambling; error close to 1/N for smooth models (near N^-1.5 with Owen's).";
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(1e7)
       .with_doc("Number of samples; powers of 2 keep the net's balance.");

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Include cycles between the project's modules (docs/ARCHITECTURE.md "Dependencies").
 
-A module is a header and its .cpp (uq/study.hpp + uq/study.cpp): study.cpp including sweep.hpp,
+A module is a header and its .cpp (uq/study/study.hpp + uq/study/study.cpp): study.cpp including sweep.hpp,
 which includes runner.hpp, which includes study.hpp, is a cycle of three modules even though no
 header includes itself. Prints each strongly connected component of more than one module and
-the folder-level graph; exits 1 if there is a cycle. Usage: scripts/include_cycles.py [ROOT]
+the folder-level graph, and the graph of uq/'s role folders (uq/core, uq/run, ...; its root files
+are "uq"); exits 1 if there is a cycle in any of them. Usage: scripts/include_cycles.py [ROOT]
 """
 import os
 import re
@@ -77,20 +78,34 @@ def strongly_connected(graph):
     return out
 
 
+def uq_folder(module):
+    parts = module.split("/")
+    return "/".join(parts[:2]) if len(parts) > 2 else parts[0]
+
+
+def folder_graph(graph, folder_of):
+    folders = {}
+    for module, deps in graph.items():
+        for dep in deps:
+            a, b = folder_of(module), folder_of(dep)
+            if a != b:
+                folders.setdefault(a, set()).add(b)
+    return folders
+
+
 def main():
     root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..")
     graph = modules(root)
     cycles = strongly_connected(graph)
-    folders = {}
-    for module, deps in graph.items():
-        for dep in deps:
-            a, b = module.split("/")[0], dep.split("/")[0]
-            if a != b:
-                folders.setdefault(a, set()).add(b)
+    folders = folder_graph(graph, lambda m: m.split("/")[0])
     print(f"{len(graph)} modules; folder dependencies:")
     for folder in sorted(folders):
         print(f"  {folder} -> {', '.join(sorted(folders[folder]))}")
-    folder_cycles = strongly_connected(folders)
+    uq = folder_graph({m: d for m, d in graph.items() if m.startswith("uq/")}, uq_folder)
+    print("uq/'s folders:")
+    for folder in sorted(uq):
+        print(f"  {folder} -> {', '.join(sorted(d for d in uq[folder] if d.startswith('uq')))}")
+    folder_cycles = strongly_connected(folders) + strongly_connected(uq)
     for component in folder_cycles:
         print("folder cycle: " + " <-> ".join(component))
     for component in cycles:

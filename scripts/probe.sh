@@ -161,7 +161,7 @@ mf = {"name": "mf", "seed": 7, "sampler": {"type": "mc", "samples": 1},
       "multifidelity": {"pilot_samples": 40, "target": {"output": "y", "equivalent_samples": 200},
                         "levels": [{"set": {"/model/coefficients": {"x1": 1.0, "x2": 0.0}, "/model/fail_above": 1.0}, "cost_s": 0.01},
                                    {"set": {}, "cost_s": 1.0}]},
-      "execution": {"threads": 1}, "output": {"dir": "mf", "figures": False}}
+      "execution": {"samples_at_once": 1}, "output": {"dir": "mf", "figures": False}}
 json.dump(mf, open("mf.json", "w"))
 EOF2
 run mf > mf.log 2>&1; code=$?

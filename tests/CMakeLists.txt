@@ -43,93 +43,17 @@ function(rdea_add_test_suite name label)
   doctest_discover_tests(${name} ADD_LABELS 0 PROPERTIES LABELS ${label} TIMEOUT 600)
 endfunction()
 
-rdea_add_test_suite(rdea_unit_tests unit
-  main.cpp
-  unit/params_test.cpp
-  unit/diagnostics_test.cpp
-  unit/bad_studies_test.cpp
-  unit/stream_test.cpp
-  unit/journal_test.cpp
-  unit/results_h5_test.cpp
-  unit/registry_test.cpp
-  unit/runner_test.cpp
-  unit/resume_kill_test.cpp
-  unit/cli_test.cpp
-  unit/estimate_test.cpp
-  unit/faults_test.cpp
-  unit/safe_write_test.cpp
-  unit/calibration_pool_test.cpp
-  unit/biased_estimates_test.cpp
-  unit/halt_test.cpp
-  unit/fuzz_replay_test.cpp)
+# Every unit/*_test.cpp is in the suite: a new test file needs no line here.
+file(GLOB _rdea_unit CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} unit/*_test.cpp)
+rdea_add_test_suite(rdea_unit_tests unit main.cpp ${_rdea_unit})
 
-rdea_add_test_suite(rdea_verification_tests verification
-  main.cpp
-  verification/analytic_statistics_test.cpp
-  verification/spread_intervals_test.cpp
-  verification/morris_test.cpp
-  verification/reliability_test.cpp
-  verification/metamodel_test.cpp
-  verification/copula_test.cpp
-  verification/rbd_fast_test.cpp
-  verification/distributions_test.cpp
-  verification/kernels_test.cpp
-  verification/generators_test.cpp
-  verification/fields_hard_cases_test.cpp
-  verification/marginals_test.cpp
-  verification/field_set_test.cpp
-  verification/field_average_test.cpp
-  verification/samplers_test.cpp
-  verification/design_sampler_test.cpp
-  verification/fits_test.cpp
-  verification/sweep_test.cpp
-  verification/ucs_cost_test.cpp
-  verification/ucs_protocol_test.cpp
-  verification/crack_thresholds_test.cpp
-  verification/experiment_seam_test.cpp
-  verification/failure_diagnostics_test.cpp
-  verification/tension_test.cpp
-  verification/triaxial_test.cpp
-  verification/brazilian_test.cpp
-  verification/point_load_test.cpp
-  verification/strength_envelope_test.cpp
-  verification/sobol_indices_test.cpp
-  verification/relations_test.cpp
-  verification/convergence_test.cpp
-  verification/control_variate_test.cpp
-  verification/multifidelity_test.cpp
-  verification/ucs_parameters_test.cpp
-  verification/specimen_preparation_test.cpp
-  verification/platen_friction_test.cpp
-  verification/bond_test.cpp
-  verification/flat_joint_test.cpp
-  verification/flat_joint_lab_tests_test.cpp
-  verification/live_bonds_test.cpp
-  verification/dem_dynamics_test.cpp
-  verification/integration_test.cpp
-  verification/contact_test.cpp
-  verification/packing_test.cpp
-  verification/dem_scene_test.cpp
-  verification/germ_lhs_test.cpp
-  verification/bar_dynamic_test.cpp
-  verification/ode_solvers_test.cpp
-  verification/dem_reference_test.cpp
-  verification/dem_trouble_test.cpp
-  verification/calibration_test.cpp
-  verification/calibration_noise_test.cpp
-  verification/bayesian_calibration_test.cpp
-  verification/modulus_fit_test.cpp
-  verification/thread_tuner_test.cpp
-  verification/gaussian_process_test.cpp
-  verification/mcmc_test.cpp
-  verification/goodness_of_fit_test.cpp)
+# Every verification/*_test.cpp is in the suite: a new test file needs no line here.
+file(GLOB _rdea_verification CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} verification/*_test.cpp)
+rdea_add_test_suite(rdea_verification_tests verification main.cpp ${_rdea_verification})
 
-rdea_add_test_suite(rdea_validation_tests validation
-  main.cpp
-  validation/analytic_convergence_test.cpp
-  validation/ucs_paper_findings_test.cpp
-  validation/calibration_granite_test.cpp
-  validation/bayesian_recovery_test.cpp)
+# Every validation/*_test.cpp is in the suite: a new test file needs no line here.
+file(GLOB _rdea_validation CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} validation/*_test.cpp)
+rdea_add_test_suite(rdea_validation_tests validation main.cpp ${_rdea_validation})
 
 # MPI tests launch mpirun themselves; not run under the sanitizers (OpenMPI's own allocations).
 rdea_add_test_suite(rdea_mpi_tests mpi
@@ -151,7 +75,10 @@ endif()
 if(RDEA_PYTHON)
   set(_rdea_py_env "PYTHONPATH=${PROJECT_BINARY_DIR}/python:${CMAKE_CURRENT_SOURCE_DIR}/python"
                    "RDEA_EXE=$<TARGET_FILE:rdea>" "RDEA_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
-  foreach(_file api python_model statistics reliability copulas examples)
+  file(GLOB _rdea_python_tests CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/python
+       ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_test ${_rdea_python_tests})
+    string(REGEX REPLACE "^test_(.*)\\.py$" "\\1" _file "${_test}")
     add_test(NAME "python: ${_file}" COMMAND ${RDEA_PYTHON_EXECUTABLE} -m unittest -v test_${_file}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties("python: ${_file}" PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT "${_rdea_py_env}")

@@ -12,10 +12,10 @@
 
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/bayesian.hpp"
-#include "uq/journal.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/bayes/bayesian.hpp"
+#include "uq/store/journal.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::test {
 

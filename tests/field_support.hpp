@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 
 #include "apps/components.hpp"
-#include "uq/field.hpp"
+#include "uq/core/field.hpp"
 
 namespace rdea::test {
 

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/components.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
 
 namespace rdea::test {
 
@@ -22,7 +22,7 @@ inline nlohmann::json model_study(const std::string& name, const nlohmann::json&
           {"seed", 5},
           {"sampler", {{"type", "mc"}, {"samples", samples}}},
           {"model", model},
-          {"execution", {{"threads", 1}}},
+          {"execution", {{"samples_at_once", 1}}},
           {"output", {{"dir", out.string()}, {"figures", false}}}};
 }
 

@@ -1,5 +1,5 @@
 #include "analytic/models/linear_model.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -2,8 +2,8 @@
 
 #include <vector>
 
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::analytic {
 

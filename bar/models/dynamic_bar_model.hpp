@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "ode/solvers.hpp"
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::bar {
 

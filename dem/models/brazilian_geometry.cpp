@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::dem {
 

@@ -12,7 +12,7 @@
 #include "dem/bonds.hpp"
 #include "dem/break_log.hpp"
 #include "dem/types.hpp"
-#include "uq/model.hpp"
+#include "uq/core/model.hpp"
 
 namespace rdea::dem {
 

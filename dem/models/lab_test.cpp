@@ -13,7 +13,7 @@
 
 #include "dem/boundary.hpp"
 #include "dem/specimen.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::dem {
 
@@ -28,9 +28,9 @@ LabTestModel::LabTestModel(std::vector<uq::OutputSpec> outputs, Packing packing,
                                                                                                         : "porosity";
 }
 
-uq::CostSample LabTestModel::calibrate(const uq::SampleInput& input) const {
+uq::CostSample LabTestModel::measure_cost(const uq::SampleInput& input) const {
   const double steps = predicted_steps_;
-  if (!(steps > 4.0 * static_cast<double>(kEstimateProbeSteps))) return uq::Model::calibrate(input);
+  if (!(steps > 4.0 * static_cast<double>(kEstimateProbeSteps))) return uq::Model::measure_cost(input);
   // Wall time of the realization stopped after `cap` steps (or its end, if sooner).
   const auto timed = [&](std::uint64_t cap, bool& finished) {
     uq::SampleProgress board;
@@ -42,7 +42,7 @@ uq::CostSample LabTestModel::calibrate(const uq::SampleInput& input) const {
     finished = false;
     try {
       const uq::Evaluation e = evaluate(probe);
-      if (!e.ok) throw std::runtime_error("calibration sample " + std::to_string(input.index) + " failed: " + e.error);
+      if (!e.ok) throw std::runtime_error("cost probe of sample " + std::to_string(input.index) + " failed: " + e.error);
       finished = true;
     } catch (const uq::SampleHalted&) {
       if (input.progress != nullptr && input.progress->halt_flag() != nullptr && input.progress->halt_flag()->load()) throw;
@@ -51,7 +51,7 @@ uq::CostSample LabTestModel::calibrate(const uq::SampleInput& input) const {
   };
   bool short_done = false, long_done = false;
   const double t1 = timed(kEstimateProbeSteps, short_done);
-  if (short_done) return uq::Model::calibrate(input);  // ended within the probe: time it whole
+  if (short_done) return uq::Model::measure_cost(input);  // ended within the probe: time it whole
   const double t2 = timed(2 * kEstimateProbeSteps, long_done);
   const double per_step = std::max(t2 - t1, 0.0) / static_cast<double>(kEstimateProbeSteps);
   const double setup = std::max(t1 - per_step * static_cast<double>(kEstimateProbeSteps), 0.0);
@@ -151,14 +151,14 @@ void LabTestLoading::configure_platens(SceneOptions& scene) const {
 
 double LabTestLoading::ramp_time() const { return LoadingRamp::time_for(ramp_strain, std::abs(strain_rate)); }
 
-PlatenLoadingSpec LabTestLoading::spec(double rate_factor, double calibration_per_transit) const {
+PlatenLoadingSpec LabTestLoading::spec(double rate_factor, double probe_per_transit) const {
   PlatenLoadingSpec s;
   s.strain_rate = strain_rate;
   s.ramp_time = ramp_time();
   s.elastic_rate_factor = elastic_rate_factor;
   s.max_strain_per_transit = max_strain_per_transit;
   s.rate_factor = rate_factor;
-  s.calibration_per_transit = calibration_per_transit;
+  s.probe_per_transit = probe_per_transit;
   return s;
 }
 

@@ -15,7 +15,7 @@
 
 #include "dem/models/specimen_params.hpp"
 #include "dem/platen_loading.hpp"
-#include "uq/model.hpp"
+#include "uq/core/model.hpp"
 
 namespace rdea::dem {
 
@@ -53,8 +53,8 @@ struct LabTestLoading {
   void configure_platens(SceneOptions& scene) const;
   /// The time the ramp takes at this rate (LoadingRamp::time_for: 2 ε_ramp / |ε̇|) [s].
   [[nodiscard]] double ramp_time() const;
-  /// The platen loading protocol's spec; `rate_factor` > 1 for a calibration run.
-  [[nodiscard]] PlatenLoadingSpec spec(double rate_factor = 1.0, double calibration_per_transit = 2.5e-4) const;
+  /// The platen loading protocol's spec; `rate_factor` > 1 for a cost probe.
+  [[nodiscard]] PlatenLoadingSpec spec(double rate_factor = 1.0, double probe_per_transit = 2.5e-4) const;
   /// The time to `max_strain` at `base_rate` [1/s] at the latest: (max_strain + 2 ramp_strain) /
   /// |base_rate| (the ramp reaches its strain after 2 ε_ramp / |ε̇|; the elastic phase only goes
   /// faster), as the term of strain_rate.
@@ -104,7 +104,7 @@ class LabTestModel : public uq::Model {
   /// steps (the difference is the stepping, the rest the set-up) and the time scaled to the
   /// predicted steps — the prediction is the latest end (docs/reliability.md "Step bound"), so
   /// the estimate is an upper bound. dem.ucs has its own (a faster loading, scaled).
-  [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
+  [[nodiscard]] uq::CostSample measure_cost(const uq::SampleInput& input) const override;
 
  protected:
   /// `scene_` starts as the config's (rotation, contacts, damping, threads); the test adds its

@@ -1,5 +1,5 @@
 #include "dem/models/modulus_fit.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #include <stdexcept>
 #include <string>

@@ -10,7 +10,7 @@
 #include "dem/experiment.hpp"
 #include "dem/models/failure_diagnostics.hpp"
 #include "dem/models/point_load_indenters.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 #include "dem/models/ucs_recorder.hpp"  // end_state_outputs, write_end_state, write_run_diagnostics
 
 namespace rdea::dem {

@@ -5,8 +5,8 @@
 
 #include "dem/models/lab_test.hpp"
 #include "dem/models/specimen_params.hpp"
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::dem {
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "dem/locality.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::dem {
 
@@ -211,7 +211,7 @@ void declare_output_and_thread_params(uq::ParamDecl& d) {
                 "A relative path is inside the study's output directory (each design point of a sweep has its own).");
   d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
       .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
-                "cores the runner leaves to the realization (execution.threads 0: more than 1 only when fewer "
+                "cores the runner leaves to the realization (execution.samples_at_once 0: more than 1 only when fewer "
                 "realizations than cores are left to run), each step on those threads or on one, whichever measured "
                 "faster (dem/thread_tuner.hpp: threads that share their cores with other work can be far slower). "
                 "A number ≥ 1: at most that many, each step on them or on one in the same way (results are "

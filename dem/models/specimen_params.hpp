@@ -11,8 +11,8 @@
 
 #include "dem/packing.hpp"
 #include "dem/specimen.hpp"
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::dem {
 

@@ -20,9 +20,9 @@
 #include "dem/models/modulus_fit.hpp"
 #include "dem/simulation.hpp"
 #include "dem/types.hpp"
-#include "uq/diagnostics.hpp"
-#include "uq/model.hpp"
-#include "uq/params.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/params.hpp"
 
 namespace rdea::dem {
 

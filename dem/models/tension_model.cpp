@@ -9,7 +9,7 @@
 
 #include "dem/models/ucs_recorder.hpp"
 #include "dem/platen_loading.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::dem {
 

@@ -8,8 +8,8 @@
 #include "dem/models/specimen_params.hpp"
 #include "dem/models/strain_gauges.hpp"
 #include "dem/triaxial_loading.hpp"
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::dem {
 

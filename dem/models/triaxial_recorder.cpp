@@ -1,5 +1,5 @@
 #include "dem/models/triaxial_recorder.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -221,14 +221,14 @@ UcsModel::UcsModel(const uq::BuildContext& context)
 
 void UcsModel::evaluate_impl(const uq::SampleInput& input, uq::Outputs& out) const { run(input, out, 1.0, nullptr); }
 
-uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
-  // The same realization loaded kCalibrationSpeedup × faster: the same strain path at the same
+uq::CostSample UcsModel::measure_cost(const uq::SampleInput& input) const {
+  // The same realization loaded kCostProbeSpeedup × faster: the same strain path at the same
   // time step in 1/k of the steps (UCS and the stop strain change by a few % at most, docs/accuracy-cost.md
   // "Strain rate"), so the full run costs setup + k × the stepping measured here.
   uq::Outputs out;
   RunCost cost;
   const auto t0 = std::chrono::steady_clock::now();
-  run(input, out, kCalibrationSpeedup, &cost);
+  run(input, out, kCostProbeSpeedup, &cost);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   uq::CostSample c;
   const double stepping = std::max(0.0, wall - cost.setup_s);
@@ -240,10 +240,10 @@ uq::CostSample UcsModel::calibrate(const uq::SampleInput& input) const {
                            cost.elastic_rate * static_cast<double>(cost.elastic_steps);
   c.seconds = cost.setup_s + stepping * predicted / static_cast<double>(std::max<std::uint64_t>(cost.steps, 1));
   c.detail = {{"predicted_steps", predicted},
-              {"calibration_steps", static_cast<double>(cost.steps)},
-              {"calibration_elastic_steps", static_cast<double>(cost.elastic_steps)},
-              {"calibration_speedup", cost.speedup},
-              {"calibration_stop_strain", cost.stop_strain},
+              {"probe_steps", static_cast<double>(cost.steps)},
+              {"probe_elastic_steps", static_cast<double>(cost.elastic_steps)},
+              {"probe_speedup", cost.speedup},
+              {"probe_stop_strain", cost.stop_strain},
               {"setup_s", cost.setup_s}};
   std::ostringstream speed;
   speed.precision(3);
@@ -262,7 +262,7 @@ void UcsModel::run(const uq::SampleInput& input, uq::Outputs& out, double rate_f
   if (cost != nullptr) cost->setup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const Particles& P = sim.particles();
 
-  PlatenLoading protocol(sim, loading_.spec(rate_factor, kCalibrationPerTransit), config_.material(input).density);
+  PlatenLoading protocol(sim, loading_.spec(rate_factor, kCostProbePerTransit), config_.material(input).density);
   out.diagnostic("strain_per_transit", protocol.strain_per_transit());
   UcsRecorder recorder(P.alpha, sim.bonds().size(), {strain_step_, modulus_strain_, stop_fraction_, max_strain_, onset_damage_});
   recorder.attach_gauges(gauges_, sim);

@@ -11,8 +11,8 @@
 #include "dem/simulation.hpp"
 #include "dem/models/specimen_params.hpp"
 #include "dem/models/strain_gauges.hpp"
-#include "uq/model.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/model.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::dem {
 
@@ -26,15 +26,15 @@ class UcsModel final : public LabTestModel {
   explicit UcsModel(const uq::BuildContext& context);
   static uq::ComponentInfo info();
 
-  /// The realization loaded kCalibrationSpeedup × faster, its stepping time scaled back.
-  [[nodiscard]] uq::CostSample calibrate(const uq::SampleInput& input) const override;
+  /// The realization loaded kCostProbeSpeedup × faster, its stepping time scaled back.
+  [[nodiscard]] uq::CostSample measure_cost(const uq::SampleInput& input) const override;
   /// 2.5: the faster loading carries the sample further past the peak before the stop, so the
   /// prediction errs long (paper.json's first realization: 5 × gave +28 % steps, 2.5 × +9.5 %).
-  static constexpr double kCalibrationSpeedup = 2.5;
-  /// The most strain per elastic wave transit a calibration run loads at (2.5 × the paper's 1 /s
+  static constexpr double kCostProbeSpeedup = 2.5;
+  /// The most strain per elastic wave transit a cost probe loads at (2.5 × the paper's 1 /s
   /// on its 31,400-particle sample: 2.5e-4), so that it stays close enough to quasi-static for
   /// the strain path to scale.
-  static constexpr double kCalibrationPerTransit = 2.5e-4;
+  static constexpr double kCostProbePerTransit = 2.5e-4;
 
  protected:
   void evaluate_impl(const uq::SampleInput& input, uq::Outputs& outputs) const override;

@@ -8,7 +8,7 @@
 
 #include "dem/models/failure_diagnostics.hpp"
 #include "uq/statistics/families.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::dem {
 

@@ -14,7 +14,7 @@
 #include "dem/experiment.hpp"
 #include "dem/models/modulus_fit.hpp"
 #include "dem/models/strain_gauges.hpp"
-#include "uq/model.hpp"
+#include "uq/core/model.hpp"
 
 namespace rdea::dem {
 

@@ -28,7 +28,7 @@ study = rdea.Study({
     "seed": 1,
     "sampler": {"type": "mc", "samples": 1},
     "model": {"type": "dem.ucs", "particles": args.particles, "porosity": 0.45},
-    "execution": {"threads": 0},
+    "execution": {"samples_at_once": 0},
     "output": {"dir": args.out, "figures": False},
 })
 inputs = ["/model/bond_strength", "/model/tan_phi"]

@@ -12,8 +12,8 @@
 #include <span>
 #include <vector>
 
-#include "uq/distribution.hpp"
-#include "uq/field.hpp"
+#include "uq/core/distribution.hpp"
+#include "uq/core/field.hpp"
 
 namespace rdea::fields {
 

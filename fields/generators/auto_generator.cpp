@@ -1,6 +1,6 @@
 #include "fields/generators/auto_generator.hpp"
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::fields {
 
@@ -10,7 +10,7 @@ uq::ComponentInfo AutoGenerator::info() {
   info.name = "auto";
   info.summary = "Chooses cholesky (few points), kronecker (separable kernels) or mlem, and records the choice.";
   info.params.add("cholesky_up_to", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(12000)
       .with_default(3000)

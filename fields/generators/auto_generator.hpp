@@ -2,8 +2,8 @@
 
 #include <memory>
 
-#include "uq/field.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/field.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::fields {
 

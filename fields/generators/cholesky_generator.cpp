@@ -12,7 +12,7 @@ uq::ComponentInfo CholeskyGenerator::info() {
   info.name = "cholesky";
   info.summary = "Exact: dense Cholesky factor of the correlation matrix at the points (adaptive, reported jitter).";
   info.params.add("max_points", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(60000)
       .with_default(12000)

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::fields {
 

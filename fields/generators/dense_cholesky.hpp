@@ -6,7 +6,7 @@
 
 #include <Eigen/Dense>
 
-#include "uq/field.hpp"
+#include "uq/core/field.hpp"
 
 namespace rdea::fields {
 

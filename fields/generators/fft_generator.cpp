@@ -7,7 +7,7 @@
 #include <complex>
 #include <mutex>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::fields {
 
@@ -84,7 +84,7 @@ uq::ComponentInfo FftGenerator::info() {
       .with_doc("Grid nodes per scale of fluctuation along each axis (at 6 the spatial average's COV is ~4 % high, "
                 "at 12 within 1.5 %, for 8 x the grid: docs/accuracy-cost.md).");
   info.params.add("max_embedding_nodes", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(8)
       .at_most(1e9)
       .with_default(1 << 24)

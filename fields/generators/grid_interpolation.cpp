@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::fields {
 

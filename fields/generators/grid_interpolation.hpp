@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "uq/field.hpp"
+#include "uq/core/field.hpp"
 
 namespace rdea::fields {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::fields {
 
@@ -19,7 +19,7 @@ uq::ComponentInfo KroneckerGenerator::info() {
       .with_doc("Grid nodes per scale of fluctuation along each axis (interpolation error falls as this grows; at 6 the "
                 "spatial average's COV is ~4 % high, at 12 within 1.5 %: docs/accuracy-cost.md).");
   info.params.add("max_grid_nodes", uq::ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(1)
       .at_most(1e9)
       .with_default(1 << 24)

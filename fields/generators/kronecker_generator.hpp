@@ -5,8 +5,8 @@
 #include <Eigen/Dense>
 
 #include "fields/generators/grid_interpolation.hpp"
-#include "uq/field.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/field.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::fields {
 

@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 
-#include "uq/params.hpp"
+#include "uq/core/params.hpp"
 
 namespace rdea::fields {
 

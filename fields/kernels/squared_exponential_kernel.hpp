@@ -1,8 +1,8 @@
 #pragma once
 
 #include "fields/kernels/scale_of_fluctuation.hpp"
-#include "uq/field.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/field.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::fields {
 

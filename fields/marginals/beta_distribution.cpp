@@ -6,7 +6,7 @@
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_sf_gamma.h>
 
-#include "uq/gsl_errors.hpp"
+#include "uq/core/gsl_errors.hpp"
 
 namespace rdea::fields {
 

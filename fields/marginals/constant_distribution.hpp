@@ -1,7 +1,7 @@
 #pragma once
 
-#include "uq/distribution.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/distribution.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::fields {
 

@@ -73,12 +73,15 @@ class Study:
         """What `rdea validate` says after 'ok — ' (StudyError if an expansion is invalid)."""
         return self._study.describe()
 
-    def estimate(self, *, out=None, samples=None, threads=None):
-        """`rdea run --estimate`: prints the prediction and returns it (DIR/estimate.json) as a dict."""
-        return self._study.estimate(out, samples, threads)
+    def estimate(self, *, out=None, samples=None, samples_at_once=None, threads=None):
+        """`rdea run --estimate`: prints the prediction and returns it (DIR/estimate.json) as a dict.
 
-    def run(self, out=None, *, resume=False, retry_failed=False, samples=None, threads=None,
-            progress="auto", max_wall=None, figures=True):
+        samples_at_once: replaces /execution/samples_at_once (``threads`` is its old name).
+        """
+        return self._study.estimate(out, samples, _samples_at_once(samples_at_once, threads))
+
+    def run(self, out=None, *, resume=False, retry_failed=False, samples=None, samples_at_once=None,
+            threads=None, progress="auto", max_wall=None, figures=True):
         """Runs (or with ``resume=True`` continues) the study and returns its results.
 
         out: the output directory (default: the study's /output/dir). progress: 'auto', 'bar',
@@ -86,8 +89,9 @@ class Study:
         stops as in the CLI (the first after the samples in flight, the second those too); the
         results so far are written, then KeyboardInterrupt is raised — ``resume=True`` continues.
         max_wall: seconds, then the run stops resumably. figures: the PNG figures (if /output/figures).
+        samples_at_once: replaces /execution/samples_at_once (``threads`` is its old name).
         """
-        r = self._study.run("run", out, samples, threads, resume, retry_failed, progress,
+        r = self._study.run("run", out, samples, _samples_at_once(samples_at_once, threads), resume, retry_failed, progress,
                             float(max_wall or 0), figures)
         return _finish(r)
 
@@ -96,6 +100,16 @@ class Study:
         r = self._study.run("calibrate", out, None, None, resume, False, progress,
                             float(max_wall or 0), figures)
         return _finish(r)
+
+
+def _samples_at_once(samples_at_once, threads):
+    """samples_at_once, or its old name ``threads`` (with a DeprecationWarning); not both."""
+    if threads is None:
+        return samples_at_once
+    if samples_at_once is not None:
+        raise ValueError("give samples_at_once only: threads is its old name")
+    warnings.warn("threads= is the old name of samples_at_once=", DeprecationWarning, stacklevel=3)
+    return threads
 
 
 def _finish(r):

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/store/hdf5_file.hpp"
 
 using namespace rdea;
 

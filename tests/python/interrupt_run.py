@@ -8,7 +8,7 @@ from support import linear_study
 out, resume = sys.argv[1], "--resume" in sys.argv
 doc = linear_study(samples=60, out=out, sampler="mc")
 doc["model"]["cost_s"] = 0.05
-doc["execution"] = {"threads": 1}
+doc["execution"] = {"samples_at_once": 1}
 try:
     r = rdea.Study(doc).run(resume=resume, progress=None)
 except KeyboardInterrupt:

@@ -16,7 +16,7 @@ out, resume = sys.argv[1], "--resume" in sys.argv
 doc = {"name": "hb100k", "seed": 11, "sampler": {"type": "mc", "samples": 100_000},
        "parameters": {"sigma3": {"type": "uniform", "lower": 0.0, "upper": 20e6},
                       "sigma_ci": {"type": "normal", "mean": 100e6, "std": 10e6}},
-       "model": {"type": "test.hoek_brown_child"}, "execution": {"threads": 1},
+       "model": {"type": "test.hoek_brown_child"}, "execution": {"samples_at_once": 1},
        "output": {"dir": out, "figures": False}}
 r = rdea.Study(doc).run(resume=resume, progress=None)
 print(r.n_done, r.outputs["sigma1"].mean())

@@ -51,7 +51,7 @@ def small_ucs_study(out="out/unused", samples=3):
     quick["model"].pop("damage_zone_bounds")
     quick["sampler"]["samples"] = samples
     quick["output"] = {"dir": str(out), "figures": False}
-    quick["execution"] = {"threads": 1}
+    quick["execution"] = {"samples_at_once": 1}
     return quick
 
 

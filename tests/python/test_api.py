@@ -186,7 +186,7 @@ class Results(unittest.TestCase):
         seen = []
         doc = linear_study(samples=30, out=d)
         doc["model"]["cost_s"] = 0.02
-        doc["execution"] = {"threads": 1}
+        doc["execution"] = {"samples_at_once": 1}
         rdea.Study(doc).run(progress=lambda done, failed, total: seen.append((done, total)))
         self.assertTrue(seen and all(t == 30 for _, t in seen))
 

@@ -31,7 +31,7 @@ def study(out, samples=2000, threads=1, extra=None):
            "parameters": {"sigma3": {"type": "uniform", "lower": 0.0, "upper": 20e6},
                           "sigma_ci": {"type": "normal", "mean": 100e6, "std": 10e6}},
            "model": {"type": "test.hoek_brown", "mi": 16.0},
-           "execution": {"threads": threads}, "output": {"dir": str(out), "figures": False}}
+           "execution": {"samples_at_once": threads}, "output": {"dir": str(out), "figures": False}}
     doc.update(extra or {})
     return doc
 

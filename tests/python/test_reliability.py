@@ -34,7 +34,7 @@ def study(name, reliability):
         "model": {"type": "test.r_minus_s"},
         "reliability": dict({"output": "margin", "threshold": 0.0}, **reliability),
         "output": {"dir": str(scratch(name)), "figures": False},
-        "execution": {"threads": 1},
+        "execution": {"samples_at_once": 1},
     }
 
 

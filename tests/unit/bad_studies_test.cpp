@@ -4,7 +4,7 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/study.hpp"
+#include "uq/study/study.hpp"
 
 namespace {
 

@@ -10,10 +10,10 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/calibration.hpp"
-#include "uq/multifidelity.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/calibration/calibration.hpp"
+#include "uq/multifidelity/multifidelity.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 namespace {
 
@@ -46,7 +46,7 @@ json mf_study(const fs::path& out, const std::string& estimator) {
                          {"cost_s", 0.01}},
                         {{"set", json::object()}, {"cost_s", 1.0}}}},
             {"target", {{"output", "y"}, {"equivalent_samples", 200}}}}},
-          {"execution", {{"threads", 1}}},
+          {"execution", {{"samples_at_once", 1}}},
           {"output", {{"dir", out.string()}, {"figures", false}}}};
 }
 

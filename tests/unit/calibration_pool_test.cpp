@@ -1,11 +1,11 @@
-// Noise-aware calibration (uq/calibration_pool.*): pooling the members' summaries gives the
+// Noise-aware calibration (uq/calibration/calibration_pool.*): pooling the members' summaries gives the
 // statistics of their samples taken together, the noise of a mean is the standard error of the
 // member means, and the stop rule is the equivalence test (two one-sided t-tests) it says it is.
 #include <doctest/doctest.h>
 
 #include <cmath>
 
-#include "uq/calibration_pool.hpp"
+#include "uq/calibration/calibration_pool.hpp"
 
 using nlohmann::json;
 

@@ -10,10 +10,10 @@
 #include <limits>
 #include <sstream>
 
-#include "uq/display_units.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/core/display_units.hpp"
+#include "uq/store/hdf5_file.hpp"
 #include "tests/support.hpp"
-#include "uq/journal.hpp"
+#include "uq/store/journal.hpp"
 
 using rdea::test::run_rdea;
 using rdea::test::run_rdea_in;
@@ -60,6 +60,34 @@ TEST_CASE("cli: validate of a sweep that sets the sample count per point prints 
   rdea::test::write_text(dir / "study.json", study.dump());
   const auto same = run_rdea("validate '" + (dir / "study.json").string() + "'");
   CHECK(same.output.find("each 7 samples") != std::string::npos);
+}
+
+TEST_CASE("cli: /execution/threads and --threads, the old names of samples_at_once, still read; both names is an error") {
+  const auto dir = rdea::test::fresh_dir("cli-old-threads");
+  auto study = rdea::test::linear_study(10, dir / "out");
+  study["execution"] = {{"threads", 3}};
+  rdea::test::write_text(dir / "old.json", study.dump());
+  const auto old = run_rdea("run '" + (dir / "old.json").string() + "' --progress none");
+  CAPTURE(old.output);
+  CHECK(old.exit_code == 0);
+  CHECK(old.output.find("warning: /execution/threads: the old name of /execution/samples_at_once") != std::string::npos);
+  const auto summary = nlohmann::json::parse(rdea::test::read_text(dir / "out/summary.json"));
+  CHECK(summary["execution"]["samples_at_once"] == 3);
+
+  study["execution"] = {{"threads", 3}, {"samples_at_once", 2}};
+  rdea::test::write_text(dir / "both.json", study.dump());
+  const auto both = run_rdea("validate '" + (dir / "both.json").string() + "'");
+  CHECK(both.exit_code == 2);
+  CHECK(both.output.find("/execution/threads: is the old name of /execution/samples_at_once") != std::string::npos);
+
+  study["execution"] = nlohmann::json::object();
+  rdea::test::write_text(dir / "new.json", study.dump());
+  const auto flag = run_rdea("run '" + (dir / "new.json").string() + "' --out '" + (dir / "flag").string() +
+                             "' --samples-at-once 2 --progress none");
+  CHECK(flag.exit_code == 0);
+  CHECK(flag.output.find("warning") == std::string::npos);
+  const auto flagged = nlohmann::json::parse(rdea::test::read_text(dir / "flag/summary.json"));
+  CHECK(flagged["execution"]["samples_at_once"] == 2);
 }
 
 TEST_CASE("cli: validate accepts a good study and run writes results, summary and exit 0") {
@@ -225,7 +253,7 @@ TEST_CASE("rdea export --csv: samples.csv with units in the headers, and each cu
       {"sampler", {{"type", "mc"}, {"samples", 2}}},
       {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"min_diameters_across", 6.0}, {"strain_rate", 2.0}, {"max_strain", 3e-4},
                  {"stop_fraction", 0.0}, {"strain_step", 1e-4}, {"cache_dir", (dir / "cache").string()}}},
-      {"execution", {{"threads", 1}}},
+      {"execution", {{"samples_at_once", 1}}},
       {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
   rdea::test::write_text(dir / "study.json", study.dump());
   REQUIRE(rdea::test::run_rdea("run '" + (dir / "study.json").string() + "' --progress none").exit_code == 0);
@@ -260,7 +288,7 @@ TEST_CASE("rdea run --sample K --vtk: one realization again, bitwise, with its P
       {"model", {{"type", "dem.brazilian"}, {"particles", 600}, {"porosity", 0.45}, {"min_diameters_across", 6.0}, {"strain_rate", 2.0}, {"max_strain", 3e-4},
                  {"stop_fraction", 0.0}, {"strain_step", 1e-4}, {"alpha_field", "alpha"},
                  {"cache_dir", (dir / "cache").string()}}},
-      {"execution", {{"threads", 1}}},
+      {"execution", {{"samples_at_once", 1}}},
       {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
   rdea::test::write_text(dir / "study.json", study.dump());
   const std::string file = "'" + (dir / "study.json").string() + "'";

@@ -1,6 +1,6 @@
 #include <doctest/doctest.h>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 using namespace rdea::uq;
 

@@ -1,4 +1,4 @@
-// rdea run --estimate: the cost model's arithmetic, the calibration of a study, and the comparison
+// rdea run --estimate: the cost model's arithmetic, the cost probe of a study, and the comparison
 // a later run makes with the kept prediction.
 #include <doctest/doctest.h>
 
@@ -8,8 +8,8 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/estimate.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/estimate.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -19,7 +19,7 @@ TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes i
   e.samples = 5;
   e.parallel.samples_at_once = 2;
   e.seconds_per_sample = 10.0;
-  e.calibration_rss_mb = 100.0;
+  e.probe_rss_mb = 100.0;
   e.record_mb = 0.5;
   e.largest_series_mb = 0.2;
   CHECK(e.wall_s() == doctest::Approx(30.0));  // 3 rounds: 2 + 2 + 1
@@ -40,22 +40,22 @@ TEST_CASE("estimate: wall time is rounds of samples at once, memory the scenes i
   CHECK(uq::format_duration(7385) == "2 h 03 min");
 }
 
-TEST_CASE("estimate: a study is calibrated on as many samples as it runs at once, and its run compares") {
+TEST_CASE("estimate: a study is probed on as many samples as it runs at once, and its run compares") {
   static const auto registry = app::make_registry();
   const auto dir = test::fresh_dir("estimate");
   json s = test::linear_study(50, dir / "out");
-  s["execution"] = {{"threads", 2}};
+  s["execution"] = {{"samples_at_once", 2}};
   uq::Study study = uq::build_study(s, registry);
   const uq::StudyEstimate e = uq::estimate_study(study);
   CHECK(e.samples == 50);
-  CHECK(e.calibrated == 2);
+  CHECK(e.probed == 2);
   CHECK(e.parallel.samples_at_once == 2);
   CHECK(e.seconds_per_sample >= 0.0);
   // Kept per sample: 8 bytes per scalar output and diagnostic (the linear model has one scalar,
   // y, and no diagnostics; its curve goes to series.bin) plus the record's bookkeeping.
   CHECK(e.record_mb == doctest::Approx((8.0 * 1 + uq::kRecordOverheadBytes) / (1024.0 * 1024.0)));
-  CHECK(e.calibration_rss_mb > 1.0);
-  // A cheap model: after the calibration sample, pilot samples through the runner's path (the
+  CHECK(e.probe_rss_mb > 1.0);
+  // A cheap model: after the probed sample, pilot samples through the runner's path (the
   // journal's lines are most of such a sample's cost), into a scratch directory that is gone after.
   CHECK(e.method.starts_with("one full evaluation; then 48 pilot samples"));
   CHECK(e.detail["pilot_samples"].get<std::size_t>() == 48);
@@ -81,7 +81,7 @@ TEST_CASE("estimate: a study is calibrated on as many samples as it runs at once
   CHECK(!uq::run_study(other, uq::RunOptions::quiet()).summary.contains("estimate"));
 }
 
-TEST_CASE("estimate: a failing calibration sample is an error naming the sample") {
+TEST_CASE("estimate: a failing cost probe is an error naming the sample") {
   static const auto registry = app::make_registry();
   const auto dir = test::fresh_dir("estimate-fail");
   json s = test::linear_study(10, dir / "out");
@@ -93,7 +93,7 @@ TEST_CASE("estimate: a failing calibration sample is an error naming the sample"
 TEST_CASE("estimate: dem.tension, dem.triaxial and dem.brazilian are timed over a few thousand steps, never run to "
           "their end") {
   // Each realization here is ~1e7 steps or more (minutes at least); before, --estimate ran one
-  // whole (the default Model::calibrate), so it took as long as the study's first sample.
+  // whole (the default Model::measure_cost), so it took as long as the study's first sample.
   static const auto registry = app::make_registry();
   const auto dir = test::fresh_dir("estimate-lab-tests");
   const json base = {{"particles", 600}, {"porosity", 0.45}, {"threads", 1}, {"cache_dir", (dir / "cache").string()}};
@@ -107,7 +107,7 @@ TEST_CASE("estimate: dem.tension, dem.triaxial and dem.brazilian are timed over 
               {"seed", 1},
               {"sampler", {{"type", "mc"}, {"samples", 1}}},
               {"model", m},
-              {"execution", {{"threads", 1}}},
+              {"execution", {{"samples_at_once", 1}}},
               {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
     uq::Study study = uq::build_study(s, registry);
     const auto start = std::chrono::steady_clock::now();

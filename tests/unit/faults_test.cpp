@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/journal.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/store/journal.hpp"
 
 using namespace rdea;
 namespace fs = std::filesystem;
@@ -54,7 +54,7 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 fs::path write_study(const fs::path& dir, const std::string& name, std::size_t n, double cost_s) {
   auto study = test::linear_study(n, dir / name);
   study["model"]["cost_s"] = cost_s;
-  study["execution"] = {{"threads", 2}};
+  study["execution"] = {{"samples_at_once", 2}};
   study["output"]["checkpoint_s"] = 0.05;  // results.h5 rewritten often: kills land in its writes too
   test::write_text(dir / (name + ".json"), study.dump());
   return dir / (name + ".json");

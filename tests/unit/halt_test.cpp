@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "tests/support.hpp"
-#include "uq/journal.hpp"
+#include "uq/store/journal.hpp"
 
 namespace {
 
@@ -28,7 +28,7 @@ json long_realization(const fs::path& dir) {
           {"sampler", {{"type", "mc"}, {"samples", 2}}},
           {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 0.005},
                      {"threads", 1}, {"cache_dir", (dir / "cache").string()}}},
-          {"execution", {{"threads", 1}}},
+          {"execution", {{"samples_at_once", 1}}},
           {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
 }
 

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "tests/support.hpp"
-#include "uq/journal.hpp"
+#include "uq/store/journal.hpp"
 
 using namespace rdea::uq;
 

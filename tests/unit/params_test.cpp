@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "uq/params.hpp"
+#include "uq/core/params.hpp"
 
 using nlohmann::json;
 using rdea::uq::Diagnostics;

@@ -1,10 +1,11 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/reference_docs.hpp"
+#include "uq/study/reference_docs.hpp"
 
 namespace fs = std::filesystem;
 
@@ -53,6 +54,23 @@ TEST_CASE("docs/study-reference.md is the one the declarations generate (regener
   const bool fresh = committed == rdea::uq::study_reference_markdown(registry);
   CHECK_MESSAGE(fresh, "docs/study-reference.md is stale: run "
                        "`build/release/apps/rdea describe --markdown > docs/study-reference.md`");
+}
+
+TEST_CASE("one count unit: every integer parameter, of components and of study sections, is in unit 1") {
+  // docs/study-reference.md renders every declaration (the test above keeps it fresh) as
+  // | `key` | type | unit | default | allowed | doc |.
+  const auto registry = rdea::app::make_registry();
+  std::istringstream rows(rdea::uq::study_reference_markdown(registry));
+  std::size_t integers = 0;
+  for (std::string line; std::getline(rows, line);) {
+    if (line.rfind("| `", 0) != 0 || line.find(" | integer | ") == std::string::npos) continue;
+    ++integers;
+    const std::size_t unit_at = line.find(" | integer | ") + 13;
+    const std::string unit = line.substr(unit_at, line.find(" |", unit_at) - unit_at);
+    CAPTURE(line);
+    CHECK(unit == "1");
+  }
+  CHECK(integers > 60);
 }
 
 TEST_CASE("registering the same name twice is a programming error caught at start-up") {

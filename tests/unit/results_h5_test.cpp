@@ -9,8 +9,8 @@
 #include <cstdio>
 
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/results.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/store/results.hpp"
 
 using namespace rdea::uq;
 

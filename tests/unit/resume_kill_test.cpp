@@ -8,8 +8,8 @@
 #include <cstring>
 
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/journal.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/store/journal.hpp"
 
 using namespace rdea;
 
@@ -42,7 +42,7 @@ TEST_CASE("resume after SIGKILL: outputs bitwise equal to an uninterrupted run, 
   auto make = [&](const std::string& name) {
     auto study = test::linear_study(n, dir / name);
     study["model"]["cost_s"] = 0.004;
-    study["execution"] = {{"threads", 2}};
+    study["execution"] = {{"samples_at_once", 2}};
     test::write_text(dir / (name + ".json"), study.dump());
     return dir / (name + ".json");
   };

@@ -9,10 +9,10 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/journal.hpp"
-#include "uq/progress.hpp"
-#include "uq/runner.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/store/journal.hpp"
+#include "uq/run/progress.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -45,8 +45,8 @@ TEST_CASE("runner: scalar outputs are bitwise equal with 1 and 2 threads") {
   const auto dir = test::fresh_dir("threads");
   json one = test::linear_study(400, dir / "one");
   json two = test::linear_study(400, dir / "two");
-  one["execution"] = {{"threads", 1}};
-  two["execution"] = {{"threads", 2}};
+  one["execution"] = {{"samples_at_once", 1}};
+  two["execution"] = {{"samples_at_once", 2}};
   const auto r1 = run(one), r2 = run(two);
   CHECK(r1.n_done == 400);
   CHECK(r2.n_done == 400);
@@ -132,7 +132,7 @@ TEST_CASE("runner: an interrupted run resumes to outputs bitwise equal to an uni
 
   json parted = test::linear_study(300, dir / "parted");
   parted["model"]["cost_s"] = 0.002;
-  parted["execution"] = {{"threads", 2}};
+  parted["execution"] = {{"samples_at_once", 2}};
   std::atomic<bool> stop{false};
   // Stop once 10 results are journaled (progress, not a clock: a busy machine only waits longer).
   std::jthread stopper([&] {
@@ -162,7 +162,7 @@ TEST_CASE("runner: on_tick is called on the calling thread with the counts, and 
   const auto dir = test::fresh_dir("on-tick");
   json study = test::linear_study(200, dir / "out");
   study["model"]["cost_s"] = 0.01;  // 1 s of samples at least: a starved supervising loop still stops them early
-  study["execution"] = {{"threads", 2}};
+  study["execution"] = {{"samples_at_once", 2}};
   std::atomic<bool> stop{false};
   const std::thread::id caller = std::this_thread::get_id();
   std::size_t calls = 0, last_finished = 0;
@@ -281,7 +281,7 @@ TEST_CASE("failure policy: abort stops after the first failure, retry re-runs a 
   const auto dir = test::fresh_dir("policy");
   json abort_study = test::linear_study(200, dir / "abort");
   abort_study["model"]["fail_above"] = 0.0;
-  abort_study["execution"] = {{"threads", 1}, {"failure_policy", "abort"}};
+  abort_study["execution"] = {{"samples_at_once", 1}, {"failure_policy", "abort"}};
   const auto a = run(abort_study);
   CHECK(a.aborted);
   CHECK_FALSE(a.interrupted);
@@ -291,7 +291,7 @@ TEST_CASE("failure policy: abort stops after the first failure, retry re-runs a 
 
   json retry_study = test::linear_study(50, dir / "retry");
   retry_study["model"]["fail_above"] = 0.0;
-  retry_study["execution"] = {{"threads", 2}, {"failure_policy", "retry"}, {"retries", 2}};
+  retry_study["execution"] = {{"samples_at_once", 2}, {"failure_policy", "retry"}, {"retries", 2}};
   const auto r = run(retry_study);
   CHECK(r.n_failed > 0);
   const auto journal = uq::Journal::read(dir / "retry" / "journal.jsonl");
@@ -317,7 +317,7 @@ class SplittingModel final : public uq::Model {
 
 TEST_CASE("runner: automatic parallelism runs samples side by side and gives idle cores to a splitting model") {
   uq::Study study;
-  study.execution.threads = 0;
+  study.execution.samples_at_once = 0;
   study.model = std::make_unique<SplittingModel>();
   // 24 samples on 2 cores: two at once, one thread each, until only one is left to start.
   uq::Parallelism p = uq::choose_parallelism(study, 24, 2);
@@ -336,14 +336,14 @@ TEST_CASE("runner: automatic parallelism runs samples side by side and gives idl
   CHECK(p.samples_at_once == 3);
   CHECK(p.threads_per_sample(3) == 2);
   // A fixed count is taken as given and never splits a sample.
-  study.execution.threads = 3;
+  study.execution.samples_at_once = 3;
   p = uq::choose_parallelism(study, 24, 2);
   CHECK(!p.automatic);
   CHECK(p.samples_at_once == 3);
   CHECK(p.threads_per_sample(1) == 1);
-  CHECK(p.describe(24).find("execution.threads 3") != std::string::npos);
+  CHECK(p.describe(24).find("execution.samples_at_once 3") != std::string::npos);
   // A model that does not split: one thread per sample whatever is left.
-  study.execution.threads = 0;
+  study.execution.samples_at_once = 0;
   study.model.reset();
   p = uq::choose_parallelism(study, 1, 4);
   CHECK(p.threads_per_sample(1) == 1);

@@ -24,7 +24,7 @@
 #include <sstream>
 
 #include "tests/support.hpp"
-#include "uq/results.hpp"
+#include "uq/store/results.hpp"
 
 using namespace rdea;
 namespace fs = std::filesystem;

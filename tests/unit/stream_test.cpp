@@ -3,7 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 using rdea::uq::Stream;
 using rdea::uq::StreamPurpose;

@@ -4,7 +4,7 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -18,7 +18,7 @@ TEST_CASE("a 20,000-sample study of a Gaussian linear model: percentiles match t
   study["parameters"]["x1"] = {{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}};
   study["model"]["intercept"] = 2.0;
   study["model"]["coefficients"] = {{"x1", 3.0}, {"x2", -1.0}};
-  study["execution"] = {{"threads", 2}};
+  study["execution"] = {{"samples_at_once", 2}};
   static const auto registry = app::make_registry();
   uq::Study built = uq::build_study(study, registry);
   const auto r = uq::run_study(built, uq::RunOptions::quiet());

@@ -4,7 +4,7 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 #include "uq/statistics/descriptive.hpp"
 #include "uq/statistics/moments_statistic.hpp"
 

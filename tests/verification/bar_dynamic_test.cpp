@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "tests/field_support.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 namespace {
 

@@ -17,11 +17,11 @@
 #include "tests/bayes_support.hpp"
 #include "uq/bayes/goodness_of_fit.hpp"
 #include "uq/bayes/synthetic_likelihood.hpp"
-#include "uq/bayesian.hpp"
-#include "uq/bayesian_design.hpp"
-#include "uq/journal.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/bayes/bayesian.hpp"
+#include "uq/bayes/bayesian_design.hpp"
+#include "uq/store/journal.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 using namespace rdea;
 using nlohmann::json;

@@ -14,9 +14,9 @@
 #include "apps/components.hpp"
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/calibration.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/calibration/calibration.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 using namespace rdea;
 using nlohmann::json;

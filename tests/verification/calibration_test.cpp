@@ -1,4 +1,4 @@
-// Calibration (uq/calibration.*): the optimiser finds known inverses of an analytic model and of
+// Calibration (uq/calibration/calibration.*): the optimiser finds known inverses of an analytic model and of
 // bar.dynamic, the reported parameter interval covers the truth when the objective is noisy, and a
 // calibration killed at any moment resumes to bitwise the uninterrupted result.
 #include <doctest/doctest.h>
@@ -13,9 +13,9 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/calibration.hpp"
+#include "uq/calibration/calibration.hpp"
 #include "uq/statistics/strength_envelope.hpp"
-#include "uq/study.hpp"
+#include "uq/study/study.hpp"
 
 using namespace rdea;
 using nlohmann::json;

@@ -7,7 +7,7 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 #include "uq/statistics/control_variate.hpp"
 
 using namespace rdea;

@@ -4,7 +4,7 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -22,7 +22,7 @@ TEST_CASE("convergence control stops at the first batch whose interval is narrow
   const auto dir = test::fresh_dir("convergence");
   auto study_with = [&](const std::string& name, int threads) {
     json s = test::linear_study(5000, dir / name, 77);
-    s["execution"] = {{"threads", threads}};
+    s["execution"] = {{"samples_at_once", threads}};
     s["convergence"] = {{"targets", {{{"output", "y"}, {"statistic", "mean"}, {"half_width", 0.2}, {"relative", false}}}},
                         {"min_samples", 100},
                         {"batch", 100}};

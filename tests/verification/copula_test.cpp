@@ -1,4 +1,4 @@
-// Copulas (uq/copula.*, /copulas): dependent scalar parameters with their own marginals. The
+// Copulas (uq/core/copula.*, /copulas): dependent scalar parameters with their own marginals. The
 // conditional inverses invert the closed-form conditional CDFs (which are ∂C/∂u) into the far
 // tails; Kendall's τ follows the closed forms (Frank's against the generator integral); sampled
 // studies reproduce the copula's CDF, τ and the marginals within their sampling error; FORM over a
@@ -14,7 +14,7 @@
 
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/copula.hpp"
+#include "uq/core/copula.hpp"
 #include "uq/reliability/reliability.hpp"
 
 using namespace rdea;

@@ -21,7 +21,7 @@
 #include "tests/dem_support.hpp"
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/store/hdf5_file.hpp"
 
 using namespace rdea;
 using dem::Vec3;

@@ -12,7 +12,7 @@
 #include "dem/specimen.hpp"
 #include "tests/dem_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -132,7 +132,7 @@ TEST_CASE("trouble: an energy balance above max_energy_residual fails the realiz
   doc["sampler"]["samples"] = 2;
   for (const char* policy : {"skip", "abort"}) {
     INFO("policy " << policy);
-    doc["execution"] = {{"failure_policy", policy}, {"threads", 1}};
+    doc["execution"] = {{"failure_policy", policy}, {"samples_at_once", 1}};
     doc["output"]["dir"] = (dir / policy).string();
     test::write_text(dir / "study.json", doc.dump());
     const auto r = test::run_rdea("run '" + (dir / "study.json").string() + "' --no-figures --progress none");

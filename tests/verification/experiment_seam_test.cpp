@@ -14,8 +14,8 @@
 #include "dem/specimen.hpp"
 #include "tests/dem_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using dem::Vec3;
@@ -149,7 +149,7 @@ TEST_CASE("experiment seam: dem.ucs gives the outputs of the code before the sea
       {"model", {{"type", "dem.ucs"}, {"particles", 600}, {"porosity", 0.45}, {"strain_rate", 4.0},
                  {"elastic_rate_factor", 2}, {"ramp_strain", 1e-4}, {"alpha_field", "alpha"},
                  {"damage_zone_bounds", {0.458, 2.102}}, {"cache_dir", (dir / "cache").string()}}},
-      {"execution", {{"threads", 1}}},
+      {"execution", {{"samples_at_once", 1}}},
       {"output", {{"dir", (dir / "out").string()}, {"figures", false}}}};
   static const auto registry = app::make_registry();
   uq::Study study = uq::build_study(s, registry);

@@ -4,8 +4,8 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "tests/field_support.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 using namespace rdea;
 using nlohmann::json;

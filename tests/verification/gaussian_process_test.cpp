@@ -5,7 +5,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "uq/bayes/gaussian_process.hpp"
+#include "uq/metamodels/gaussian_process.hpp"
 
 using rdea::uq::bayes::GaussianProcess;
 

@@ -11,9 +11,9 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
-#include "uq/stream.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/core/stream.hpp"
 
 using namespace rdea;
 using nlohmann::json;

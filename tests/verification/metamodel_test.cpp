@@ -1,4 +1,4 @@
-// Metamodels (uq/statistics/polynomial_chaos.*, metamodel_statistic.*): the orthonormal bases
+// Metamodels (uq/metamodels/polynomial_chaos.*, metamodel_statistic.*): the orthonormal bases
 // against Gauss quadrature, the hyperbolic index set's size, a polynomial model expanded exactly
 // (Q² = 1, the linear model's Sobol' indices a_i²σ_i²/Σ), and Ishigami's Sobol' indices from
 // ≤ 500 evaluations within 0.02 (the criterion), for both the PCE and kriging.
@@ -15,10 +15,10 @@
 
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 #include "uq/bayes/emulator.hpp"
-#include "uq/statistics/polynomial_chaos.hpp"
-#include "uq/statistics/sparse_chaos.hpp"
+#include "uq/metamodels/polynomial_chaos.hpp"
+#include "uq/metamodels/sparse_chaos.hpp"
 
 using namespace rdea;
 using nlohmann::json;

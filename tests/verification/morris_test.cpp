@@ -10,7 +10,7 @@
 
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 #include "uq/statistics/morris_design.hpp"
 
 using namespace rdea;

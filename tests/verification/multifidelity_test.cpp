@@ -1,4 +1,4 @@
-// Multi-fidelity Monte Carlo (uq/statistics/multifidelity_estimators.hpp, uq/multifidelity.hpp):
+// Multi-fidelity Monte Carlo (uq/statistics/multifidelity_estimators.hpp, uq/multifidelity/multifidelity.hpp):
 // the allocations against their closed forms, the estimators' bias, variance and interval coverage
 // against theory on correlated Gaussians, one field seen by several models, and whole studies.
 #include <doctest/doctest.h>
@@ -15,8 +15,8 @@
 #include "apps/export_csv.hpp"
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/multifidelity.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/multifidelity/multifidelity.hpp"
 #include "uq/statistics/multifidelity_estimators.hpp"
 
 using namespace rdea;
@@ -232,7 +232,7 @@ json mf_linear_levels(const fs::path& out, const std::string& estimator, std::ui
             {"levels", {{{"set", {{"/model/coefficients", {{"x1", 1.0}, {"x2", 0.0}}}}}, {"cost_s", 0.01}},
                         {{"set", json::object()}, {"cost_s", 1.0}}}},
             {"target", {{"output", "y"}, {"equivalent_samples", 200}}}}},
-          {"execution", {{"threads", 1}}},
+          {"execution", {{"samples_at_once", 1}}},
           {"output", {{"dir", out.string()}, {"figures", false}}}};
 }
 
@@ -311,7 +311,7 @@ TEST_CASE("multi-fidelity study: two levels of fields.probe see one field (the s
                                  {"levels", {{{"set", {{"/model/n", {2, 2, 2}}}}, {"cost_s", 0.1}},
                                              {{"cost_s", 1.0}}}},
                                  {"target", {{"output", "a_mean"}, {"equivalent_samples", 40}}}}},
-              {"execution", {{"threads", 1}}},
+              {"execution", {{"samples_at_once", 1}}},
               {"output", {{"dir", dir.string()}, {"figures", false}}}};
   const auto r = mf_run(doc);
   const auto first_coarse = uq::Hdf5File(dir / "level_0" / "results.h5", uq::Hdf5File::Mode::read_only).read_doubles("/outputs/a_first");
@@ -394,7 +394,7 @@ TEST_CASE("multi-fidelity study (mlmc, bar.dynamic): the multilevel mean effecti
                                              {{"set", {{"/model/segments", 10}}}, {"cost_s", 0.25}},
                                              {{"cost_s", 1.0}}}},
                                  {"target", {{"output", "effective_modulus"}, {"equivalent_samples", 200}}}}},
-              {"execution", {{"threads", 1}}},
+              {"execution", {{"samples_at_once", 1}}},
               {"output", {{"dir", dir.string()}, {"figures", false}}}};
   const auto r = mf_run(doc);
   const json& e = r.summary["outputs"]["effective_modulus"];
@@ -408,7 +408,7 @@ TEST_CASE("multi-fidelity study (mlmc, bar.dynamic): the multilevel mean effecti
                 {"fields", field},
                 {"model", bar},
                 {"statistics", {{{"type", "moments"}}}},
-                {"execution", {{"threads", 1}}},
+                {"execution", {{"samples_at_once", 1}}},
                 {"output", {{"dir", mf_fresh("mf_bar_plain").string()}, {"figures", false}}}};
   uq::Study p = uq::build_study(plain, test::registry());
   const auto pr = uq::run_study(p, uq::RunOptions::quiet());

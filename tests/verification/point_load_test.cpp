@@ -13,7 +13,7 @@
 #include "tests/dem_support.hpp"
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;

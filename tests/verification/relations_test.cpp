@@ -4,7 +4,7 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;

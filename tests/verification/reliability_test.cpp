@@ -27,8 +27,8 @@
 #include "uq/reliability/form.hpp"
 #include "uq/reliability/reliability.hpp"
 #include "uq/reliability/subset_simulation.hpp"
-#include "uq/runner.hpp"
-#include "uq/stream.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/core/stream.hpp"
 
 using namespace rdea;
 using nlohmann::json;

@@ -10,7 +10,7 @@
 #include "samplers/sobol_sampler.hpp"
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;

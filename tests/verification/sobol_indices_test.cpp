@@ -4,8 +4,8 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
-#include "uq/stream.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/core/stream.hpp"
 #include "uq/statistics/sobol_indices_statistic.hpp"
 
 using namespace rdea;

@@ -14,7 +14,7 @@
 #include "dem/packing.hpp"
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 using namespace rdea;
 using nlohmann::json;

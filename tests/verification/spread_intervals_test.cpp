@@ -11,7 +11,7 @@
 
 #include "uq/statistics/moments_statistic.hpp"
 #include "uq/statistics/spread_intervals.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 using namespace rdea;
 using nlohmann::json;

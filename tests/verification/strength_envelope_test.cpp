@@ -9,10 +9,10 @@
 
 #include "tests/field_support.hpp"
 #include "tests/support.hpp"
-#include "uq/calibration_envelope.hpp"
-#include "uq/hdf5_file.hpp"
+#include "uq/calibration/calibration_envelope.hpp"
+#include "uq/store/hdf5_file.hpp"
 #include "uq/statistics/strength_envelope.hpp"
-#include "uq/sweep.hpp"
+#include "uq/sweep/sweep.hpp"
 
 using namespace rdea;
 using nlohmann::json;

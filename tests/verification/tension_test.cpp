@@ -14,8 +14,8 @@
 #include "tests/dem_support.hpp"
 #include "tests/study_support.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using dem::Vec3;

@@ -1,4 +1,4 @@
-// dem.ucs: the calibration behind `rdea run --estimate` predicts the steps of the full test, and
+// dem.ucs: the cost probe behind `rdea run --estimate` predicts the steps of the full test, and
 // automatic threads inside a realization leave its results unchanged.
 #include <doctest/doctest.h>
 
@@ -7,7 +7,7 @@
 
 #include "apps/components.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -46,13 +46,13 @@ void check_adapted_and_bitwise(const uq::Evaluation& a, const uq::Evaluation& b)
 
 }  // namespace
 
-TEST_CASE("dem.ucs calibration: the faster loading predicts the full run's steps") {
+TEST_CASE("dem.ucs cost probe: the faster loading predicts the full run's steps") {
   static const auto registry = app::make_registry();
   const auto dir = test::fresh_dir("ucs-cost");
   uq::Study study = uq::build_study(small_ucs(dir), registry);
   uq::SampleInput input;
   input.study_seed = 3;
-  const uq::CostSample c = study.model->calibrate(input);
+  const uq::CostSample c = study.model->measure_cost(input);
   const uq::Evaluation full = study.model->evaluate(input);
   REQUIRE(full.ok);
   double predicted = 0;

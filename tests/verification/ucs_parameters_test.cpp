@@ -5,9 +5,9 @@
 #include "apps/components.hpp"
 #include "dem/models/ucs_recorder.hpp"
 #include "tests/support.hpp"
-#include "uq/hdf5_file.hpp"
-#include "uq/runner.hpp"
-#include "uq/sweep.hpp"
+#include "uq/store/hdf5_file.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/sweep/sweep.hpp"
 
 using namespace rdea;
 using nlohmann::json;

@@ -8,7 +8,7 @@
 #include "apps/components.hpp"
 #include "dem/models/ucs_model.hpp"
 #include "tests/support.hpp"
-#include "uq/runner.hpp"
+#include "uq/run/runner.hpp"
 
 using namespace rdea;
 using nlohmann::json;
@@ -58,14 +58,14 @@ Run run(const std::filesystem::path& dir, double factor) {
   return {study.model->evaluate(sample_input()), study.model->scalar_names()};
 }
 
-/// The estimate's calibration run of study `s` (its detail) and the full realization it predicts.
+/// The estimate's cost probe of study `s` (its detail) and the full realization it predicts.
 struct Estimated {
   std::map<std::string, double> detail;
   Run full;
 };
 Estimated estimate_and_run(const json& s) {
   uq::Study study = uq::build_study(s, registry());
-  const uq::CostSample c = study.model->calibrate(sample_input());
+  const uq::CostSample c = study.model->measure_cost(sample_input());
   Estimated e{{c.detail.begin(), c.detail.end()}, {study.model->evaluate(sample_input()), study.model->scalar_names()}};
   REQUIRE(e.full.e.ok);
   return e;
@@ -100,13 +100,13 @@ TEST_CASE("dem.ucs loading protocol: a factor that makes the loading dynamic is 
   CHECK(r.e.error.find("max_strain_per_transit") != std::string::npos);
 }
 
-TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the steps of a fast-start run") {
-  // The calibration loads k = kCalibrationSpeedup (2.5) x faster; its elastic phase runs at the faster of k and the
+TEST_CASE("dem.ucs loading protocol: the estimate's cost probe predicts the steps of a fast-start run") {
+  // The probe loads k = kCostProbeSpeedup (2.5) x faster; its elastic phase runs at the faster of k and the
   // realization's elastic_rate_factor, and each phase's steps are scaled by its own rate ratio.
   const auto [detail, full] = estimate_and_run(protocol_study(test::fresh_dir("ucs-protocol-estimate"), 4.0));
   // Until the first break the strain path is the same: its steps scale exactly with the rate.
-  constexpr double k = rdea::dem::UcsModel::kCalibrationSpeedup;
-  CHECK(detail.at("calibration_elastic_steps") * std::max(k, 4.0) / 4.0 ==
+  constexpr double k = rdea::dem::UcsModel::kCostProbeSpeedup;
+  CHECK(detail.at("probe_elastic_steps") * std::max(k, 4.0) / 4.0 ==
         doctest::Approx(full.diagnostic("elastic_steps")).epsilon(0.02));
   // After it, faster loading runs further past the peak before the stop (inertia: + 9 % of
   // strain here), so the estimate errs on the long side; this uniform sample breaks its first
@@ -117,18 +117,18 @@ TEST_CASE("dem.ucs loading protocol: the estimate's calibration predicts the ste
   CHECK(predicted <= 1.5 * full.diagnostic("steps"));
 }
 
-TEST_CASE("dem.ucs: a study already loaded fast is calibrated at most kCalibrationPerTransit strain per wave transit, and still predicted") {
+TEST_CASE("dem.ucs: a study already loaded fast is probed at most kCostProbePerTransit strain per wave transit, and still predicted") {
   // 4 /s on the 600-particle sample strains it by 1.1e-4 per transit: 2.5x that (2.8e-4) would be
-  // past the cap (2.5e-4), so the calibration loads ~2.2x faster instead and scales by that.
+  // past the cap (2.5e-4), so the probe loads ~2.2x faster instead and scales by that.
   json s = protocol_study(test::fresh_dir("ucs-protocol-capped"), 1.0);
   s["model"]["strain_rate"] = 4.0;
   const auto [detail, full] = estimate_and_run(s);
   const double per_transit = full.diagnostic("strain_per_transit");
   CAPTURE(per_transit);
-  constexpr double k = rdea::dem::UcsModel::kCalibrationSpeedup;
-  const double expected = std::clamp(rdea::dem::UcsModel::kCalibrationPerTransit / per_transit, 1.0, k);
+  constexpr double k = rdea::dem::UcsModel::kCostProbeSpeedup;
+  const double expected = std::clamp(rdea::dem::UcsModel::kCostProbePerTransit / per_transit, 1.0, k);
   CHECK(expected < k);    // the cap binds here
-  CHECK(expected > 1.5);  // and still calibrates faster than the run
-  CHECK(detail.at("calibration_speedup") == doctest::Approx(expected).epsilon(1e-12));
+  CHECK(expected > 1.5);  // and the probe still runs faster than the run
+  CHECK(detail.at("probe_speedup") == doctest::Approx(expected).epsilon(1e-12));
   CHECK(detail.at("predicted_steps") == doctest::Approx(full.diagnostic("steps")).epsilon(0.25));
 }

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <vector>
 
-#include "uq/statistics/sparse_chaos.hpp"
+#include "uq/metamodels/sparse_chaos.hpp"
 
 namespace rdea::uq::bayes {
 

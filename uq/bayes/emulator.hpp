@@ -1,15 +1,15 @@
 #pragma once
 /// What the Bayesian calibration evaluates instead of the model: a regression of one design
 /// quantity (an output's mean or log std, or a pair's Fisher z) over the parameters scaled to
-/// [0, 1]^d, with the variance of its prediction. Kriging (uq/bayes/gaussian_process.hpp) or a
-/// sparse polynomial chaos (uq/statistics/sparse_chaos.hpp), chosen by /bayesian/emulator.
+/// [0, 1]^d, with the variance of its prediction. Kriging (uq/metamodels/gaussian_process.hpp) or a
+/// sparse polynomial chaos (uq/metamodels/sparse_chaos.hpp), chosen by /bayesian/emulator.
 
 #include <memory>
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "uq/bayes/gaussian_process.hpp"
+#include "uq/metamodels/gaussian_process.hpp"
 
 namespace rdea::uq::bayes {
 

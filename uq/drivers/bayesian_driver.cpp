@@ -2,9 +2,9 @@
 
 #include <cstdio>
 
-#include "uq/bayesian.hpp"
+#include "uq/bayes/bayesian.hpp"
 #include "uq/drivers/tables.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::uq {
 

@@ -1,9 +1,9 @@
 #pragma once
 /// The Bayesian calibration, run by `rdea calibrate`: the posterior of free parameters of a study
-/// given measured values of its outputs (uq/bayesian.hpp), one sweep of whole studies per round of
+/// given measured values of its outputs (uq/bayes/bayesian.hpp), one sweep of whole studies per round of
 /// design in DIR/round_R, and the table of the posterior and its predictive check.
 
-#include "uq/driver.hpp"
+#include "uq/core/driver.hpp"
 
 namespace rdea::uq {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "uq/calibration.hpp"
+#include "uq/calibration/calibration.hpp"
 #include "uq/drivers/tables.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::uq {
 

@@ -1,9 +1,9 @@
 #pragma once
 /// The calibration, run by `rdea calibrate`: free parameters of a study fitted to targets on its
-/// output statistics (uq/calibration.hpp), one whole study per evaluation in DIR/eval_KKK, and
+/// output statistics (uq/calibration/calibration.hpp), one whole study per evaluation in DIR/eval_KKK, and
 /// the table of the best evaluation's parameters and targets.
 
-#include "uq/driver.hpp"
+#include "uq/core/driver.hpp"
 
 namespace rdea::uq {
 

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "uq/results.hpp"
+#include "uq/store/results.hpp"
 
 namespace rdea::uq {
 
@@ -18,7 +18,7 @@ void warn_about_memory(double memory_mb) {
                             (1024.0 * 1024.0);
   if (machine_mb > 0 && memory_mb > 0.8 * machine_mb) {
     std::printf("warning: %.0f MB is %s this machine's %.0f MB of memory: run fewer samples (--samples, or split the "
-                "study), fewer at once (--threads) or smaller ones\n",
+                "study), fewer at once (--samples-at-once) or smaller ones\n",
                 memory_mb, memory_mb > machine_mb ? "more than" : "over 80 % of", machine_mb);
   }
 }
@@ -26,20 +26,20 @@ void warn_about_memory(double memory_mb) {
 }  // namespace
 
 int report_estimates(const std::vector<EstimatePart>& parts, const std::optional<std::string>& sweep_dir) {
-  double wall = 0, memory = 0, calibration = 0;
+  double wall = 0, memory = 0, probing = 0;
   std::printf("estimate on this machine (%u cores):\n", parts.front().second.parallel.cores);
   for (const auto& [dir, e] : parts) {
     std::filesystem::create_directories(dir);
     write_summary_json(estimate_path(dir), e.to_json());
-    std::printf("  %s: %zu samples, %s; %s per sample; %s, %.0f MB\n    calibration: %s\n", e.name.c_str(), e.samples,
+    std::printf("  %s: %zu samples, %s; %s per sample; %s, %.0f MB\n    cost probe: %s\n", e.name.c_str(), e.samples,
                 e.parallel.describe(e.samples).c_str(), format_duration(e.seconds_per_sample).c_str(),
                 format_duration(e.wall_s()).c_str(), e.memory_mb(), e.method.c_str());
     wall += e.wall_s();
     memory = std::max(memory, e.memory_mb());
-    calibration += e.calibration_s;
+    probing += e.probe_s;
   }
-  std::printf("predicted: %s wall time, %.0f MB peak memory (calibration took %s)\n", format_duration(wall).c_str(),
-              memory, format_duration(calibration).c_str());
+  std::printf("predicted: %s wall time, %.0f MB peak memory (the cost probe took %s)\n", format_duration(wall).c_str(),
+              memory, format_duration(probing).c_str());
   warn_about_memory(memory);
   if (sweep_dir) {
     write_summary_json(estimate_path(*sweep_dir),

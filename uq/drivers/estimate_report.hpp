@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-#include "uq/estimate.hpp"
+#include "uq/run/estimate.hpp"
 
 namespace rdea::uq {
 

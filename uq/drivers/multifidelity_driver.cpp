@@ -4,9 +4,9 @@
 #include <cstdio>
 
 #include "uq/drivers/tables.hpp"
-#include "uq/estimate.hpp"
-#include "uq/multifidelity.hpp"
-#include "uq/registry.hpp"
+#include "uq/run/estimate.hpp"
+#include "uq/multifidelity/multifidelity.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::uq {
 

@@ -1,8 +1,8 @@
 #pragma once
-/// The multi-fidelity study: MFMC or MLMC over levels of one model (uq/multifidelity.hpp), each
+/// The multi-fidelity study: MFMC or MLMC over levels of one model (uq/multifidelity/multifidelity.hpp), each
 /// run a whole study in DIR/level_K, and the table of the estimates beside the finest level's own.
 
-#include "uq/driver.hpp"
+#include "uq/core/driver.hpp"
 
 namespace rdea::uq {
 

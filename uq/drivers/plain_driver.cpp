@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "uq/convergence.hpp"
-#include "uq/copula_section.hpp"
+#include "uq/run/convergence.hpp"
+#include "uq/study/copula_section.hpp"
 #include "uq/drivers/estimate_report.hpp"
 #include "uq/drivers/tables.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::uq {
 

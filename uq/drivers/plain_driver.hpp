@@ -1,10 +1,10 @@
 #pragma once
-/// The plain study: every sample of its sampler through the runner (uq/runner.hpp), and its
+/// The plain study: every sample of its sampler through the runner (uq/run/runner.hpp), and its
 /// summary table. It claims every study no other driver claims. The convergence driver is the
 /// same run with /convergence's batch-wise stop rule (the runner applies it).
 
-#include "uq/driver.hpp"
-#include "uq/runner.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/run/runner.hpp"
 
 namespace rdea::uq {
 

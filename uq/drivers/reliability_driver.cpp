@@ -4,10 +4,10 @@
 #include <cstdio>
 
 #include "uq/drivers/tables.hpp"
-#include "uq/estimate.hpp"
+#include "uq/run/estimate.hpp"
 #include "uq/reliability/reliability.hpp"
-#include "uq/runner.hpp"
-#include "uq/study.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::uq {
 

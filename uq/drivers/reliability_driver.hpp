@@ -3,7 +3,7 @@
 /// subset simulation, FORM/SORM or importance sampling, run by `rdea run`, each batch of
 /// evaluations a whole study in DIR/<batch>, and the table of the estimate.
 
-#include "uq/driver.hpp"
+#include "uq/core/driver.hpp"
 
 namespace rdea::uq {
 

@@ -6,7 +6,7 @@
 
 #include "uq/drivers/estimate_report.hpp"
 #include "uq/drivers/tables.hpp"
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 
 namespace rdea::uq {
 

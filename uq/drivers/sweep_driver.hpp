@@ -1,9 +1,9 @@
 #pragma once
-/// The sweep: one whole study per design point of /sweep (uq/sweep.hpp), each in DIR/point_KKK,
+/// The sweep: one whole study per design point of /sweep (uq/sweep/sweep.hpp), each in DIR/point_KKK,
 /// and the table of every output over the points.
 
-#include "uq/driver.hpp"
-#include "uq/sweep.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/sweep/sweep.hpp"
 
 namespace rdea::uq {
 

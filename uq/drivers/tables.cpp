@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "uq/estimate.hpp"
+#include "uq/run/estimate.hpp"
 
 namespace rdea::uq {
 

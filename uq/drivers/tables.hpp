@@ -1,13 +1,13 @@
 #pragma once
 /// Pieces of the tables the study drivers print: numbers to five digits, a statistic's cell in the
 /// unit of its row, the comparison of a run with its `rdea run --estimate`. summary.json keeps SI
-/// units; only the printed tables scale (uq/display_units.hpp).
+/// units; only the printed tables scale (uq/core/display_units.hpp).
 
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-#include "uq/display_units.hpp"
+#include "uq/core/display_units.hpp"
 
 namespace rdea::uq {
 

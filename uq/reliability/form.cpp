@@ -10,7 +10,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::uq {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "uq/driver.hpp"
-#include "uq/study.hpp"
+#include "uq/core/driver.hpp"
+#include "uq/study/study.hpp"
 
 namespace rdea::uq {
 

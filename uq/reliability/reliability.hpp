@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "uq/diagnostics.hpp"
-#include "uq/params.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/params.hpp"
 
 namespace rdea::uq {
 

@@ -10,13 +10,13 @@
 #include <limits>
 #include <sstream>
 
-#include "uq/journal.hpp"
+#include "uq/store/journal.hpp"
 #include "uq/reliability/form.hpp"
 #include "uq/reliability/reliability.hpp"
 #include "uq/reliability/subset_simulation.hpp"
-#include "uq/resume_check.hpp"
-#include "uq/runner.hpp"
-#include "uq/safe_file.hpp"
+#include "uq/run/resume_check.hpp"
+#include "uq/run/runner.hpp"
+#include "uq/store/safe_file.hpp"
 
 namespace rdea::uq {
 

@@ -7,7 +7,7 @@
 /// its spread σ = √(1−ρ²) is tuned towards a target acceptance rate after every step. One σ serves
 /// every coordinate (the isotropic form: a field's thousands of normals have no per-coordinate
 /// spread worth estimating), which keeps each germ a short combination of plain samples' germs
-/// (uq/germ.hpp). No numerics of a study live here: g comes from a batch callback.
+/// (uq/core/germ.hpp). No numerics of a study live here: g comes from a batch callback.
 
 #include <cstddef>
 #include <functional>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "uq/germ.hpp"
+#include "uq/core/germ.hpp"
 
 namespace rdea::uq {
 

@@ -13,8 +13,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 
 namespace rdea::uq {
 

@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "uq/diagnostics.hpp"
-#include "uq/params.hpp"
+#include "uq/core/diagnostics.hpp"
+#include "uq/core/params.hpp"
 
 namespace rdea::uq {
 

@@ -13,8 +13,8 @@
 #include <numeric>
 #include <sstream>
 
-#include "uq/gsl_errors.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/gsl_errors.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::uq {
 

@@ -6,7 +6,7 @@
 
 #include "uq/statistics/descriptive.hpp"
 #include "uq/statistics/families.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::uq {
 
@@ -29,14 +29,14 @@ ComponentInfo FitStatistic::info() {
       .optional()
       .with_doc("Known [lower, upper] of the Beta family (e.g. the material coefficient's bounds): fit only a and b.");
   info.params.add("bootstrap", ParamType::integer)
-      .with_unit("")
+      .with_unit("1")
       .at_least(0)
       .at_most(100000)
       .with_default(200)
       .with_doc("Parametric bootstrap refits per family for p-values and parameter intervals (0: none).");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the parameter intervals.");
-  info.params.add("seed", ParamType::integer).with_unit("").at_least(0).with_default(1).with_doc(
+  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc(
       "Seed of the bootstrap draws (results are reproducible).");
   info.params.add("rank_by", ParamType::string).with_unit("").one_of({"aic", "aicc", "bic"}).with_default("aic")
       .with_doc("The criterion that picks 'best' (all three rankings are written): AIC 2k - 2 ln L; AICc, AIC + "

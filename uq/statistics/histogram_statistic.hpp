@@ -1,7 +1,7 @@
 #pragma once
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 
 namespace rdea::uq {
 

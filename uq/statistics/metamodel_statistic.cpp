@@ -6,9 +6,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "uq/bayes/gaussian_process.hpp"
-#include "uq/statistics/sparse_chaos.hpp"
-#include "uq/stream.hpp"
+#include "uq/metamodels/gaussian_process.hpp"
+#include "uq/metamodels/sparse_chaos.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::uq {
 

@@ -1,7 +1,7 @@
 #pragma once
 /// Metamodels of a study's outputs over its scalar parameters, fitted to the study's own samples:
-/// `pce` (polynomial chaos by least squares, uq/statistics/polynomial_chaos.hpp) and `kriging`
-/// (universal kriging, uq/bayes/gaussian_process.hpp), each with its leave-one-out Q² and the
+/// `pce` (polynomial chaos by least squares, uq/metamodels/polynomial_chaos.hpp) and `kriging`
+/// (universal kriging, uq/metamodels/gaussian_process.hpp), each with its leave-one-out Q² and the
 /// Sobol' indices it implies (docs/theory.md "Metamodels"). Random fields are not inputs: what
 /// they add to an output is, to the metamodel, noise that lowers Q².
 
@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "uq/distribution.hpp"
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
-#include "uq/statistics/polynomial_chaos.hpp"
+#include "uq/core/distribution.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
+#include "uq/metamodels/polynomial_chaos.hpp"
 
 namespace rdea::uq {
 

@@ -9,7 +9,7 @@
 
 #include "uq/statistics/descriptive.hpp"
 #include "uq/statistics/spread_intervals.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::uq {
 
@@ -40,13 +40,13 @@ ComponentInfo MomentsStatistic::info() {
       .with_doc("Interval of the std: 'bonett' (Bonett 2006: from the sample's own kurtosis, no normality assumed; "
                 "n >= 5, else chi2) or 'chi2' (exact for normal data only; at 95 % it covers 70-78 % on lognormal "
                 "data of sigma_log 0.5: docs/theory.md 'Statistics').");
-  info.params.add("bootstrap", ParamType::integer).with_unit("").at_least(0).at_most(100000).with_default(0).with_doc(
+  info.params.add("bootstrap", ParamType::integer).with_unit("1").at_least(0).at_most(100000).with_default(0).with_doc(
       "Bootstrap resamples for intervals of mean, std and cov (0: none).");
   info.params.add("bootstrap_interval", ParamType::string).with_unit("").one_of({"bca", "percentile"})
       .with_default("bca")
       .with_doc("Bootstrap interval: 'bca' (Efron's bias-corrected and accelerated, the jackknife giving the "
                 "acceleration) or 'percentile' (the replicates' quantiles: too narrow for a skewed statistic).");
-  info.params.add("seed", ParamType::integer).with_unit("").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
+  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
   return info;
 }
 

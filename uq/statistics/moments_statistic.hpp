@@ -2,8 +2,8 @@
 
 #include <cstdint>
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 
 namespace rdea::uq {
 

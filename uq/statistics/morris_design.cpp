@@ -3,7 +3,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::uq {
 

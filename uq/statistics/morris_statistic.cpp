@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 #include "uq/statistics/descriptive.hpp"
 #include "uq/statistics/design_check.hpp"
-#include "uq/stream.hpp"
+#include "uq/core/stream.hpp"
 
 namespace rdea::uq {
 
@@ -17,11 +17,11 @@ ComponentInfo MorrisStatistic::info() {
   info.kind = Kind::statistic;
   info.name = "morris";
   info.summary = "Morris screening: elementary effects' mu, mu* and sigma per input, ranked by mu*; needs the morris sampler.";
-  info.params.add("bootstrap", ParamType::integer).with_unit("").at_least(0).at_most(100000).with_default(1000)
+  info.params.add("bootstrap", ParamType::integer).with_unit("1").at_least(0).at_most(100000).with_default(1000)
       .with_doc("Resamples of each input's elementary effects for the interval of mu* (0: none).");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95)
       .with_doc("Confidence level of the interval of mu*.");
-  info.params.add("seed", ParamType::integer).with_unit("").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
+  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
   info.params.check([](const json&, const std::string& path, const ResolveContext& study, Diagnostics& d) {
     require_design_sampler(study, path, "morris", "morris", "its trajectories", d);
   });

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 #include "uq/statistics/morris_design.hpp"
 
 namespace rdea::uq {

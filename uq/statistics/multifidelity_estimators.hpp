@@ -7,7 +7,7 @@
 /// - MLMC (Giles, Acta Numerica 2015): level 0 the coarsest, level L the finest; the difference
 ///   Y_l = P_l − P_{l−1} (Y_0 = P_0) of two models on one germ, on its own samples, and
 ///   ŷ = Σ_l Ȳ_l(N_l).
-/// Pure arithmetic on numbers: the driver (uq/multifidelity.hpp) runs the models.
+/// Pure arithmetic on numbers: the driver (uq/multifidelity/multifidelity.hpp) runs the models.
 
 #include <cstddef>
 #include <span>

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "uq/registry.hpp"
+#include "uq/core/registry.hpp"
 #include "uq/statistics/metamodel_statistic.hpp"
 
 namespace rdea::uq {

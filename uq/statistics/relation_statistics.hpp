@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 
 namespace rdea::uq {
 

@@ -4,8 +4,8 @@
 #include <span>
 #include <vector>
 
-#include "uq/registry.hpp"
-#include "uq/statistic.hpp"
+#include "uq/core/registry.hpp"
+#include "uq/core/statistic.hpp"
 
 namespace rdea::uq {
 

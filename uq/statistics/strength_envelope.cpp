@@ -10,7 +10,7 @@
 #include <gsl/gsl_cdf.h>
 
 #include "uq/statistics/descriptive.hpp"
-#include "uq/diagnostics.hpp"
+#include "uq/core/diagnostics.hpp"
 
 namespace rdea::uq {
 
