@@ -215,25 +215,13 @@ json predicted_misses(const DiagnosisInput& in, const LinearModel& lm, const Eig
   return p;
 }
 
-}  // namespace
-
-json diagnose_unmet_targets(const DiagnosisInput& in) {
-  const std::size_t m = in.targets.size();
-  const LinearModel lm = fit_linear_model(in);
-  json d = {{"blocking", json::array()}, {"at", json::object()}, {"predicted", json::object()},
-            {"evaluations_used", lm.used}};
-  if (!lm.ok) {
-    d["kind"] = "unknown";
-    d["message"] = "too few distinct search evaluations (" + std::to_string(in.z.size()) + " for " +
-                   std::to_string(in.parameters.size()) +
-                   " parameters) to tell whether the targets can be met together: raise max_evaluations";
-    return d;
-  }
+/// Where the targets are met together, if anywhere: among the points evaluated ("reachable"),
+/// within the bounds beyond them ("untested") or only outside the bounds ("bounds"). Fills `d`
+/// and returns true for those three; false when they conflict within reach.
+bool diagnose_reachable(const DiagnosisInput& in, const LinearModel& lm, const std::string& model, json& d) {
   constexpr double met = 1.0 + 1e-6;
-  const std::string model = "a linear model of the " + std::to_string(lm.used) + " evaluations nearest the best";
   const std::size_t n = in.parameters.size();
-  const std::vector<bool> all(m, true);
-  const Box bounds = Box::uniform(n, 0.0, 1.0);
+  const std::vector<bool> all(in.targets.size(), true);
   json at = json::object();
   // Only where the fitted points are is the fit evidence; beyond them it is a hint.
   const Minimax near = minimax(lm, all, lm.covered);
@@ -244,9 +232,9 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
                    "start from that point";
     d["at"] = at;
     d["predicted"] = predicted_misses(in, lm, near.z);
-    return d;
+    return true;
   }
-  const Minimax inside = minimax(lm, all, bounds);
+  const Minimax inside = minimax(lm, all, Box::uniform(n, 0.0, 1.0));
   if (inside.worst <= met) {
     d["kind"] = "untested";
     d["message"] = "the evaluations do not settle it: " + model + " would meet every target together at " +
@@ -254,29 +242,36 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
                    "is a guess; start a calibration there to test it";
     d["at"] = at;
     d["predicted"] = predicted_misses(in, lm, inside.z);
-    return d;
+    return true;
   }
   // Beyond the bounds by up to half their range each side: farther, a linear fit is no evidence.
   const Minimax outside = minimax(lm, all, Box::uniform(n, -0.5, 1.5));
-  if (outside.worst <= met) {
-    std::string widen;
-    for (std::size_t j = 0; j < in.parameters.size(); ++j) {
-      const double zj = outside.z(static_cast<Eigen::Index>(j));
-      if (zj >= 0.0 && zj <= 1.0) continue;
-      const FreeParameter& p = in.parameters[j];
-      if (!widen.empty()) widen += "; ";
-      widen += p.pointer + " " + (zj < 0.0 ? "below its lower bound " + format_g(p.lower)
-                                           : "above its upper bound " + format_g(p.upper)) +
-               " (about " + format_g(extrapolated(p, zj)) + ")";
-    }
-    d["kind"] = "bounds";
-    d["message"] = "the targets could be met together only outside the parameters' bounds, by " + model + ": " + widen +
-                   ". Widen that range";
-    d["at"] = json::object();
-    point_text(in, outside.z, d["at"]);
-    d["predicted"] = predicted_misses(in, lm, outside.z);
-    return d;
+  if (outside.worst > met) return false;
+  std::string widen;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double zj = outside.z(static_cast<Eigen::Index>(j));
+    if (zj >= 0.0 && zj <= 1.0) continue;
+    const FreeParameter& p = in.parameters[j];
+    if (!widen.empty()) widen += "; ";
+    widen += p.pointer + " " + (zj < 0.0 ? "below its lower bound " + format_g(p.lower)
+                                         : "above its upper bound " + format_g(p.upper)) +
+             " (about " + format_g(extrapolated(p, zj)) + ")";
   }
+  d["kind"] = "bounds";
+  d["message"] = "the targets could be met together only outside the parameters' bounds, by " + model + ": " + widen +
+                 ". Widen that range";
+  d["at"] = json::object();
+  point_text(in, outside.z, d["at"]);
+  d["predicted"] = predicted_misses(in, lm, outside.z);
+  return true;
+}
+
+/// The targets conflict within the bounds: which one blocks the others, if one does.
+void diagnose_conflict(const DiagnosisInput& in, const LinearModel& lm, const std::string& model, json& d) {
+  constexpr double met = 1.0 + 1e-6;
+  const std::size_t m = in.targets.size();
+  const Box bounds = Box::uniform(in.parameters.size(), 0.0, 1.0);
+  json at = json::object();
   d["kind"] = "conflict";
   // A target that cannot be met even alone within the bounds blocks every combination.
   std::vector<std::size_t> alone, blocking;
@@ -324,6 +319,24 @@ json diagnose_unmet_targets(const DiagnosisInput& in) {
                "compromise";
   }
   d["message"] = message;
+}
+
+
+}  // namespace
+
+json diagnose_unmet_targets(const DiagnosisInput& in) {
+  const LinearModel lm = fit_linear_model(in);
+  json d = {{"blocking", json::array()}, {"at", json::object()}, {"predicted", json::object()},
+            {"evaluations_used", lm.used}};
+  if (!lm.ok) {
+    d["kind"] = "unknown";
+    d["message"] = "too few distinct search evaluations (" + std::to_string(in.z.size()) + " for " +
+                   std::to_string(in.parameters.size()) +
+                   " parameters) to tell whether the targets can be met together: raise max_evaluations";
+    return d;
+  }
+  const std::string model = "a linear model of the " + std::to_string(lm.used) + " evaluations nearest the best";
+  if (!diagnose_reachable(in, lm, model, d)) diagnose_conflict(in, lm, model, d);
   return d;
 }
 

@@ -765,24 +765,17 @@ json CalibrationRun::pooled_intervals(const EvaluationRecord& base, const Eigen:
                        "packing) would need"}};
 }
 
-json CalibrationRun::uncertainty() {
-  const json& u = spec_["uncertainty"];
-  const EvaluationRecord base = *best();  // a copy: records_ grows below
-  json out = {{"at_evaluation", base.index}};
-  if (!base.ok) {
-    out["error"] = "the best evaluation has no outputs: " + base.error;
-    return out;
-  }
-  const std::size_t n = parameters_.size(), m = targets_.size();
-  // Relative outputs y / |target| make targets of different units comparable.
-  const auto relative = [&](const EvaluationRecord& r) {
-    Eigen::VectorXd v(static_cast<Eigen::Index>(m));
-    for (std::size_t i = 0; i < m; ++i) v(static_cast<Eigen::Index>(i)) = r.y[i] / std::abs(targets_[i].value);
-    return v;
-  };
-  const Eigen::VectorXd y0 = relative(base);
-  Eigen::MatrixXd jac(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
-  const double step = u["jacobian_step"].get<double>();
+Eigen::VectorXd CalibrationRun::relative_outputs(const EvaluationRecord& r) const {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(targets_.size()));
+  for (std::size_t i = 0; i < targets_.size(); ++i) v(static_cast<Eigen::Index>(i)) = r.y[i] / std::abs(targets_[i].value);
+  return v;
+}
+
+std::optional<Eigen::MatrixXd> CalibrationRun::jacobian_at(const EvaluationRecord& base, json& out) {
+  const std::size_t n = parameters_.size();
+  const Eigen::VectorXd y0 = relative_outputs(base);
+  Eigen::MatrixXd jac(static_cast<Eigen::Index>(targets_.size()), static_cast<Eigen::Index>(n));
+  const double step = spec_["uncertainty"]["jacobian_step"].get<double>();
   json steps = json::object();
   for (std::size_t j = 0; j < n; ++j) {
     std::vector<double> z = base.z;
@@ -800,25 +793,27 @@ json CalibrationRun::uncertainty() {
     const EvaluationRecord& r = evaluate(z, "jacobian");
     if (!r.ok) {
       out["error"] = "the Jacobian evaluation " + std::to_string(r.index) + " failed: " + r.error;
-      return out;
+      return std::nullopt;
     }
-    jac.col(static_cast<Eigen::Index>(j)) = (relative(r) - y0) / h;
+    jac.col(static_cast<Eigen::Index>(j)) = (relative_outputs(r) - y0) / h;
   }
   out["jacobian"] = matrix_json(jac);
   out["jacobian_relative_steps"] = steps;
   out["jacobian_note"] = "d(output / |target|) / d(scaled parameter), rows: targets, columns: parameters";
-  const std::vector<std::string> unidentified = identification(jac);
-  if (const json said = report_unidentified(unidentified); !said.empty()) out["not_identified"] = said;
-  const Eigen::MatrixXd pinv = jac.completeOrthogonalDecomposition().pseudoInverse();
-  if (const json pooled = pooled_intervals(base, pinv, unidentified); !pooled.is_null()) out["pool"] = pooled;
-  std::vector<Eigen::VectorXd> ys{y0};
-  for (const auto& changes : u["replicates"]) {
+  return jac;
+}
+
+void CalibrationRun::replicate_intervals(const EvaluationRecord& base, const Eigen::MatrixXd& pinv,
+                                         const std::vector<std::string>& unidentified, json& out) {
+  const std::size_t n = parameters_.size(), m = targets_.size();
+  std::vector<Eigen::VectorXd> ys{relative_outputs(base)};
+  for (const auto& changes : spec_["uncertainty"]["replicates"]) {
     const EvaluationRecord& r = evaluate(base.z, "replicate", changes);
     if (!r.ok) {
       out["error"] = "replicate evaluation " + std::to_string(r.index) + " failed: " + r.error;
-      return out;
+      return;
     }
-    ys.push_back(relative(r));
+    ys.push_back(relative_outputs(r));
   }
   const std::size_t dof = ys.size() - 1;
   out["replicates"] = dof;
@@ -828,7 +823,7 @@ json CalibrationRun::uncertainty() {
       out["parameters"] = out["pool"]["parameters"];
       out["interval_note"] = out["pool"]["note"];
     }
-    return out;
+    return;
   }
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m));
   for (const auto& y : ys) mean += y;
@@ -849,6 +844,22 @@ json CalibrationRun::uncertainty() {
   out["interval_note"] = "95 % Student-t interval with " + std::to_string(dof) +
                          " degrees of freedom from the replicates' output scatter mapped through the "
                          "pseudo-inverse of the Jacobian (linearised at the optimum)";
+}
+
+json CalibrationRun::uncertainty() {
+  const EvaluationRecord base = *best();  // a copy: records_ grows below
+  json out = {{"at_evaluation", base.index}};
+  if (!base.ok) {
+    out["error"] = "the best evaluation has no outputs: " + base.error;
+    return out;
+  }
+  const std::optional<Eigen::MatrixXd> jac = jacobian_at(base, out);
+  if (!jac) return out;
+  const std::vector<std::string> unidentified = identification(*jac);
+  if (const json said = report_unidentified(unidentified); !said.empty()) out["not_identified"] = said;
+  const Eigen::MatrixXd pinv = jac->completeOrthogonalDecomposition().pseudoInverse();
+  if (const json pooled = pooled_intervals(base, pinv, unidentified); !pooled.is_null()) out["pool"] = pooled;
+  replicate_intervals(base, pinv, unidentified, out);
   return out;
 }
 

@@ -116,6 +116,15 @@ class CalibrationRun {
   std::string search();
   /// Jacobian and replicates at the best point; the parameters' standard deviations and intervals.
   nlohmann::json uncertainty();
+  /// The outputs of `r` relative to their targets, y / |target| (targets of different units compare).
+  [[nodiscard]] Eigen::VectorXd relative_outputs(const EvaluationRecord& r) const;
+  /// d(relative outputs)/d(scaled parameters) at `base` by one forward step each (phase "jacobian");
+  /// nullopt when a step's evaluation failed (out["error"] says which). Writes the steps into `out`.
+  std::optional<Eigen::MatrixXd> jacobian_at(const EvaluationRecord& base, nlohmann::json& out);
+  /// The replicates' output scatter at `base` mapped into parameter intervals through `pinv`
+  /// (out["outputs"], out["parameters"]); without replicates the pool's intervals.
+  void replicate_intervals(const EvaluationRecord& base, const Eigen::MatrixXd& pinv,
+                           const std::vector<std::string>& unidentified, nlohmann::json& out);
   /// With a pool: the parameters' intervals from the K member means at `base` mapped through `pinv`
   /// (the pooled mean's, and one fresh member's own); null where the members do not allow it.
   [[nodiscard]] nlohmann::json pooled_intervals(const EvaluationRecord& base, const Eigen::MatrixXd& pinv,

@@ -129,35 +129,21 @@ void gp_check_input(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const Ei
   if (options.restarts < 1) fail("restarts must be >= 1");
 }
 
-}  // namespace
-
-GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
-                                     const Eigen::VectorXd& noise_var, const GpOptions& options) {
-  gp_check_input(x, y, noise_var, options);
-  const Index n = y.size(), d = x.cols();
-  GaussianProcess gp;
-  gp.x_ = x;
-  if ((y.array() == y(0)).all()) {  // exactly constant: no scale to standardise by
-    gp.constant_ = true;
-    gp.y_mean_ = y(0);
-    gp.lengths_ = Eigen::VectorXd::Zero(d);
-    gp.loo_mean_ = y;
-    gp.loo_variance_ = Eigen::VectorXd::Zero(n);
-    return gp;
-  }
-  gp.y_mean_ = y.mean();
-  gp.y_scale_ = std::sqrt((y.array() - gp.y_mean_).square().sum() / static_cast<double>(n - 1));
-  // A linear trend needs enough points beyond its d + 1 coefficients for the kernel's d + 2, and a
-  // design that spans every input (else HᵀK⁻¹H is singular).
-  Eigen::MatrixXd h = Eigen::MatrixXd::Ones(n, 1);
+/// The trend's basis H: a constant, or a linear trend where there are enough points beyond its
+/// d + 1 coefficients for the kernel's d + 2 and the design spans every input (else HᵀK⁻¹H is singular).
+Eigen::MatrixXd gp_trend_basis(const Eigen::MatrixXd& x, const GpOptions& options) {
+  const Index n = x.rows(), d = x.cols();
   if (options.linear_trend && n >= 2 * (d + 1) + 2) {
     Eigen::MatrixXd hl(n, d + 1);
     hl << Eigen::VectorXd::Ones(n), x;
-    if (Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(hl).rank() == d + 1) h = hl;
+    if (Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(hl).rank() == d + 1) return hl;
   }
-  gp.linear_ = h.cols() > 1;
-  GpProblem problem{x, (y.array() - gp.y_mean_) / gp.y_scale_, noise_var / (gp.y_scale_ * gp.y_scale_), h};
+  return Eigen::MatrixXd::Ones(n, 1);
+}
 
+/// REML: the log lengths, log σ_f² and log τ² maximising the restricted likelihood, by BOBYQA from
+/// the box's centre and options.restarts − 1 uniform starts in it.
+Eigen::VectorXd gp_reml_search(const GpProblem& problem, Index d, const GpOptions& options) {
   const Index dims = d + 2;
   std::vector<double> lo(static_cast<std::size_t>(dims), kGpLogLenLo),
       hi(static_cast<std::size_t>(dims), kGpLogLenHi);
@@ -193,35 +179,76 @@ GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& x, const Eigen::Vect
   }
   if (search.best_theta.size() == 0)
     throw std::runtime_error("GaussianProcess::fit: no hyperparameters gave a positive-definite covariance");
+  return search.best_theta;
+}
 
-  GpFactors f;
-  if (!gp_factorise(problem, search.best_theta, f))
-    throw std::runtime_error("GaussianProcess::fit: the best hyperparameters do not factorise again");
-  gp.lengths_ = search.best_theta.head(d).array().exp();
-  gp.sf2_ = std::exp(search.best_theta(d));
-  gp.tau2_ = std::exp(search.best_theta(d + 1));
-  gp.log_lik_ = f.log_lik;
-  gp.beta_ = f.beta;
-  gp.gamma_ = f.l.transpose().triangularView<Eigen::Upper>().solve(f.wr);  // K⁻¹(z − Hβ)
+struct GpLeaveOneOut {
+  Eigen::VectorXd mean, variance;
+  double q2 = 0.0;
+};
 
+GpLeaveOneOut gp_leave_one_out(const GpFactors& f, const GpProblem& problem, const Eigen::VectorXd& y,
+                               const Eigen::VectorXd& gamma, double tau2, double y_mean, double y_scale) {
+  const Index n = y.size();
+  GpLeaveOneOut loo;
   // Leave-one-out through P = K⁻¹ − G A⁻¹ Gᵀ, G = K⁻¹H: diag(K⁻¹) from the columns of L⁻¹,
   // diag(G A⁻¹ Gᵀ) from those of La⁻¹Gᵀ. O(n³), once.
   const Eigen::MatrixXd l_inv = f.l.triangularView<Eigen::Lower>().solve(Eigen::MatrixXd::Identity(n, n));
   const Eigen::MatrixXd g = f.l.transpose().triangularView<Eigen::Upper>().solve(f.w);
   const Eigen::MatrixXd m = f.la.triangularView<Eigen::Lower>().solve(g.transpose());
-  gp.loo_mean_.resize(n);
-  gp.loo_variance_.resize(n);
+  loo.mean.resize(n);
+  loo.variance.resize(n);
   double ss_loo = 0.0, ss_tot = 0.0;
   for (Index i = 0; i < n; ++i) {
     const double p_ii = l_inv.col(i).squaredNorm() - m.col(i).squaredNorm();
     if (!(p_ii > 0.0)) throw std::runtime_error("GaussianProcess::fit: leave-one-out precision not positive");
-    const double noise = problem.s(i) + gp.tau2_;
-    gp.loo_mean_(i) = gp.y_mean_ + gp.y_scale_ * (problem.z(i) - gp.gamma_(i) / p_ii);
-    gp.loo_variance_(i) = gp.y_scale_ * gp.y_scale_ * std::max(0.0, 1.0 / p_ii - noise);
-    ss_loo += (y(i) - gp.loo_mean_(i)) * (y(i) - gp.loo_mean_(i));
-    ss_tot += (y(i) - gp.y_mean_) * (y(i) - gp.y_mean_);
+    const double noise = problem.s(i) + tau2;
+    loo.mean(i) = y_mean + y_scale * (problem.z(i) - gamma(i) / p_ii);
+    loo.variance(i) = y_scale * y_scale * std::max(0.0, 1.0 / p_ii - noise);
+    ss_loo += (y(i) - loo.mean(i)) * (y(i) - loo.mean(i));
+    ss_tot += (y(i) - y_mean) * (y(i) - y_mean);
   }
-  gp.q2_ = 1.0 - ss_loo / ss_tot;
+  loo.q2 = 1.0 - ss_loo / ss_tot;
+  return loo;
+}
+
+}  // namespace
+
+GaussianProcess GaussianProcess::fit(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
+                                     const Eigen::VectorXd& noise_var, const GpOptions& options) {
+  gp_check_input(x, y, noise_var, options);
+  const Index n = y.size(), d = x.cols();
+  GaussianProcess gp;
+  gp.x_ = x;
+  if ((y.array() == y(0)).all()) {  // exactly constant: no scale to standardise by
+    gp.constant_ = true;
+    gp.y_mean_ = y(0);
+    gp.lengths_ = Eigen::VectorXd::Zero(d);
+    gp.loo_mean_ = y;
+    gp.loo_variance_ = Eigen::VectorXd::Zero(n);
+    return gp;
+  }
+  gp.y_mean_ = y.mean();
+  gp.y_scale_ = std::sqrt((y.array() - gp.y_mean_).square().sum() / static_cast<double>(n - 1));
+  const Eigen::MatrixXd h = gp_trend_basis(x, options);
+  gp.linear_ = h.cols() > 1;
+  GpProblem problem{x, (y.array() - gp.y_mean_) / gp.y_scale_, noise_var / (gp.y_scale_ * gp.y_scale_), h};
+
+  const Eigen::VectorXd theta = gp_reml_search(problem, d, options);
+  GpFactors f;
+  if (!gp_factorise(problem, theta, f))
+    throw std::runtime_error("GaussianProcess::fit: the best hyperparameters do not factorise again");
+  gp.lengths_ = theta.head(d).array().exp();
+  gp.sf2_ = std::exp(theta(d));
+  gp.tau2_ = std::exp(theta(d + 1));
+  gp.log_lik_ = f.log_lik;
+  gp.beta_ = f.beta;
+  gp.gamma_ = f.l.transpose().triangularView<Eigen::Upper>().solve(f.wr);  // K⁻¹(z − Hβ)
+
+  const GpLeaveOneOut loo = gp_leave_one_out(f, problem, y, gp.gamma_, gp.tau2_, gp.y_mean_, gp.y_scale_);
+  gp.loo_mean_ = loo.mean;
+  gp.loo_variance_ = loo.variance;
+  gp.q2_ = loo.q2;
   gp.chol_l_ = std::move(f.l);
   gp.w_ = std::move(f.w);
   gp.chol_a_ = std::move(f.la);
