@@ -33,7 +33,7 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # (stop 24, to keep CI under 25 min on 2 cores) the three next-heaviest, each with a lighter twin
 # here: the reference integrator's UCS loading (71 s; its pair, cluster and refusal tests run
 # here), the 100,000-point field hard case (58 s; the other hard cases run here) and the
-# 600-particle calibration-estimate test (85 s; the fast-start estimate test runs here). And (stop
+# 600-particle cost-probe test (85 s; the fast-start estimate test runs here). And (stop
 # 27) dem.brazilian's two discs loaded to failure (70 s here; its elastic-branch twin runs here).
 # And (stop 28) "every study shipped validates": validating a DEM study generates its packing, and
 # on a clean clone this build generated every shipped study's (~180 s; 58 s with the cache); the
@@ -59,7 +59,7 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
 # the refusal test; kriging's GP is the Bayesian calibration's, which runs here).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs calibration: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective|^subset simulation: a linear limit state|^subset simulation: outside the hypersphere|^flat joint: a failing UCS scene is bitwise|^flat joint in dem.triaxial, dem.brazilian|^pce and kriging: Ishigami'
+  ctest --preset fuzz -j "$jobs" -L 'unit|verification' -E '^dem.ucs: automatic threads|^dem.ucs loading protocol: 4x|^sensitivity studies write|^dem.ucs from_parameters: each sample|^dem.ucs alpha_mean|^reference integrator: the elastic part|^hard case: 100,000 points|^dem.ucs cost probe: the faster loading|^dem.brazilian: a study runs|^cli: every study shipped in studies/ validates|^field average: the default generators|^packing: a target the method cannot reach|^packing: same spec gives a bitwise|^multi-fidelity study \(mfmc, analytic.linear\)|^multi-fidelity study \(mlmc, bar.dynamic\)|^realizations of kronecker, fft and mlem|^calibration: with a noisy objective|^subset simulation: a linear limit state|^subset simulation: outside the hypersphere|^flat joint: a failing UCS scene is bitwise|^flat joint in dem.triaxial, dem.brazilian|^pce and kriging: Ishigami'
 
 echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each) [at ${SECONDS} s]"
 ./scripts/fuzz.sh 10

@@ -62,7 +62,7 @@ TEST_CASE("cli: validate of a sweep that sets the sample count per point prints 
   CHECK(same.output.find("each 7 samples") != std::string::npos);
 }
 
-TEST_CASE("cli: /execution/threads and --threads, the old names of samples_at_once, still read; both names is an error") {
+TEST_CASE("cli: /execution/threads and --threads, the old names of samples_at_once, still read, and both names is an error") {
   const auto dir = rdea::test::fresh_dir("cli-old-threads");
   auto study = rdea::test::linear_study(10, dir / "out");
   study["execution"] = {{"threads", 3}};
