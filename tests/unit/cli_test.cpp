@@ -74,6 +74,12 @@ TEST_CASE("cli: /execution/threads and --threads, the old names of samples_at_on
   const auto summary = nlohmann::json::parse(rdea::test::read_text(dir / "out/summary.json"));
   CHECK(summary["execution"]["samples_at_once"] == 3);
 
+  // --samples-at-once replaces the file's value under either name.
+  const auto flag_over_old = run_rdea("run '" + (dir / "old.json").string() + "' --out '" + (dir / "over").string() +
+                                      "' --samples-at-once 2 --progress none");
+  CHECK(flag_over_old.exit_code == 0);
+  CHECK(nlohmann::json::parse(rdea::test::read_text(dir / "over/summary.json"))["execution"]["samples_at_once"] == 2);
+
   study["execution"] = {{"threads", 3}, {"samples_at_once", 2}};
   rdea::test::write_text(dir / "both.json", study.dump());
   const auto both = run_rdea("validate '" + (dir / "both.json").string() + "'");

@@ -410,7 +410,10 @@ json apply_overrides(const json& document, const StudyOverrides& overrides) {
     if (doc[section].is_object()) doc[section][key] = value;
   };
   if (overrides.samples) override_key("sampler", "samples", *overrides.samples);
-  if (overrides.samples_at_once) override_key("execution", "samples_at_once", *overrides.samples_at_once);
+  if (overrides.samples_at_once) {
+    override_key("execution", "samples_at_once", *overrides.samples_at_once);
+    if (doc["execution"].is_object()) doc["execution"].erase("threads");  // the file's old name, replaced too
+  }
   if (overrides.out_dir) override_key("output", "dir", *overrides.out_dir);
   if (overrides.vtk_dir) override_key("model", "vtk_dir", *overrides.vtk_dir);
   return doc;
