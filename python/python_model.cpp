@@ -190,10 +190,7 @@ void register_model(const std::string& name, const py::object& function, const s
   }
   if (spec->outputs.empty()) throw py::value_error("outputs: a model declares at least one output");
   spec->field_points = points_of(field_points);
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = name;
-  info.summary = summary.empty() ? "a model written in Python" : summary;
+  uq::ComponentInfo info(uq::Kind::model, name, summary.empty() ? "a model written in Python" : summary);
   for (const auto& [key, declaration] : params) declare(info.params, py::str(key), to_json(declaration, "params"));
   info.outputs = spec->outputs;
   std::shared_ptr<const PythonModelSpec> shared = spec;

@@ -143,17 +143,15 @@ std::vector<double> read_design(const std::filesystem::path& file, const std::st
 }
 
 uq::ComponentInfo DesignSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "design";
-  info.summary = "A design read from a CSV or HDF5 file: one sample per row, a column per parameter (values, or probabilities in (0, 1)).";
-  info.params.add("file", uq::ParamType::string).with_unit("")
+  uq::ComponentInfo info(uq::Kind::sampler, "design",
+                         "A design read from a CSV or HDF5 file: one sample per row, a column per parameter (values, or probabilities in (0, 1)).");
+  info.params.add("file", uq::ParamType::string)
       .with_doc("The design: a CSV file (a header line naming the columns, then one row per sample; '#' lines "
                 "skipped) or an HDF5 file with a 1-D dataset per parameter (/inputs/NAME, as an rdea results.h5 "
                 "holds them, or /NAME). Every /parameters name needs its column; other columns are ignored.");
-  info.params.add("format", uq::ParamType::string).with_unit("").one_of({"auto", "csv", "hdf5"}).with_default("auto")
+  info.params.add("format", uq::ParamType::string).one_of({"auto", "csv", "hdf5"}).with_default("auto")
       .with_doc("auto: HDF5 for .h5 and .hdf5 files, else CSV.");
-  info.params.add("columns", uq::ParamType::string).with_unit("").one_of({"values", "probabilities"}).with_default("values")
+  info.params.add("columns", uq::ParamType::string).one_of({"values", "probabilities"}).with_default("values")
       .with_doc("values: each cell is the parameter itself, used exactly (its distribution is not applied); "
                 "probabilities: each cell is in (0, 1) and the parameter's quantile maps it, as for any sampler.");
   info.params.check([](const nlohmann::json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& d) {

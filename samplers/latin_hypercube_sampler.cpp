@@ -11,23 +11,18 @@
 namespace rdea::samplers {
 
 uq::ComponentInfo LatinHypercubeSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "lhs";
-  info.summary = "Latin hypercube: every input stratified into N equal-probability strata; optional maximin optimisation.";
+  uq::ComponentInfo info(uq::Kind::sampler, "lhs",
+                         "Latin hypercube: every input stratified into N equal-probability strata; optional maximin optimisation.");
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(1e7)
       .with_doc("Number of samples N (also the number of strata per input).");
   info.params.add("maximin_iterations", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(0)
       .at_most(1e7)
       .with_default(0)
       .with_doc("Random column swaps tried to increase the smallest distance between samples (0: plain LHS).");
   info.params.add("discrepancy_iterations", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(0)
       .at_most(1e8)
       .with_default(0)

@@ -3,12 +3,9 @@
 namespace rdea::samplers {
 
 uq::ComponentInfo MonteCarloSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "mc";
-  info.summary = "Monte Carlo: independent uniform coordinates from each sample's own stream.";
+  uq::ComponentInfo info(uq::Kind::sampler, "mc",
+                         "Monte Carlo: independent uniform coordinates from each sample's own stream.");
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(1e9)
       .with_doc("Number of samples (realizations).");

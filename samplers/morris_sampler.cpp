@@ -5,13 +5,11 @@
 namespace rdea::samplers {
 
 uq::ComponentInfo MorrisSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "morris";
-  info.summary = "Morris' one-at-a-time trajectories for elementary effects: trajectories x (d + 1) samples (use with the morris statistic).";
-  info.params.add("trajectories", uq::ParamType::integer).with_unit("1").at_least(2).at_most(1e6)
+  uq::ComponentInfo info(uq::Kind::sampler, "morris",
+                         "Morris' one-at-a-time trajectories for elementary effects: trajectories x (d + 1) samples (use with the morris statistic).");
+  info.params.add("trajectories", uq::ParamType::integer).at_least(2).at_most(1e6)
       .with_doc("Trajectories r; the study runs r (d + 1) samples for d parameters (10-50 is usual for screening).");
-  info.params.add("levels", uq::ParamType::integer).with_unit("1").at_least(2).at_most(1000).with_default(4)
+  info.params.add("levels", uq::ParamType::integer).at_least(2).at_most(1000).with_default(4)
       .with_doc("Grid levels p per input, even: the step is Morris' Delta = p / (2 (p - 1)) of the input's range.");
   info.params.add("edge", uq::ParamType::number).with_unit("1").above(0).below(0.25).with_default(0.005)
       .with_doc("Probability of the first and last level: an input's range is its [edge, 1 - edge] quantiles "

@@ -5,21 +5,17 @@
 namespace rdea::samplers {
 
 uq::ComponentInfo SaltelliSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "saltelli";
-  info.summary = "Design for Sobol' indices: matrices A, B and A_B^(i), N (d + 2) samples (use with the sobol_indices statistic).";
+  uq::ComponentInfo info(uq::Kind::sampler, "saltelli",
+                         "Design for Sobol' indices: matrices A, B and A_B^(i), N (d + 2) samples (use with the sobol_indices statistic).");
   info.params.add("base_samples", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(2)
       .at_most(1e6)
       .with_doc("Rows N of each base matrix; the study runs N (d + 2) samples for d parameters.");
   info.params.add("base", uq::ParamType::string)
-      .with_unit("")
       .one_of({"sobol", "mc"})
       .with_default("sobol")
       .with_doc("Design of the 2d-dimensional base points (sobol: d <= 20).");
-  info.params.add("second_order", uq::ParamType::boolean).with_unit("").with_default(false)
+  info.params.add("second_order", uq::ParamType::boolean).with_default(false)
       .with_doc("Add the d blocks B_A^(i) for the second-order indices S_ij: N (2d + 2) samples instead of N (d + 2).");
   info.params.check([](const nlohmann::json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& d) {
     const std::size_t dim = study.parameter_names.size();

@@ -59,17 +59,13 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint64_t key) {
 }  // namespace
 
 uq::ComponentInfo SobolSampler::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::sampler;
-  info.name = "sobol";
-  info.summary = "Sobol' quasi-Monte Carlo (up to 40 inputs), randomised by a digital shift, LMS or Owen scrambling; error close to 1/N for smooth models (near N^-1.5 with Owen's).";
+  uq::ComponentInfo info(uq::Kind::sampler, "sobol",
+                         "Sobol' quasi-Monte Carlo (up to 40 inputs), randomised by a digital shift, LMS or Owen scrambling; error close to 1/N for smooth models (near N^-1.5 with Owen's).");
   info.params.add("samples", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(1e7)
       .with_doc("Number of samples; powers of 2 keep the net's balance.");
   info.params.add("randomize", uq::ParamType::string)
-      .with_unit("")
       .one_of({"digital_shift", "lms", "owen", "none"})
       .with_default("digital_shift")
       .with_doc("'digital_shift': XOR every coordinate with a random word from the seed (unbiased, error estimable over "

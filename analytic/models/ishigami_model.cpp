@@ -6,14 +6,11 @@
 namespace rdea::analytic {
 
 uq::ComponentInfo IshigamiModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "analytic.ishigami";
-  info.summary = "Ishigami function sin x1 + a sin^2 x2 + b x3^4 sin x1 (closed-form Sobol' indices for x_i ~ U(-pi, pi)).";
+  uq::ComponentInfo info(uq::Kind::model, "analytic.ishigami",
+                         "Ishigami function sin x1 + a sin^2 x2 + b x3^4 sin x1 (closed-form Sobol' indices for x_i ~ U(-pi, pi)).");
   info.params.add("a", uq::ParamType::number).with_unit("1").with_default(7.0).with_doc("Coefficient a.");
   info.params.add("b", uq::ParamType::number).with_unit("1").with_default(0.1).with_doc("Coefficient b.");
   info.params.add("inputs", uq::ParamType::string_list)
-      .with_unit("")
       .with_default(nlohmann::json::array({"x1", "x2", "x3"}))
       .with_doc("Names of the study parameters used as x1, x2, x3.");
   info.params.check([](const nlohmann::json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& d) {

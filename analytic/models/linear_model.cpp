@@ -11,10 +11,8 @@ namespace rdea::analytic {
 using nlohmann::json;
 
 uq::ComponentInfo LinearModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "analytic.linear";
-  info.summary = "y = intercept + sum_i coefficients[i] * x_i over the study's parameters (closed-form mean and variance).";
+  uq::ComponentInfo info(uq::Kind::model, "analytic.linear",
+                         "y = intercept + sum_i coefficients[i] * x_i over the study's parameters (closed-form mean and variance).");
   info.params.add("intercept", uq::ParamType::number).with_unit("1").with_default(0.0).with_doc(
       "Constant term a.");
   info.params.add("coefficients", uq::ParamType::number_map)

@@ -56,13 +56,8 @@ std::vector<uq::OutputSpec> outputs_of(const json& p) {
 }  // namespace
 
 uq::ComponentInfo DynamicBarModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "bar.dynamic";
-  info.summary =
-      "1-D elastic bar of N segments with random-field modulus and strength, pulled at a constant "
-      "strain rate and integrated by CVODE (BDF or Adams) up to the first segment break: effective "
-      "modulus, peak force, failure position.";
+  uq::ComponentInfo info(uq::Kind::model, "bar.dynamic",
+                         "1-D elastic bar of N segments with random-field modulus and strength, pulled at a constant " "strain rate and integrated by CVODE (BDF or Adams) up to the first segment break: effective " "modulus, peak force, failure position.");
   auto& d = info.params;
   // Geometry and material
   d.add("length", uq::ParamType::number).with_unit("m").above(0).with_default(1.0).with_doc("Bar length L.");
@@ -87,11 +82,9 @@ uq::ComponentInfo DynamicBarModel::info() {
       .with_default(13e6)
       .with_doc("Tensile strength S̄; segment j has S_j = S̄ × strength_field at its midpoint.");
   d.add("modulus_field", uq::ParamType::string)
-      .with_unit("")
       .optional()
       .with_doc("Field whose values (positive multipliers) scale the modulus. Absent: uniform E = Ē.");
   d.add("strength_field", uq::ParamType::string)
-      .with_unit("")
       .optional()
       .with_doc("Field whose values (positive multipliers) scale the strength. Absent: uniform S = S̄.");
   d.add("viscosity", uq::ParamType::number)
@@ -100,7 +93,6 @@ uq::ComponentInfo DynamicBarModel::info() {
       .with_default(0.0)
       .with_doc("η of the Kelvin-Voigt segments, σ = E ε + η dε/dt (0: undamped).");
   d.add("segments", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(2)
       .at_most(1e6)
       .with_default(100)
@@ -123,14 +115,12 @@ uq::ComponentInfo DynamicBarModel::info() {
       .with_default(0.01)
       .with_doc("The run ends when the nominal strain u_N / L reaches this, if no segment broke first.");
   d.add("failure", uq::ParamType::boolean)
-      .with_unit("")
       .with_default(true)
       .with_doc(
           "Stop at the first segment whose stress reaches its strength (a realization that reaches "
           "max_strain "
           "unbroken fails); off: elastic to max_strain, no failure_* outputs.");
   d.add("output_points", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(10)
       .at_most(1e6)
       .with_default(200)
@@ -145,7 +135,6 @@ uq::ComponentInfo DynamicBarModel::info() {
           "the peak.");
   // Solver
   d.add("method", uq::ParamType::string)
-      .with_unit("")
       .one_of({"bdf", "adams"})
       .with_default("bdf")
       .with_doc(
@@ -165,7 +154,6 @@ uq::ComponentInfo DynamicBarModel::info() {
           "Absolute tolerance as a fraction of the scales: displacements of max_strain L, velocities of ε̇ "
           "L.");
   d.add("max_steps", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(1e12)
       .with_default(10'000'000)

@@ -95,10 +95,7 @@ void LabTestModel::check_bonded_solid() const {
 
 uq::ComponentInfo lab_test_info(const std::string& name, const std::string& summary, const std::string& particles_doc,
                                 bool with_aspect) {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = name;
-  info.summary = summary;
+  uq::ComponentInfo info(uq::Kind::model, name, summary);
   declare_packing_params(info.params, particles_doc, with_aspect);
   return info;
 }
@@ -123,7 +120,7 @@ void declare_elastic_rate_param(uq::ParamDecl& d) {
 }
 
 void declare_glue_ends_param(uq::ParamDecl& d) {
-  d.add("glue_ends", uq::ParamType::string).with_unit("").one_of({"both", "bottom", "top"}).with_default("both")
+  d.add("glue_ends", uq::ParamType::string).one_of({"both", "bottom", "top"}).with_default("both")
       .with_doc("Which end layers glue_band glues: both, or only the bottom or only the top one (the other end meets "
                 "its platen by contact only).");
 }

@@ -84,7 +84,7 @@ void check_geo_connections(const Packing& packing, const std::string& file) {
 }  // namespace
 
 void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, bool with_aspect) {
-  d.add("particles", uq::ParamType::integer).with_unit("1").at_least(2).at_most(2e6).with_default(4000)
+  d.add("particles", uq::ParamType::integer).at_least(2).at_most(2e6).with_default(4000)
       .with_doc(particles_doc);
   d.add("radius_min", uq::ParamType::number).with_unit("m").at_least(kMinRadius).at_most(kMaxRadius).with_default(0.75e-3)
       .with_doc("Smallest particle radius.");
@@ -95,17 +95,17 @@ void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, 
   }
   d.add("porosity", uq::ParamType::number).with_unit("1").at_least(kMinPorosity).below(kMaxPorosity).with_default(0.42)
       .with_doc("Target porosity of the generated packing's box.");
-  d.add("packing_seed", uq::ParamType::integer).with_unit("1").at_least(0).with_default(1)
+  d.add("packing_seed", uq::ParamType::integer).at_least(0).with_default(1)
       .with_doc("Seed of the packing (the same for every realization: only the fields vary).");
   d.add("bond_gap", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.05)
       .with_doc("Neighbours closer than bond_gap × min(r1, r2) of touching are bonded.");
-  d.add("packing_file", uq::ParamType::string).with_unit("").optional()
+  d.add("packing_file", uq::ParamType::string).optional()
       .with_doc("Read this ESyS-Particle/GenGeo .geo packing (its connections are the bonds) instead of generating one.");
   d.add("packing_scale", uq::ParamType::number).with_unit("m").above(0).optional()
       .with_doc("Metres per length unit of packing_file: GenGeo files are often in millimetres (0.001) or arbitrary "
                 "units. Unset, the file is read in metres only if its radii look like a laboratory specimen's "
                 "(1e-5 to 0.1 m), else it is refused; set (1 for metres) it is trusted within [1e-7, 10] m.");
-  d.add("packing_bonds", uq::ParamType::string).with_unit("").one_of({"file", "gap"}).with_default("file")
+  d.add("packing_bonds", uq::ParamType::string).one_of({"file", "gap"}).with_default("file")
       .with_doc("Bonds of packing_file: 'file' its connections (a file without any, or with a connection between "
                 "spheres more than half the smaller radius apart, is refused); 'gap' the pairs within bond_gap, "
                 "ignoring its connections.");
@@ -118,7 +118,7 @@ void declare_packing_params(uq::ParamDecl& d, const std::string& particles_doc, 
                 "margin instead. The specimen then holds about `particles` spheres (the count varies by a few per "
                 "cent) and is denser than `porosity`, which is the larger box's. 0: the generated box itself (the "
                 "paper's).");
-  d.add("cache_dir", uq::ParamType::string).with_unit("").with_default("cache/packings")
+  d.add("cache_dir", uq::ParamType::string).with_default("cache/packings")
       .with_doc("Where generated packings are kept, keyed by their parameters, and reused.");
 }
 
@@ -128,29 +128,29 @@ void declare_material_params(uq::ParamDecl& d) {
   d.add("young_modulus", uq::ParamType::number).with_unit("Pa").above(0).with_default(3.1e9).with_doc("Mean particle Young's modulus E.");
   d.add("bond_strength", uq::ParamType::number).with_unit("Pa").above(0).with_default(13e6).with_doc("Mean bond strength (cohesion) c; of a flat joint, its elements' cohesion.");
   d.add("friction", uq::ParamType::number).with_unit("1").at_least(0).with_default(0.577).with_doc("Mean friction coefficient μ.");
-  d.add("alpha_field", uq::ParamType::string).with_unit("").optional()
+  d.add("alpha_field", uq::ParamType::string).optional()
       .with_doc("Field of the material coefficient α scaling E, c and μ (the paper). Absent: α = 1, the uniform sample.");
-  d.add("young_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling E (overrides alpha_field for E).");
-  d.add("strength_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling c.");
-  d.add("friction_field", uq::ParamType::string).with_unit("").optional().with_doc("Separate field scaling μ.");
+  d.add("young_field", uq::ParamType::string).optional().with_doc("Separate field scaling E (overrides alpha_field for E).");
+  d.add("strength_field", uq::ParamType::string).optional().with_doc("Separate field scaling c.");
+  d.add("friction_field", uq::ParamType::string).optional().with_doc("Separate field scaling μ.");
   d.add("poisson", uq::ParamType::number).with_unit("1").above(-1).below(0.5).with_default(0.25).with_doc("Particle Poisson ratio ν: G = E/(2(1+ν)).");
   d.add("tan_phi", uq::ParamType::number).with_unit("1").above(0).with_default(0.5)
       .with_doc("tan φ of the bond: tensile strength c/tanφ, bending strength I c/(R tanφ); of a flat joint, the "
                 "elements' tensile strength c/tanφ.");
-  d.add("from_parameters", uq::ParamType::object).with_unit("").with_default(json::object())
+  d.add("from_parameters", uq::ParamType::object).with_default(json::object())
       .with_doc("Micro-parameters taken per sample from the study's /parameters: {model key: parameter name}, keys "
                 "among young_modulus, bond_strength, friction, tan_phi, poisson, radius_multiplier, bending_factor, "
                 "density (e.g. a Sobol' study of the micro-parameters). The value replaces the key's own.");
   // Bond conventions (docs/theory.md explains each default)
-  d.add("rest_length", uq::ParamType::string).with_unit("").one_of({"initial", "sum_radii"}).with_default("initial")
+  d.add("rest_length", uq::ParamType::string).one_of({"initial", "sum_radii"}).with_default("initial")
       .with_doc("Stress-free length of a bond: the initial distance (the paper) or r1 + r2 (ESyS code).");
-  d.add("bond_radius", uq::ParamType::string).with_unit("").one_of({"half_distance", "mean_radius", "min_radius"})
+  d.add("bond_radius", uq::ParamType::string).one_of({"half_distance", "mean_radius", "min_radius"})
       .with_default("half_distance").with_doc("Bond radius R: L/2 (ESyS default), (r1+r2)/2 or min(r1, r2).");
   d.add("radius_multiplier", uq::ParamType::number).with_unit("1").above(0).with_default(kDefaultRadiusMultiplier)
       .with_doc("Factor on the bond radius.");
   d.add("bending_factor", uq::ParamType::number).with_unit("1").above(0).with_default(kDefaultBendingFactor)
       .with_doc("M_b = factor × k_b θ_b: 0.5 as ESyS, 1 for the Euler-Bernoulli beam.");
-  d.add("bond_model", uq::ParamType::string).with_unit("").one_of({"parallel", "flat_joint"}).with_default("parallel")
+  d.add("bond_model", uq::ParamType::string).one_of({"parallel", "flat_joint"}).with_default("parallel")
       .with_doc("Bond law: 'parallel', the rotational parallel bond (the paper's, ESyS'); 'flat_joint', Potyondy's flat "
                 "joint (PFC): each bond a disc of radius fj_radius_multiplier x min(r1, r2) split into "
                 "fj_elements_radial x fj_elements_angular elements that break one by one, in tension at "
@@ -158,9 +158,9 @@ void declare_material_params(uq::ParamDecl& d) {
                 "carry compression and friction (the particles' friction), so that a damaged bond still resists "
                 "bending (docs/theory.md 'Flat joint'). With flat_joint, bond_radius and radius_multiplier set only the "
                 "contacts' radius and bending_factor is refused; with parallel, the fj_ keys are refused.");
-  d.add("fj_elements_radial", uq::ParamType::integer).with_unit("1").at_least(1).at_most(8).with_default(2)
+  d.add("fj_elements_radial", uq::ParamType::integer).at_least(1).at_most(8).with_default(2)
       .with_doc("Flat joint: rings of equal width of the interface disc (PFC fj_nr; its default 2).");
-  d.add("fj_elements_angular", uq::ParamType::integer).with_unit("1").at_least(3).at_most(16).with_default(4)
+  d.add("fj_elements_angular", uq::ParamType::integer).at_least(3).at_most(16).with_default(4)
       .with_doc("Flat joint: sectors of the interface disc (PFC fj_nal; its default 4). At most 64 elements in all.");
   d.add("fj_radius_multiplier", uq::ParamType::number).with_unit("1").above(0).at_most(2).with_default(1.0)
       .with_doc("Flat joint: interface radius R = factor x min(r1, r2) (PFC fj_rmul; its default 1).");
@@ -178,16 +178,16 @@ void declare_material_params(uq::ParamDecl& d) {
                 "fj_gapped_fraction < 1; the slit pairs do not change with it).");
   d.add("fj_gap_ratio", uq::ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.01)
       .with_doc("Flat joint: a gapped joint's initial surface gap g_o / R (PFC fj_gap0 = g_o).");
-  d.add("stiffness_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+  d.add("stiffness_rule", uq::ParamType::string).one_of({"mean", "harmonic", "geometric", "min"})
       .with_default("harmonic").with_doc("How a bond or contact takes E from its two particles (harmonic: half-bonds in series).");
-  d.add("strength_rule", uq::ParamType::string).with_unit("").one_of({"mean", "harmonic", "geometric", "min"})
+  d.add("strength_rule", uq::ParamType::string).one_of({"mean", "harmonic", "geometric", "min"})
       .with_default("min").with_doc("How a bond takes c from its two particles (min: the weaker end fails).");
   // Contacts and damping
-  d.add("contact_friction", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Coulomb friction at contacts (off: normal springs only).");
-  d.add("rotate_shear_history", uq::ParamType::boolean).with_unit("").with_default(true)
+  d.add("contact_friction", uq::ParamType::boolean).with_default(true).with_doc("Coulomb friction at contacts (off: normal springs only).");
+  d.add("rotate_shear_history", uq::ParamType::boolean).with_default(true)
       .with_doc("Turn stored contact shear forces into the current tangent plane (off: ESyS's default).");
-  d.add("rotation", uq::ParamType::boolean).with_unit("").with_default(true).with_doc("Particle rotations (off: translations only).");
-  d.add("damping", uq::ParamType::string).with_unit("").one_of({"none", "viscous", "local"}).with_default("viscous")
+  d.add("rotation", uq::ParamType::boolean).with_default(true).with_doc("Particle rotations (off: translations only).");
+  d.add("damping", uq::ParamType::string).one_of({"none", "viscous", "local"}).with_default("viscous")
       .with_doc("viscous: F = -ν m v (ESyS LinDamping); local: Cundall's non-viscous damping.");
   d.add("damping_coefficient", uq::ParamType::number).with_unit("1/s or 1").at_least(0).with_default(0.01)
       .with_doc("ν [1/s] for viscous (the paper: 0.01), λ in [0, 1) for local.");
@@ -206,10 +206,10 @@ void declare_energy_param(uq::ParamDecl& d) {
 }
 
 void declare_output_and_thread_params(uq::ParamDecl& d) {
-  d.add("vtk_dir", uq::ParamType::string).with_unit("").optional()
+  d.add("vtk_dir", uq::ParamType::string).optional()
       .with_doc("Write ParaView files of each realization's final state here: sample_K_particles.vtu, sample_K_broken_bonds.vtu. "
                 "A relative path is inside the study's output directory (each design point of a sweep has its own).");
-  d.add("threads", uq::ParamType::integer).with_unit("1").at_least(0).at_most(256).with_default(0)
+  d.add("threads", uq::ParamType::integer).at_least(0).at_most(256).with_default(0)
       .with_doc("OpenMP threads inside one realization (results identical for any count). 0: automatic — the "
                 "cores the runner leaves to the realization (execution.samples_at_once 0: more than 1 only when fewer "
                 "realizations than cores are left to run), each step on those threads or on one, whichever measured "

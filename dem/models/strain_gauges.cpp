@@ -36,7 +36,7 @@ void declare_gauge_params(uq::ParamDecl& d) {
       .with_default(json::array({0.25, 0.75}))
       .with_doc("[lower, upper] fractions of the specimen's height (from the bottom) that the lateral strain gauges "
                 "span: the middle half by default, half a width or more from the platens.");
-  d.add("gauge_bands", uq::ParamType::integer).with_unit("1").at_least(1).at_most(kMaxGaugeBands).with_default(3)
+  d.add("gauge_bands", uq::ParamType::integer).at_least(1).at_most(kMaxGaugeBands).with_default(3)
       .with_doc("Equal height bands of gauge_zone, each a ring of four gauges: the particles within the largest radius "
                 "of a side face, their mean displacement normal to it. The lateral strain is the bands' mean.");
 }

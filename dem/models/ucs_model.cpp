@@ -65,7 +65,7 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("Stop once past the peak the stress falls below this fraction of the UCS (0: never; run to max_strain).");
   d.add("max_strain", uq::ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(0.02).with_doc("Stop at this axial strain at the latest.");
   d.add("strain_step", uq::ParamType::number).with_unit("1").above(0).with_default(5e-5).with_doc("Spacing of the output strain grid of the curves.");
-  d.add("modulus_method", uq::ParamType::string).with_unit("").one_of({"average", "tangent", "strain"}).with_default("average")
+  d.add("modulus_method", uq::ParamType::string).one_of({"average", "tangent", "strain"}).with_default("average")
       .with_doc("How E is read off the curve (ISRM): 'average' — least-squares slope of the rising branch between "
                 "modulus_stress_range × UCS; 'tangent' — slope at tangent_level × UCS (points within ±0.05 UCS of it); "
                 "'strain' — slope from 0 up to modulus_strain (depends on the rock: near the peak of a stiff one).");
@@ -83,7 +83,7 @@ uq::ComponentInfo UcsModel::info() {
       .with_doc("[lower, upper] of α for a 2-parameter Beta fit of the damage zone's α (absent: no fit outputs). "
                 "A value on a bound or less than 1e-3 of the width outside it widens that bound to 1e-3 beyond it "
                 "(bounds written with few digits); farther out the realization fails with the reason.");
-  d.add("store_alpha", uq::ParamType::boolean).with_unit("").with_default(true)
+  d.add("store_alpha", uq::ParamType::boolean).with_default(true)
       .with_doc("Store α of every particle and of the damage zone per realization (series).");
   declare_energy_param(d);
   d.add("max_strain_per_transit", uq::ParamType::number).with_unit("1").above(0).with_default(1e-3)

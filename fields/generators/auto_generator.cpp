@@ -5,12 +5,9 @@
 namespace rdea::fields {
 
 uq::ComponentInfo AutoGenerator::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::field_generator;
-  info.name = "auto";
-  info.summary = "Chooses cholesky (few points), kronecker (separable kernels) or mlem, and records the choice.";
+  uq::ComponentInfo info(uq::Kind::field_generator, "auto",
+                         "Chooses cholesky (few points), kronecker (separable kernels) or mlem, and records the choice.");
   info.params.add("cholesky_up_to", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(12000)
       .with_default(3000)

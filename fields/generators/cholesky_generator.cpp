@@ -7,12 +7,9 @@
 namespace rdea::fields {
 
 uq::ComponentInfo CholeskyGenerator::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::field_generator;
-  info.name = "cholesky";
-  info.summary = "Exact: dense Cholesky factor of the correlation matrix at the points (adaptive, reported jitter).";
+  uq::ComponentInfo info(uq::Kind::field_generator, "cholesky",
+                         "Exact: dense Cholesky factor of the correlation matrix at the points (adaptive, reported jitter).");
   info.params.add("max_points", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(60000)
       .with_default(12000)

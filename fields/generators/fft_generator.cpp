@@ -72,10 +72,8 @@ FftGenerator::FftGenerator(double points_per_theta, std::size_t max_embedding_no
 FftGenerator::~FftGenerator() = default;
 
 uq::ComponentInfo FftGenerator::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::field_generator;
-  info.name = "fft";
-  info.summary = "Circulant embedding on a regular grid (FFTW), padded until non-negative, then trilinear interpolation.";
+  uq::ComponentInfo info(uq::Kind::field_generator, "fft",
+                         "Circulant embedding on a regular grid (FFTW), padded until non-negative, then trilinear interpolation.");
   info.params.add("points_per_theta", uq::ParamType::number)
       .with_unit("1")
       .at_least(1)
@@ -84,7 +82,6 @@ uq::ComponentInfo FftGenerator::info() {
       .with_doc("Grid nodes per scale of fluctuation along each axis (at 6 the spatial average's COV is ~4 % high, "
                 "at 12 within 1.5 %, for 8 x the grid: docs/accuracy-cost.md).");
   info.params.add("max_embedding_nodes", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(8)
       .at_most(1e9)
       .with_default(1 << 24)

@@ -7,10 +7,8 @@
 namespace rdea::fields {
 
 uq::ComponentInfo KroneckerGenerator::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::field_generator;
-  info.name = "kronecker";
-  info.summary = "Exact on a grid for separable kernels (squared exponential) via 1-D factors, then trilinear interpolation.";
+  uq::ComponentInfo info(uq::Kind::field_generator, "kronecker",
+                         "Exact on a grid for separable kernels (squared exponential) via 1-D factors, then trilinear interpolation.");
   info.params.add("points_per_theta", uq::ParamType::number)
       .with_unit("1")
       .at_least(1)
@@ -19,7 +17,6 @@ uq::ComponentInfo KroneckerGenerator::info() {
       .with_doc("Grid nodes per scale of fluctuation along each axis (interpolation error falls as this grows; at 6 the "
                 "spatial average's COV is ~4 % high, at 12 within 1.5 %: docs/accuracy-cost.md).");
   info.params.add("max_grid_nodes", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(1e9)
       .with_default(1 << 24)

@@ -149,12 +149,9 @@ class IncrementalGrid {
 }  // namespace
 
 uq::ComponentInfo MlemGenerator::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::field_generator;
-  info.name = "mlem";
-  info.summary = "Modified linear estimation (the paper's): exact on a coarse set, then kriging from k neighbours plus a conditional residual.";
+  uq::ComponentInfo info(uq::Kind::field_generator, "mlem",
+                         "Modified linear estimation (the paper's): exact on a coarse set, then kriging from k neighbours plus a conditional residual.");
   info.params.add("neighbours", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(200)
       .with_default(64)
@@ -162,7 +159,6 @@ uq::ComponentInfo MlemGenerator::info() {
                 "theta = 10 mm the spatial average's COV is 11 % low at 32 (the default until stop 28), 2.8 % low at 48, "
                 "2.4 % high at 64: docs/accuracy-cost.md.");
   info.params.add("coarse_points", uq::ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(20000)
       .with_default(800)

@@ -8,10 +8,8 @@
 namespace rdea::fields {
 
 uq::ComponentInfo MaternKernel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::kernel;
-  info.name = "matern";
-  info.summary = "Matern kernel of smoothness nu, scaled so that theta is Vanmarcke's scale of fluctuation.";
+  uq::ComponentInfo info(uq::Kind::kernel, "matern",
+                         "Matern kernel of smoothness nu, scaled so that theta is Vanmarcke's scale of fluctuation.");
   declare_scale_of_fluctuation(info.params);
   info.params.add("nu", uq::ParamType::number)
       .with_unit("1")

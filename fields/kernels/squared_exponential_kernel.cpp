@@ -3,10 +3,8 @@
 namespace rdea::fields {
 
 uq::ComponentInfo SquaredExponentialKernel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::kernel;
-  info.name = "squared_exponential";
-  info.summary = "rho = exp(-pi r^2), r = |d|/theta (the paper's kernel; separable, infinitely smooth).";
+  uq::ComponentInfo info(uq::Kind::kernel, "squared_exponential",
+                         "rho = exp(-pi r^2), r = |d|/theta (the paper's kernel; separable, infinitely smooth).");
   declare_scale_of_fluctuation(info.params);
   return info;
 }

@@ -18,16 +18,13 @@ double beta_sd(double a, double b) { return std::sqrt(a * b / ((a + b) * (a + b)
 double BetaDistribution::max_cov_nonnegative(double a, double b) { return beta_sd(a, b) / beta_mean(a, b); }
 
 uq::ComponentInfo BetaDistribution::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::distribution;
-  info.name = "beta";
-  info.summary = "Beta(a, b) scaled to a given mean and coefficient of variation (bounds follow from them).";
+  uq::ComponentInfo info(uq::Kind::distribution, "beta",
+                         "Beta(a, b) scaled to a given mean and coefficient of variation (bounds follow from them).");
   info.params.add("a", uq::ParamType::number).with_unit("1").above(0).at_most(1e4).with_doc("First shape parameter.");
   info.params.add("b", uq::ParamType::number).with_unit("1").above(0).at_most(1e4).with_doc("Second shape parameter.");
   info.params.add("mean", uq::ParamType::number).with_unit("as the variable").with_doc("Mean of the variable.");
   info.params.add("cov", uq::ParamType::number).with_unit("1").above(0).with_doc("Coefficient of variation std/|mean|.");
   info.params.add("nonnegative", uq::ParamType::boolean)
-      .with_unit("")
       .with_default(true)
       .with_doc("Require lower bound >= 0 (material coefficients, moduli, strengths).");
   info.params.check([](const nlohmann::json& p, const std::string& path, const uq::ResolveContext&, uq::Diagnostics& d) {

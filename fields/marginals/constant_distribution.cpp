@@ -3,10 +3,8 @@
 namespace rdea::fields {
 
 uq::ComponentInfo ConstantDistribution::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::distribution;
-  info.name = "constant";
-  info.summary = "A constant value (as a field: the uniform sample of traditional DEM).";
+  uq::ComponentInfo info(uq::Kind::distribution, "constant",
+                         "A constant value (as a field: the uniform sample of traditional DEM).");
   info.params.add("value", uq::ParamType::number).with_unit("as the variable").with_doc("The value.");
   return info;
 }

@@ -11,10 +11,8 @@
 namespace rdea::fields {
 
 uq::ComponentInfo TruncatedNormalDistribution::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::distribution;
-  info.name = "truncated_normal";
-  info.summary = "Normal distribution truncated to [lower, upper] (mean and std are those of the untruncated normal).";
+  uq::ComponentInfo info(uq::Kind::distribution, "truncated_normal",
+                         "Normal distribution truncated to [lower, upper] (mean and std are those of the untruncated normal).");
   info.params.add("mean", uq::ParamType::number).with_unit("as the variable").with_doc("Mean of the untruncated normal.");
   info.params.add("std", uq::ParamType::number).with_unit("as the variable").above(0).with_doc("Std of the untruncated normal.");
   info.params.add("lower", uq::ParamType::number).with_unit("as the variable").optional().with_doc("Lower bound (none: -infinity).");

@@ -8,20 +8,16 @@ namespace rdea::fields {
 using nlohmann::json;
 
 uq::ComponentInfo ProbeModel::info() {
-  uq::ComponentInfo info;
-  info.kind = uq::Kind::model;
-  info.name = "fields.probe";
-  info.summary = "Evaluates the study's random fields on a grid and returns their values and spatial statistics.";
+  uq::ComponentInfo info(uq::Kind::model, "fields.probe",
+                         "Evaluates the study's random fields on a grid and returns their values and spatial statistics.");
   info.params.add("lower", uq::ParamType::number_list).with_unit("m").with_min_items(3).with_doc("Grid corner [x, y, z].");
   info.params.add("upper", uq::ParamType::number_list).with_unit("m").with_min_items(3).with_doc("Opposite corner [x, y, z].");
   info.params.add("n", uq::ParamType::number_list)
-      .with_unit("")
       .at_least(1)
       .at_most(1e6)
       .with_min_items(3)
       .with_doc("Points per axis [nx, ny, nz] (1: the lower coordinate only).");
   info.params.add("series", uq::ParamType::boolean)
-      .with_unit("")
       .with_default(true)
       .with_doc("Store every value of every realization (off: only the scalar statistics).");
   info.params.check([](const json& p, const std::string& path, const uq::ResolveContext& study, uq::Diagnostics& d) {

@@ -13,19 +13,16 @@ namespace {
 ParamDecl make_bayesian_decl() {
   ParamDecl d;
   d.add("parameters", ParamType::object_list)
-      .with_unit("")
       .with_min_items(1)
       .with_doc(
           "Free parameters with their uniform priors: [{\"pointer\": \"/fields/strength/marginal/cov\", "
           "\"lower\": 0.02, \"upper\": 0.4}, ...] (see /bayesian/parameters/N).");
   d.add("data", ParamType::object_list)
-      .with_unit("")
       .with_min_items(1)
       .with_doc(
           "The measured values: [{\"output\": \"ucs\", \"values\": [..], \"family\": \"lognormal\"}, ...] "
           "(see /bayesian/data/N).");
   d.add("paired", ParamType::boolean)
-      .with_unit("")
       .with_default(false)
       .with_doc(
           "The data's outputs were measured on the same specimens: value i of every /bayesian/data entry is "
@@ -33,15 +30,12 @@ ParamDecl make_bayesian_decl() {
           "realizations, with the outputs' correlation emulated too (Fisher z): the UCS and E of one "
           "specimen are not independent data.");
   d.add("design", ParamType::object)
-      .with_unit("")
       .with_default(json::object())
       .with_doc("Where the study is run to train the emulators (see /bayesian/design).");
   d.add("mcmc", ParamType::object)
-      .with_unit("")
       .with_default(json::object())
       .with_doc("The posterior's sampler (see /bayesian/mcmc).");
   d.add("emulator", ParamType::string)
-      .with_unit("")
       .one_of({"kriging", "pce"})
       .with_default("kriging")
       .with_doc(
@@ -49,7 +43,6 @@ ParamDecl make_bayesian_decl() {
           "quantity, with its own prediction variance) or 'pce' (a sparse polynomial chaos by LARS, its "
           "leave-one-out error as the prediction variance; smooth responses, many design points).");
   d.add("emulator_max_degree", ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(20)
       .with_default(6)
@@ -63,7 +56,6 @@ ParamDecl make_bayesian_decl() {
           "Level of the equal-tailed credible intervals of the parameters and of the posterior predictive "
           "interval.");
   d.add("check", ParamType::boolean)
-      .with_unit("")
       .with_default(true)
       .with_doc(
           "After the posterior: run the study once more at the posterior median, with a seed the design did "
@@ -75,7 +67,6 @@ ParamDecl make_bayesian_decl() {
 ParamDecl make_bayesian_parameter_decl() {
   ParamDecl d;
   d.add("pointer", ParamType::string)
-      .with_unit("")
       .with_doc(
           "JSON pointer to a number of the study, e.g. /model/bond_strength, /fields/alpha/marginal/cov or "
           "/fields/alpha/kernel/theta.");
@@ -84,7 +75,6 @@ ParamDecl make_bayesian_parameter_decl() {
       .with_unit("as the parameter")
       .with_doc("Upper bound of the prior (> lower).");
   d.add("scale", ParamType::string)
-      .with_unit("")
       .one_of({"linear", "log"})
       .with_default("linear")
       .with_doc(
@@ -96,7 +86,6 @@ ParamDecl make_bayesian_parameter_decl() {
 ParamDecl make_bayesian_data_decl() {
   ParamDecl d;
   d.add("output", ParamType::string)
-      .with_unit("")
       .with_doc("A scalar output of the model the values were measured as.");
   d.add("values", ParamType::number_list)
       .with_unit("as the output")
@@ -105,7 +94,6 @@ ParamDecl make_bayesian_data_decl() {
           "The measured values, one per specimen (at least 2: their spread is what the field's COV and theta "
           "are inferred from).");
   d.add("family", ParamType::string)
-      .with_unit("")
       .one_of({"normal", "lognormal"})
       .with_default("normal")
       .with_doc(
@@ -118,7 +106,6 @@ ParamDecl make_bayesian_data_decl() {
 ParamDecl make_bayesian_design_decl() {
   ParamDecl d;
   d.add("points", ParamType::integer)
-      .with_unit("1")
       .at_least(3)
       .at_most(2000)
       .optional()
@@ -126,7 +113,6 @@ ParamDecl make_bayesian_design_decl() {
           "Design points of the first round, a maximin Latin hypercube over the priors' box (absent: 10 per "
           "free parameter). Each is a whole study of the study's own realizations.");
   d.add("rounds", ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(20)
       .with_default(2)
@@ -134,13 +120,11 @@ ParamDecl make_bayesian_design_decl() {
           "Rounds of design: after each round's posterior, the next round adds refine_points points spread "
           "over it (maximin among its draws), so the emulators are sharp where the posterior is.");
   d.add("refine_points", ParamType::integer)
-      .with_unit("1")
       .at_least(1)
       .at_most(2000)
       .optional()
       .with_doc("Points added per round after the first (absent: 5 per free parameter).");
   d.add("vary", ParamType::object_list)
-      .with_unit("")
       .with_default(json::array())
       .with_doc(
           "Change sets (JSON pointer -> value) cycled over the design points: point k gets set k mod K, e.g. "
@@ -163,7 +147,6 @@ ParamDecl make_bayesian_design_decl() {
 ParamDecl make_bayesian_mcmc_decl() {
   ParamDecl d;
   d.add("chains", ParamType::integer)
-      .with_unit("1")
       .at_least(2)
       .at_most(64)
       .with_default(4)
@@ -171,7 +154,6 @@ ParamDecl make_bayesian_mcmc_decl() {
           "Independent chains (at least 2: split-R-hat compares them), started at the design points of "
           "highest posterior.");
   d.add("steps", ParamType::integer)
-      .with_unit("1")
       .at_least(100)
       .at_most(10000000)
       .with_default(20000)

@@ -15,46 +15,46 @@ namespace {
 
 ParamDecl make_calibration_decl() {
   ParamDecl d;
-  d.add("parameters", ParamType::object_list).with_unit("").with_min_items(1).with_doc(
+  d.add("parameters", ParamType::object_list).with_min_items(1).with_doc(
       "Free parameters: [{\"pointer\": \"/model/bond_strength\", \"lower\": .., \"upper\": .., \"scale\": \"log\"}, ...] "
       "(see /calibration/parameters/N).");
-  d.add("targets", ParamType::object_list).with_unit("").with_min_items(1).with_doc(
+  d.add("targets", ParamType::object_list).with_min_items(1).with_doc(
       "What the outputs must meet: [{\"output\": \"ucs\", \"value\": 11.9e6, \"tolerance\": 0.02}, ...] "
       "(see /calibration/targets/N).");
-  d.add("sample", ParamType::string).with_unit("").one_of({"uniform", "realizations"}).with_doc(
+  d.add("sample", ParamType::string).one_of({"uniform", "realizations"}).with_doc(
       "What is calibrated, a choice every calibration states: 'uniform' — the uniform sample (no random fields or "
       "input distributions: every evaluation's sample is the one deterministic specimen of traditional DEM); "
       "'realizations' — the mean (or another statistic) over the study's random realizations, at least 2 "
       "samples of its fields or input distributions, so that the lab value is the mean realization's, as in the "
       "paper's framework. The uniform sample of a random-field rock is not its mean: a heterogeneous specimen is "
       "weaker (docs/calibration.md 'Noise').");
-  d.add("pool", ParamType::object_list).with_unit("").with_default(json::array()).with_doc(
+  d.add("pool", ParamType::object_list).with_default(json::array()).with_doc(
       "Run every evaluation once per member, each a set of JSON pointer -> value changes (e.g. "
       "[{\"/model/packing_seed\": 1, \"/seed\": 1}, {\"/model/packing_seed\": 2, \"/seed\": 2}, ...]), and score "
       "the targets on the members' samples pooled: the mean over K packings x realizations, the same K every "
       "evaluation (common random numbers). The member means give each mean its noise (standard error, K - 1 "
       "degrees of freedom), shown beside every evaluation and used by the stop rule. Empty: one run, whose noise "
       "is its own samples' scatter (one packing's realizations; none for a single sample).");
-  d.add("stop", ParamType::string).with_unit("").one_of({"equivalence", "point"}).with_default("equivalence")
+  d.add("stop", ParamType::string).one_of({"equivalence", "point"}).with_default("equivalence")
       .with_doc("When a target is met: 'equivalence' — an equivalence test (two one-sided t-tests at 5 %) shows "
                 "the mean within tolerance of the target: |y - value| + t_0.95(dof) noise_se <= tolerance |value| "
                 "(a target without a noise estimate, e.g. a std or one sample, by the point rule); 'point' — "
                 "|y - value| <= tolerance |value| of the evaluation's own statistic, its noise ignored (to match "
                 "a sample statistic exactly). A tolerance below the noise's margin is flagged: such a target cannot "
                 "be confirmed.");
-  d.add("method", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("method", ParamType::object).with_default(json::object()).with_doc(
       "The optimiser (see /calibration/method).");
-  d.add("max_evaluations", ParamType::integer).with_unit("1").at_least(1).at_most(100000).with_default(25).with_doc(
+  d.add("max_evaluations", ParamType::integer).at_least(1).at_most(100000).with_default(25).with_doc(
       "Budget of the search: evaluations (each a whole study run); the uncertainty evaluations come on top.");
   d.add("max_wall_s", ParamType::number).with_unit("s").above(0).optional().with_doc(
       "Budget of the search in wall time, summed over all sessions of a resumed calibration.");
-  d.add("uncertainty", ParamType::object).with_unit("").optional().with_doc(
+  d.add("uncertainty", ParamType::object).optional().with_doc(
       "After the search: the parameters' uncertainty from replicates at the optimum (see /calibration/uncertainty).");
   d.add("min_sample_share", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.9).with_doc(
       "A target is met only when its statistic was computed on at least this share of the samples its study run "
       "evaluated: the survivors of many failures give a biased statistic wherever failures depend on the inputs. "
       "The counts are in calibration.json (best/targets/N/samples_used) and each evaluation's line.");
-  d.add("write", ParamType::string_list).with_unit("").with_default(json::array()).with_doc(
+  d.add("write", ParamType::string_list).with_default(json::array()).with_doc(
       "Study files to write again with the calibrated values set at the pointers, into DIR/calibrated/ "
       "(e.g. [\"studies/paper.json\"]); the calibrated study itself is always DIR/calibrated_study.json.");
   return d;
@@ -62,11 +62,11 @@ ParamDecl make_calibration_decl() {
 
 ParamDecl make_parameter_decl() {
   ParamDecl d;
-  d.add("pointer", ParamType::string).with_unit("").with_doc(
+  d.add("pointer", ParamType::string).with_doc(
       "JSON pointer to a number of the study, e.g. /model/bond_strength or /fields/alpha/marginal/cov.");
   d.add("lower", ParamType::number).with_unit("as the parameter").with_doc("Lower bound.");
   d.add("upper", ParamType::number).with_unit("as the parameter").with_doc("Upper bound (> lower).");
-  d.add("scale", ParamType::string).with_unit("").one_of({"linear", "log"}).with_default("linear").with_doc(
+  d.add("scale", ParamType::string).one_of({"linear", "log"}).with_default("linear").with_doc(
       "How the optimiser sees the range: 'log' for parameters spanning orders of magnitude or acting by "
       "ratio (moduli, strengths; needs lower > 0).");
   d.add("start", ParamType::number).with_unit("as the parameter").optional().with_doc(
@@ -76,8 +76,8 @@ ParamDecl make_parameter_decl() {
 
 ParamDecl make_calibration_target_decl() {
   ParamDecl d;
-  d.add("output", ParamType::string).with_unit("").with_doc("A scalar output of the model.");
-  d.add("statistic", ParamType::string).with_unit("").one_of({"mean", "std", "cov", "min", "max", "p50"})
+  d.add("output", ParamType::string).with_doc("A scalar output of the model.");
+  d.add("statistic", ParamType::string).one_of({"mean", "std", "cov", "min", "max", "p50"})
       .with_default("mean").with_doc(
           "Statistic of the output over the evaluation's samples (one sample: mean = its value).");
   d.add("value", ParamType::number).with_unit("as the output").with_doc("Target value (not 0: tolerances are relative).");
@@ -85,7 +85,7 @@ ParamDecl make_calibration_target_decl() {
       "Met when |y - value| <= tolerance |value|; the search stops once every target is met.");
   d.add("weight", ParamType::number).with_unit("1").above(0).with_default(1.0).with_doc(
       "Weight of this target's squared error (in tolerances) in the objective.");
-  d.add("with", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("with", ParamType::object).with_default(json::object()).with_doc(
       "Values (JSON pointer -> value) this target's study run sets, so one calibration can fit several tests of "
       "the same specimen: e.g. {\"/model/type\": \"dem.tension\"} measures this target in direct tension while "
       "others measure UCS and E in compression. Every evaluation runs the study once per distinct 'with' (in "
@@ -97,9 +97,9 @@ ParamDecl make_calibration_target_decl() {
       "sigma_1 = sigma_c + N_phi sigma_3), or m_i (Hoek-Brown, sigma_ci the mean peak at sigma_3 = 0 when listed, "
       "else fitted). At least two distinct values; targets with the same 'with', stresses and 'peak' share the runs "
       "(DIR/eval_KKK/.../s3_K).");
-  d.add("peak", ParamType::string).with_unit("").with_default("peak_stress").with_doc(
+  d.add("peak", ParamType::string).with_default("peak_stress").with_doc(
       "With confining_stresses: the model's scalar output the envelope is fitted to.");
-  d.add("error", ParamType::string).with_unit("").one_of({"auto", "log", "relative"}).with_default("auto").with_doc(
+  d.add("error", ParamType::string).one_of({"auto", "log", "relative"}).with_default("auto").with_doc(
       "How the miss enters the objective: 'log' — ln(y / value) / tolerance (strengths and moduli follow power "
       "laws of the micro-parameters, so the objective is nearly quadratic in log-scaled parameters; below "
       "y = value / 10 it goes on as its tangent there, so any y gives a finite miss); 'relative' — "
@@ -109,7 +109,7 @@ ParamDecl make_calibration_target_decl() {
 
 ParamDecl make_method_decl() {
   ParamDecl d;
-  d.add("type", ParamType::string).with_unit("").one_of({"auto", "bobyqa", "cobyla", "neldermead", "sbplx"})
+  d.add("type", ParamType::string).one_of({"auto", "bobyqa", "cobyla", "neldermead", "sbplx"})
       .with_default("auto").with_doc(
           "NLopt's derivative-free bounded local optimisers: 'bobyqa' (quadratic trust-region models, Powell; "
           "needs ≥ 2 parameters), 'cobyla' (linear models), 'neldermead', 'sbplx' (Rowan's subplex). 'auto': "
@@ -119,14 +119,14 @@ ParamDecl make_method_decl() {
       "in the objective does not steer the first models.");
   d.add("xtol", ParamType::number).with_unit("1").above(0).with_default(1e-4).with_doc(
       "Stop when a step changes every scaled parameter by less than this (fraction of its range).");
-  d.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc(
+  d.add("seed", ParamType::integer).at_least(0).with_default(1).with_doc(
       "NLopt's random seed (the local methods here are deterministic; set for reproducibility).");
   return d;
 }
 
 ParamDecl make_uncertainty_decl() {
   ParamDecl d;
-  d.add("replicates", ParamType::object_list).with_unit("").with_default(json::array()).with_doc(
+  d.add("replicates", ParamType::object_list).with_default(json::array()).with_doc(
       "Replicate evaluations at the optimum, each a set of JSON pointer -> value changes that re-draw the noise "
       "(e.g. [{\"/model/packing_seed\": 2}, {\"/model/packing_seed\": 3}] or other /seed values). Their scatter "
       "of the outputs, mapped through the inverse Jacobian, is the parameters' covariance.");

@@ -237,6 +237,7 @@ ParamSpec& ParamDecl::add(std::string key, ParamType type) {
   ParamSpec spec;
   spec.key = std::move(key);
   spec.type = type;
+  if (type == ParamType::integer) spec.unit = "1";  // every count is in unit 1 (theory.md)
   specs_.push_back(std::move(spec));
   return specs_.back();
 }

@@ -42,11 +42,13 @@ struct ResolveContext {
   nlohmann::json parameters;                 ///< the resolved /parameters when components are built (metamodels)
 };
 
-/// One declared parameter. Built fluently: `decl.add("a", ParamType::number).unit("Pa")...`.
+/// One declared parameter. Built fluently: `decl.add("a", ParamType::number).with_unit("Pa")...`.
+/// A number states its unit; an integer (a count) is in unit "1" and anything else has none, as
+/// `add` sets them.
 struct ParamSpec {
   std::string key;
   ParamType type = ParamType::number;
-  std::string unit;  ///< SI unit; "1" for dimensionless numbers and every count (integer), "" where a unit makes no sense (strings, flags, objects)
+  std::string unit;  ///< SI unit; "1" for dimensionless numbers and every count (integer, set by add), "" where a unit makes no sense (strings, flags, objects)
   std::string doc;   ///< one line
   std::optional<nlohmann::json> default_value;  ///< none: the key is required
   bool nullable = false;  ///< may be null (an optional value with no default)

@@ -27,6 +27,11 @@ std::string kind_name(Kind kind);
 
 /// What describes a component: from this come validation, `rdea describe` and the docs.
 struct ComponentInfo {
+  ComponentInfo() = default;
+  /// A component's identity; its params and outputs are declared after.
+  ComponentInfo(Kind kind_, std::string name_, std::string summary_)
+      : kind(kind_), name(std::move(name_)), summary(std::move(summary_)) {}
+
   Kind kind = Kind::model;
   std::string name;      ///< e.g. "analytic.linear"
   std::string summary;   ///< one line

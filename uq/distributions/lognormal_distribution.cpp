@@ -12,10 +12,8 @@ LognormalDistribution::LognormalDistribution(double mean, double cov)
 }
 
 ComponentInfo LognormalDistribution::info() {
-  ComponentInfo info;
-  info.kind = Kind::distribution;
-  info.name = "lognormal";
-  info.summary = "Lognormal distribution given by its mean and coefficient of variation.";
+  ComponentInfo info(Kind::distribution, "lognormal",
+                     "Lognormal distribution given by its mean and coefficient of variation.");
   info.params.add("mean", ParamType::number)
       .with_unit("as the variable")
       .above(0)

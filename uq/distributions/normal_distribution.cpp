@@ -5,10 +5,7 @@
 namespace rdea::uq {
 
 ComponentInfo NormalDistribution::info() {
-  ComponentInfo info;
-  info.kind = Kind::distribution;
-  info.name = "normal";
-  info.summary = "Normal (Gaussian) distribution N(mean, std^2).";
+  ComponentInfo info(Kind::distribution, "normal", "Normal (Gaussian) distribution N(mean, std^2).");
   info.params.add("mean", ParamType::number).with_unit("as the variable").with_doc("Mean.");
   info.params.add("std", ParamType::number)
       .with_unit("as the variable")

@@ -5,10 +5,7 @@
 namespace rdea::uq {
 
 ComponentInfo UniformDistribution::info() {
-  ComponentInfo info;
-  info.kind = Kind::distribution;
-  info.name = "uniform";
-  info.summary = "Uniform distribution on [lower, upper].";
+  ComponentInfo info(Kind::distribution, "uniform", "Uniform distribution on [lower, upper].");
   info.params.add("lower", ParamType::number).with_unit("as the variable").with_doc("Lower bound.");
   info.params.add("upper", ParamType::number)
       .with_unit("as the variable")

@@ -18,23 +18,23 @@ namespace {
 
 ParamDecl make_multifidelity_decl() {
   ParamDecl d;
-  d.add("estimator", ParamType::string).with_unit("").one_of({"mfmc", "mlmc"}).with_default("mfmc").with_doc(
+  d.add("estimator", ParamType::string).one_of({"mfmc", "mlmc"}).with_default("mfmc").with_doc(
       "'mfmc': multi-fidelity Monte Carlo (Peherstorfer, Willcox & Gunzburger 2016), every level on the first N_k "
       "germs of one seed, weighted by its correlation with the finest; 'mlmc': multilevel Monte Carlo (Giles), the "
       "coarsest level plus the differences of neighbouring levels, each on germs of its own.");
-  d.add("levels", ParamType::object_list).with_unit("").with_min_items(2).with_doc(
+  d.add("levels", ParamType::object_list).with_min_items(2).with_doc(
       "The levels, coarsest first; the last is the model whose means are estimated. Each: {\"set\": {\"/model/KEY\": "
       "value, ...}, \"cost_s\": seconds per sample} (see /multifidelity/levels/N).");
-  d.add("pilot_samples", ParamType::integer).with_unit("1").at_least(3).at_most(100000).with_default(20).with_doc(
+  d.add("pilot_samples", ParamType::integer).at_least(3).at_most(100000).with_default(20).with_doc(
       "Samples run at every level (in every run of MLMC) first, to estimate costs, variances and correlations; they "
       "are reused by the estimator.");
-  d.add("target", ParamType::object).with_unit("").with_doc(
+  d.add("target", ParamType::object).with_doc(
       "What the sample counts are chosen for: {\"output\": NAME, and one of \"equivalent_samples\": N (the variance "
       "of N plain samples of the finest level), \"relative_half_width\": h (of the interval, relative to the mean), "
       "\"budget_s\": seconds of model evaluations, pilot included} (see /multifidelity/target).");
   d.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence of the intervals (Student t: N_0 - 1 degrees of freedom for mfmc, Welch-Satterthwaite's for mlmc).");
-  d.add("max_samples", ParamType::integer).with_unit("1").at_least(3).at_most(10000000).with_default(100000).with_doc(
+  d.add("max_samples", ParamType::integer).at_least(3).at_most(10000000).with_default(100000).with_doc(
       "The most samples any run gets: a weak correlation cannot ask for an unbounded number.");
   d.add("max_failed_share", ParamType::number).with_unit("1").at_least(0).below(1).with_default(0.05).with_doc(
       "An output's estimate is refused (an error in its row of the table and summary.json, with each run's losses) "
@@ -46,7 +46,7 @@ ParamDecl make_multifidelity_decl() {
 
 ParamDecl make_level_decl() {
   ParamDecl d;
-  d.add("set", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("set", ParamType::object).with_default(json::object()).with_doc(
       "JSON pointer under /model -> value, applied to the study for this level (e.g. {\"/model/particles\": 3925, "
       "\"/model/time_step\": 5.3e-7}); {} for the study's own model.");
   d.add("cost_s", ParamType::number).with_unit("s").above(0).optional().with_doc(
@@ -57,8 +57,8 @@ ParamDecl make_level_decl() {
 
 ParamDecl make_multifidelity_target_decl() {
   ParamDecl d;
-  d.add("output", ParamType::string).with_unit("").with_doc("Scalar output of the finest level.");
-  d.add("equivalent_samples", ParamType::integer).with_unit("1").at_least(2).at_most(100000000).optional().with_doc(
+  d.add("output", ParamType::string).with_doc("Scalar output of the finest level.");
+  d.add("equivalent_samples", ParamType::integer).at_least(2).at_most(100000000).optional().with_doc(
       "Aim at the variance of this many plain Monte Carlo samples of the finest level.");
   d.add("relative_half_width", ParamType::number).with_unit("1").above(0).below(1).optional().with_doc(
       "Aim at an interval of half-width h x |mean| (mean and variance from the pilot).");

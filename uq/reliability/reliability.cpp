@@ -15,34 +15,34 @@ namespace {
 
 ParamDecl make_reliability_decl() {
   ParamDecl d;
-  d.add("method", ParamType::string).with_unit("").one_of({"subset", "importance", "form", "sorm"}).with_default("subset")
+  d.add("method", ParamType::string).one_of({"subset", "importance", "form", "sorm"}).with_default("subset")
       .with_doc("subset: subset simulation over every germ (parameters and fields); form / sorm: the design point and "
                 "FORM's (SORM's) probability in the germ's standard-normal space (parameters and the fields' normals), "
                 "for smooth models with few germ coordinates; importance: importance sampling around a design point (FORM's, or design_point).");
-  d.add("output", ParamType::string).with_unit("").with_doc("The scalar output whose value defines failure.");
-  d.add("failure", ParamType::string).with_unit("").one_of({"below", "above"}).with_default("below")
+  d.add("output", ParamType::string).with_doc("The scalar output whose value defines failure.");
+  d.add("failure", ParamType::string).one_of({"below", "above"}).with_default("below")
       .with_doc("Failure is the output below the threshold (a strength), or above it (a load effect).");
-  d.add("threshold", ParamType::number).with_unit("").with_doc(
+  d.add("threshold", ParamType::number).with_doc(
       "The failure threshold, in the output's unit (e.g. 6e6 for a UCS of 6 MPa): g = output - threshold for "
       "'below', threshold - output for 'above'; failure is g <= 0.");
   d.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the probability's interval.");
-  d.add("samples_per_level", ParamType::integer).with_unit("1").at_least(20).at_most(10000000).with_default(1000)
+  d.add("samples_per_level", ParamType::integer).at_least(20).at_most(10000000).with_default(1000)
       .with_doc("subset: N, the samples of each level (level 0 is a plain Monte Carlo study of N samples).");
   d.add("p0", ParamType::number).with_unit("1").at_least(0.01).at_most(0.5).with_default(0.1).with_doc(
       "subset: the conditional probability of each intermediate level.");
-  d.add("max_levels", ParamType::integer).with_unit("1").at_least(1).at_most(50).with_default(10).with_doc(
+  d.add("max_levels", ParamType::integer).at_least(1).at_most(50).with_default(10).with_doc(
       "subset: the last level uses the failure threshold whatever its samples (its estimate may then have few hits).");
   d.add("target_acceptance", ParamType::number).with_unit("1").above(0).below(1).with_default(0.44).with_doc(
       "subset: the chains' acceptance rate that the proposal spread is tuned towards (Papaioannou et al. 2015).");
   d.add("initial_spread", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.6).with_doc(
       "subset: sigma of each level's first conditional-sampling step (rho = sqrt(1 - sigma^2)).");
-  d.add("samples", ParamType::integer).with_unit("1").at_least(10).at_most(100000000).with_default(1000).with_doc(
+  d.add("samples", ParamType::integer).at_least(10).at_most(100000000).with_default(1000).with_doc(
       "importance: the number of samples around the design point.");
   d.add("design_point", ParamType::number_list).with_unit("1").optional().with_doc(
       "importance: the centre, one standard-normal coordinate per parameter in /parameters order, then each field's "
       "normals in /fields order (null: FORM's).");
-  d.add("max_dimension", ParamType::integer).with_unit("1").at_least(1).at_most(100000).with_default(200).with_doc(
+  d.add("max_dimension", ParamType::integer).at_least(1).at_most(100000).with_default(200).with_doc(
       "form, sorm, importance without design_point: refuse a germ of more coordinates (parameters plus every normal "
       "the fields draw: a gradient costs that many realizations plus one); use subset beyond.");
   d.add("gradient_step", ParamType::number).with_unit("1").above(0).at_most(0.5).with_default(1e-3).with_doc(
@@ -51,7 +51,7 @@ ParamDecl make_reliability_decl() {
       "widen the step.");
   d.add("hessian_step", ParamType::number).with_unit("1").above(0).at_most(1).with_default(1e-3).with_doc(
       "sorm: the central-difference step of the curvatures, in u.");
-  d.add("max_iterations", ParamType::integer).with_unit("1").at_least(1).at_most(10000).with_default(100).with_doc(
+  d.add("max_iterations", ParamType::integer).at_least(1).at_most(10000).with_default(100).with_doc(
       "form, sorm: iterations of the improved HL-RF search.");
   d.add("tolerance", ParamType::number).with_unit("1").above(0).below(1).with_default(1e-3).with_doc(
       "form, sorm: on the HL-RF step (relative to |u|) and on |g| relative to g at the start (FERUM's e1 = e2 = 1e-3).");

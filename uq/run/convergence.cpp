@@ -17,11 +17,11 @@ namespace {
 
 ParamDecl make_decl() {
   ParamDecl d;
-  d.add("targets", ParamType::object_list).with_unit("").with_min_items(1).with_doc(
+  d.add("targets", ParamType::object_list).with_min_items(1).with_doc(
       "Statistics whose confidence-interval half-width must fall below a tolerance: [{\"output\", \"statistic\", \"half_width\", ...}].");
-  d.add("min_samples", ParamType::integer).with_unit("1").at_least(2).at_most(1e9).with_default(100).with_doc(
+  d.add("min_samples", ParamType::integer).at_least(2).at_most(1e9).with_default(100).with_doc(
       "Samples run before the first check.");
-  d.add("batch", ParamType::integer).with_unit("1").at_least(1).at_most(1e9).with_default(50).with_doc(
+  d.add("batch", ParamType::integer).at_least(1).at_most(1e9).with_default(50).with_doc(
       "Samples added between checks.");
   d.add("confidence", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
@@ -30,16 +30,16 @@ ParamDecl make_decl() {
 
 ParamDecl make_convergence_target_decl() {
   ParamDecl d;
-  d.add("output", ParamType::string).with_unit("").with_doc("A scalar output of the model.");
-  d.add("statistic", ParamType::string).with_unit("").one_of({"mean", "percentile"}).with_default("mean").with_doc(
+  d.add("output", ParamType::string).with_doc("A scalar output of the model.");
+  d.add("statistic", ParamType::string).one_of({"mean", "percentile"}).with_default("mean").with_doc(
       "The mean (t interval) or a percentile (order-statistic interval).");
   d.add("level", ParamType::number).with_unit("%").above(0).below(100).with_default(50.0).with_doc(
       "Percentile level, for statistic 'percentile'.");
   d.add("half_width", ParamType::number).with_unit("as the output, or 1 if relative").above(0).with_doc(
       "Tolerance on the interval's half-width.");
-  d.add("relative", ParamType::boolean).with_unit("").with_default(true).with_doc(
+  d.add("relative", ParamType::boolean).with_default(true).with_doc(
       "Tolerance relative to |estimate| (true) or absolute (false).");
-  d.add("control", ParamType::string).with_unit("").optional().with_doc(
+  d.add("control", ParamType::string).optional().with_doc(
       "For statistic 'mean': a scalar output whose expectation is known exactly (control_mean); the mean is then the "
       "control-variate estimate and its interval (the control_variate statistic), often several times narrower.");
   d.add("control_mean", ParamType::number).with_unit("as the control").optional().with_doc(

@@ -116,14 +116,11 @@ std::string control_variate_warning(const ControlVariateEstimate& e, double cont
 }
 
 ComponentInfo ControlVariateStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "control_variate";
-  info.summary =
-      "Means of outputs sharpened by a control variate whose mean is known exactly (regression estimator, t interval).";
-  info.params.add("outputs", ParamType::string_list).with_unit("").with_min_items(1).with_doc(
+  ComponentInfo info(Kind::statistic, "control_variate",
+                     "Means of outputs sharpened by a control variate whose mean is known exactly (regression estimator, t interval).");
+  info.params.add("outputs", ParamType::string_list).with_min_items(1).with_doc(
       "The outputs (or parameters) whose means are wanted.");
-  info.params.add("control", ParamType::string).with_unit("").with_doc(
+  info.params.add("control", ParamType::string).with_doc(
       "An output or parameter correlated with them whose expectation is known, e.g. dem.ucs 'alpha_mean' (the field's "
       "marginal mean).");
   info.params.add("control_mean", ParamType::number).with_unit("as the control").with_doc(

@@ -13,12 +13,9 @@ namespace rdea::uq {
 using nlohmann::json;
 
 ComponentInfo FitStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "fit";
-  info.summary = "MLE fits (normal, lognormal, weibull, gamma, gumbel, beta, and the shifted weibull3, lognormal3, gamma3) with KS/AD bootstrap p-values, parameter intervals, AIC/AICc/BIC ranking.";
+  ComponentInfo info(Kind::statistic, "fit",
+                     "MLE fits (normal, lognormal, weibull, gamma, gumbel, beta, and the shifted weibull3, lognormal3, gamma3) with KS/AD bootstrap p-values, parameter intervals, AIC/AICc/BIC ranking.");
   info.params.add("families", ParamType::string_list)
-      .with_unit("")
       .with_min_items(1)
       .with_default(json::array({"normal", "lognormal", "weibull", "gamma", "gumbel"}))
       .with_doc("Families to fit: normal, lognormal, weibull, gamma, gumbel, beta (4 parameters unless beta_bounds), "
@@ -29,16 +26,15 @@ ComponentInfo FitStatistic::info() {
       .optional()
       .with_doc("Known [lower, upper] of the Beta family (e.g. the material coefficient's bounds): fit only a and b.");
   info.params.add("bootstrap", ParamType::integer)
-      .with_unit("1")
       .at_least(0)
       .at_most(100000)
       .with_default(200)
       .with_doc("Parametric bootstrap refits per family for p-values and parameter intervals (0: none).");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the parameter intervals.");
-  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc(
+  info.params.add("seed", ParamType::integer).at_least(0).with_default(1).with_doc(
       "Seed of the bootstrap draws (results are reproducible).");
-  info.params.add("rank_by", ParamType::string).with_unit("").one_of({"aic", "aicc", "bic"}).with_default("aic")
+  info.params.add("rank_by", ParamType::string).one_of({"aic", "aicc", "bic"}).with_default("aic")
       .with_doc("The criterion that picks 'best' (all three rankings are written): AIC 2k - 2 ln L; AICc, AIC + "
                 "2k(k + 1)/(n - k - 1), for small samples (a 4-parameter family on 24 values pays 3.8 more); BIC "
                 "k ln n - 2 ln L.");

@@ -13,13 +13,11 @@ namespace rdea::uq {
 using nlohmann::json;
 
 ComponentInfo HistogramStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "histogram";
-  info.summary = "Histogram (Freedman-Diaconis bins) and Gaussian kernel density estimate (Silverman bandwidth).";
-  info.params.add("bins", ParamType::integer).with_unit("1").at_least(0).at_most(10000).with_default(0).with_doc(
+  ComponentInfo info(Kind::statistic, "histogram",
+                     "Histogram (Freedman-Diaconis bins) and Gaussian kernel density estimate (Silverman bandwidth).");
+  info.params.add("bins", ParamType::integer).at_least(0).at_most(10000).with_default(0).with_doc(
       "Number of bins (0: Freedman-Diaconis, at most 200).");
-  info.params.add("kde_points", ParamType::integer).with_unit("1").at_least(0).at_most(10000).with_default(128).with_doc(
+  info.params.add("kde_points", ParamType::integer).at_least(0).at_most(10000).with_default(128).with_doc(
       "Points of the density estimate's grid (0: no KDE).");
   return info;
 }

@@ -96,20 +96,17 @@ json MetamodelStatistic::compute_variables(const std::vector<std::pair<std::stri
 }
 
 ComponentInfo PceStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "pce";
-  info.summary = "Polynomial chaos expansion of outputs over the parameters by least squares (hyperbolic truncation, "
-                 "degree by leave-one-out): Q2 and the Sobol' indices from its coefficients.";
-  info.params.add("outputs", ParamType::string_list).with_unit("").with_min_items(1).with_doc(
+  ComponentInfo info(Kind::statistic, "pce",
+                     "Polynomial chaos expansion of outputs over the parameters by least squares (hyperbolic truncation, " "degree by leave-one-out): Q2 and the Sobol' indices from its coefficients.");
+  info.params.add("outputs", ParamType::string_list).with_min_items(1).with_doc(
       "The scalar outputs to expand.");
-  info.params.add("max_degree", ParamType::integer).with_unit("1").at_least(1).at_most(40).with_default(12).with_doc(
+  info.params.add("max_degree", ParamType::integer).at_least(1).at_most(40).with_default(12).with_doc(
       "The highest total degree tried; the degree with the best leave-one-out Q2 among those with fewer terms "
       "than samples is kept.");
   info.params.add("q_norm", ParamType::number).with_unit("1").above(0).at_most(1).with_default(0.75).with_doc(
       "Hyperbolic truncation: multi-indices with (sum alpha_i^q)^(1/q) <= degree (1: total degree; smaller keeps "
       "fewer interactions).");
-  info.params.add("method", ParamType::string).with_unit("").one_of({"least_squares", "lars"}).with_default("least_squares")
+  info.params.add("method", ParamType::string).one_of({"least_squares", "lars"}).with_default("least_squares")
       .with_doc("'least_squares': every term of the truncation (fewer terms than samples); 'lars': a sparse subset by "
                 "hybrid least-angle regression, chosen by the corrected leave-one-out error — the truncation may have "
                 "more terms than samples (Blatman & Sudret 2011).");
@@ -139,17 +136,14 @@ json PceStatistic::fit(const Eigen::MatrixXd& u, const Eigen::VectorXd& y) const
 }
 
 ComponentInfo KrigingStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "kriging";
-  info.summary = "Gaussian-process (universal kriging, Matern 5/2 ARD) metamodel of outputs over the parameters: "
-                 "leave-one-out Q2 and Sobol' indices by Monte Carlo on its mean.";
-  info.params.add("outputs", ParamType::string_list).with_unit("").with_min_items(1).with_doc(
+  ComponentInfo info(Kind::statistic, "kriging",
+                     "Gaussian-process (universal kriging, Matern 5/2 ARD) metamodel of outputs over the parameters: " "leave-one-out Q2 and Sobol' indices by Monte Carlo on its mean.");
+  info.params.add("outputs", ParamType::string_list).with_min_items(1).with_doc(
       "The scalar outputs to emulate.");
-  info.params.add("sobol_samples", ParamType::integer).with_unit("1").at_least(1000).at_most(10000000).with_default(20000)
+  info.params.add("sobol_samples", ParamType::integer).at_least(1000).at_most(10000000).with_default(20000)
       .with_doc("N of the pick-freeze estimators on the emulator's mean ((d + 2) N predictions, O(n d) each): their "
                 "Monte Carlo error is about 1/sqrt(N).");
-  info.params.add("restarts", ParamType::integer).with_unit("1").at_least(1).at_most(100).with_default(8).with_doc(
+  info.params.add("restarts", ParamType::integer).at_least(1).at_most(100).with_default(8).with_doc(
       "Starts of the REML search of the hyperparameters.");
   return info;
 }

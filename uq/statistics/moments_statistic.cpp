@@ -24,29 +24,25 @@ nlohmann::json optional_json(const std::optional<double>& v) { return v ? nlohma
 }  // namespace
 
 ComponentInfo MomentsStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "moments";
-  info.summary =
-      "Mean, std, variance, adjusted skewness and excess kurtosis; t interval of the mean, Bonett's "
-      "distribution-free (or chi-square) interval of the std, delta-method interval of the cov, BCa bootstrap.";
+  ComponentInfo info(Kind::statistic, "moments",
+                     "Mean, std, variance, adjusted skewness and excess kurtosis; t interval of the mean, Bonett's " "distribution-free (or chi-square) interval of the std, delta-method interval of the cov, BCa bootstrap.");
   info.params.add("level", ParamType::number)
       .with_unit("1")
       .above(0)
       .below(1)
       .with_default(0.95)
       .with_doc("Confidence level of the intervals.");
-  info.params.add("std_interval", ParamType::string).with_unit("").one_of({"bonett", "chi2"}).with_default("bonett")
+  info.params.add("std_interval", ParamType::string).one_of({"bonett", "chi2"}).with_default("bonett")
       .with_doc("Interval of the std: 'bonett' (Bonett 2006: from the sample's own kurtosis, no normality assumed; "
                 "n >= 5, else chi2) or 'chi2' (exact for normal data only; at 95 % it covers 70-78 % on lognormal "
                 "data of sigma_log 0.5: docs/theory.md 'Statistics').");
-  info.params.add("bootstrap", ParamType::integer).with_unit("1").at_least(0).at_most(100000).with_default(0).with_doc(
+  info.params.add("bootstrap", ParamType::integer).at_least(0).at_most(100000).with_default(0).with_doc(
       "Bootstrap resamples for intervals of mean, std and cov (0: none).");
-  info.params.add("bootstrap_interval", ParamType::string).with_unit("").one_of({"bca", "percentile"})
+  info.params.add("bootstrap_interval", ParamType::string).one_of({"bca", "percentile"})
       .with_default("bca")
       .with_doc("Bootstrap interval: 'bca' (Efron's bias-corrected and accelerated, the jackknife giving the "
                 "acceleration) or 'percentile' (the replicates' quantiles: too narrow for a skewed statistic).");
-  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
+  info.params.add("seed", ParamType::integer).at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
   return info;
 }
 

@@ -13,15 +13,13 @@ namespace rdea::uq {
 using nlohmann::json;
 
 ComponentInfo MorrisStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "morris";
-  info.summary = "Morris screening: elementary effects' mu, mu* and sigma per input, ranked by mu*; needs the morris sampler.";
-  info.params.add("bootstrap", ParamType::integer).with_unit("1").at_least(0).at_most(100000).with_default(1000)
+  ComponentInfo info(Kind::statistic, "morris",
+                     "Morris screening: elementary effects' mu, mu* and sigma per input, ranked by mu*; needs the morris sampler.");
+  info.params.add("bootstrap", ParamType::integer).at_least(0).at_most(100000).with_default(1000)
       .with_doc("Resamples of each input's elementary effects for the interval of mu* (0: none).");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95)
       .with_doc("Confidence level of the interval of mu*.");
-  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
+  info.params.add("seed", ParamType::integer).at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
   info.params.check([](const json&, const std::string& path, const ResolveContext& study, Diagnostics& d) {
     require_design_sampler(study, path, "morris", "morris", "its trajectories", d);
   });

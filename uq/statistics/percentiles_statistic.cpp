@@ -9,10 +9,8 @@
 namespace rdea::uq {
 
 ComponentInfo PercentilesStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "percentiles";
-  info.summary = "Sample percentiles (type 7) with distribution-free order-statistic confidence intervals.";
+  ComponentInfo info(Kind::statistic, "percentiles",
+                     "Sample percentiles (type 7) with distribution-free order-statistic confidence intervals.");
   info.params.add("levels", ParamType::number_list)
       .with_unit("%")
       .at_least(0)

@@ -80,17 +80,14 @@ double rbd_fast_first_order(std::span<const double> x, std::span<const double> y
 }
 
 ComponentInfo RbdFastStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "rbd_fast";
-  info.summary = "RBD-FAST first-order Sobol' indices from any design's samples (mc, lhs, sobol), as SALib's "
-                 "rbd_fast: the outputs' spectrum along each parameter, bias-corrected, with a half-sample interval.";
-  info.params.add("outputs", ParamType::string_list).with_unit("").with_min_items(1).with_doc(
+  ComponentInfo info(Kind::statistic, "rbd_fast",
+                     "RBD-FAST first-order Sobol' indices from any design's samples (mc, lhs, sobol), as SALib's " "rbd_fast: the outputs' spectrum along each parameter, bias-corrected, with a half-sample interval.");
+  info.params.add("outputs", ParamType::string_list).with_min_items(1).with_doc(
       "The scalar outputs to analyse.");
-  info.params.add("harmonics", ParamType::integer).with_unit("1").at_least(1).at_most(100).with_default(10).with_doc(
+  info.params.add("harmonics", ParamType::integer).at_least(1).at_most(100).with_default(10).with_doc(
       "M, the harmonics that make up a parameter's main effect (SALib's default 10; a rougher effect needs more, "
       "and the bias correction 2M/N grows with it).");
-  info.params.add("resamples", ParamType::integer).with_unit("1").at_least(0).at_most(10000).with_default(100).with_doc(
+  info.params.add("resamples", ParamType::integer).at_least(0).at_most(10000).with_default(100).with_doc(
       "Half-samples (drawn without replacement) whose spread gives each index's interval; 0: none.");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals (normal, from the half-samples' standard deviation).");

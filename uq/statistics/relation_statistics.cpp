@@ -63,11 +63,9 @@ json with_interval(double r, std::size_t n, double level, double variance_factor
 }  // namespace
 
 ComponentInfo CorrelationStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "correlation";
-  info.summary = "Pearson and Spearman correlation between outputs and parameters, with Fisher-z intervals.";
-  info.params.add("variables", ParamType::string_list).with_unit("").with_default(json::array()).with_doc(
+  ComponentInfo info(Kind::statistic, "correlation",
+                     "Pearson and Spearman correlation between outputs and parameters, with Fisher-z intervals.");
+  info.params.add("variables", ParamType::string_list).with_default(json::array()).with_doc(
       "Outputs and parameters to correlate (empty: all scalar outputs and parameters). At most 50000 pairs "
       "(316 variables): a study with more is refused at validation.");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
@@ -114,12 +112,10 @@ json CorrelationStatistic::compute_variables(const std::vector<std::pair<std::st
 }
 
 ComponentInfo RegressionStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "regression";
-  info.summary = "Least-squares line y = intercept + slope x between two outputs or parameters, with t intervals and R^2.";
-  info.params.add("x", ParamType::string).with_unit("").with_doc("Regressor: an output or parameter name.");
-  info.params.add("y", ParamType::string).with_unit("").with_doc("Response: an output or parameter name.");
+  ComponentInfo info(Kind::statistic, "regression",
+                     "Least-squares line y = intercept + slope x between two outputs or parameters, with t intervals and R^2.");
+  info.params.add("x", ParamType::string).with_doc("Regressor: an output or parameter name.");
+  info.params.add("y", ParamType::string).with_doc("Response: an output or parameter name.");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
   return info;

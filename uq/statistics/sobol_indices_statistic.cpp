@@ -12,16 +12,14 @@ namespace rdea::uq {
 using nlohmann::json;
 
 ComponentInfo SobolIndicesStatistic::info() {
-  ComponentInfo info;
-  info.kind = Kind::statistic;
-  info.name = "sobol_indices";
-  info.summary = "First-order (Saltelli 2010, Jansen, Martinez or Janon), total (Jansen) and second-order Sobol' indices with bootstrap intervals; needs the saltelli sampler.";
-  info.params.add("bootstrap", ParamType::integer).with_unit("1").at_least(0).at_most(100000).with_default(500).with_doc(
+  ComponentInfo info(Kind::statistic, "sobol_indices",
+                     "First-order (Saltelli 2010, Jansen, Martinez or Janon), total (Jansen) and second-order Sobol' indices with bootstrap intervals; needs the saltelli sampler.");
+  info.params.add("bootstrap", ParamType::integer).at_least(0).at_most(100000).with_default(500).with_doc(
       "Bootstrap resamples of the design rows for the intervals (0: none).");
   info.params.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
-  info.params.add("seed", ParamType::integer).with_unit("1").at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
-  info.params.add("first_order", ParamType::string).with_unit("").one_of({"saltelli", "jansen", "martinez", "janon"})
+  info.params.add("seed", ParamType::integer).at_least(0).with_default(1).with_doc("Seed of the bootstrap.");
+  info.params.add("first_order", ParamType::string).one_of({"saltelli", "jansen", "martinez", "janon"})
       .with_default("saltelli")
       .with_doc("Estimator of the first-order indices from the pairs (f_B, f_AB^(i)): 'saltelli' (2010), 'jansen' "
                 "(1 - mean((f_B - f_AB)^2)/2V), 'martinez' (their correlation, 2011) or 'janon' (2014); the last "

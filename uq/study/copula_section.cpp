@@ -25,16 +25,16 @@ bool contains(const std::vector<std::string>& list, const std::string& name) {
 
 ParamDecl make_copula_decl() {
   ParamDecl d;
-  d.add("type", ParamType::string).with_unit("").one_of({"gaussian", "clayton", "gumbel", "frank"}).with_doc(
+  d.add("type", ParamType::string).one_of({"gaussian", "clayton", "gumbel", "frank"}).with_doc(
       "The copula: 'gaussian' (any number of parameters, a correlation matrix), or one of the bivariate "
       "Archimedean families 'clayton' (lower-tail dependence), 'gumbel' (upper-tail) and 'frank' (none).");
-  d.add("parameters", ParamType::string_list).with_unit("").with_min_items(2).with_doc(
+  d.add("parameters", ParamType::string_list).with_min_items(2).with_doc(
       "Names of the dependent parameters (keys of /parameters), each in one block at most; exactly two for an "
       "Archimedean copula, the first conditioning the second.");
   d.add("matrix", ParamType::number_matrix).with_unit("1").at_least(-1).at_most(1).optional().with_doc(
       "gaussian: the correlation matrix in the order of 'parameters' (symmetric, unit diagonal, positive "
       "semidefinite), of the measure named by 'measure'.");
-  d.add("measure", ParamType::string).with_unit("").one_of({"normal_scores", "kendall", "spearman"})
+  d.add("measure", ParamType::string).one_of({"normal_scores", "kendall", "spearman"})
       .with_default("normal_scores").with_doc(
           "gaussian: what 'matrix' holds — the correlation of the normal scores Phi^-1(F(x)) (the copula's own "
           "parameter), or Kendall's tau (rho = sin(pi tau / 2)), or Spearman's rho (rho = 2 sin(pi rho_S / 6)).");

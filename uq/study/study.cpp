@@ -41,45 +41,45 @@ void check_names(const json& object, const std::string& path, const std::string&
 
 ParamDecl make_study_decl() {
   ParamDecl d;
-  d.add("name", ParamType::string).with_unit("").with_default("study").with_doc(
+  d.add("name", ParamType::string).with_default("study").with_doc(
       "Short name of the study, used in reports and the default output directory.");
-  d.add("description", ParamType::string).with_unit("").with_default("").with_doc(
+  d.add("description", ParamType::string).with_default("").with_doc(
       "Free text describing the study.");
-  d.add("seed", ParamType::integer).with_unit("1").at_least(0).with_doc(
+  d.add("seed", ParamType::integer).at_least(0).with_doc(
       "Study seed; sample i draws only from streams derived from (seed, i).");
-  d.add("parameters", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("parameters", ParamType::object).with_default(json::object()).with_doc(
       "Uncertain scalar inputs: name -> distribution object {\"type\": ..., ...}.");
-  d.add("copulas", ParamType::object_list).with_unit("").optional().with_doc(
+  d.add("copulas", ParamType::object_list).optional().with_doc(
       "Dependent parameters: [{\"type\": gaussian|clayton|gumbel|frank, \"parameters\": [names], ...}], each "
       "parameter keeping its own distribution as marginal (see the copulas section; docs/theory.md).");
-  d.add("sampler", ParamType::object).with_unit("").with_doc(
+  d.add("sampler", ParamType::object).with_doc(
       "How samples are placed: {\"type\": sampler name, ...}.");
-  d.add("fields", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("fields", ParamType::object).with_default(json::object()).with_doc(
       "Random fields: name -> {\"kernel\": ..., \"generator\": ..., \"marginal\": ...} (see the field section).");
-  d.add("field_correlations", ParamType::object_list).with_unit("").with_default(json::array()).with_doc(
+  d.add("field_correlations", ParamType::object_list).with_default(json::array()).with_doc(
       "Cross-correlated fields: [{\"fields\": [names], \"matrix\": [[...]]}] (see that section).");
-  d.add("model", ParamType::object).with_unit("").with_doc(
+  d.add("model", ParamType::object).with_doc(
       "The model evaluated per sample: {\"type\": model name, ...}.");
-  d.add("statistics", ParamType::object_list).with_unit("").with_default(json::array()).with_doc(
+  d.add("statistics", ParamType::object_list).with_default(json::array()).with_doc(
       "Statistics added to each scalar output's summary: [{\"type\": statistic name, ...}].");
-  d.add("execution", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("execution", ParamType::object).with_default(json::object()).with_doc(
       "How the study runs (see the execution section).");
-  d.add("output", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("output", ParamType::object).with_default(json::object()).with_doc(
       "What the study writes and where (see the output section).");
-  d.add("convergence", ParamType::object).with_unit("").optional().with_doc(
+  d.add("convergence", ParamType::object).optional().with_doc(
       "Stop early once chosen statistics are precise enough (see the convergence section).");
-  d.add("sweep", ParamType::object).with_unit("").optional().with_doc(
+  d.add("sweep", ParamType::object).optional().with_doc(
       "Run the study once per design point of chosen parameters (see the sweep section).");
-  d.add("multifidelity", ParamType::object).with_unit("").optional().with_doc(
+  d.add("multifidelity", ParamType::object).optional().with_doc(
       "Estimate the model's means from several levels of fidelity (MFMC or MLMC; see the multifidelity sections; "
       "docs/theory.md).");
-  d.add("calibration", ParamType::object).with_unit("").optional().with_doc(
+  d.add("calibration", ParamType::object).optional().with_doc(
       "Make this study a calibration, run by `rdea calibrate`: free parameters, targets, method "
       "(see the calibration sections; docs/calibration.md).");
-  d.add("bayesian", ParamType::object).with_unit("").optional().with_doc(
+  d.add("bayesian", ParamType::object).optional().with_doc(
       "Make this study a Bayesian calibration to measured data, run by `rdea calibrate`: the posterior of free "
       "parameters, random fields' COV and theta among them (see the bayesian sections; docs/calibration.md).");
-  d.add("reliability", ParamType::object).with_unit("").optional().with_doc(
+  d.add("reliability", ParamType::object).optional().with_doc(
       "Make this study a reliability analysis: the probability that an output falls below (above) a threshold, by "
       "subset simulation, FORM/SORM or importance sampling (see the reliability section; docs/reliability-analysis.md).");
   return d;
@@ -87,29 +87,29 @@ ParamDecl make_study_decl() {
 
 ParamDecl make_execution_decl() {
   ParamDecl d;
-  d.add("samples_at_once", ParamType::integer).with_unit("1").at_least(0).at_most(1024).with_default(0)
+  d.add("samples_at_once", ParamType::integer).at_least(0).at_most(1024).with_default(0)
       .with_doc("Samples evaluated at once by a thread pool; results do not depend on it (its old name, threads, still reads; a DEM model's own /model/threads are the OpenMP threads inside one sample). 0: automatic — as many "
                 "as the cores this process may use (and samples to run), and a model that can split one sample "
                 "over threads (dem.ucs with threads 0) gets the cores other samples leave idle; the choice is "
                 "printed and stored in summary.json (execution).");
-  d.add("failure_policy", ParamType::string).with_unit("").one_of({"skip", "retry", "abort"}).with_default("skip")
+  d.add("failure_policy", ParamType::string).one_of({"skip", "retry", "abort"}).with_default("skip")
       .with_doc("A failed sample: 'skip' records it and goes on; 'retry' runs it again up to 'retries' times "
                 "(helps transient failures only: a sample's inputs and streams do not change); 'abort' stops "
                 "the study after the samples in flight, keeping all results.");
-  d.add("retries", ParamType::integer).with_unit("1").at_least(0).at_most(100).with_default(2)
+  d.add("retries", ParamType::integer).at_least(0).at_most(100).with_default(2)
       .with_doc("Extra attempts per failed sample under failure_policy 'retry'.");
   return d;
 }
 
 ParamDecl make_output_decl() {
   ParamDecl d;
-  d.add("dir", ParamType::string).with_unit("").optional().with_doc(
+  d.add("dir", ParamType::string).optional().with_doc(
       "Output directory (default out/NAME); `rdea run --out` replaces it.");
-  d.add("figures", ParamType::boolean).with_unit("").with_default(true).with_doc(
+  d.add("figures", ParamType::boolean).with_default(true).with_doc(
       "Write PNG figures after the run (needs Debian's python3-matplotlib).");
   d.add("checkpoint_s", ParamType::number).with_unit("s").above(0).with_default(30.0).with_doc(
       "Interval between rewrites of results.h5 while the study runs.");
-  d.add("fsync", ParamType::string).with_unit("").one_of({"periodic", "always"})
+  d.add("fsync", ParamType::string).one_of({"periodic", "always"})
       .with_default("periodic")
       .with_doc("'always': fsync the journal after every sample (survives power loss); "
                 "'periodic': at most once a second (survives a killed process).");
@@ -118,14 +118,14 @@ ParamDecl make_output_decl() {
 
 ParamDecl make_field_decl() {
   ParamDecl d;
-  d.add("kernel", ParamType::object).with_unit("").with_doc(
+  d.add("kernel", ParamType::object).with_doc(
       "Correlation kernel with its scale of fluctuation: {\"type\": kernel name, \"theta\": ...}.");
-  d.add("generator", ParamType::object).with_unit("").with_default(json{{"type", "auto"}}).with_doc(
+  d.add("generator", ParamType::object).with_default(json{{"type", "auto"}}).with_doc(
       "Standard Gaussian field generator: {\"type\": field generator name, ...}.");
-  d.add("marginal", ParamType::object).with_unit("")
+  d.add("marginal", ParamType::object)
       .with_default(json{{"type", "normal"}, {"mean", 0.0}, {"std", 1.0}})
       .with_doc("Distribution of the field's values: x = F^-1(Phi(g)), {\"type\": distribution name, ...}.");
-  d.add("germ", ParamType::string).with_unit("").one_of({"random", "lhs"}).with_default("random").with_doc(
+  d.add("germ", ParamType::string).one_of({"random", "lhs"}).with_default("random").with_doc(
       "Independent normals of the generator: 'random' (Monte Carlo) or 'lhs' (each one Latin-hypercube stratified "
       "across the study's samples; such a study cannot grow on --resume).");
   return d;
@@ -159,7 +159,7 @@ std::string line_text(std::string_view text, std::size_t line) {
 
 ParamDecl make_field_correlation_decl() {
   ParamDecl d;
-  d.add("fields", ParamType::string_list).with_unit("").with_min_items(2).with_doc(
+  d.add("fields", ParamType::string_list).with_min_items(2).with_doc(
       "Names of the correlated fields (keys of /fields); they must share kernel and generator.");
   d.add("matrix", ParamType::number_matrix).with_unit("1").at_least(-1).at_most(1).with_doc(
       "Correlation matrix of their Gaussian parts, in the order of 'fields': symmetric, unit "

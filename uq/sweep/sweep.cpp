@@ -23,17 +23,17 @@ namespace {
 
 ParamDecl make_sweep_decl() {
   ParamDecl d;
-  d.add("parameters", ParamType::object).with_unit("").with_default(json::object()).with_doc(
+  d.add("parameters", ParamType::object).with_default(json::object()).with_doc(
       "JSON pointer -> values: a list [v1, v2, ...] or a range {\"from\": a, \"to\": b, \"n\": k, \"spacing\": \"linear\"|\"log\"}.");
-  d.add("design", ParamType::string).with_unit("").one_of({"factorial", "zip", "sobol"}).with_default("factorial").with_doc(
+  d.add("design", ParamType::string).one_of({"factorial", "zip", "sobol"}).with_default("factorial").with_doc(
       "'factorial': every combination of the values; 'zip': the i-th value of every parameter together (equal lengths); "
       "'sobol': `points` design points of a Sobol' sequence over the ranges (each parameter a range; its n is not used).");
-  d.add("points", ParamType::integer).with_unit("1").at_least(2).at_most(100000).with_default(16).with_doc(
+  d.add("points", ParamType::integer).at_least(2).at_most(100000).with_default(16).with_doc(
       "Number of design points of a 'sobol' design (the sequence from its second point: the first is the corner).");
-  d.add("seeds", ParamType::string).with_unit("").one_of({"common", "independent"}).with_default("common").with_doc(
+  d.add("seeds", ParamType::string).one_of({"common", "independent"}).with_default("common").with_doc(
       "'common': every design point uses the study seed (common random numbers: smoother trends); "
       "'independent': point k uses seed + k.");
-  d.add("envelope", ParamType::object).with_unit("").optional().with_doc(
+  d.add("envelope", ParamType::object).optional().with_doc(
       "A strength envelope over the design points: {\"peak\": output (default \"peak_stress\"), \"level\": 0.95, "
       "\"resamples\": 2000}. The one swept parameter is the confining stress sigma_3 [Pa] and seeds must be 'common', "
       "so sample i of every point is the same realization: Mohr-Coulomb (c, phi) and Hoek-Brown (m_i, with sigma_ci the "
@@ -44,11 +44,11 @@ ParamDecl make_sweep_decl() {
 
 ParamDecl make_envelope_decl() {
   ParamDecl d;
-  d.add("peak", ParamType::string).with_unit("").with_default("peak_stress").with_doc(
+  d.add("peak", ParamType::string).with_default("peak_stress").with_doc(
       "Scalar output holding each sample's peak axial stress sigma_1 [Pa].");
   d.add("level", ParamType::number).with_unit("1").above(0).below(1).with_default(0.95).with_doc(
       "Confidence level of the intervals.");
-  d.add("resamples", ParamType::integer).with_unit("1").at_least(0).at_most(1000000).with_default(2000).with_doc(
+  d.add("resamples", ParamType::integer).at_least(0).at_most(1000000).with_default(2000).with_doc(
       "Bootstrap draws of the realizations for the intervals of the mean envelope.");
   return d;
 }
@@ -57,9 +57,9 @@ ParamDecl make_range_decl() {
   ParamDecl d;
   d.add("from", ParamType::number).with_unit("as the parameter").with_doc("First value.");
   d.add("to", ParamType::number).with_unit("as the parameter").with_doc("Last value.");
-  d.add("n", ParamType::integer).with_unit("1").at_least(2).at_most(10000).optional().with_doc(
+  d.add("n", ParamType::integer).at_least(2).at_most(10000).optional().with_doc(
       "Number of values (not used by a 'sobol' design).");
-  d.add("spacing", ParamType::string).with_unit("").one_of({"linear", "log"}).with_default("linear").with_doc(
+  d.add("spacing", ParamType::string).one_of({"linear", "log"}).with_default("linear").with_doc(
       "Linear or logarithmic spacing (log needs from, to > 0).");
   return d;
 }
