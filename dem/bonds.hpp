@@ -101,6 +101,23 @@ struct alignas(64) BondPack {
   double ref_x[kBondPack], ref_y[kBondPack], ref_z[kBondPack];
 };
 
+// Two index arrays and seven double arrays of kBondPack: a field added to BondPack must be added
+// to copy_bond_lane.
+static_assert(sizeof(BondPack) == kBondPack * (2 * sizeof(std::uint32_t) + 7 * sizeof(double)),
+              "copy_bond_lane copies every field of BondPack");
+/// Lane a of `from` into lane b of `to` (a compaction moving bonds down their packs).
+inline void copy_bond_lane(const BondPack& from, std::size_t a, BondPack& to, std::size_t b) {
+  to.i[b] = from.i[a];
+  to.j[b] = from.j[a];
+  to.rest[b] = from.rest[a];
+  to.kn[b] = from.kn[a];
+  to.radius[b] = from.radius[a];
+  to.kn_per_strength[b] = from.kn_per_strength[a];
+  to.ref_x[b] = from.ref_x[a];
+  to.ref_y[b] = from.ref_y[a];
+  to.ref_z[b] = from.ref_z[a];
+}
+
 /// One broken bond, logged when it breaks.
 struct BreakEvent {
   double time;                ///< [s]

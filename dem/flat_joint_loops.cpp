@@ -30,11 +30,12 @@ void note_fault(FlatJointLog& log, std::uint32_t bond, bool not_smooth) {
   }
 }
 
-// Joint k's element loop with Update: breaks and slides its elements, logs its breaks and books
-// its record in the phase's lists. Each build calls it out of line from both phases, so a joint
-// gives the same bits whichever phase (and thread count) runs it.
+// The element loop of slot s's joint with Update: breaks and slides its elements, logs its breaks
+// and books its record in the phase's lists. Each build calls it out of line from both phases, so
+// a joint gives the same bits whichever phase (and thread count) runs it.
 template <bool Rotation>
-[[gnu::always_inline]] inline FlatJointResult element_loop_body(FlatJointLoop& l, std::size_t k, int phase) {
+[[gnu::always_inline]] inline FlatJointResult element_loop_body(FlatJointLoop& l, std::size_t s, int phase) {
+  const std::size_t k = l.packs->bond[s];
   const BondConstants& c = l.bonds[k];
   FlatJoints& fj = *l.fj;
   const std::size_t N = fj.elements();
@@ -58,8 +59,8 @@ template <bool Rotation>
       flat_joint_force<Rotation, true>(c, fj.constants[k], fj.layout, fj.tan_phi_b, l.x[c.i], l.x[c.j], l.q[c.i],
                                        l.q[c.j], fj.state.data() + k * N, fj.slip.data() + 2 * k * N, on_break);
   if (!r.f_i.allFinite() || !r.t_i.allFinite() || !r.t_j.allFinite()) note_fault(log, bond, false);
-  if (fj.broken_elements[k] != 0U) l.flags[k] |= kJointDamaged;
-  log.records[phase].push_back({bond, events, r.released, r.friction, r.spent});
+  if (fj.broken_elements[k] != 0U) l.flags[s] |= kJointDamaged;
+  log.records[phase].push_back({bond, static_cast<std::uint32_t>(s), events, r.released, r.friction, r.spent});
   return r;
 }
 
@@ -241,6 +242,27 @@ template <bool Rotation>
 #endif
 
 }  // namespace
+
+void FlatJointWork::mark_gone(std::size_t s) {
+  if ((flags[s] & kJointGone) != 0U) return;
+  flags[s] |= kJointGone;
+  ++gone;
+}
+
+void FlatJointWork::compact_if_due() {
+  if (gone < 8 || gone * 128 < packs.size()) return;
+  ++generation;
+  const std::uint8_t* const f = flags.data();
+  const std::size_t kept = compact_flat_joint_packs(packs, [f](std::size_t s) { return (f[s] & kJointGone) == 0U; });
+  // The flags move as the slots did (only kJointDamaged is set between passes).
+  std::size_t w = 0;
+  for (std::size_t s = 0; s < flags.size(); ++s) {
+    if ((flags[s] & kJointGone) == 0U) flags[w++] = flags[s];
+  }
+  flags.resize(kept);
+  if (!outbox.empty()) outbox.resize(kept);
+  gone = 0;
+}
 
 std::size_t FlatJointWork::memory_bytes() const {
   std::size_t b = packs.memory_bytes() + flags.capacity() + outbox.capacity() * sizeof(FlatJointTerms);

@@ -6,6 +6,10 @@
 /// joints per SIMD block); a damaged joint, or one the block flags, runs its element loop
 /// (flat_joint_force with Update), which breaks elements and slides broken ones.
 ///
+/// The loop runs over the packs' slots (flat_joint_packs.hpp: the joints not yet gone, in bond
+/// order); flags, outbox, ranges and lists below are by slot, the joints' own arrays (constants,
+/// element state) by the slot's joint.
+///
 /// Threads split the particles as the parallel bond does (pair_shares.hpp): thread t adds exactly
 /// the terms of its particles, in ascending bond order. The fast path has no state, so a joint
 /// whose j end is another thread's is computed again by that thread (the same function, the same
@@ -28,8 +32,8 @@
 
 namespace rdea::dem {
 
-/// Per-bond bits of the flat-joint pass (FlatJointLoop::flags).
-inline constexpr std::uint8_t kJointGone = 1;     ///< deleted (BondSet::broken): skipped
+/// Per-slot bits of the flat-joint pass (FlatJointLoop::flags).
+inline constexpr std::uint8_t kJointGone = 1;     ///< deleted (BondSet::broken): skipped until compacted out
 inline constexpr std::uint8_t kJointDamaged = 2;  ///< some element not bonded: always the element loop
 inline constexpr std::uint8_t kJointDone = 4;     ///< element loop run in this pass's outgoing phase
 inline constexpr std::uint8_t kJointSpent = 8;    ///< ... and the joint is spent (no terms)
@@ -42,6 +46,7 @@ struct FlatJointTerms {
 /// One joint's element loop in a pass: what the scene books for it, in bond order.
 struct FlatJointRecord {
   std::uint32_t bond;
+  std::uint32_t slot;    ///< its slot in the pass's packs and flags
   std::uint32_t events;  ///< its BreakEvents, next in its phase's `events`
   double released;       ///< elastic energy its breaking elements released [J]
   double friction;       ///< slip work of its broken elements [J]
@@ -74,15 +79,15 @@ struct FlatJointLoop {
   const FlatJointPacks* packs;
   const BondConstants* bonds;  ///< the element loop's record, by bond
   FlatJoints* fj;              ///< element state, slip, broken-element counts
-  std::uint8_t* flags;         ///< kJoint* per bond
-  FlatJointTerms* outbox;      ///< by bond (threads > 1 only)
+  std::uint8_t* flags;         ///< kJoint* per slot
+  FlatJointTerms* outbox;      ///< by slot (threads > 1 only)
   const Vec3* x;
   const Quat* q;
-  std::size_t begin, end;      ///< own bonds [begin, end): those whose i end is ours
+  std::size_t begin, end;      ///< own slots [begin, end): those whose i end is ours
   std::uint32_t j_end = ~std::uint32_t{0};  ///< particles from j_end on are another thread's
-  const std::uint32_t* incoming = nullptr;  ///< earlier threads' bonds whose j end is ours (ascending)
+  const std::uint32_t* incoming = nullptr;  ///< earlier threads' slots whose j end is ours (ascending)
   std::size_t n_incoming = 0;
-  const std::uint32_t* outgoing = nullptr;  ///< own bonds whose j end is another thread's (ascending)
+  const std::uint32_t* outgoing = nullptr;  ///< own slots whose j end is another thread's (ascending)
   std::size_t n_outgoing = 0;
   FlatJointLog* log = nullptr;
   double time = 0.0;        ///< for the break events [s]
@@ -94,11 +99,18 @@ struct FlatJointLoop {
 /// What a scene keeps for its flat-joint pass between steps (Simulation::flat_joint_pass).
 struct FlatJointWork {
   FlatJointPacks packs;
-  std::vector<std::uint8_t> flags;     ///< kJoint* per bond
-  std::vector<FlatJointTerms> outbox;  ///< per bond (a scene with threads > 1)
+  std::vector<std::uint8_t> flags;     ///< kJoint* per slot
+  std::vector<FlatJointTerms> outbox;  ///< per slot (a scene with threads > 1)
   std::vector<FlatJointLog> logs;      ///< per thread
   std::vector<PairShares> shares;      ///< by thread count
   std::vector<std::vector<std::vector<std::uint32_t>>> outgoing;  ///< by thread count, by thread
+  std::size_t gone = 0;         ///< slots flagged kJointGone, not yet compacted out
+  std::uint64_t generation = 0;  ///< counts the compactions: a plan over the slots holds while it does
+
+  /// Flags slot s's joint gone (the pass skips it until the next compaction).
+  void mark_gone(std::size_t s);
+  /// Compacts the gone slots out once at least 1/128 of them (and 8) are gone, as LiveBonds does.
+  void compact_if_due();
   [[nodiscard]] std::size_t memory_bytes() const;
 };
 

@@ -19,6 +19,8 @@ FlatJointPacks pack_flat_joints(const BondSet& bonds) {
   }
   const double B = 0.5 * L.twist;
   out.law = {bonds.law.shear_ratio, B / sum_a, bonds.law.shear_ratio * 2.0 * B / sum_a, rho, fj.tan_phi_b};
+  out.bond.resize(m);
+  for (std::size_t k = 0; k < m; ++k) out.bond[k] = static_cast<std::uint32_t>(k);
   out.geometry.resize((m + kBondPack - 1) / kBondPack);
   out.strength.resize(out.geometry.size());
   for (std::size_t p = 0; p < out.geometry.size(); ++p) {
@@ -42,6 +44,16 @@ FlatJointPacks pack_flat_joints(const BondSet& bonds) {
     }
   }
   return out;
+}
+
+static_assert(sizeof(FlatJointStrengthPack) == 2 * kBondPack * sizeof(double),
+              "move_flat_joint_slot copies every field of FlatJointStrengthPack");
+void move_flat_joint_slot(FlatJointPacks& packs, std::size_t from, std::size_t to) {
+  const std::size_t pf = from / kBondPack, lf = from % kBondPack, pt = to / kBondPack, lt = to % kBondPack;
+  copy_bond_lane(packs.geometry[pf], lf, packs.geometry[pt], lt);
+  packs.strength[pt].tensile_gap[lt] = packs.strength[pf].tensile_gap[lf];
+  packs.strength[pt].cohesion_gap[lt] = packs.strength[pf].cohesion_gap[lf];
+  if (to < packs.bond.size()) packs.bond[to] = packs.bond[from];
 }
 
 }  // namespace rdea::dem

@@ -4,25 +4,6 @@
 
 namespace rdea::dem {
 
-namespace {
-
-// Two index arrays and seven double arrays of kBondPack: a field added to BondPack must be added here.
-static_assert(sizeof(BondPack) == kBondPack * (2 * sizeof(std::uint32_t) + 7 * sizeof(double)),
-              "copy_lane copies every field of BondPack");
-void copy_lane(const BondPack& from, std::size_t a, BondPack& to, std::size_t b) {
-  to.i[b] = from.i[a];
-  to.j[b] = from.j[a];
-  to.rest[b] = from.rest[a];
-  to.kn[b] = from.kn[a];
-  to.radius[b] = from.radius[a];
-  to.kn_per_strength[b] = from.kn_per_strength[a];
-  to.ref_x[b] = from.ref_x[a];
-  to.ref_y[b] = from.ref_y[a];
-  to.ref_z[b] = from.ref_z[a];
-}
-
-}  // namespace
-
 LiveBonds::LiveBonds(BondSet& bonds) : packs_(std::move(bonds.packs)), bond_(bonds.size()), broken_(bonds.broken) {
   bonds.packs.clear();
   for (std::size_t k = 0; k < bond_.size(); ++k) bond_[k] = static_cast<std::uint32_t>(k);
@@ -48,7 +29,7 @@ void LiveBonds::compact() {
   for (std::size_t s = 0; s < size(); ++s) {
     if (broken_[s] != 0U) continue;
     if (w != s) {
-      copy_lane(packs_[s / kBondPack], s % kBondPack, packs_[w / kBondPack], w % kBondPack);
+      copy_bond_lane(packs_[s / kBondPack], s % kBondPack, packs_[w / kBondPack], w % kBondPack);
       bond_[w] = bond_[s];
     }
     ++w;
@@ -60,7 +41,7 @@ void LiveBonds::compact() {
   // The last pack's lanes past the last bond repeat it (computed and ignored, as in make_bonds).
   if (w % kBondPack != 0) {
     BondPack& last = packs_.back();
-    for (std::size_t b = w % kBondPack; b < kBondPack; ++b) copy_lane(last, (w - 1) % kBondPack, last, b);
+    for (std::size_t b = w % kBondPack; b < kBondPack; ++b) copy_bond_lane(last, (w - 1) % kBondPack, last, b);
   }
 }
 

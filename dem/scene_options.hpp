@@ -45,6 +45,9 @@ struct SceneOptions {
   /// Flat joints: intact joints far from breaking take the closed-form fast path
   /// (flat_joint_block.hpp); false runs every joint's element loop (the tests' reference).
   bool flat_joint_fast_path = true;
+  /// Flat joints: gone joints are compacted out of the pass's packs (flat_joint_packs.hpp); false
+  /// keeps them there, skipped (the tests' reference: the same bits either way).
+  bool flat_joint_compaction = true;
   int check_interval = 100;     ///< steps between checks for non-finite state (and the domain)
   /// With hi > lo: a particle whose centre leaves this box [m] faster than its elastic wave speed
   /// √(E/ρ) stops the run (NumericalFailure) at the next check — an instability; a slower one is

@@ -109,15 +109,16 @@ Simulation::Simulation(Particles particles, BondSet bonds, const SceneOptions& o
     FlatJointWork& w = fj_work_;
     w.packs = pack_flat_joints(bonds_);
     const std::size_t m = bonds_.size(), N = bonds_.fj.elements();
-    w.flags.assign(m, 0);
+    w.flags.assign(m, 0);  // slot k is joint k until the first compaction
     for (std::size_t k = 0; k < m; ++k) {
-      if (bonds_.broken[k] != 0U) w.flags[k] |= kJointGone;
+      if (bonds_.broken[k] != 0U) w.mark_gone(k);
       // The fast path is the all-bonded joint's closed form: any other element state, the element loop.
       for (std::size_t e = 0; e < N; ++e) {
         if (bonds_.fj.state[k * N + e] != static_cast<std::uint8_t>(ElementState::bonded)) w.flags[k] |= kJointDamaged;
       }
     }
     if (threads_ > 1) w.outbox.resize(m);
+    if (opt_.flat_joint_compaction) w.compact_if_due();
     w.logs.resize(static_cast<std::size_t>(threads_));
     w.shares.resize(static_cast<std::size_t>(threads_) + 1);
     w.outgoing.resize(static_cast<std::size_t>(threads_) + 1);
@@ -483,11 +484,12 @@ void Simulation::flat_joint_pass() {
   // Thread t adds exactly its particles' terms in bond order (flat_joint_loops.hpp): the crossing
   // joints' element loops before the barrier, then the incoming j terms and its own joints.
   FlatJointWork& w = fj_work_;
+  if (opt_.flat_joint_compaction) w.compact_if_due();
   const int T = threads_;
   Vec3* const f = p_.f.data();
   Vec3* const tq = p_.t.data();
   FlatJointLoop all{&w.packs, bonds_.constants.data(), &bonds_.fj, w.flags.data(), w.outbox.data(), p_.x.data(),
-                    p_.q.data(), 0, bonds_.size()};
+                    p_.q.data(), 0, w.packs.size()};
   all.time = time_;
   all.log_breaks = opt_.log_breaks;
   all.smooth_only = smooth_only_;
@@ -503,16 +505,17 @@ void Simulation::flat_joint_pass() {
   }
   const auto tt = static_cast<std::size_t>(T);
   PairShares& shares = w.shares[tt];
-  if (!shares.current(0, T)) {
-    // Joints are never renumbered (a deleted one is skipped): one plan per thread count.
-    const BondConstants* const bc = bonds_.constants.data();
-    shares.plan(bonds_.size(), p_.size(), T, 0, [bc](std::size_t k) { return bc[k].i; },
-                [bc](std::size_t k) { return bc[k].j; });
+  if (!shares.current(w.generation, T)) {
+    // Over the slots: a plan per thread count, made again after a compaction.
+    const BondPack* const g = w.packs.geometry.data();
+    const auto end_i = [g](std::size_t s) { return g[s / kBondPack].i[s % kBondPack]; };
+    const auto end_j = [g](std::size_t s) { return g[s / kBondPack].j[s % kBondPack]; };
+    shares.plan(w.packs.size(), p_.size(), T, w.generation, end_i, end_j);
     auto& outgoing = w.outgoing[tt];
     outgoing.assign(tt, {});
     for (int t = 0; t < T; ++t) {
-      for (std::size_t k = shares.pair_begin(t); k < shares.pair_end(t); ++k) {
-        if (bc[k].j >= shares.end(t)) outgoing[static_cast<std::size_t>(t)].push_back(static_cast<std::uint32_t>(k));
+      for (std::size_t s = shares.pair_begin(t); s < shares.pair_end(t); ++s) {
+        if (end_j(s) >= shares.end(t)) outgoing[static_cast<std::size_t>(t)].push_back(static_cast<std::uint32_t>(s));
       }
     }
   }
@@ -556,7 +559,7 @@ void Simulation::book_flat_joints(int T) {
   if (fault.bond != FlatJointFault{}.bond) {
     for (int t = 0; t < T; ++t) {
       for (const FlatJointRecord& r : w.logs[static_cast<std::size_t>(t)].records[0]) {
-        w.flags[r.bond] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
+        w.flags[r.slot] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
       }
     }
     const BondConstants& c = bonds_.constants[fault.bond];
@@ -579,7 +582,7 @@ void Simulation::book_flat_joints(int T) {
                         : 1;
       const FlatJointRecord& r = log.records[p][next[p]++];
       const std::size_t k = r.bond;
-      if (p == 0) w.flags[k] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
+      if (p == 0) w.flags[r.slot] &= static_cast<std::uint8_t>(~(kJointDone | kJointSpent));
       const auto e0 = log.events[p].begin() + static_cast<std::ptrdiff_t>(event[p]);
       breaks_.insert(breaks_.end(), e0, e0 + r.events);
       event[p] += r.events;
@@ -595,7 +598,7 @@ void Simulation::book_flat_joints(int T) {
       broken_energy_ += e - (opt_.contacts.enabled ? overlap_energy(c.i, c.j) : 0.0);
       bonds_.broken[k] = 1;
       if (!never_bonded(fj.state.data() + k * N)) ++bonds_.n_broken;
-      w.flags[k] |= kJointGone;
+      w.mark_gone(r.slot);
       if (opt_.contacts.enabled) fresh_.push_back(make_contact(c.i, c.j));
     }
   }

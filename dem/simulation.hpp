@@ -92,6 +92,8 @@ class Simulation {
     return p_;
   }
   [[nodiscard]] const BondSet& bonds() const { return bonds_; }
+  /// The flat-joint pass's slots: the joints not yet compacted out (flat_joint_packs.hpp).
+  [[nodiscard]] std::size_t flat_joint_slots() const { return fj_work_.packs.size(); }
   /// The Verlet list of contact candidates (excluding pairs whose bond broke since the last build).
   [[nodiscard]] const std::vector<Contact>& contacts() const { return contacts_; }
   [[nodiscard]] std::size_t active_contacts() const;

@@ -713,7 +713,8 @@ dem::Packing fj_packing() {
   return packing;
 }
 
-dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double strain_rate = 10.0, bool fast = true) {
+dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double strain_rate = 10.0, bool fast = true,
+                             bool compaction = true) {
   auto p = spheres(packing.centre, packing.radius);
   std::vector<double> alpha(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) alpha[i] = 0.7 + 0.6 * std::fmod(0.618034 * static_cast<double>(i), 1.0);
@@ -725,6 +726,7 @@ dem::Simulation fj_ucs_scene(const dem::Packing& packing, int threads, double st
   o.damping = {dem::DampingType::viscous, 0.01};
   o.threads = threads;
   o.flat_joint_fast_path = fast;
+  o.flat_joint_compaction = compaction;
   dem::Simulation sim(std::move(p), std::move(bonds), o);
   sim.set_time_step(0.5 * sim.critical_time_step());
   return sim;
@@ -764,6 +766,43 @@ TEST_CASE("flat joint: a failing UCS scene is bitwise the same with 1, 2 and 3 t
       CHECK(std::memcmp(one.bonds().fj.slip.data(), other->bonds().fj.slip.data(),
                         one.bonds().fj.slip.size() * sizeof(double)) == 0);
     }
+  }
+}
+
+TEST_CASE("flat joint: compacting gone joints out of the pass changes no bit, on 1 and 2 threads") {
+  // The pass visits slots, the joints not yet gone in bond order (flat_joint_packs.hpp): every
+  // particle receives its terms in the same order as when gone joints stay in the packs, skipped.
+  const auto packing = fj_packing();
+  for (const int threads : {1, 2}) {
+    CAPTURE(threads);
+    auto kept = fj_ucs_scene(packing, threads, 20.0, true, false);
+    auto compacted = fj_ucs_scene(packing, threads, 20.0, true, true);
+    const std::size_t joints = kept.bonds().size();
+    // Past the peak: some joints have gone, and been compacted out (at 1/128 of the slots).
+    while (compacted.flat_joint_slots() + joints / 20 > joints &&
+           compacted.boundary<dem::Platens>().state().strain() < 0.05) {
+      kept.run(200);
+      compacted.run(200);
+    }
+    REQUIRE(compacted.flat_joint_slots() + joints / 20 <= joints);
+    CHECK(kept.flat_joint_slots() == joints);
+    // Every joint gone (none was never bonded here) is out but for fewer than the next compaction's
+    // due: 8, or 1/128 of the slots.
+    const std::size_t standing = joints - kept.bonds().n_broken;
+    CHECK(compacted.flat_joint_slots() >= standing);
+    CHECK(compacted.flat_joint_slots() - standing < std::max<std::size_t>(8, compacted.flat_joint_slots() / 128));
+    CHECK(same_events(kept.breaks(), compacted.breaks()));
+    CHECK(kept.bonds().broken == compacted.bonds().broken);
+    const auto ea = kept.energy(), eb = compacted.energy();
+    CHECK(std::memcmp(&ea.broken, &eb.broken, sizeof ea.broken) == 0);
+    CHECK(std::memcmp(&ea.friction, &eb.friction, sizeof ea.friction) == 0);
+    const auto &a = kept.particles(), &b = compacted.particles();
+    CHECK(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(Vec3)) == 0);
+    CHECK(std::memcmp(a.w.data(), b.w.data(), a.w.size() * sizeof(Vec3)) == 0);
+    CHECK(kept.bonds().fj.state == compacted.bonds().fj.state);
+    CHECK(std::memcmp(kept.bonds().fj.slip.data(), compacted.bonds().fj.slip.data(),
+                      kept.bonds().fj.slip.size() * sizeof(double)) == 0);
   }
 }
 
