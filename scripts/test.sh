@@ -11,24 +11,11 @@ jobs=$(nproc 2>/dev/null || echo 2)
 
 ./scripts/setup.sh
 
-# CTest starts the costliest tests first when it knows their times (from an earlier run in the
-# build folder). A clean clone has none, so it would start them in file order, and the heaviest
-# (the Bayesian recovery, ~240 s) last, with one core idle behind it: seed the times measured on a
-# clean clone (tests/ctest_costs/, scripts/update_test_costs.sh), unless this build has its own.
-seed_costs() {
-  local dir="build/$1/Testing/Temporary"
-  if [ ! -s "$dir/CTestCostData.txt" ]; then
-    mkdir -p "$dir"
-    cp "tests/ctest_costs/$1.txt" "$dir/CTestCostData.txt"
-  fi
-}
-
 echo "== release build (warnings are errors) [at ${SECONDS} s]"
 cmake --preset release -DRDEA_WERROR=ON >/dev/null
 cmake --build --preset release -j "$jobs"
 
 echo "== unit, verification, validation, MPI and Python tests [at ${SECONDS} s]"
-seed_costs release
 ctest --preset release -j "$jobs" -L 'unit|verification|validation|mpi|python'
 
 echo "== unit and verification tests under ASan + UBSan (clang, preset fuzz) [at ${SECONDS} s]"
@@ -37,7 +24,6 @@ cmake --build --preset fuzz -j "$jobs" --target rdea rdea_unit_tests rdea_verifi
   rdea_fuzz_study rdea_fuzz_geo rdea_fuzz_results_h5
 # Left out here: the tests in tests/sanitizer_skip.txt (each with its time and its lighter twin
 # that runs here); the release run above has them all.
-seed_costs fuzz
 skip=$(grep -v -e '^#' -e '^[[:space:]]*$' tests/sanitizer_skip.txt | sed -e 's/[][\\.*^$()+?{}|]/\\&/g' -e 's/^/^/' | paste -sd'|')
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
@@ -49,7 +35,6 @@ echo "== fuzzing: study validator, .geo reader, results.h5 reader (10 s each) [a
 echo "== threaded tests under ThreadSanitizer (clang + libomp with Archer) [at ${SECONDS} s]"
 cmake --preset tsan >/dev/null
 cmake --build --preset tsan -j "$jobs" --target rdea rdea_thread_tests
-seed_costs tsan
 TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/tests/tsan.supp" \
 OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so \
   ctest --preset tsan -j "$jobs" -L threads

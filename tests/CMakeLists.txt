@@ -84,3 +84,37 @@ if(RDEA_PYTHON)
     set_tests_properties("python: ${_file}" PROPERTIES LABELS python TIMEOUT 900 ENVIRONMENT "${_rdea_py_env}")
   endforeach()
 endif()
+
+# CTest starts the costliest tests first when it knows their times; without, it starts them in file
+# order, and a clean build (CI) ran the 240-s Bayesian recovery last with one core idle behind it.
+# CTest's own record of the times (Testing/Temporary/CTestCostData.txt) cannot be read back for
+# names with spaces, so the times of a clean-clone run are kept in ctest_costs/ (one
+# "seconds<TAB>name" per line; scripts/update_test_costs.sh refreshes them) and set as each test's
+# COST: the doctest-discovered ones through an include file read after their own, the Python ones
+# here. A test not listed costs 0 (it starts after the listed ones).
+if(RDEA_FUZZ)
+  set(_rdea_cost_set fuzz)
+elseif(RDEA_TSAN)
+  set(_rdea_cost_set tsan)
+else()
+  set(_rdea_cost_set release)
+endif()
+set(_rdea_costs ${CMAKE_CURRENT_SOURCE_DIR}/ctest_costs/${_rdea_cost_set}.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_rdea_costs})
+file(STRINGS ${_rdea_costs} _rdea_cost_lines ENCODING UTF-8)
+set(_rdea_cost_include "")
+foreach(_line IN LISTS _rdea_cost_lines)
+  string(FIND "${_line}" "\t" _tab)
+  if(_tab LESS 1)
+    continue()
+  endif()
+  string(SUBSTRING "${_line}" 0 ${_tab} _cost)
+  math(EXPR _from "${_tab} + 1")
+  string(SUBSTRING "${_line}" ${_from} -1 _name)
+  string(APPEND _rdea_cost_include "set_tests_properties([==[${_name}]==] PROPERTIES COST ${_cost})\n")
+  if(TEST "${_name}")
+    set_tests_properties("${_name}" PROPERTIES COST ${_cost})
+  endif()
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rdea_test_costs.cmake "${_rdea_cost_include}")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/rdea_test_costs.cmake)
