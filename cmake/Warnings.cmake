@@ -34,7 +34,7 @@ endif()
 # solvers) branch on values, not on input structure: their counters and comparison traces buy the
 # fuzzers nothing and slowed the sanitizer suites run in this build (unit + verification: 322 s
 # with them, 178 s without, on 2 cores). rdea_no_fuzz_coverage(files...) leaves them out; the
-# test suites' own code is left out whole.
+# test suites' own code is left out whole (and left uninstrumented by ASan/UBSan: tests/CMakeLists.txt).
 set(RDEA_NO_COVERAGE_FLAG -fno-sanitize-coverage=inline-8bit-counters,indirect-calls,trace-cmp,pc-table)
 function(rdea_no_fuzz_coverage)
   if(RDEA_FUZZ)
