@@ -37,9 +37,8 @@ function(rdea_add_test_suite name label)
     # No fuzzer runs the tests' code, and the sanitizers check the libraries, not the harness: the
     # suites' own code is compiled without coverage hooks and without ASan/UBSan instrumentation
     # (the libraries keep both: every access their code makes is checked, and the runtime still
-    # tracks every allocation and leak). Uninstrumented,
-    # a unity batch of the verification tests compiles in 18.8 s instead of 38.2 s: about 2 of
-    # CI's 30 minutes on 2 cores.
+    # tracks every allocation and leak). Uninstrumented, a unity batch of the verification tests
+    # compiles in 18.8 s instead of 38.2 s (about 2 minutes of CI on 2 cores, estimated from it).
     target_compile_options(${name} PRIVATE ${RDEA_NO_COVERAGE_FLAG} -fno-sanitize=address,undefined)
   endif()
   rdea_precompile(${name} <doctest/doctest.h>)
@@ -92,7 +91,8 @@ if(RDEA_PYTHON)
 endif()
 
 # CTest starts the costliest tests first when it knows their times; without, it starts them in file
-# order, and a clean build (CI) ran the 240-s Bayesian recovery last with one core idle behind it.
+# order, and a clean build (CI) started the 240-s Bayesian recovery 455th of 470, where a slower
+# host would leave it alone at the end (on this one the release tests took 282 s either way).
 # CTest's own record of the times (Testing/Temporary/CTestCostData.txt) cannot be read back for
 # names with spaces, so the times of a clean-clone run are kept in ctest_costs/ (one
 # "seconds<TAB>name" per line; scripts/update_test_costs.sh refreshes them) and set as each test's
