@@ -29,8 +29,7 @@ std::string kind_name(Kind kind);
 struct ComponentInfo {
   ComponentInfo() = default;
   /// A component's identity; its params and outputs are declared after.
-  ComponentInfo(Kind kind_, std::string name_, std::string summary_)
-      : kind(kind_), name(std::move(name_)), summary(std::move(summary_)) {}
+  ComponentInfo(Kind k, std::string n, std::string s) : kind(k), name(std::move(n)), summary(std::move(s)) {}
 
   Kind kind = Kind::model;
   std::string name;      ///< e.g. "analytic.linear"

@@ -403,17 +403,13 @@ bool used_old_execution_key(const json& document) {
 }
 
 /// The command line's --samples, --samples-at-once, --out and --vtk-dir written into the document.
-json apply_overrides(const json& document, const StudyOverrides& overrides) {
-  json doc = document;
+json apply_overrides(json doc, const StudyOverrides& overrides) {
   auto override_key = [&](const char* section, const char* key, const json& value) {
     if (!doc.contains(section)) doc[section] = json::object();
     if (doc[section].is_object()) doc[section][key] = value;
   };
   if (overrides.samples) override_key("sampler", "samples", *overrides.samples);
-  if (overrides.samples_at_once) {
-    override_key("execution", "samples_at_once", *overrides.samples_at_once);
-    if (doc["execution"].is_object()) doc["execution"].erase("threads");  // the file's old name, replaced too
-  }
+  if (overrides.samples_at_once) override_key("execution", "samples_at_once", *overrides.samples_at_once);
   if (overrides.out_dir) override_key("output", "dir", *overrides.out_dir);
   if (overrides.vtk_dir) override_key("model", "vtk_dir", *overrides.vtk_dir);
   return doc;
@@ -574,7 +570,11 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
     diagnostics.error("", "a study must be a JSON object; got " + describe_value(document));
     return json::object();
   }
-  json doc = apply_overrides(document, overrides);
+  // The old key is renamed first, so that the command line's --samples-at-once replaces it as it
+  // replaces the new one.
+  json doc = document;
+  if (doc.contains("execution")) accept_old_execution_key(doc["execution"], diagnostics);
+  doc = apply_overrides(std::move(doc), overrides);
   ResolveContext context = names_context(doc);
 
   json resolved = study_decl().resolve(doc, "", context, diagnostics, {});
@@ -602,7 +602,6 @@ json resolve_study(const json& document, const Registry& registry, const StudyOv
   if (resolved.contains("statistics")) resolve_statistics(resolved["statistics"], registry, context, diagnostics);
   resolve_copulas(resolved, context, diagnostics);
   if (resolved.contains("execution")) {
-    accept_old_execution_key(resolved["execution"], diagnostics);
     resolved["execution"] = execution_decl().resolve(resolved["execution"], "/execution", context, diagnostics, {});
   }
   if (resolved.contains("name") && resolved["name"].is_string()) {
