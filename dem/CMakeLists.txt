@@ -26,3 +26,9 @@ rdea_no_fuzz_coverage(particles.cpp bonds.cpp flat_joint_packs.cpp flat_joint_lo
 # ... in anonymous namespaces, one per ISA build): in a unity batch (the sanitizer presets) they
 # would meet, so the flat joint's compiles alone.
 set_property(SOURCE flat_joint_loops.cpp PROPERTY SKIP_UNITY_BUILD_INCLUSION ON)
+# The damaged joints' batch kernel (flat_joint_batch.hpp) divides in every lane and selects; GCC
+# vectorizes it without AVX-512's masks only when it may assume that a division does not trap.
+# No value changes: no reassociation, signed zeros and NaNs kept. Without the precompiled header,
+# whose options would otherwise stand for this file's (as integration_avx512.cpp's).
+set_property(SOURCE flat_joint_loops.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-trapping-math)
+set_property(SOURCE flat_joint_loops.cpp PROPERTY SKIP_PRECOMPILE_HEADERS ON)

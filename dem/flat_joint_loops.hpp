@@ -3,8 +3,9 @@
 /// for the baseline ISA, AVX2 + FMA and AVX-512 as the parallel bond's loops (bond_loops.hpp).
 ///
 /// An intact joint far from breaking takes the fast path (flat_joint_block.hpp: the closed form, 8
-/// joints per SIMD block); a damaged joint, or one the block flags, runs its element loop
-/// (flat_joint_force with Update), which breaks elements and slides broken ones.
+/// joints per SIMD block); a damaged joint runs its element loop 8 (SSE2: 4) at a time
+/// (flat_joint_batch.hpp), and an intact one that the block flags its own (flat_joint_force with
+/// Update); both break elements and slide broken ones.
 ///
 /// The loop runs over the packs' slots (flat_joint_packs.hpp: the joints not yet gone, in bond
 /// order); flags, outbox, ranges and lists below are by slot, the joints' own arrays (constants,
@@ -26,6 +27,7 @@
 #include "dem/bond_loop.hpp"
 #include "dem/bond_loops.hpp"
 #include "dem/bonds.hpp"
+#include "dem/flat_joint_kernels.hpp"
 #include "dem/flat_joint_packs.hpp"
 #include "dem/pair_shares.hpp"
 #include "dem/types.hpp"
@@ -59,12 +61,26 @@ struct FlatJointFault {
   bool not_smooth = false;
 };
 
+/// A damaged joint's element loop run ahead of the scatter (flat_joint_batch.hpp): its terms and
+/// totals, and its BreakEvents, next in FlatJointLog::staged_events.
+struct FlatJointStaged {
+  FlatJointResult r;
+  std::uint32_t events;
+};
+
 /// One thread's records and break events of a pass, by phase (0: outgoing, 1: own), each ascending
-/// in bond order.
+/// in bond order; and the scratch of its batches (kept for their capacity: no allocation per step).
 struct FlatJointLog {
   std::vector<FlatJointRecord> records[2];
   std::vector<BreakEvent> events[2];
   FlatJointFault fault;  ///< the first (lowest bond) of this thread's, if bond is set
+  /// A phase's damaged joints, their element loops run in batches before its scatter, which takes
+  /// them in the same (slot) order and books them as it reaches them.
+  std::vector<std::uint32_t> batch;
+  std::vector<FlatJointStaged> staged;
+  std::vector<BreakEvent> staged_events;
+  std::vector<double> elements;  ///< a batch's per-element arrays
+  std::size_t next_staged = 0, next_event = 0;
   void clear() {
     for (int p = 0; p < 2; ++p) {
       records[p].clear();

@@ -639,7 +639,11 @@ struct PassOut {
 PassOut pass_in_shares(const FjChain& c, dem::BondSet& state, int T, bool fast, dem::BondIsa isa) {
   const std::size_t m = state.size(), n = c.p.size();
   const dem::FlatJointPacks fp = dem::pack_flat_joints(state);
+  // As the scene flags them: a joint with an element not bonded runs the damaged joints' batch.
   std::vector<std::uint8_t> flags(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (state.fj.broken_elements[k] != 0U) flags[k] = dem::kJointDamaged;
+  }
   std::vector<dem::FlatJointTerms> outbox(m);
   std::vector<dem::FlatJointLog> logs(static_cast<std::size_t>(T));
   dem::PairShares shares;
@@ -1046,6 +1050,104 @@ TEST_CASE("flat joint: the pass split over 2, 3, 5, 7 threads is bitwise one thr
     by_isa.push_back(fast);
   }
   // The AVX-512 build forms the AVX2 + FMA build's operations per lane: the same bits.
+  if (by_isa.size() == 3) {
+    CHECK(same_bits(by_isa[1].f, by_isa[2].f));
+    CHECK(same_bits(by_isa[1].t, by_isa[2].t));
+    CHECK(same_events(by_isa[1].events, by_isa[2].events));
+  }
+}
+
+TEST_CASE("flat joint: the damaged joints' batch is the element loop's law: the same breaks, slides and state to rounding, and bitwise the same over threads and ISAs") {
+  // A first pass breaks elements; the chain is then moved on (every particle by up to 1e-2 of r,
+  // turned by up to 2e-2 rad), so that the second pass, where those joints are damaged and run
+  // the batch (flat_joint_batch.hpp), breaks more elements, closes, slides and opens broken ones
+  // (some joints bent past the batch's series: see below).
+  // Its reference: flat_joint_force with Update on each joint, one at a time. The batch forms the
+  // measures as the block kernel does (the rotation by its series), so the forces and slips equal
+  // the reference to rounding, normwise as the closed-form test above; the modes bitwise.
+  using rdea::dem::BondIsa;
+  FjChain c = fj_chain(2, 4, 20.0, 37);
+  dem::BondSet first = c.bonds;
+  (void)pass_in_shares(c, first, 1, true, BondIsa::base);
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t k = 0; k < c.p.size(); ++k) {
+    c.p.x[k] += 1e-2 * c.p.radius[k] * Vec3(u(rng), u(rng), u(rng));
+    // One particle in 40 turned by up to 0.3 rad: its joints are past the series' range and run
+    // the scalar element loop from within the batch.
+    const double turn = k % 40 == 0 ? 0.3 : 2e-2;
+    c.p.q[k] = dem::quaternion_from_rotation_vector(turn * Vec3(u(rng), u(rng), u(rng))) * c.p.q[k];
+  }
+  const auto& fj0 = first.fj;
+  const std::size_t m = first.size(), N = fj0.elements();
+  std::size_t damaged = 0;
+  for (std::size_t k = 0; k < m; ++k) damaged += fj0.broken_elements[k] != 0U ? 1 : 0;
+  // The reference, joint by joint, and the per-particle scale of its terms.
+  dem::FlatJoints ref = fj0;
+  std::vector<Vec3> f_ref(c.p.size(), Vec3::Zero()), t_ref(c.p.size(), Vec3::Zero());
+  std::vector<double> scale(c.p.size(), 0.0);
+  std::size_t ref_breaks = 0, slides = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const auto& bc = first.constants[k];
+    const auto r = dem::flat_joint_force<true, true>(bc, ref.constants[k], ref.layout, ref.tan_phi_b, c.p.x[bc.i],
+                                                     c.p.x[bc.j], c.p.q[bc.i], c.p.q[bc.j],
+                                                     ref.state.data() + k * N, ref.slip.data() + 2 * k * N,
+                                                     [&](const dem::ElementBreak&) {
+                                                       ++ref.broken_elements[k];
+                                                       ++ref_breaks;
+                                                     });
+    if (fj0.broken_elements[k] != 0U && r.friction > 0.0) ++slides;
+    if (r.spent) continue;
+    f_ref[bc.i] += r.f_i;
+    f_ref[bc.j] -= r.f_i;
+    t_ref[bc.i] += r.t_i;
+    t_ref[bc.j] += r.t_j;
+    const double R = ref.constants[k].radius;
+    const double sz = r.f_i.norm() + (r.t_i.norm() + r.t_j.norm()) / R +
+                      16e12 * std::numeric_limits<double>::epsilon() * bc.kn * bc.rest;
+    scale[bc.i] += sz;
+    scale[bc.j] += sz;
+  }
+  REQUIRE(damaged > m / 20);
+  std::vector<PassOut> by_isa;
+  for (const BondIsa isa : {BondIsa::base, BondIsa::avx2_fma, BondIsa::avx512}) {
+    if (isa > dem::bond_loops_isa()) continue;
+    CAPTURE(static_cast<int>(isa));
+    dem::BondSet second = first;
+    const PassOut one = pass_in_shares(c, second, 1, true, isa);
+    CHECK(second.fj.state == ref.state);
+    CHECK(second.fj.broken_elements == ref.broken_elements);
+    double slip_err = 0.0, slip_scale = 0.0;
+    for (std::size_t i = 0; i < ref.slip.size(); ++i) {
+      slip_err = std::max(slip_err, std::abs(second.fj.slip[i] - ref.slip[i]));
+      slip_scale = std::max(slip_scale, std::abs(ref.slip[i]));
+    }
+    CHECK(slip_err <= 1e-12 * slip_scale);
+    double worst = 0.0;
+    for (std::size_t p = 0; p < c.p.size(); ++p) {
+      if (scale[p] == 0.0) continue;
+      worst = std::max({worst, (one.f[p] - f_ref[p]).norm() / scale[p],
+                        (one.t[p] - t_ref[p]).norm() / (c.p.radius[p] * scale[p])});
+    }
+    CAPTURE(worst);
+    CHECK(worst < 1e-12);
+    for (const int T : {2, 3, 5, 7}) {
+      CAPTURE(T);
+      dem::BondSet split_state = first;
+      const PassOut split = pass_in_shares(c, split_state, T, true, isa);
+      CHECK(same_bits(split.f, one.f));
+      CHECK(same_bits(split.t, one.t));
+      CHECK(same_state(split_state.fj, second.fj));
+      CHECK(same_events(split.events, one.events));
+    }
+    by_isa.push_back(one);
+    MESSAGE("isa ", static_cast<int>(isa), ": ", damaged, " damaged joints of ", m, ", ", one.events.size(),
+            " breaks (reference ", ref_breaks, "), ", slides, " sliding; worst force difference ", worst,
+            " of the terms, slip ", slip_err / slip_scale);
+    CHECK(one.events.size() == ref_breaks);
+  }
+  REQUIRE(ref_breaks > 0);
+  REQUIRE(slides > 0);
   if (by_isa.size() == 3) {
     CHECK(same_bits(by_isa[1].f, by_isa[2].f));
     CHECK(same_bits(by_isa[1].t, by_isa[2].t));
