@@ -236,7 +236,35 @@ template <bool Rotation, std::size_t W, auto kernel>
   FlatJointBatch<W> b;
   log.elements.resize(FlatJointBatch<W>::kArrays * N * W);
   b.el = log.elements.data();
+  // The damaged joints are a scattered few: their constants and ends miss the cache. The next
+  // batch's constants and element state are fetched ahead, and the ends of the one after it.
+  const auto prefetch = [&](std::size_t n0, bool ends) {
+    for (std::size_t n = n0; n < std::min(n0 + W, list.size()); ++n) {
+      const std::size_t k = l.packs->bond[list[n]];
+      const BondConstants& c = l.bonds[k];
+      if (ends) {
+        __builtin_prefetch(&l.x[c.i]);
+        __builtin_prefetch(&l.x[c.j]);
+        if constexpr (Rotation) {
+          __builtin_prefetch(&l.q[c.i]);
+          __builtin_prefetch(&l.q[c.j]);
+        }
+        continue;
+      }
+      __builtin_prefetch(&c);
+      __builtin_prefetch(reinterpret_cast<const char*>(&c) + 64);
+      __builtin_prefetch(&l.fj->constants[k]);
+      __builtin_prefetch(reinterpret_cast<const char*>(&l.fj->constants[k]) + 64);
+      __builtin_prefetch(l.fj->slip.data() + 2 * k * N);
+      __builtin_prefetch(l.fj->state.data() + k * N);
+    }
+  };
+  prefetch(0, false);
+  prefetch(W, false);
+  prefetch(0, true);
   for (std::size_t n0 = 0; n0 < list.size(); n0 += W) {
+    prefetch(n0 + 2 * W, false);
+    prefetch(n0 + W, true);
     const std::size_t lanes = std::min(W, list.size() - n0);
     for (std::size_t w = 0; w < W; ++w) gather_lane<Rotation>(l, list[n0 + std::min(w, lanes - 1)], w, b);
     kernel(b, l.fj->layout, l.fj->tan_phi_b);
