@@ -10,6 +10,9 @@
 // --bond-model flat_joint times the flat joint (docs/theory.md "Flat joint") on the same packing,
 // --fj-elements RxA its elements (default 2x4: 2 rings, 4 sectors); "failing" then means 5 % of its
 // elements broken. --fj-general 1 runs every joint's element loop (no intact-joint fast path).
+// --versus-parallel 1 (with --bond-model flat_joint) times a parallel-bond scene of the same packing
+// in alternation with it, --steps each, --reps pairs, and prints the median of the pairs' ratios of
+// ns per bonded contact: both sides see the same load of a shared machine.
 // docs/accuracy-cost.md "Flat joint: elements and cost" has the commands and the table.
 
 #include <algorithm>
@@ -53,7 +56,7 @@ int g_fj_radial = 2, g_fj_angular = 4;
 bool g_fj_general = false;
 
 Simulation make_scene(const rdea::dem::Packing& packing, double strength, double strain_rate, int threads,
-                      const rdea::dem::DampingOptions& damping, bool esys) {
+                      const rdea::dem::DampingOptions& damping, bool esys, rdea::dem::BondModel model) {
   auto particles = rdea::dem::Particles::spheres(packing.centre, packing.radius, 2650.0, 3.1e9, strength, 0.577);
   rdea::dem::BondOptions bond;
   bond.tan_phi = 0.5;  // the dem.ucs default
@@ -61,7 +64,7 @@ Simulation make_scene(const rdea::dem::Packing& packing, double strength, double
     bond.tan_phi = 1.0;
     bond.rest_length = rdea::dem::RestLength::sum_radii;
   }
-  bond.model = g_model;
+  bond.model = model;
   bond.flat_joint.radial = g_fj_radial;
   bond.flat_joint.angular = g_fj_angular;
   auto bonds = rdea::dem::make_bonds(particles, packing.bonds, bond);
@@ -109,6 +112,48 @@ void row(const char* phase, std::size_t n, int threads, const Timing& t) {
               1e3 * (t.other + t.integrate));
 }
 
+bool g_versus = false;
+
+// One phase's rows: the chosen bond model's scene, and with --versus-parallel a parallel-bond scene
+// of the same packing timed in alternation with it (steps × 1 each, reps pairs), so that both see
+// the same load of this shared machine; then the median and range of the pairs' ratios of ns per
+// bonded contact.
+template <class SimOf>
+void time_phase(const char* phase, std::size_t n, int threads, int steps, int reps, const SimOf& sim_of) {
+  Simulation sim = sim_of(g_model);
+  if (!g_versus || g_model == rdea::dem::BondModel::parallel) {
+    row(phase, n, threads, time_steps(sim, steps, reps));
+    return;
+  }
+  Simulation par = sim_of(rdea::dem::BondModel::parallel);
+  std::vector<Timing> a, b;
+  std::vector<double> ratio;
+  for (int r = 0; r < reps; ++r) {
+    a.push_back(time_steps(sim, steps, 1));
+    b.push_back(time_steps(par, steps, 1));
+    ratio.push_back((a.back().bonds / static_cast<double>(a.back().intact_bonds)) /
+                    (b.back().bonds / static_cast<double>(b.back().intact_bonds)));
+  }
+  const auto med = [](const std::vector<Timing>& v, double Timing::*m) {
+    std::vector<double> x;
+    for (const Timing& t : v) x.push_back(t.*m);
+    return median(x);
+  };
+  for (const auto* v : {&a, &b}) {
+    Timing t = v->back();  // the counts at the end; the times' medians
+    t.step = med(*v, &Timing::step);
+    t.bonds = med(*v, &Timing::bonds);
+    t.neighbours = med(*v, &Timing::neighbours);
+    t.contacts = med(*v, &Timing::contacts);
+    t.other = med(*v, &Timing::other);
+    t.integrate = med(*v, &Timing::integrate);
+    row(v == &a ? phase : (std::string(phase) + " (parallel)").c_str(), n, threads, t);
+  }
+  std::printf("| %zu | %s: ratio, median of %d pairs | %d | | | | %.2f (%.2f-%.2f) | | | | | |\n", n, phase, reps, threads,
+              median(ratio), *std::min_element(ratio.begin(), ratio.end()),
+              *std::max_element(ratio.begin(), ratio.end()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -151,6 +196,7 @@ int main(int argc, char** argv) {
       }
     }
     else if (key == "--fj-general") g_fj_general = std::atoi(argv[a + 1]) != 0;
+    else if (key == "--versus-parallel") g_versus = std::atoi(argv[a + 1]) != 0;
     else if (key == "--phases") {
       const std::string p = argv[a + 1];
       intact = p == "intact" || p == "intact,failing" || p == "failing,intact";
@@ -194,23 +240,30 @@ int main(int argc, char** argv) {
     }
     rdea::dem::reorder_for_locality(packing);
     for (long threads : thread_counts) {
+      const int T = static_cast<int>(threads);
       if (intact) {
-        Simulation sim = make_scene(packing, 13e6, 1.0, static_cast<int>(threads), damping, esys);
-        sim.run(50);  // warm-up: first forces, first neighbour list
-        row("intact", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
+        const auto sim_of = [&](rdea::dem::BondModel m) {
+          Simulation sim = make_scene(packing, 13e6, 1.0, T, damping, esys, m);
+          sim.run(50);  // warm-up: first forces, first neighbour list
+          return sim;
+        };
+        time_phase("intact", packing.centre.size(), T, steps, reps, sim_of);
       }
       if (failing) {
         // Failing: loaded (faster, to get there sooner) until 5 % of the bonds have broken, as
         // near the peak of a UCS test; contacts are active and bonds keep breaking.
-        Simulation sim = make_scene(packing, 13e6, 20.0, static_cast<int>(threads), damping, esys);
-        const auto damaged = [&] {
-          if (g_model == rdea::dem::BondModel::parallel) return sim.bonds().n_broken >= sim.bonds().size() / 20;
-          std::size_t broken = 0;
-          for (auto e : sim.bonds().fj.broken_elements) broken += e;
-          return broken >= sim.bonds().size() * sim.bonds().fj.elements() / 20;
+        const auto sim_of = [&](rdea::dem::BondModel m) {
+          Simulation sim = make_scene(packing, 13e6, 20.0, T, damping, esys, m);
+          const auto damaged = [&] {
+            if (m == rdea::dem::BondModel::parallel) return sim.bonds().n_broken >= sim.bonds().size() / 20;
+            std::size_t broken = 0;
+            for (auto e : sim.bonds().fj.broken_elements) broken += e;
+            return broken >= sim.bonds().size() * sim.bonds().fj.elements() / 20;
+          };
+          while (!damaged() && sim.boundary<rdea::dem::Platens>().state().strain() < 0.05) sim.run(50);
+          return sim;
         };
-        while (!damaged() && sim.boundary<rdea::dem::Platens>().state().strain() < 0.05) sim.run(50);
-        row("failing", packing.centre.size(), static_cast<int>(threads), time_steps(sim, steps, reps));
+        time_phase("failing", packing.centre.size(), T, steps, reps, sim_of);
       }
     }
   }

@@ -5,9 +5,14 @@ element layout, ROUNDS rounds one after another (so that load from other work on
 machine falls on every configuration alike), and the median of each configuration's rounds.
 With --base BIN, the parallel bond (and the flat joint at 2 x 4) of another build too, alternating
 with this one's in every round (the A/B of "the parallel bond's step time unchanged").
+With --versus, each flat-joint run times a parallel-bond scene of the same packing in alternation
+with its own (rdea_dem_bench --versus-parallel 1: --reps pairs of --steps each, so that both see the
+same load of this shared machine) and the table gives the median over the rounds of each run's
+median ratio, with the runs' range; --base BIN (a bench built with --versus-parallel) alternates with
+this build in every round.
 Usage: /usr/bin/python3 bench/flat_joint_cost.py [--bench build/release/bench/rdea_dem_bench]
          [--base BIN] [--rounds 3] [--layouts 1x3,1x4,2x4,2x8] [--threads 1,2] [--particles 5000]
-         [--steps 200] [--reps 5]
+         [--steps 200] [--reps 5] [--versus [--phases failing]]
 """
 import argparse
 import statistics
@@ -22,7 +27,37 @@ ap.add_argument("--threads", default="1,2")
 ap.add_argument("--particles", default="5000")
 ap.add_argument("--steps", default="200")
 ap.add_argument("--reps", default="5")
+ap.add_argument("--versus", action="store_true")
+ap.add_argument("--phases", default="intact,failing")
 a = ap.parse_args()
+
+
+def versus():
+    """Each layout's flat joint against the parallel bond in one process, alternating (see above)."""
+    builds = [("this", a.bench)] + ([("base", a.base)] if a.base else [])
+    ratios = {}
+    for _ in range(a.rounds):
+        for layout in a.layouts.split(","):
+            for build, binary in builds:
+                cmd = ["nice", "-n", "10", binary, "--particles", a.particles, "--threads", a.threads, "--steps",
+                       a.steps, "--reps", a.reps, "--phases", a.phases, "--bond-model", "flat_joint", "--fj-elements",
+                       layout, "--versus-parallel", "1"]
+                out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+                for line in out.splitlines():
+                    cells = [c.strip() for c in line.strip().strip("|").split("|")]
+                    if len(cells) >= 7 and ": ratio" in cells[1]:
+                        phase = cells[1].split(":")[0]
+                        ratios.setdefault((layout, build, phase, int(cells[2])), []).append(
+                            float(cells[6].split()[0]))
+    print("| flat joint | build | phase | threads | × parallel per bonded contact (median of rounds) | rounds' range | rounds |")
+    print("|---|---|---|---|---|---|---|")
+    for (layout, build, phase, threads), v in sorted(ratios.items(), key=lambda kv: (kv[0][2], kv[0][3], kv[0][0], kv[0][1])):
+        print(f"| {layout} | {build} | {phase} | {threads} | {statistics.median(v):.2f} | {min(v):.2f}-{max(v):.2f} | {len(v)} |")
+
+
+if a.versus:
+    versus()
+    raise SystemExit(0)
 
 
 def run(binary, extra):

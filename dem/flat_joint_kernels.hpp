@@ -13,9 +13,11 @@
 /// The forces act at the centroids: the interface's moment M = Σ r_e × F_e, so bending and twisting
 /// come from the elements and survive partial breakage.
 ///
-/// Cost: the parallel bond's measures (bond_strain) plus ~40 flops per element. The scene runs it
-/// for damaged joints and those near breaking; an intact joint far from it takes the closed form
-/// (flat_joint_block.hpp, flat_joint_loops.hpp).
+/// Cost: the parallel bond's measures (bond_strain) plus ~40 flops per element, ~90 ns at 4 elements
+/// (scalar; one dependency chain). The scene runs it for intact joints near breaking and for damaged
+/// joints turned past 5.7°; other damaged joints run the same law 8 at a time (flat_joint_batch.hpp),
+/// and an intact joint far from breaking takes the closed form (flat_joint_block.hpp,
+/// flat_joint_loops.hpp).
 
 #include <cmath>
 
