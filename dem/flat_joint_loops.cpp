@@ -1,6 +1,7 @@
 #include "dem/flat_joint_loops.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cstring>
 
 #include "dem/flat_joint_batch.hpp"
@@ -276,6 +277,8 @@ template <bool Rotation, std::size_t W, auto kernel>
 // the phase's lists, as element_loop_body books them.
 FlatJointResult take_staged(FlatJointLoop& l, std::size_t s, int phase) {
   FlatJointLog& log = *l.log;
+  // collect_damaged and the scatter visit the same slots in the same order (by construction).
+  assert(log.next_staged < log.staged.size() && log.batch[log.next_staged] == s);
   const FlatJointStaged& st = log.staged[log.next_staged++];
   const auto e0 = log.staged_events.begin() + static_cast<std::ptrdiff_t>(log.next_event);
   log.events[phase].insert(log.events[phase].end(), e0, e0 + st.events);
