@@ -205,16 +205,16 @@ template <bool Rotation, std::size_t W>
       b.friction[w] += slides ? slip_work : 0.0;
       b.friction[w] += opens ? 0.5 * ksa * ((us - p_s) * (us - p_s) + (ut - p_t) * (ut - p_t)) : 0.0;
       b.released[w] += breaks ? energy : 0.0;
-      const double fn = holds | closed ? fn_closed : 0.0;
+      const double fn = (holds | closed) ? fn_closed : 0.0;
       const double fss = holds ? -ksa * us : (broken_closed ? -ksa * e_s : 0.0);
       const double fst = holds ? -ksa * ut : (broken_closed ? -ksa * e_t : 0.0);
       b.all_broken[w] = holds ? 0.0 : b.all_broken[w];
-      b.any_closed[w] = !holds & closed ? 1.0 : b.any_closed[w];
+      b.any_closed[w] = (!holds & closed) ? 1.0 : b.any_closed[w];
       // The element's new state.
       mode[i] = breaks ? (tension ? tension_mode : shear_mode) : st;
       open[i] = holds ? open[i] : (closed ? 0.0 : 1.0);
-      ps[i] = breaks | (!is_bonded & !closed) ? us : (slides ? us - e_s : p_s);
-      pt[i] = breaks | (!is_bonded & !closed) ? ut : (slides ? ut - e_t : p_t);
+      ps[i] = (breaks | (!is_bonded & !closed)) ? us : (slides ? us - e_s : p_s);
+      pt[i] = (breaks | (!is_bonded & !closed)) ? ut : (slides ? ut - e_t : p_t);
       broke[i] = breaks ? 1.0 : 0.0;
       bsig[i] = sigma;
       btau[i] = std::sqrt(tau2);
