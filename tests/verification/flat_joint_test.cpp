@@ -703,6 +703,30 @@ bool same_state(const dem::FlatJoints& a, const dem::FlatJoints& b) {
          std::memcmp(a.slip.data(), b.slip.data(), a.slip.size() * sizeof(double)) == 0;
 }
 
+// The pass from `start` split over 2, 3, 5 and 7 shares gives one share's terms, state and events
+// bitwise.
+void check_split_is_one(const FjChain& c, const dem::BondSet& start, const PassOut& one, const dem::BondSet& one_state,
+                        bool fast, dem::BondIsa isa) {
+  for (const int T : {2, 3, 5, 7}) {
+    CAPTURE(T);
+    dem::BondSet state = start;
+    const PassOut split = pass_in_shares(c, state, T, fast, isa);
+    CHECK(same_bits(split.f, one.f));
+    CHECK(same_bits(split.t, one.t));
+    CHECK(same_state(state.fj, one_state.fj));
+    CHECK(same_events(split.events, one.events));
+  }
+}
+
+// The AVX-512 build forms the AVX2 + FMA build's operations per lane: the same bits (by_isa: the
+// base, FMA and AVX-512 passes, as many as the host runs).
+void check_avx512_is_fma(const std::vector<PassOut>& by_isa) {
+  if (by_isa.size() != 3) return;
+  CHECK(same_bits(by_isa[1].f, by_isa[2].f));
+  CHECK(same_bits(by_isa[1].t, by_isa[2].t));
+  CHECK(same_events(by_isa[1].events, by_isa[2].events));
+}
+
 }  // namespace
 
 namespace {
@@ -1037,24 +1061,11 @@ TEST_CASE("flat joint: the pass split over 2, 3, 5, 7 threads is bitwise one thr
       CAPTURE(use_fast);
       const PassOut& one = use_fast ? fast : general;
       const dem::BondSet& one_state = use_fast ? fast_state : general_state;
-      for (const int T : {2, 3, 5, 7}) {
-        CAPTURE(T);
-        dem::BondSet state = c.bonds;
-        const PassOut split = pass_in_shares(c, state, T, use_fast, isa);
-        CHECK(same_bits(split.f, one.f));
-        CHECK(same_bits(split.t, one.t));
-        CHECK(same_state(state.fj, one_state.fj));
-        CHECK(same_events(split.events, one.events));
-      }
+      check_split_is_one(c, c.bonds, one, one_state, use_fast, isa);
     }
     by_isa.push_back(fast);
   }
-  // The AVX-512 build forms the AVX2 + FMA build's operations per lane: the same bits.
-  if (by_isa.size() == 3) {
-    CHECK(same_bits(by_isa[1].f, by_isa[2].f));
-    CHECK(same_bits(by_isa[1].t, by_isa[2].t));
-    CHECK(same_events(by_isa[1].events, by_isa[2].events));
-  }
+  check_avx512_is_fma(by_isa);
 }
 
 TEST_CASE("flat joint: the damaged joints' batch is the element loop's law: the same breaks, slides and state to rounding, and bitwise the same over threads and ISAs") {
@@ -1131,15 +1142,7 @@ TEST_CASE("flat joint: the damaged joints' batch is the element loop's law: the 
     }
     CAPTURE(worst);
     CHECK(worst < 1e-12);
-    for (const int T : {2, 3, 5, 7}) {
-      CAPTURE(T);
-      dem::BondSet split_state = first;
-      const PassOut split = pass_in_shares(c, split_state, T, true, isa);
-      CHECK(same_bits(split.f, one.f));
-      CHECK(same_bits(split.t, one.t));
-      CHECK(same_state(split_state.fj, second.fj));
-      CHECK(same_events(split.events, one.events));
-    }
+    check_split_is_one(c, first, one, second, true, isa);
     by_isa.push_back(one);
     MESSAGE("isa ", static_cast<int>(isa), ": ", damaged, " damaged joints of ", m, ", ", one.events.size(),
             " breaks (reference ", ref_breaks, "), ", slides, " sliding; worst force difference ", worst,
@@ -1148,11 +1151,7 @@ TEST_CASE("flat joint: the damaged joints' batch is the element loop's law: the 
   }
   REQUIRE(ref_breaks > 0);
   REQUIRE(slides > 0);
-  if (by_isa.size() == 3) {
-    CHECK(same_bits(by_isa[1].f, by_isa[2].f));
-    CHECK(same_bits(by_isa[1].t, by_isa[2].t));
-    CHECK(same_events(by_isa[1].events, by_isa[2].events));
-  }
+  check_avx512_is_fma(by_isa);
 }
 
 TEST_CASE("flat joint: a UCS scene with the fast path follows the element loop's run: to rounding while intact, and its strength") {
